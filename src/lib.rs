@@ -1,0 +1,32 @@
+//! # rotorfault
+//!
+//! A seeded-fault aeroelastic rotor model and fault classifier for helicopter health and usage
+//! monitoring (HUMS). Each blade is an elastic beam with its own properties, so one blade can
+//! carry a fault; the model says what the fault does to the blade's modes, response, hub loads,
+//! seat vibration and track.
+//!
+//! ## Conventions (documented once, used everywhere)
+//!
+//! - Rotation counter-clockwise seen from above. Azimuth psi = 0 with blade 1 over the tail;
+//!   blade k (1-based) sits at psi_k = psi + 2 pi (k-1)/Nb.
+//! - Hub fixed frame: x aft, y starboard, z up. Rotating blade frame: x outboard, y toward the
+//!   leading edge (direction of rotation), z up. Lag displacement v is positive toward the
+//!   leading edge (lead), flap w positive up, elastic twist phi positive nose up.
+//! - Harmonics: X(psi) = X0 + sum_n (Xnc cos n psi + Xns sin n psi); magnitude =
+//!   hypot(Xnc, Xns); phase = atan2(Xns, Xnc) in degrees, so X = A cos(n psi - phase).
+//! - Units: SI inside the solver ([`units`]); names at every boundary carry their unit.
+//!
+//! ## Layout
+//!
+//! - [`rotor`]: blade sections, root hardware, rotor and helicopter; rotor files and presets.
+//! - [`structure`]: rotating-beam finite elements and rotating modes.
+//! - [`fault`]: the fault catalogue, parsed from `KIND:VALUE[UNIT]`, applied to one blade.
+//! - [`plot`]: small SVG line plots (fan plots).
+//! - [`input`]: TOML reading with file, line and key in every error.
+
+pub mod fault;
+pub mod input;
+pub mod plot;
+pub mod rotor;
+pub mod structure;
+pub mod units;

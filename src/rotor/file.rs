@@ -1,0 +1,531 @@
+//! The rotor file: TOML, SI units, the unit in every key name.
+//!
+//! ```toml
+//! units = "SI"                      # required; rotor files are SI throughout
+//! name = "my-rotor"
+//!
+//! [rotor]
+//! blades = 4
+//! radius_m = 8.1786
+//! rotor_speed_rad_per_s = 27.0
+//!
+//! [helicopter]                      # optional; needed by free-flight trim
+//! gross_mass_kg = 7257.0
+//! cg_m = [0.0, 0.0, -1.8]           # relative to the hub, x aft, y starboard, z up
+//! flat_plate_area_m2 = 2.2
+//!
+//! [root]
+//! kind = "articulated"              # or "hingeless" (cantilever at flap_hinge_m)
+//! flap_hinge_m = 0.381
+//! lag_hinge_m = 0.381
+//! flap_spring_n_m_per_rad = 0.0
+//! lag_spring_n_m_per_rad = 0.0
+//! precone_deg = 0.0
+//! lag_damper_n_s_per_m = 525378.0
+//! lag_damper_arm_m = 0.15
+//! pitch_link_stiffness_n_per_m = 1.0e7
+//! pitch_horn_arm_m = 0.2
+//! delta3_deg = 0.0
+//!
+//! [[airfoil]]
+//! name = "SC1095"
+//! lift_slope_per_rad = 5.73
+//! cl0 = 0.0
+//! cd0 = 0.008
+//! cd1_per_rad = 0.0
+//! cd2_per_rad2 = 0.3
+//! cm0 = 0.0
+//! cl_max = 1.4
+//! cl_min = -1.2
+//!
+//! [[blade]]                         # one entry per distinct blade
+//! applies_to = [1, 2, 3, 4]         # optional when there is a single [[blade]]
+//! scale = { ei_flap = 1.0 }         # optional calibration factors applied to the table
+//! sections = [                      # strictly increasing r_m, from the beam start to the tip
+//!   { r_m = 0.381, mass_kg_per_m = 12.0, ei_flap_n_m2 = 6.6e4, ei_lag_n_m2 = 2.4e6,
+//!     gj_n_m2 = 7.0e4, polar_inertia_kg_m = 0.15, cg_offset_m = 0.0, ac_offset_m = 0.0,
+//!     chord_m = 0.527, twist_deg = 0.0, airfoil = "SC1095" },
+//!   # ...
+//! ]
+//! point_masses = [ { r_m = 7.8, mass_kg = 1.0, cg_offset_m = 0.0 } ]   # optional
+//! ```
+//!
+//! Every key is checked: unknown keys, missing keys, wrong types, non-finite or out-of-range
+//! values are errors that name the file, the line and the key.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{Airfoil, Blade, Helicopter, PointMass, Root, RootKind, Rotor, Section};
+use crate::input::{Checker, InputError, KeyPath, TomlSource};
+use crate::units::{G_M_PER_S2, deg_to_rad};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    units: String,
+    name: String,
+    #[serde(default)]
+    #[allow(dead_code)]
+    description: Option<String>,
+    rotor: RawRotor,
+    #[serde(default)]
+    helicopter: Option<RawHelicopter>,
+    root: RawRoot,
+    airfoil: Vec<RawAirfoil>,
+    blade: Vec<RawBlade>,
+    /// Provenance of a calibration (targets, fitted values, residuals): free-form, kept as
+    /// documentation, ignored by the solver.
+    #[serde(default)]
+    #[allow(dead_code)]
+    calibration: Option<toml::Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRotor {
+    blades: i64,
+    radius_m: f64,
+    rotor_speed_rad_per_s: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHelicopter {
+    gross_mass_kg: f64,
+    cg_m: [f64; 3],
+    flat_plate_area_m2: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRoot {
+    kind: RootKind,
+    flap_hinge_m: f64,
+    lag_hinge_m: f64,
+    flap_spring_n_m_per_rad: f64,
+    lag_spring_n_m_per_rad: f64,
+    precone_deg: f64,
+    lag_damper_n_s_per_m: f64,
+    lag_damper_arm_m: f64,
+    pitch_link_stiffness_n_per_m: f64,
+    pitch_horn_arm_m: f64,
+    delta3_deg: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAirfoil {
+    name: String,
+    lift_slope_per_rad: f64,
+    cl0: f64,
+    cd0: f64,
+    cd1_per_rad: f64,
+    cd2_per_rad2: f64,
+    cm0: f64,
+    cl_max: f64,
+    cl_min: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBlade {
+    #[serde(default)]
+    applies_to: Option<Vec<i64>>,
+    #[serde(default)]
+    scale: Option<RawScale>,
+    /// Factors on the stations with from_r_m <= r_m <= to_r_m (applied after `scale`).
+    #[serde(default)]
+    scale_spans: Vec<RawScaleSpan>,
+    sections: Vec<RawSection>,
+    #[serde(default)]
+    point_masses: Vec<RawPointMass>,
+}
+
+/// Multiplicative calibration factors applied to every station of the table.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawScale {
+    mass: Option<f64>,
+    ei_flap: Option<f64>,
+    ei_lag: Option<f64>,
+    gj: Option<f64>,
+    polar_inertia: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScaleSpan {
+    from_r_m: f64,
+    to_r_m: f64,
+    mass: Option<f64>,
+    ei_flap: Option<f64>,
+    ei_lag: Option<f64>,
+    gj: Option<f64>,
+    polar_inertia: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSection {
+    r_m: f64,
+    mass_kg_per_m: f64,
+    ei_flap_n_m2: f64,
+    ei_lag_n_m2: f64,
+    gj_n_m2: f64,
+    polar_inertia_kg_m: f64,
+    cg_offset_m: f64,
+    ac_offset_m: f64,
+    chord_m: f64,
+    twist_deg: f64,
+    airfoil: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPointMass {
+    r_m: f64,
+    mass_kg: f64,
+    cg_offset_m: f64,
+}
+
+/// Loads and validates a rotor file from disk.
+pub fn load(path: &Path) -> Result<Rotor, InputError> {
+    parse(&TomlSource::read(path)?)
+}
+
+/// Parses and validates rotor text; `file` names it in errors.
+pub fn parse_str(file: &Path, text: &str) -> Result<Rotor, InputError> {
+    parse(&TomlSource::from_text(file, text.to_string()))
+}
+
+/// As [`parse_str`] but ignoring every `[[blade]].scale` (the published table as written):
+/// what a calibration starts from.
+pub fn parse_str_unscaled(file: &Path, text: &str) -> Result<Rotor, InputError> {
+    parse_with(&TomlSource::from_text(file, text.to_string()), false)
+}
+
+fn parse(src: &TomlSource) -> Result<Rotor, InputError> {
+    parse_with(src, true)
+}
+
+fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> {
+    let raw: RawFile = src.deserialize()?;
+    let c = Checker { src };
+    let top = KeyPath::root();
+    if !raw.units.eq_ignore_ascii_case("si") {
+        return Err(src.error(
+            &top.key("units"),
+            format!(
+                "rotor files are SI (keys such as mass_kg_per_m); got units = {:?}",
+                raw.units
+            ),
+        ));
+    }
+
+    // Rotor.
+    let rp = top.key("rotor");
+    let nb = raw.rotor.blades;
+    if !(2..=12).contains(&nb) {
+        return Err(src.error(
+            &rp.key("blades"),
+            format!("number of blades must be 2..12, got {nb}"),
+        ));
+    }
+    let nb = nb as usize;
+    let radius = c.positive(&rp.key("radius_m"), raw.rotor.radius_m)?;
+    let omega = c.positive(
+        &rp.key("rotor_speed_rad_per_s"),
+        raw.rotor.rotor_speed_rad_per_s,
+    )?;
+
+    let helicopter = match &raw.helicopter {
+        None => None,
+        Some(h) => {
+            let hp = top.key("helicopter");
+            let m = c.positive(&hp.key("gross_mass_kg"), h.gross_mass_kg)?;
+            for (i, &x) in h.cg_m.iter().enumerate() {
+                c.finite(&hp.key("cg_m").index(i), x)?;
+            }
+            Some(Helicopter {
+                gross_weight_n: m * G_M_PER_S2,
+                cg_m: h.cg_m,
+                flat_plate_area_m2: c
+                    .non_negative(&hp.key("flat_plate_area_m2"), h.flat_plate_area_m2)?,
+            })
+        }
+    };
+
+    // Root.
+    let root = parse_root(&c, &top.key("root"), &raw.root, radius)?;
+
+    // Airfoils.
+    let mut airfoils = Vec::new();
+    let mut airfoil_index = BTreeMap::new();
+    for (i, a) in raw.airfoil.iter().enumerate() {
+        let ap = top.key("airfoil").index(i);
+        if airfoil_index.insert(a.name.clone(), i).is_some() {
+            return Err(src.error(
+                &ap.key("name"),
+                format!("airfoil {:?} is defined twice", a.name),
+            ));
+        }
+        let cl_max = c.finite(&ap.key("cl_max"), a.cl_max)?;
+        let cl_min = c.finite(&ap.key("cl_min"), a.cl_min)?;
+        if cl_min >= cl_max {
+            return Err(src.error(&ap.key("cl_min"), "cl_min must be below cl_max"));
+        }
+        airfoils.push(Airfoil {
+            name: a.name.clone(),
+            lift_slope_per_rad: c.positive(&ap.key("lift_slope_per_rad"), a.lift_slope_per_rad)?,
+            cl0: c.finite(&ap.key("cl0"), a.cl0)?,
+            cd0: c.non_negative(&ap.key("cd0"), a.cd0)?,
+            cd1_per_rad: c.finite(&ap.key("cd1_per_rad"), a.cd1_per_rad)?,
+            cd2_per_rad2: c.non_negative(&ap.key("cd2_per_rad2"), a.cd2_per_rad2)?,
+            cm0: c.finite(&ap.key("cm0"), a.cm0)?,
+            cl_max,
+            cl_min,
+        });
+    }
+    if airfoils.is_empty() {
+        return Err(src.error(&top.key("airfoil"), "at least one [[airfoil]] is required"));
+    }
+
+    // Blades.
+    let mut blades: Vec<Option<Blade>> = vec![None; nb];
+    if raw.blade.is_empty() {
+        return Err(src.error(&top.key("blade"), "at least one [[blade]] is required"));
+    }
+    for (bi, rb) in raw.blade.iter().enumerate() {
+        let bp = top.key("blade").index(bi);
+        let targets: Vec<usize> = match &rb.applies_to {
+            None if raw.blade.len() == 1 => (1..=nb).collect(),
+            None => {
+                return Err(src.error(
+                    &bp.key("applies_to"),
+                    "with several [[blade]] entries each needs applies_to = [blade numbers]",
+                ));
+            }
+            Some(list) => {
+                let mut v = Vec::new();
+                for (j, &k) in list.iter().enumerate() {
+                    if k < 1 || k as usize > nb {
+                        return Err(src.error(
+                            &bp.key("applies_to").index(j),
+                            format!("blade {k} does not exist on a {nb}-bladed rotor (1..={nb})"),
+                        ));
+                    }
+                    v.push(k as usize);
+                }
+                v
+            }
+        };
+        let blade = parse_blade(&c, &bp, rb, &airfoil_index, &root, radius, apply_scale)?;
+        for k in targets {
+            if blades[k - 1].is_some() {
+                return Err(src.error(
+                    &bp.key("applies_to"),
+                    format!("blade {k} is described by more than one [[blade]] entry"),
+                ));
+            }
+            blades[k - 1] = Some(blade.clone());
+        }
+    }
+    let mut out = Vec::with_capacity(nb);
+    for (k, b) in blades.into_iter().enumerate() {
+        match b {
+            Some(b) => out.push(b),
+            None => {
+                return Err(src.error(
+                    &top.key("blade"),
+                    format!("blade {} is not described by any [[blade]] entry", k + 1),
+                ));
+            }
+        }
+    }
+
+    Ok(Rotor {
+        name: raw.name,
+        radius_m: radius,
+        omega_rad_s: omega,
+        blades: out,
+        airfoils,
+        helicopter,
+    })
+}
+
+fn parse_root(c: &Checker, p: &KeyPath, r: &RawRoot, radius: f64) -> Result<Root, InputError> {
+    let src = c.src;
+    let flap = c.non_negative(&p.key("flap_hinge_m"), r.flap_hinge_m)?;
+    let lag = c.non_negative(&p.key("lag_hinge_m"), r.lag_hinge_m)?;
+    for (key, e) in [("flap_hinge_m", flap), ("lag_hinge_m", lag)] {
+        if e >= radius {
+            return Err(src.error(
+                &p.key(key),
+                format!("hinge offset {e} m is beyond the tip (rotor.radius_m = {radius} m)"),
+            ));
+        }
+        if e >= 0.5 * radius {
+            return Err(src.error(
+                &p.key(key),
+                format!("hinge offset {e} m is more than half the radius ({radius} m)"),
+            ));
+        }
+    }
+    Ok(Root {
+        kind: r.kind,
+        flap_hinge_m: flap,
+        lag_hinge_m: lag,
+        flap_spring_n_m_per_rad: c
+            .non_negative(&p.key("flap_spring_n_m_per_rad"), r.flap_spring_n_m_per_rad)?,
+        lag_spring_n_m_per_rad: c
+            .non_negative(&p.key("lag_spring_n_m_per_rad"), r.lag_spring_n_m_per_rad)?,
+        precone_rad: deg_to_rad(c.in_range(&p.key("precone_deg"), r.precone_deg, -10.0, 10.0)?),
+        lag_damper_n_s_per_m: c
+            .non_negative(&p.key("lag_damper_n_s_per_m"), r.lag_damper_n_s_per_m)?,
+        lag_damper_arm_m: c.non_negative(&p.key("lag_damper_arm_m"), r.lag_damper_arm_m)?,
+        pitch_link_stiffness_n_per_m: c.non_negative(
+            &p.key("pitch_link_stiffness_n_per_m"),
+            r.pitch_link_stiffness_n_per_m,
+        )?,
+        pitch_horn_arm_m: c.non_negative(&p.key("pitch_horn_arm_m"), r.pitch_horn_arm_m)?,
+        delta3_rad: deg_to_rad(c.in_range(&p.key("delta3_deg"), r.delta3_deg, -60.0, 60.0)?),
+    })
+}
+
+fn parse_blade(
+    c: &Checker,
+    bp: &KeyPath,
+    rb: &RawBlade,
+    airfoil_index: &BTreeMap<String, usize>,
+    root: &Root,
+    radius: f64,
+    apply_scale: bool,
+) -> Result<Blade, InputError> {
+    let src = c.src;
+    let sp = bp.key("scale");
+    let scale = rb.scale.as_ref().filter(|_| apply_scale);
+    let factor = |key: &str, v: Option<f64>| -> Result<f64, InputError> {
+        match v {
+            None => Ok(1.0),
+            Some(x) => c.positive(&sp.key(key), x),
+        }
+    };
+    let s_mass = factor("mass", scale.and_then(|s| s.mass))?;
+    let s_eif = factor("ei_flap", scale.and_then(|s| s.ei_flap))?;
+    let s_eil = factor("ei_lag", scale.and_then(|s| s.ei_lag))?;
+    let s_gj = factor("gj", scale.and_then(|s| s.gj))?;
+    let s_ip = factor("polar_inertia", scale.and_then(|s| s.polar_inertia))?;
+
+    if rb.sections.len() < 2 {
+        return Err(src.error(
+            &bp.key("sections"),
+            "at least two sections (root and tip) are required",
+        ));
+    }
+    let mut sections = Vec::with_capacity(rb.sections.len());
+    let mut prev_r = f64::NEG_INFINITY;
+    for (i, s) in rb.sections.iter().enumerate() {
+        let p = bp.key("sections").index(i);
+        let r = c.non_negative(&p.key("r_m"), s.r_m)?;
+        if r <= prev_r {
+            return Err(src.error(
+                &p.key("r_m"),
+                format!("stations must be strictly increasing: r_m = {r} follows {prev_r}"),
+            ));
+        }
+        prev_r = r;
+        let airfoil = *airfoil_index.get(&s.airfoil).ok_or_else(|| {
+            src.error(
+                &p.key("airfoil"),
+                format!(
+                    "unknown airfoil {:?} (defined: {})",
+                    s.airfoil,
+                    airfoil_index.keys().cloned().collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?;
+        sections.push(Section {
+            r_m: r,
+            mass_kg_per_m: s_mass * c.positive(&p.key("mass_kg_per_m"), s.mass_kg_per_m)?,
+            ei_flap_n_m2: s_eif * c.positive(&p.key("ei_flap_n_m2"), s.ei_flap_n_m2)?,
+            ei_lag_n_m2: s_eil * c.positive(&p.key("ei_lag_n_m2"), s.ei_lag_n_m2)?,
+            gj_n_m2: s_gj * c.positive(&p.key("gj_n_m2"), s.gj_n_m2)?,
+            polar_inertia_kg_m: s_ip
+                * c.positive(&p.key("polar_inertia_kg_m"), s.polar_inertia_kg_m)?,
+            cg_offset_m: c.finite(&p.key("cg_offset_m"), s.cg_offset_m)?,
+            ac_offset_m: c.finite(&p.key("ac_offset_m"), s.ac_offset_m)?,
+            chord_m: c.positive(&p.key("chord_m"), s.chord_m)?,
+            twist_rad: deg_to_rad(c.in_range(&p.key("twist_deg"), s.twist_deg, -45.0, 45.0)?),
+            airfoil,
+        });
+    }
+    if apply_scale {
+        for (j, span) in rb.scale_spans.iter().enumerate() {
+            let p = bp.key("scale_spans").index(j);
+            let lo = c.finite(&p.key("from_r_m"), span.from_r_m)?;
+            let hi = c.finite(&p.key("to_r_m"), span.to_r_m)?;
+            if hi < lo {
+                return Err(src.error(&p.key("to_r_m"), "to_r_m must not be below from_r_m"));
+            }
+            let f = span;
+            let get = |key: &str, v: Option<f64>| -> Result<f64, InputError> {
+                v.map_or(Ok(1.0), |x| c.positive(&p.key(key), x))
+            };
+            let (fm, fef, fel, fgj, fip) = (
+                get("mass", f.mass)?,
+                get("ei_flap", f.ei_flap)?,
+                get("ei_lag", f.ei_lag)?,
+                get("gj", f.gj)?,
+                get("polar_inertia", f.polar_inertia)?,
+            );
+            for s in sections.iter_mut().filter(|s| s.r_m >= lo && s.r_m <= hi) {
+                s.mass_kg_per_m *= fm;
+                s.ei_flap_n_m2 *= fef;
+                s.ei_lag_n_m2 *= fel;
+                s.gj_n_m2 *= fgj;
+                s.polar_inertia_kg_m *= fip;
+            }
+        }
+    }
+    let first = sections[0].r_m;
+    let last = sections[sections.len() - 1].r_m;
+    let start = root.beam_start_m();
+    if first > start + 1e-6 {
+        return Err(src.error(
+            &bp.key("sections").index(0).key("r_m"),
+            format!(
+                "the first station ({first} m) must be at or inboard of the blade root/hinge ({start} m)"
+            ),
+        ));
+    }
+    if (last - radius).abs() > 1e-6 * radius {
+        return Err(src.error(
+            &bp.key("sections")
+                .index(sections.len() - 1)
+                .key("r_m"),
+            format!("the last station ({last} m) must be the tip (rotor.radius_m = {radius} m)"),
+        ));
+    }
+    let mut point_masses = Vec::new();
+    for (i, pm) in rb.point_masses.iter().enumerate() {
+        let p = bp.key("point_masses").index(i);
+        let r = c.in_range(&p.key("r_m"), pm.r_m, start, radius)?;
+        point_masses.push(PointMass {
+            r_m: r,
+            mass_kg: c.finite(&p.key("mass_kg"), pm.mass_kg)?,
+            cg_offset_m: c.finite(&p.key("cg_offset_m"), pm.cg_offset_m)?,
+        });
+    }
+    let blade = Blade {
+        sections,
+        point_masses,
+        root: root.clone(),
+    };
+    if blade.mass_kg() <= 0.0 {
+        return Err(src.error(&bp.key("point_masses"), "the blade mass must be positive"));
+    }
+    Ok(blade)
+}

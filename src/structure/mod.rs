@@ -1,0 +1,21 @@
+//! Blade structural dynamics: rotating-beam finite elements and rotating natural modes.
+//!
+//! [`beam`] assembles mass, stiffness and damping matrices of one blade; [`modes`] solves the
+//! generalized eigenproblem and labels the modes; [`shape`] holds the element shape functions.
+//! Pure numerics: no I/O, no printing.
+
+pub mod beam;
+pub mod modes;
+pub mod shape;
+
+pub use beam::{BeamOptions, DEFAULT_ELEMENTS, Mesh};
+pub use modes::{BladeModes, Mode, ModeKind, ModeOptions, blade_modes, fan_plot};
+
+/// Errors of the structural solver.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum StructureError {
+    #[error("the blade mass matrix is not positive definite (a negative or zero local mass?)")]
+    MassNotPositiveDefinite,
+    #[error("eigen solver failed: {0}")]
+    Eigen(String),
+}
