@@ -18,7 +18,12 @@ fn main() -> anyhow::Result<()> {
     let (targets, params): (&[_], &[Param]) = match name.as_str() {
         "sh60" => (
             &SH60_TARGETS,
-            &[Param::EiFlap, Param::MassInboard, Param::EiLag, Param::PitchLink],
+            &[
+                Param::EiFlap,
+                Param::MassInboard,
+                Param::EiLag,
+                Param::PitchLink,
+            ],
         ),
         _ => (
             &S76_TARGETS,
@@ -41,7 +46,10 @@ fn main() -> anyhow::Result<()> {
         "pitch_link_stiffness_n_per_m = {:.6e}",
         blade.root.pitch_link_stiffness_n_per_m * f.factors.pitch_link
     );
-    println!("iterations {} rms relative residual {:.3e}", f.iterations, f.rms);
+    println!(
+        "iterations {} rms relative residual {:.3e}",
+        f.iterations, f.rms
+    );
     for (t, a) in targets.iter().zip(&f.achieved) {
         println!(
             "{:>8} {}: target {:.3} achieved {:.4} residual {:+.2} %",

@@ -34,6 +34,9 @@ pub const BALANCE_STATION_M: f64 = 41.5 * M_PER_IN;
 /// Trim-mass element of seed 000: centre and length as fractions of the radius.
 pub const TRIM_MASS_CENTRE_R: f64 = 0.94;
 pub const TRIM_MASS_LENGTH_R: f64 = 0.01;
+/// Control-system stiffness reduction that takes the SH-60 preset's first torsion frequency from
+/// 4.29 to 4.00 /rev (seed 000's damaged pitch control; found by bisection, checked by a test).
+pub const SEED000_PITCH_CONTROL_PCT: f64 = 38.0;
 /// Default station and length of a local stiffness loss, fractions of the radius.
 pub const STIFFNESS_LOSS_CENTRE_R: f64 = 0.5;
 pub const STIFFNESS_LOSS_LENGTH_R: f64 = 0.02;
@@ -266,6 +269,12 @@ pub enum FaultError {
         r_m: f64,
         start: f64,
         tip: f64,
+    },
+    #[error("{fault}: blade {blade} does not exist on a {blades}-bladed rotor")]
+    NoSuchBlade {
+        fault: String,
+        blade: usize,
+        blades: usize,
     },
     #[error("{fault}: leaves a non-positive mass on the blade")]
     NegativeMass { fault: String },

@@ -177,14 +177,12 @@ impl TomlSource {
                     t.get(k).map(Node::Item)
                 }
                 (Node::Item(toml_edit::Item::Value(toml_edit::Value::Array(a))), Seg::Index(i))
-                | (Node::Value(toml_edit::Value::Array(a)), Seg::Index(i)) => {
-                    a.get(*i).map(|v| {
-                        if let Some(span) = v.span() {
-                            best = Some(span.start);
-                        }
-                        Node::Value(v)
-                    })
-                }
+                | (Node::Value(toml_edit::Value::Array(a)), Seg::Index(i)) => a.get(*i).map(|v| {
+                    if let Some(span) = v.span() {
+                        best = Some(span.start);
+                    }
+                    Node::Value(v)
+                }),
                 _ => None,
             };
             match next {
@@ -222,7 +220,9 @@ impl Checker<'_> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.src.error(path, format!("must be a finite number, got {v}")))
+            Err(self
+                .src
+                .error(path, format!("must be a finite number, got {v}")))
         }
     }
     pub fn positive(&self, path: &KeyPath, v: f64) -> Result<f64, InputError> {
@@ -238,7 +238,9 @@ impl Checker<'_> {
         if v >= 0.0 {
             Ok(v)
         } else {
-            Err(self.src.error(path, format!("must not be negative, got {v}")))
+            Err(self
+                .src
+                .error(path, format!("must not be negative, got {v}")))
         }
     }
     pub fn in_range(&self, path: &KeyPath, v: f64, lo: f64, hi: f64) -> Result<f64, InputError> {
@@ -264,7 +266,10 @@ mod tests {
         let src = TomlSource::from_text(Path::new("f.toml"), DOC.to_string());
         let p = KeyPath::root().key("t").key("rows").index(1).key("m");
         assert_eq!(src.line_of_path(&p), Some(6));
-        assert_eq!(src.line_of_path(&KeyPath::root().key("t").key("x")), Some(3));
+        assert_eq!(
+            src.line_of_path(&KeyPath::root().key("t").key("x")),
+            Some(3)
+        );
         let p = KeyPath::root().key("arr").index(1).key("k");
         assert_eq!(src.line_of_path(&p), Some(11));
         // A missing leaf points at its deepest existing parent.

@@ -23,7 +23,14 @@
 //! - [`fault`]: the fault catalogue, parsed from `KIND:VALUE[UNIT]`, applied to one blade.
 //! - [`plot`]: small SVG line plots (fan plots).
 //! - [`input`]: TOML reading with file, line and key in every error.
+//! - [`atomic`]: atomic file writes.
+//! - [`cli`]: the command line, the only layer that prints.
 
+// Index loops read like the formulas they implement in the numerical kernels.
+#![allow(clippy::needless_range_loop)]
+
+pub mod atomic;
+pub mod cli;
 pub mod fault;
 pub mod input;
 pub mod plot;

@@ -1,1 +1,198 @@
-//! placeholder
+//! `rotorfault modes` through the real binary: output formats and bad input.
+
+use std::path::Path;
+
+use rotorfault::rotor::presets::S76_TOML;
+
+use crate::util::{run, tempdir};
+
+/// Writes `text` as a rotor file and returns its path.
+fn write_rotor(dir: &Path, text: &str) -> String {
+    let p = dir.join("rotor.toml");
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+/// 1-based line of the first occurrence of `needle` in `text`.
+fn line_of(text: &str, needle: &str) -> usize {
+    let off = text.find(needle).expect("needle in text");
+    text[..off].matches('\n').count() + 1
+}
+
+/// Runs `modes --rotor FILE` on a broken file and checks exit 2, file, line, key, no panic.
+fn expect_rotor_error(text: &str, line: usize, key: &str) {
+    let dir = tempdir();
+    let path = write_rotor(dir.path(), text);
+    let out = run(&["modes", "--rotor", &path]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{path}:{line}:")),
+        "want {path}:{line}: in {stderr}"
+    );
+    assert!(stderr.contains(key), "want key {key} in {stderr}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn missing_key() {
+    let text = S76_TOML.replacen("chord_m = 0.3937, ", "", 1);
+    let line = line_of(&text, "{ r_m = 0.2548");
+    expect_rotor_error(&text, line, "chord_m");
+}
+
+#[test]
+fn unknown_key() {
+    let text = S76_TOML.replacen(
+        "radius_m = 6.7056",
+        "radius_m = 6.7056\ncolour = \"red\"",
+        1,
+    );
+    expect_rotor_error(&text, line_of(&text, "colour"), "colour");
+}
+
+#[test]
+fn negative_mass() {
+    let text = S76_TOML.replacen("mass_kg_per_m = 5.78", "mass_kg_per_m = -5.78", 1);
+    let line = line_of(&text, "-5.78");
+    expect_rotor_error(&text, line, "blade[0].sections[0].mass_kg_per_m");
+}
+
+#[test]
+fn nan_in_a_rotor_file() {
+    let text = S76_TOML.replacen("gj_n_m2 = 4.44e4", "gj_n_m2 = nan", 2);
+    let line = line_of(&text, "nan");
+    expect_rotor_error(&text, line, "blade[0].sections[0].gj_n_m2");
+}
+
+#[test]
+fn stations_out_of_order() {
+    // Move the 0.5 R station (3.3528 m) outboard of the 0.7 R one.
+    let text = S76_TOML.replacen("r_m = 3.3528", "r_m = 5.0", 1);
+    let line = line_of(&text, "r_m = 4.6939");
+    expect_rotor_error(&text, line, "blade[0].sections[3].r_m");
+}
+
+#[test]
+fn hinge_offset_beyond_the_tip() {
+    let text = S76_TOML.replacen("flap_hinge_m = 0.2548", "flap_hinge_m = 9.0", 1);
+    expect_rotor_error(&text, line_of(&text, "flap_hinge_m"), "root.flap_hinge_m");
+}
+
+#[test]
+fn fault_on_a_missing_blade() {
+    let out = run(&[
+        "modes",
+        "--rotor",
+        "sh60",
+        "--fault",
+        "moisture:2%",
+        "--blade",
+        "5",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr.contains("--blade 5") && stderr.contains("4 blades"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"));
+}
+
+#[test]
+fn bad_fault_text_and_unknown_preset() {
+    for (args, want) in [
+        (
+            vec!["modes", "--fault", "humidity:3%"],
+            "unknown fault kind",
+        ),
+        (vec!["modes", "--fault", "moisture:3lb"], "takes %"),
+        (
+            vec!["modes", "--rotor", "nope.toml"],
+            "nope.toml: cannot read",
+        ),
+        (vec!["modes", "--modes", "0"], "--modes"),
+        (vec!["modes", "--blade", "2"], "--blade"),
+    ] {
+        let out = run(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(want), "{args:?}: want {want} in {stderr}");
+        assert!(!stderr.contains("panicked"));
+    }
+}
+
+#[test]
+fn json_output_has_modes_and_blades() {
+    let out = run(&[
+        "modes",
+        "--rotor",
+        "sh60",
+        "--fault",
+        "moisture:2.74%",
+        "--blade",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 9);
+    assert_eq!(modes[0]["kind"], "lag");
+    assert!((modes[0]["per_rev"].as_f64().unwrap() - 0.271).abs() < 0.003);
+    let hz = modes[1]["hz"].as_f64().unwrap();
+    let per_rev = modes[1]["per_rev"].as_f64().unwrap();
+    let omega = v["rotor_speed_rad_per_s"].as_f64().unwrap();
+    assert!((hz - per_rev * omega / (2.0 * std::f64::consts::PI)).abs() < 1e-9);
+    let blades = v["blades"].as_array().unwrap();
+    assert_eq!(blades.len(), 4);
+    assert_eq!(blades[0]["faults"][0], "moisture:2.74%");
+    // The damaged blade's third mode is lower than the reference's.
+    let d = blades[0]["modes"][2]["per_rev"].as_f64().unwrap();
+    assert!(d < modes[2]["per_rev"].as_f64().unwrap());
+    // Blades identical without faults: no blades array.
+    let out = run(&["modes", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v.get("blades").is_none());
+    assert!((v["properties"]["lock_number"].as_f64().unwrap() - 7.75).abs() < 0.05);
+}
+
+#[test]
+fn csv_output_and_fan_plot() {
+    let dir = tempdir();
+    let svg = dir.path().join("fan.svg");
+    let out = run(&[
+        "modes",
+        "--rotor",
+        "s76",
+        "--format",
+        "csv",
+        "--fan-plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "blade,faults,mode,kind,hz,per_rev,energy_flap,energy_lag,energy_torsion"
+    );
+    assert_eq!(lines.count(), 9);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.starts_with("<svg") && s.contains("8/rev") && s.contains("torsion 1"));
+    // Only the SVG is left in the directory (atomic write, no staging file).
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn help_lists_exit_codes_and_conventions() {
+    let out = run(&["--help"]);
+    assert_eq!(out.status.code(), Some(0));
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("Exit codes") && s.contains("psi = 0 with blade 1 over the tail"));
+    let out = run(&["modes", "--help"]);
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("--fan-plot") && s.contains("KIND:SEVERITY"));
+}

@@ -74,19 +74,28 @@ fn spinning_cable_limit() {
 #[test]
 fn rigid_articulated_blade_sh60_offset() {
     // nu_flap^2 = 1 + 1.5 e/(1-e), nu_lag^2 = 1.5 e/(1-e): e/R = 0.0466 gives 1.0360 and
-    // 0.2708 (REFERENCES.md section 1), to 0.1 %. A stiff blade (S = 1) is effectively rigid.
+    // 0.2708 (REFERENCES.md section 1), to 0.1 %. A stiff blade (S = EI/(m W^2 R^4) = 10) is
+    // rigid to about 1e-6 (the elastic correction falls as 1/S: 1e-3 at S = 0.01).
     let e = 0.0466;
-    let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 1e3, None, 1e5);
+    let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 10.0, None, 1e3);
     let m = modes(&b, 1.0, MESH, 6);
     let flap = of_kind(&m, ModeKind::Flap);
     let lag = of_kind(&m, ModeKind::Lag);
     assert!(rel(flap[0], 1.0360) < 1e-3, "flap {}", flap[0]);
     assert!(rel(lag[0], 0.2708) < 1e-3, "lag {}", lag[0]);
-    // And the exact closed forms to 1e-6.
+    // And the exact closed forms to 1e-5, from below (Rayleigh: the rigid shape is admissible).
     let nf = (1.0 + 1.5 * e / (1.0 - e)).sqrt();
     let nl = (1.5 * e / (1.0 - e)).sqrt();
-    assert!(rel(lag[0], nl) < 1e-6, "lag {} vs {nl}", lag[0]);
-    assert!(rel(flap[0], nf) < 1e-6, "flap {} vs {nf}", flap[0]);
+    assert!(
+        rel(lag[0], nl) < 1e-5 && lag[0] <= nl * (1.0 + 1e-12),
+        "lag {} vs {nl}",
+        lag[0]
+    );
+    assert!(
+        rel(flap[0], nf) < 1e-5 && flap[0] <= nf * (1.0 + 1e-12),
+        "flap {} vs {nf}",
+        flap[0]
+    );
 }
 
 #[test]

@@ -1,1 +1,271 @@
+//! Small self-contained SVG line plots (fan plots, trends against speed).
+//!
+//! The output is plain SVG 1.1 text with no fonts or scripts to fetch, so it renders the same in
+//! a browser, an image viewer or a Markdown preview. Pure: builds a `String`; writing the file
+//! is the caller's business.
 
+use std::fmt::Write as _;
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// Solid line with round markers at the points.
+    LineMarkers,
+    /// Thin dashed grey line (reference lines such as n/rev rays).
+    Reference,
+}
+
+/// One series of (x, y) points.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    pub style: Style,
+    /// CSS colour; `None` picks from the palette.
+    pub color: Option<String>,
+}
+
+/// A line plot.
+#[derive(Clone, Debug)]
+pub struct LinePlot {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub x_range: (f64, f64),
+    pub y_range: (f64, f64),
+    pub series: Vec<Series>,
+    /// Text labels placed at data coordinates (e.g. "4/rev" at the end of a ray).
+    pub annotations: Vec<(f64, f64, String)>,
+}
+
+const PALETTE: [&str; 12] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
+    "#bcbd22", "#7f7f7f", "#393b79", "#ad494a",
+];
+
+const W: f64 = 720.0;
+const H: f64 = 520.0;
+const ML: f64 = 70.0;
+const MR: f64 = 170.0;
+const MT: f64 = 40.0;
+const MB: f64 = 55.0;
+
+/// "Nice" tick spacing for a range, about `n` ticks.
+fn tick_step(lo: f64, hi: f64, n: f64) -> f64 {
+    let raw = ((hi - lo) / n).abs().max(f64::MIN_POSITIVE);
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let nice = if f < 1.5 {
+        1.0
+    } else if f < 3.0 {
+        2.0
+    } else if f < 7.0 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * mag
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn fmt_tick(v: f64, step: f64) -> String {
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
+    format!("{v:.decimals$}")
+}
+
+impl LinePlot {
+    /// Renders the plot as an SVG document.
+    pub fn to_svg(&self) -> String {
+        let (x0, x1) = self.x_range;
+        let (y0, y1) = self.y_range;
+        let pw = W - ML - MR;
+        let ph = H - MT - MB;
+        let sx = |x: f64| ML + (x - x0) / (x1 - x0) * pw;
+        let sy = |y: f64| MT + ph - (y - y0) / (y1 - y0) * ph;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="Helvetica, Arial, sans-serif" font-size="12">"#
+        );
+        let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{}</text>"#,
+            ML + pw / 2.0,
+            esc(&self.title)
+        );
+        // Grid and ticks.
+        let xs = tick_step(x0, x1, 8.0);
+        let ys = tick_step(y0, y1, 8.0);
+        let mut t = (x0 / xs).ceil() * xs;
+        while t <= x1 + 1e-9 * xs {
+            let px = sx(t);
+            let _ = writeln!(
+                s,
+                "<line x1=\"{px:.1}\" y1=\"{MT}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"#eee\"/>\
+                 <text x=\"{px:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+                MT + ph,
+                MT + ph + 16.0,
+                fmt_tick(t, xs)
+            );
+            t += xs;
+        }
+        let mut t = (y0 / ys).ceil() * ys;
+        while t <= y1 + 1e-9 * ys {
+            let py = sy(t);
+            let _ = writeln!(
+                s,
+                "<line x1=\"{ML}\" y1=\"{py:.1}\" x2=\"{:.1}\" y2=\"{py:.1}\" stroke=\"#eee\"/>\
+                 <text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+                ML + pw,
+                ML - 6.0,
+                py + 4.0,
+                fmt_tick(t, ys)
+            );
+            t += ys;
+        }
+        let _ = writeln!(
+            s,
+            r#"<rect x="{ML}" y="{MT}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            ML + pw / 2.0,
+            H - 15.0,
+            esc(&self.x_label)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
+            MT + ph / 2.0,
+            MT + ph / 2.0,
+            esc(&self.y_label)
+        );
+        // Clip series to the plot area.
+        let _ = writeln!(
+            s,
+            r#"<defs><clipPath id="area"><rect x="{ML}" y="{MT}" width="{pw}" height="{ph}"/></clipPath></defs><g clip-path="url(#area)">"#
+        );
+        let mut legend = Vec::new();
+        let mut ci = 0;
+        for ser in &self.series {
+            if ser.points.is_empty() {
+                continue;
+            }
+            let color = match (&ser.color, ser.style) {
+                (Some(c), _) => c.clone(),
+                (None, Style::Reference) => "#999".to_string(),
+                (None, Style::LineMarkers) => {
+                    ci += 1;
+                    PALETTE[(ci - 1) % PALETTE.len()].to_string()
+                }
+            };
+            let pts: Vec<String> = ser
+                .points
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .map(|&(x, y)| format!("{:.1},{:.1}", sx(x), sy(y)))
+                .collect();
+            match ser.style {
+                Style::Reference => {
+                    let _ = writeln!(
+                        s,
+                        r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="1" stroke-dasharray="4 3"/>"#,
+                        pts.join(" ")
+                    );
+                }
+                Style::LineMarkers => {
+                    let _ = writeln!(
+                        s,
+                        r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="1.8"/>"#,
+                        pts.join(" ")
+                    );
+                    for p in &pts {
+                        let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
+                        let _ =
+                            writeln!(s, r#"<circle cx="{x}" cy="{y}" r="2.5" fill="{color}"/>"#);
+                    }
+                    legend.push((ser.name.clone(), color));
+                }
+            }
+        }
+        let _ = writeln!(s, "</g>");
+        for (x, y, text) in &self.annotations {
+            if *x >= x0 && *x <= x1 && *y >= y0 && *y <= y1 {
+                let _ = writeln!(
+                    s,
+                    "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#666\" font-size=\"10\">{}</text>",
+                    sx(*x) + 3.0,
+                    sy(*y) - 3.0,
+                    esc(text)
+                );
+            }
+        }
+        for (i, (name, color)) in legend.iter().enumerate() {
+            let y = MT + 10.0 + 18.0 * i as f64;
+            let x = ML + pw + 12.0;
+            let _ = writeln!(
+                s,
+                r#"<line x1="{x}" y1="{y}" x2="{}" y2="{y}" stroke="{color}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#,
+                x + 18.0,
+                x + 24.0,
+                y + 4.0,
+                esc(name)
+            );
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_well_formed_svg() {
+        let p = LinePlot {
+            title: "t <1>".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_range: (0.0, 1.2),
+            y_range: (0.0, 8.0),
+            series: vec![
+                Series {
+                    name: "a".into(),
+                    points: vec![(0.0, 0.0), (1.0, 1.0)],
+                    style: Style::LineMarkers,
+                    color: None,
+                },
+                Series {
+                    name: "1/rev".into(),
+                    points: vec![(0.0, 0.0), (1.2, 1.2)],
+                    style: Style::Reference,
+                    color: None,
+                },
+            ],
+            annotations: vec![(1.2, 1.2, "1/rev".into())],
+        };
+        let svg = p.to_svg();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        assert!(svg.contains("t &lt;1&gt;"));
+        assert_eq!(svg.matches("<polyline").count(), 2);
+    }
+
+    #[test]
+    fn tick_steps_are_nice() {
+        assert_eq!(tick_step(0.0, 8.0, 8.0), 1.0);
+        assert_eq!(tick_step(0.0, 1.2, 8.0), 0.2);
+        assert_eq!(tick_step(0.0, 100.0, 8.0), 10.0);
+    }
+}

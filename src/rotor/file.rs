@@ -503,9 +503,7 @@ fn parse_blade(
     }
     if (last - radius).abs() > 1e-6 * radius {
         return Err(src.error(
-            &bp.key("sections")
-                .index(sections.len() - 1)
-                .key("r_m"),
+            &bp.key("sections").index(sections.len() - 1).key("r_m"),
             format!("the last station ({last} m) must be the tip (rotor.radius_m = {radius} m)"),
         ));
     }

@@ -318,6 +318,26 @@ impl Rotor {
         self.num_blades() as f64 * c / (std::f64::consts::PI * self.radius_m)
     }
 
+    /// The rotor with faults applied, each `(fault, blade)` with 1-based blade numbers. Faults
+    /// on the same blade apply in order.
+    pub fn with_faults(
+        &self,
+        faults: &[(crate::fault::Fault, usize)],
+    ) -> Result<Rotor, crate::fault::FaultError> {
+        let mut r = self.clone();
+        for (f, k) in faults {
+            if *k < 1 || *k > r.blades.len() {
+                return Err(crate::fault::FaultError::NoSuchBlade {
+                    fault: f.to_string(),
+                    blade: *k,
+                    blades: r.blades.len(),
+                });
+            }
+            r.blades[k - 1] = f.apply(&r.blades[k - 1], r.radius_m)?;
+        }
+        Ok(r)
+    }
+
     /// True when all blades have the same description.
     pub fn blades_identical(&self) -> bool {
         self.blades.windows(2).all(|w| w[0] == w[1])

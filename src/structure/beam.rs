@@ -10,17 +10,19 @@
 //! twist, c = cos theta, s = sin theta, e_g the chordwise CG offset, I_p the polar mass moment
 //! about the elastic axis):
 //!
-//! - strain and centrifugal energy 2U =
-//!   (EI_f c^2 + EI_l s^2) w''^2 + (EI_f s^2 + EI_l c^2) v''^2 + 2 (EI_l - EI_f) s c v'' w''
-//!   + GJ phi'^2 + T (w'^2 + v'^2) - m Omega^2 v^2 + Omega^2 I_p cos(2 theta) phi^2
-//!   + 2 m Omega^2 x e_g (c w' - s v') phi + 2 m Omega^2 e_g s v phi,
-//!   the last three being the torsional propeller moment (thin section) and the moments of the
-//!   centrifugal force acting at the offset mass centre;
-//! - kinetic energy 2T = m (w_dot^2 + v_dot^2) + 2 m e_g (c w_dot - s v_dot) phi_dot
-//!   + I_p phi_dot^2;
-//! - root: flap and lag hinge springs on the slopes at the hinges, and the control-system
-//!   (pitch link times horn arm squared) torsion spring on phi_root + tan(delta3) w'_hinge;
-//!   the lag damper is a viscous term on the lag slope at the lag hinge (damping matrix only).
+//! ```text
+//! 2U = (EI_f c^2 + EI_l s^2) w''^2 + (EI_f s^2 + EI_l c^2) v''^2 + 2 (EI_l - EI_f) s c v'' w''
+//!      + GJ phi'^2 + T (w'^2 + v'^2) - m Omega^2 v^2
+//!      + Omega^2 I_p cos(2 theta) phi^2                       (torsional propeller moment)
+//!      + 2 m Omega^2 x e_g (c w' - s v') phi + 2 m Omega^2 e_g s v phi
+//!                                    (centrifugal force acting at the offset mass centre)
+//! 2T = m (w_dot^2 + v_dot^2) + 2 m e_g (c w_dot - s v_dot) phi_dot + I_p phi_dot^2
+//! ```
+//!
+//! At the root: flap and lag hinge springs on the slopes at the hinges, and the control-system
+//! torsion spring (pitch-link stiffness times horn arm squared) on phi_root + tan(delta3)
+//! w'_hinge; the lag damper is a viscous term on the lag slope at the lag hinge (damping
+//! matrix only).
 //!
 //! Coriolis (gyroscopic) coupling is not part of the rotating natural modes (it is added in the
 //! response equations). Integration is 4-point Gauss on every sub-interval between property
@@ -44,9 +46,7 @@ impl Mesh {
     pub fn uniform(blade: &Blade, n: usize) -> Self {
         let (a, b) = (blade.root.beam_start_m(), blade.tip_m());
         let n = n.max(1);
-        let mut nodes: Vec<f64> = (0..=n)
-            .map(|i| a + (b - a) * i as f64 / n as f64)
-            .collect();
+        let mut nodes: Vec<f64> = (0..=n).map(|i| a + (b - a) * i as f64 / n as f64).collect();
         for h in [blade.root.flap_hinge_m, blade.root.lag_hinge_m] {
             if nodes.iter().all(|&x| (x - h).abs() > 1e-9 * b) {
                 nodes.push(h);
@@ -200,8 +200,7 @@ impl<'a> Tension<'a> {
         let mut acc = vec![(s[s.len() - 1].r_m, 0.0)];
         for k in (0..s.len() - 1).rev() {
             let (a, b) = (s[k].r_m, s[k + 1].r_m);
-            let seg =
-                crate::rotor::gauss_integrate(a, b, |r| blade.at(r).mass_kg_per_m * r);
+            let seg = crate::rotor::gauss_integrate(a, b, |r| blade.at(r).mass_kg_per_m * r);
             let prev = acc[acc.len() - 1].1;
             acc.push((a, prev + seg));
         }
@@ -432,11 +431,7 @@ fn add_point(
             me[4 + a][8 + b] += mv;
             me[8 + b][4 + a] += mv;
             let kw = wq * p.m * om2 * p.x * p.eg * c * hb.d1[a] * lt.n[b];
-            let kv = wq
-                * p.m
-                * om2
-                * p.eg
-                * (s * hb.n[a] * lt.n[b] - p.x * s * hb.d1[a] * lt.n[b]);
+            let kv = wq * p.m * om2 * p.eg * (s * hb.n[a] * lt.n[b] - p.x * s * hb.d1[a] * lt.n[b]);
             ke[a][8 + b] += kw;
             ke[8 + b][a] += kw;
             ke[4 + a][8 + b] += kv;

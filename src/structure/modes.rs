@@ -6,12 +6,12 @@
 
 use faer::{Mat, Side};
 
-use super::beam::{BeamMatrices, BeamOptions, DofKind, assemble};
 use super::StructureError;
+use super::beam::{BeamMatrices, BeamOptions, DofKind, assemble};
 use crate::rotor::Blade;
 
 /// What a mode mostly is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ModeKind {
     Flap,
@@ -146,17 +146,9 @@ pub fn generalized_eigen(
     let l = llt.L();
     // X = L^-1 K, then C = L^-1 X^T = L^-1 K L^-T.
     let mut x = Mat::<f64>::from_fn(n, n, |i, j| k[i * n + j]);
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-        l,
-        x.as_mut(),
-        faer::Par::Seq,
-    );
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
     let mut c = x.transpose().to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-        l,
-        c.as_mut(),
-        faer::Par::Seq,
-    );
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c.as_mut(), faer::Par::Seq);
     let cs = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
     let evd = cs
         .self_adjoint_eigen(Side::Lower)
@@ -227,8 +219,12 @@ pub fn fan_plot(
             let best = (0..solved[to].modes.len())
                 .filter(|&j| !used[j])
                 .max_by(|&p, &q| {
-                    mac(&solved[from], i, &solved[to], p)
-                        .total_cmp(&mac(&solved[from], i, &solved[to], q))
+                    mac(&solved[from], i, &solved[to], p).total_cmp(&mac(
+                        &solved[from],
+                        i,
+                        &solved[to],
+                        q,
+                    ))
                 })
                 .unwrap_or(i);
             used[best] = true;

@@ -75,7 +75,11 @@ mod tests {
         let a = Hermite::at(0.0, h);
         let b = Hermite::at(1.0, h);
         assert_eq!(a.n, [1.0, 0.0, 0.0, 0.0]);
-        assert!(b.n.iter().zip([0.0, 0.0, 1.0, 0.0]).all(|(x, y)| (x - y).abs() < 1e-15));
+        assert!(
+            b.n.iter()
+                .zip([0.0, 0.0, 1.0, 0.0])
+                .all(|(x, y)| (x - y).abs() < 1e-15)
+        );
         assert!((a.d1[1] - 1.0).abs() < 1e-15 && (b.d1[3] - 1.0).abs() < 1e-15);
         // Reproduces a cubic exactly: u = x^3 on [0, h].
         let xi = 0.3;

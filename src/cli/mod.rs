@@ -1,0 +1,197 @@
+//! The command line: the only layer that reads arguments, prints and chooses exit codes.
+//!
+//! Exit codes (documented in `--help` and the README):
+//! - 0: success;
+//! - 1: the command ran but some cases failed (campaign runs);
+//! - 2: usage or configuration error: a bad flag, rotor file, fault or campaign (do not retry);
+//! - 3: I/O error while writing results (retry may help).
+
+mod modes;
+
+use std::ffi::OsString;
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+
+use crate::fault::{Fault, FaultKind};
+
+const AFTER_HELP: &str = "\
+Exit codes: 0 success; 1 some cases failed; 2 usage or configuration error (do not retry);
+3 I/O error writing results (retry may help).
+
+Conventions: rotation counter-clockwise from above; psi = 0 with blade 1 over the tail; hub
+frame x aft, y starboard, z up; harmonics X = X0 + sum(Xnc cos n psi + Xns sin n psi), phase =
+atan2(Xns, Xnc).";
+
+/// rotorfault: seeded-fault rotor dynamics and fault diagnosis for helicopter HUMS.
+#[derive(Debug, Parser)]
+#[command(name = "rotorfault", version, about, long_about = None, after_help = AFTER_HELP)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Rotating natural frequencies of the blades, with and without faults, and a fan plot.
+    Modes(modes::ModesArgs),
+}
+
+/// How a command failed, which decides the exit code.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input: a flag, a file, a fault (exit 2).
+    Config(anyhow::Error),
+    /// Writing results failed (exit 3).
+    Io(anyhow::Error),
+}
+
+impl CliError {
+    pub fn config(e: impl Into<anyhow::Error>) -> Self {
+        CliError::Config(e.into())
+    }
+    pub fn io(e: impl Into<anyhow::Error>) -> Self {
+        CliError::Io(e.into())
+    }
+    fn code(&self) -> u8 {
+        match self {
+            CliError::Config(_) => 2,
+            CliError::Io(_) => 3,
+        }
+    }
+    fn error(&self) -> &anyhow::Error {
+        match self {
+            CliError::Config(e) | CliError::Io(e) => e,
+        }
+    }
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    run(std::env::args_os())
+}
+
+/// Parses `args` (program name first) and runs the command.
+pub fn run<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let matches = match Cli::command().try_get_matches_from(args) {
+        Ok(m) => m,
+        Err(e) => {
+            // --help and --version print and succeed; usage errors exit 2.
+            let _ = e.print();
+            return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
+        }
+    };
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(2);
+        }
+    };
+    let sub = matches.subcommand().map(|(_, m)| m);
+    let result = match &cli.command {
+        Command::Modes(a) => sub
+            .ok_or_else(|| CliError::config(anyhow::anyhow!("missing subcommand arguments")))
+            .and_then(|m| modes::run(a, m)),
+    };
+    match result {
+        Ok(out) => match write_stdout(&out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => report(&CliError::io(e)),
+        },
+        Err(e) => report(&e),
+    }
+}
+
+fn report(e: &CliError) -> ExitCode {
+    let mut msg = format!("error: {}", e.error());
+    for cause in e.error().chain().skip(1) {
+        msg.push_str(&format!("\n  caused by: {cause}"));
+    }
+    let _ = writeln!(std::io::stderr(), "{msg}");
+    ExitCode::from(e.code())
+}
+
+/// Writes the command's output; a closed pipe (`| head`) is not an error.
+fn write_stdout(s: &str) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(s.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r,
+    }
+}
+
+/// Help text listing the fault kinds and their units.
+pub fn fault_help() -> String {
+    let kinds: Vec<String> = FaultKind::ALL.iter().map(|k| k.help_line()).collect();
+    format!(
+        "Fault KIND:VALUE[UNIT][@STATION] (repeatable; the first unit is the default): {}",
+        kinds.join("; ")
+    )
+}
+
+/// Pairs each `--fault` (arg id `faults`) with the `--blade` (arg id `blades`) that follows it (before the next `--fault`); a
+/// fault without its own `--blade` goes on blade 1.
+pub fn pair_faults(
+    faults: &[String],
+    blades: &[usize],
+    matches: &clap::ArgMatches,
+    num_blades: usize,
+) -> Result<Vec<(Fault, usize)>, CliError> {
+    let fault_idx: Vec<usize> = matches
+        .indices_of("faults")
+        .map(|i| i.collect())
+        .unwrap_or_default();
+    let blade_idx: Vec<usize> = matches
+        .indices_of("blades")
+        .map(|i| i.collect())
+        .unwrap_or_default();
+    if !blades.is_empty() && faults.is_empty() {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--blade needs a --fault before it"
+        )));
+    }
+    let mut used = vec![false; blades.len()];
+    let mut out = Vec::new();
+    for (i, text) in faults.iter().enumerate() {
+        let fault: Fault = text
+            .parse()
+            .map_err(|e| CliError::config(anyhow::anyhow!("--fault {e}")))?;
+        let here = fault_idx.get(i).copied().unwrap_or(0);
+        let next = fault_idx.get(i + 1).copied().unwrap_or(usize::MAX);
+        let mine: Vec<usize> = (0..blades.len())
+            .filter(|&j| blade_idx.get(j).is_some_and(|&b| b > here && b < next))
+            .collect();
+        if mine.len() > 1 {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--fault {text} is followed by {} --blade flags; give one --blade per --fault",
+                mine.len()
+            )));
+        }
+        let blade = match mine.first() {
+            Some(&j) => {
+                used[j] = true;
+                blades[j]
+            }
+            None => 1,
+        };
+        if blade < 1 || blade > num_blades {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--blade {blade}: the rotor has {num_blades} blades (1..={num_blades})"
+            )));
+        }
+        out.push((fault, blade));
+    }
+    if let Some(j) = used.iter().position(|u| !u) {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--blade {} comes before any --fault; write --fault KIND:SEVERITY --blade K",
+            blades[j]
+        )));
+    }
+    Ok(out)
+}
