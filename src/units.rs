@@ -69,8 +69,8 @@ mod tests {
 
     #[test]
     fn seed_damper_constant_in_si() {
-        // 3000 lb s/in (seed 000) = 525.38 kN s/m.
-        assert!((lbf_s_per_in_to_n_s_per_m(3000.0) - 525_378.0).abs() < 1.0);
+        // 3000 lb s/in (seed 000) = 525.380 kN s/m.
+        assert!((lbf_s_per_in_to_n_s_per_m(3000.0) - 525_380.5).abs() < 0.1);
     }
 
     #[test]

@@ -4,12 +4,12 @@ use proptest::prelude::*;
 use rotorfault::rotor::{Blade, PointMass, Root, RootKind, Section};
 use rotorfault::structure::{BeamOptions, ModeKind, ModeOptions, blade_modes};
 
-/// A random articulated blade: 2-6 stations with positive properties, hinge offset up to 8 %,
+/// A random articulated blade: 2-6 stations with positive properties, hinge offset 1-8 % (a zero offset has a zero lag frequency),
 /// optional hinge spring, pitch-link spring, twist, CG offsets and a tip mass.
 fn blade_strategy(coupled: bool) -> impl Strategy<Value = (Blade, f64)> {
     (
         2usize..=6,
-        0.0f64..0.08,
+        0.01f64..0.08,
         prop::collection::vec((5.0f64..20.0, 2e4f64..2e5, 3.0f64..40.0, 0.5f64..3.0), 6),
         0.0f64..5e4,
         1e5f64..5e6,

@@ -1,27 +1,33 @@
-//! The beam finite elements against independent references (REFERENCES.md section 1).
+//! The beam finite elements against independent references (REFERENCES.md section 1, held as
+//! data in `rotorfault::structure::reference`).
 //!
-//! Every case is a uniform beam of unit length, unit mass per length and unit bending
-//! stiffness, so frequencies in rad/s are the non-dimensional omega sqrt(m L^4 / EI) and the
-//! rotation speed is the non-dimensional rotation W sqrt(m L^4 / EI). Tolerances: the tabulated
-//! references are given to 5-6 significant figures, so 0.01 % (non-rotating, exact roots) and
-//! 0.05 % (Wright et al.) are what the tables support; the derived hinged-beam and torsion
-//! tables carry 4-5 figures, hence 0.2 %.
+//! Tolerances: the tabulated references are given to 5-6 significant figures, so 0.01 %
+//! (non-rotating, exact roots) and 0.05 % (Wright et al.) are what the tables support; the
+//! derived hinged-beam and torsion tables carry 4-5 figures, hence 0.2 %; the rigid-blade
+//! closed forms are exact and the elastic correction at S = 10 is about 1e-6.
 
 use rotorfault::rotor::RootKind;
 use rotorfault::structure::ModeKind;
+use rotorfault::structure::reference::{
+    CANTILEVER_BETA_L, HINGED_FLAP, HINGED_LAG, TORSION_SPRING, WRIGHT_1982, cable_per_rev,
+    rigid_uniform_per_rev, uniform_blade,
+};
 
-use crate::util::{modes, of_kind, rel, uniform_blade};
+use crate::util::{modes, of_kind, rel};
 
 /// Mesh named by the tests: 20 equal elements.
 const MESH: usize = 20;
 
+/// A cantilever whose lag and torsion modes stay out of the way of the flap modes.
+fn cantilever() -> rotorfault::rotor::Blade {
+    uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, 50.0, 1e4)
+}
+
 #[test]
 fn nonrotating_cantilever_beta_l() {
-    // beta_n L with omega = (beta L)^2 sqrt(EI/(m L^4)) (Thomson, App. D), to 0.01 %.
-    let b = uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, Some(50.0), 1e4);
-    let m = modes(&b, 0.0, MESH, 12);
+    let m = modes(&cantilever(), 0.0, MESH, 12);
     let flap = of_kind(&m, ModeKind::Flap);
-    for (i, want) in [1.8751_f64, 4.6941, 7.8548].iter().enumerate() {
+    for (i, want) in CANTILEVER_BETA_L.iter().enumerate() {
         let got = flap[i].sqrt();
         assert!(
             rel(got, *want) < 1e-4,
@@ -33,14 +39,8 @@ fn nonrotating_cantilever_beta_l() {
 
 #[test]
 fn rotating_cantilever_wright_1982() {
-    // Wright, Smith, Thresher & Wang (1982), via Bir (2009) Table 3a; modes 1-3 to 0.05 %.
-    let table = [
-        (6.0, [7.3604, 26.8091, 66.6839]),
-        (12.0, [13.1702, 37.6031, 79.6145]),
-    ];
-    let b = uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, Some(50.0), 1e4);
-    for (rot, want) in table {
-        let m = modes(&b, rot, MESH, 16);
+    for (rot, want) in WRIGHT_1982.iter().filter(|r| r.0 > 0.0) {
+        let m = modes(&cantilever(), *rot, MESH, 16);
         let flap = of_kind(&m, ModeKind::Flap);
         for i in 0..3 {
             assert!(
@@ -56,16 +56,15 @@ fn rotating_cantilever_wright_1982() {
 
 #[test]
 fn spinning_cable_limit() {
-    // EI -> 0, pinned at the root: omega_k = W sqrt(k (2k - 1)) (Bir 2009, III.B).
-    // With EI/(m W^2 L^4) = 1e-7 the bending contribution is below 1e-5 of the tension term.
-    let b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e-7, Some(1.0), 1e4);
+    // EI/(m W^2 L^4) = 1e-7: the bending contribution is below 1e-5 of the tension term.
+    let b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e-7, 1.0, 1e4);
     let m = modes(&b, 1.0, 40, 12);
     let flap = of_kind(&m, ModeKind::Flap);
     for k in 1..=3 {
-        let want = ((k * (2 * k - 1)) as f64).sqrt();
+        let want = cable_per_rev(k);
         assert!(
             rel(flap[k - 1], want) < 1e-3,
-            "cable mode {k}: {} vs {want}",
+            "cable {k}: {} vs {want}",
             flap[k - 1]
         );
     }
@@ -73,19 +72,16 @@ fn spinning_cable_limit() {
 
 #[test]
 fn rigid_articulated_blade_sh60_offset() {
-    // nu_flap^2 = 1 + 1.5 e/(1-e), nu_lag^2 = 1.5 e/(1-e): e/R = 0.0466 gives 1.0360 and
-    // 0.2708 (REFERENCES.md section 1), to 0.1 %. A stiff blade (S = EI/(m W^2 R^4) = 10) is
-    // rigid to about 1e-6 (the elastic correction falls as 1/S: 1e-3 at S = 0.01).
+    // e/R = 0.0466 gives 1.0360 and 0.2708 (REFERENCES.md), to 0.1 %; a stiff blade (S = 10)
+    // meets the exact closed forms to 1e-5, from below (the rigid shape is admissible).
     let e = 0.0466;
-    let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 10.0, None, 1e3);
+    let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 10.0, 10.0, 1e3);
     let m = modes(&b, 1.0, MESH, 6);
     let flap = of_kind(&m, ModeKind::Flap);
     let lag = of_kind(&m, ModeKind::Lag);
     assert!(rel(flap[0], 1.0360) < 1e-3, "flap {}", flap[0]);
     assert!(rel(lag[0], 0.2708) < 1e-3, "lag {}", lag[0]);
-    // And the exact closed forms to 1e-5, from below (Rayleigh: the rigid shape is admissible).
-    let nf = (1.0 + 1.5 * e / (1.0 - e)).sqrt();
-    let nl = (1.5 * e / (1.0 - e)).sqrt();
+    let (nf, nl) = rigid_uniform_per_rev(e);
     assert!(
         rel(lag[0], nl) < 1e-5 && lag[0] <= nl * (1.0 + 1e-12),
         "lag {} vs {nl}",
@@ -100,17 +96,8 @@ fn rigid_articulated_blade_sh60_offset() {
 
 #[test]
 fn hinged_uniform_beam_table() {
-    // REFERENCES.md section 1 (derived, FE-verified), flap per rev against S = EI/(m W^2 R^4).
-    let rows: [(f64, f64, [f64; 4]); 6] = [
-        (0.0, 1e-3, [1.0000, 2.5186, 4.3587, 6.6734]),
-        (0.0, 5e-3, [1.0000, 2.7249, 5.4653, 9.4712]),
-        (0.0, 1e-2, [1.0000, 2.9444, 6.5255, 12.0146]),
-        (0.05, 1e-3, [1.0386, 2.6152, 4.5679, 7.0541]),
-        (0.05, 5e-3, [1.0386, 2.8572, 5.8392, 10.2424]),
-        (0.05, 1e-2, [1.0387, 3.1124, 7.0470, 13.1121]),
-    ];
-    for (e, s, want) in rows {
-        let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, s, Some(50.0 * s), 1e4);
+    for (e, s, want) in HINGED_FLAP {
+        let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, s, 50.0 * s, 1e4);
         let m = modes(&b, 1.0, MESH, 16);
         let flap = of_kind(&m, ModeKind::Flap);
         for i in 0..4 {
@@ -123,12 +110,9 @@ fn hinged_uniform_beam_table() {
             );
         }
     }
-    // Lag, e/R = 0.05, no spring (w_lag^2 = w_flap^2 - W^2 exactly).
-    for (s, want) in [
-        (5e-3, [0.2807, 2.6765, 5.7529]),
-        (1e-2, [0.2807, 2.9473, 6.9757]),
-    ] {
-        let b = uniform_blade(RootKind::Articulated, 0.05, 1.0, 1.0, s, None, 1e4);
+    // Lag with the same EI as flap: w_lag^2 = w_flap^2 - W^2 exactly.
+    for (s, want) in HINGED_LAG {
+        let b = uniform_blade(RootKind::Articulated, 0.05, 1.0, 1.0, s, s, 1e4);
         let m = modes(&b, 1.0, MESH, 16);
         let lag = of_kind(&m, ModeKind::Lag);
         let flap = of_kind(&m, ModeKind::Flap);
@@ -147,13 +131,9 @@ fn hinged_uniform_beam_table() {
 
 #[test]
 fn torsion_with_root_spring() {
-    // w^2 = W^2 + (GJ/(Ip L^2)) x^2, x tan x = kL/GJ (REFERENCES.md section 1), to 0.2 %.
     // Unit GJ, Ip, L and W; the spring is the control system (pitch link k times arm^2).
-    for (k, roots) in [
-        (1.0, [0.86033, 3.42562, 6.43730]),
-        (10.0, [1.42887, 4.30580, 7.22811]),
-    ] {
-        let mut b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e3, None, 1.0);
+    for (k, roots) in TORSION_SPRING {
+        let mut b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e3, 1e3, 1.0);
         b.root.pitch_link_stiffness_n_per_m = k;
         b.root.pitch_horn_arm_m = 1.0;
         let m = modes(&b, 1.0, MESH, 24);
@@ -174,18 +154,18 @@ fn torsion_with_root_spring() {
 fn mesh_convergence_is_monotone() {
     // Consistent-mass Hermite elements are Rayleigh-Ritz on nested spaces: frequencies fall
     // monotonically toward the exact value as the mesh doubles (rotating cantilever, rotation 12).
-    let b = uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, Some(50.0), 1e4);
-    let want = [13.1702, 37.6031, 79.6145];
+    let want = WRIGHT_1982[2].1;
     let mut prev = [f64::INFINITY; 3];
     let mut prev_err = [f64::INFINITY; 3];
     for n in [2, 4, 8, 16, 32] {
-        let m = modes(&b, 12.0, n, 16);
+        let m = modes(&cantilever(), 12.0, n, 16);
         let flap = of_kind(&m, ModeKind::Flap);
         for i in 0..3 {
             assert!(flap[i] <= prev[i] + 1e-9, "n={n} mode {} rose", i + 1);
             let err = (flap[i] - want[i]).abs();
+            // The table's last digit (5e-5 relative) bounds how far the error can be resolved.
             assert!(
-                err <= prev_err[i] + 1e-4 * want[i],
+                err <= prev_err[i] + 5e-5 * want[i],
                 "n={n} mode {} error grew",
                 i + 1
             );

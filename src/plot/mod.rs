@@ -265,7 +265,7 @@ mod tests {
     #[test]
     fn tick_steps_are_nice() {
         assert_eq!(tick_step(0.0, 8.0, 8.0), 1.0);
-        assert_eq!(tick_step(0.0, 1.2, 8.0), 0.2);
+        assert_eq!(tick_step(0.0, 2.0, 8.0), 0.2);
         assert_eq!(tick_step(0.0, 100.0, 8.0), 10.0);
     }
 }

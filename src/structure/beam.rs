@@ -241,19 +241,39 @@ impl<'a> Tension<'a> {
 }
 
 /// Assembled structural matrices of one blade in its reduced (free) dofs, dense row-major.
+///
+/// The stiffness is linear in Omega^2: K(Omega) = `stiffness_structural` + Omega^2
+/// `stiffness_rotational` (bending, torsion and root springs; centrifugal tension, in-plane
+/// softening, propeller moment and CG-offset terms), so a fan plot assembles once.
 #[derive(Clone, Debug)]
 pub struct BeamMatrices {
     pub mesh: Mesh,
     pub dofs: Dofs,
     pub mass: Vec<f64>,
+    /// K at the assembly's rotor speed.
     pub stiffness: Vec<f64>,
+    pub stiffness_structural: Vec<f64>,
+    /// Per unit Omega^2, (rad/s)^-2.
+    pub stiffness_rotational: Vec<f64>,
     /// Viscous damping from the lag damper.
     pub damping: Vec<f64>,
+    /// Rotor speed of `stiffness`, rad/s.
+    pub omega_rad_s: f64,
 }
 
 impl BeamMatrices {
     pub fn n(&self) -> usize {
         self.dofs.len()
+    }
+
+    /// K at another rotor speed.
+    pub fn stiffness_at(&self, omega_rad_s: f64) -> Vec<f64> {
+        let w2 = omega_rad_s * omega_rad_s;
+        self.stiffness_structural
+            .iter()
+            .zip(&self.stiffness_rotational)
+            .map(|(a, b)| a + w2 * b)
+            .collect()
     }
 }
 
@@ -287,9 +307,10 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
     let nf = dofs.n_full;
     let mut mf = vec![0.0; nf * nf];
     let mut kf = vec![0.0; nf * nf];
+    let mut kr = vec![0.0; nf * nf];
     let mut cf = vec![0.0; nf * nf];
-    let om2 = opts.omega_rad_s * opts.omega_rad_s;
-    let tension = Tension::new(blade, opts.omega_rad_s);
+    // Rotational terms per unit Omega^2.
+    let tension = Tension::new(blade, 1.0);
 
     for e in 0..mesh.elements() {
         let (xa, xb) = (mesh.nodes_m[e], mesh.nodes_m[e + 1]);
@@ -297,6 +318,7 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
         let idx = dofs.element(e);
         let mut me = [[0.0; 11]; 11];
         let mut ke = [[0.0; 11]; 11];
+        let mut kre = [[0.0; 11]; 11];
         // Sub-intervals between property stations.
         let mut edges: Vec<f64> = vec![xa];
         edges.extend(blade.kinks_between(xa, xb));
@@ -318,7 +340,7 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
                     theta: opts.collective_rad + s.twist_rad,
                     x,
                 };
-                add_point(&mut me, &mut ke, (x - xa) / h, h, &pt, om2, gw * half);
+                add_point(&mut me, &mut ke, &mut kre, (x - xa) / h, h, &pt, gw * half);
             }
         }
         // Point masses inside this element (a mass on a node goes to the element on its left,
@@ -338,13 +360,14 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
                     theta: opts.collective_rad + s.twist_rad,
                     x: p.r_m,
                 };
-                add_point(&mut me, &mut ke, (p.r_m - xa) / h, h, &pt, om2, 1.0);
+                add_point(&mut me, &mut ke, &mut kre, (p.r_m - xa) / h, h, &pt, 1.0);
             }
         }
         for a in 0..11 {
             for b in 0..11 {
                 mf[idx[a] * nf + idx[b]] += me[a][b];
                 kf[idx[a] * nf + idx[b]] += ke[a][b];
+                kr[idx[a] * nf + idx[b]] += kre[a][b];
             }
         }
     }
@@ -385,23 +408,36 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
         }
         out
     };
+    let stiffness_structural = reduce(&kf);
+    let stiffness_rotational = reduce(&kr);
+    let w2 = opts.omega_rad_s * opts.omega_rad_s;
+    let stiffness = stiffness_structural
+        .iter()
+        .zip(&stiffness_rotational)
+        .map(|(a, b)| a + w2 * b)
+        .collect();
     BeamMatrices {
         mass: reduce(&mf),
-        stiffness: reduce(&kf),
+        stiffness,
+        stiffness_structural,
+        stiffness_rotational,
         damping: reduce(&cf),
         mesh,
         dofs,
+        omega_rad_s: opts.omega_rad_s,
     }
 }
 
-/// Adds the integrand at local coordinate `xi` with weight `wq` to the element matrices.
+/// Adds the integrand at local coordinate `xi` with weight `wq` to the element matrices: mass
+/// `me`, structural stiffness `ke` and rotational stiffness per unit Omega^2 `kre` (with
+/// `p.tension` the tension per unit Omega^2).
 fn add_point(
     me: &mut [[f64; 11]; 11],
     ke: &mut [[f64; 11]; 11],
+    kre: &mut [[f64; 11]; 11],
     xi: f64,
     h: f64,
     p: &PointTerms,
-    om2: f64,
     wq: f64,
 ) {
     let hb = Hermite::at(xi, h);
@@ -418,8 +454,10 @@ fn add_point(
             let d2 = hb.d2[a] * hb.d2[b];
             me[a][b] += wq * p.m * nn;
             me[4 + a][4 + b] += wq * p.m * nn;
-            ke[a][b] += wq * (eiww * d2 + p.tension * d1);
-            ke[4 + a][4 + b] += wq * (eivv * d2 + p.tension * d1 - p.m * om2 * nn);
+            ke[a][b] += wq * eiww * d2;
+            ke[4 + a][4 + b] += wq * eivv * d2;
+            kre[a][b] += wq * p.tension * d1;
+            kre[4 + a][4 + b] += wq * (p.tension * d1 - p.m * nn);
             ke[a][4 + b] += wq * eivw * d2;
             ke[4 + b][a] += wq * eivw * d2;
         }
@@ -430,20 +468,21 @@ fn add_point(
             me[8 + b][a] += mw;
             me[4 + a][8 + b] += mv;
             me[8 + b][4 + a] += mv;
-            let kw = wq * p.m * om2 * p.x * p.eg * c * hb.d1[a] * lt.n[b];
-            let kv = wq * p.m * om2 * p.eg * (s * hb.n[a] * lt.n[b] - p.x * s * hb.d1[a] * lt.n[b]);
-            ke[a][8 + b] += kw;
-            ke[8 + b][a] += kw;
-            ke[4 + a][8 + b] += kv;
-            ke[8 + b][4 + a] += kv;
+            let kw = wq * p.m * p.x * p.eg * c * hb.d1[a] * lt.n[b];
+            let kv = wq * p.m * p.eg * (s * hb.n[a] * lt.n[b] - p.x * s * hb.d1[a] * lt.n[b]);
+            kre[a][8 + b] += kw;
+            kre[8 + b][a] += kw;
+            kre[4 + a][8 + b] += kv;
+            kre[8 + b][4 + a] += kv;
         }
     }
-    let prop = om2 * p.ip * (2.0 * p.theta).cos();
+    let prop = p.ip * (2.0 * p.theta).cos();
     for a in 0..3 {
         for b in 0..3 {
             let nn = lt.n[a] * lt.n[b];
             me[8 + a][8 + b] += wq * p.ip * nn;
-            ke[8 + a][8 + b] += wq * (p.gj * lt.d1[a] * lt.d1[b] + prop * nn);
+            ke[8 + a][8 + b] += wq * p.gj * lt.d1[a] * lt.d1[b];
+            kre[8 + a][8 + b] += wq * prop * nn;
         }
     }
 }

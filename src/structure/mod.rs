@@ -5,7 +5,9 @@
 //! Pure numerics: no I/O, no printing.
 
 pub mod beam;
+pub mod lanczos;
 pub mod modes;
+pub mod reference;
 pub mod shape;
 
 pub use beam::{BeamOptions, DEFAULT_ELEMENTS, Mesh};

@@ -78,10 +78,15 @@ pub struct ModeOptions {
 
 /// Assembles and solves the rotating natural modes of `blade`.
 pub fn blade_modes(blade: &Blade, opts: &ModeOptions) -> Result<BladeModes, StructureError> {
-    let matrices = assemble(blade, &opts.beam);
-    let (values, shapes) = generalized_eigen(&matrices.stiffness, &matrices.mass, matrices.n())?;
+    modes_of(assemble(blade, &opts.beam), opts.count)
+}
+
+/// The lowest `count` modes of assembled matrices (at their own rotor speed).
+pub fn modes_of(matrices: BeamMatrices, count: usize) -> Result<BladeModes, StructureError> {
     let n = matrices.n();
-    let count = opts.count.min(n);
+    let count = count.min(n);
+    let (values, shapes) =
+        super::lanczos::lowest_eigenpairs(&matrices.stiffness, &matrices.mass, n, count)?;
     let mut modes = Vec::with_capacity(count);
     for j in 0..count {
         let shape: Vec<f64> = (0..n).map(|i| shapes[(i, j)]).collect();
@@ -101,7 +106,7 @@ pub fn blade_modes(blade: &Blade, opts: &ModeOptions) -> Result<BladeModes, Stru
         });
     }
     Ok(BladeModes {
-        omega_rad_s: opts.beam.omega_rad_s,
+        omega_rad_s: matrices.omega_rad_s,
         matrices,
         modes,
     })
@@ -189,11 +194,14 @@ pub fn fan_plot(
         count: opts.count + 4,
         ..*opts
     };
+    // K is linear in Omega^2: assemble once, re-solve per speed.
+    let base = assemble(blade, &extra.beam);
     let mut solved = Vec::with_capacity(speeds.len());
     for &s in speeds {
-        let mut o = extra;
-        o.beam.omega_rad_s = s * nominal_rad_s;
-        solved.push(blade_modes(blade, &o)?);
+        let mut m = base.clone();
+        m.omega_rad_s = s * nominal_rad_s;
+        m.stiffness = base.stiffness_at(m.omega_rad_s);
+        solved.push(modes_of(m, extra.count)?);
     }
     // Anchor curves at the speed closest to nominal.
     let anchor = speeds

@@ -1,0 +1,98 @@
+//! Independent reference cases for the beam model, as data with their sources
+//! (`shared/reference/REFERENCES.md` section 1), and the uniform blades they describe.
+//!
+//! Every case is a uniform beam of unit length, unit mass per length and unit (or stated)
+//! bending stiffness, so frequencies in rad/s are the non-dimensional omega sqrt(m L^4/EI) and
+//! the rotation speed is W sqrt(m L^4/EI). The integration tests and the validation report
+//! (`cargo run --release --example validation`) both read these tables.
+
+use crate::rotor::{Blade, Root, RootKind, Section};
+
+/// A uniform blade from `start` to `tip` (unit chord 0.1, unit polar inertia, no offsets).
+pub fn uniform_blade(
+    kind: RootKind,
+    start: f64,
+    tip: f64,
+    mass_kg_per_m: f64,
+    ei_flap: f64,
+    ei_lag: f64,
+    gj: f64,
+) -> Blade {
+    let sec = |r: f64| Section {
+        r_m: r,
+        mass_kg_per_m,
+        ei_flap_n_m2: ei_flap,
+        ei_lag_n_m2: ei_lag,
+        gj_n_m2: gj,
+        polar_inertia_kg_m: 1.0,
+        cg_offset_m: 0.0,
+        ac_offset_m: 0.0,
+        chord_m: 0.1,
+        twist_rad: 0.0,
+        airfoil: 0,
+    };
+    Blade {
+        sections: vec![sec(start), sec(tip)],
+        point_masses: vec![],
+        root: Root {
+            kind,
+            flap_hinge_m: start,
+            lag_hinge_m: start,
+            flap_spring_n_m_per_rad: 0.0,
+            lag_spring_n_m_per_rad: 0.0,
+            precone_rad: 0.0,
+            lag_damper_n_s_per_m: 0.0,
+            lag_damper_arm_m: 0.0,
+            pitch_link_stiffness_n_per_m: 0.0,
+            pitch_horn_arm_m: 0.0,
+            delta3_rad: 0.0,
+        },
+    }
+}
+
+/// Non-rotating clamped-free beam: beta_n L (Thomson, Theory of Vibration, App. D).
+pub const CANTILEVER_BETA_L: [f64; 3] = [1.8751, 4.6941, 7.8548];
+
+/// Uniform rotating cantilever, frequencies against rotation (Wright, Smith, Thresher & Wang
+/// 1982, J. Appl. Mech. 49, as tabulated in Bir 2009, AIAA 2009-1035, Table 3a; mode 4
+/// derived).
+pub const WRIGHT_1982: [(f64, [f64; 4]); 3] = [
+    (0.0, [3.5160, 22.0345, 61.6972, 120.902]),
+    (6.0, [7.3604, 26.8091, 66.6839, 126.141]),
+    (12.0, [13.1702, 37.6031, 79.6145, 140.534]),
+];
+
+/// Spinning cable pinned at the root (EI -> 0): omega_k / W = sqrt(k (2k - 1)) (Bir 2009).
+pub fn cable_per_rev(k: usize) -> f64 {
+    ((k * (2 * k - 1)) as f64).sqrt()
+}
+
+/// Rigid uniform articulated blade: nu_flap^2 = 1 + 1.5 e/(1-e), nu_lag^2 = 1.5 e/(1-e).
+pub fn rigid_uniform_per_rev(e_over_r: f64) -> (f64, f64) {
+    let x = 1.5 * e_over_r / (1.0 - e_over_r);
+    ((1.0 + x).sqrt(), x.sqrt())
+}
+
+/// Uniform hinged rotating beam, flap per rev against S = EI/(m W^2 R^4): (e/R, S, nu1..nu4)
+/// (derived; FE-verified against the cable limit and the rigid formulas).
+pub const HINGED_FLAP: [(f64, f64, [f64; 4]); 6] = [
+    (0.0, 1e-3, [1.0000, 2.5186, 4.3587, 6.6734]),
+    (0.0, 5e-3, [1.0000, 2.7249, 5.4653, 9.4712]),
+    (0.0, 1e-2, [1.0000, 2.9444, 6.5255, 12.0146]),
+    (0.05, 1e-3, [1.0386, 2.6152, 4.5679, 7.0541]),
+    (0.05, 5e-3, [1.0386, 2.8572, 5.8392, 10.2424]),
+    (0.05, 1e-2, [1.0387, 3.1124, 7.0470, 13.1121]),
+];
+
+/// Uniform hinged beam, lag per rev, e/R = 0.05, no spring: (S, nu1..nu3).
+pub const HINGED_LAG: [(f64, [f64; 3]); 2] = [
+    (5e-3, [0.2807, 2.6765, 5.7529]),
+    (1e-2, [0.2807, 2.9473, 6.9757]),
+];
+
+/// Torsion of a uniform rotating blade with a root spring k: w^2 = W^2 + (GJ/(Ip L^2)) x^2,
+/// x tan x = kL/GJ: (kL/GJ, x1..x3) (derived).
+pub const TORSION_SPRING: [(f64, [f64; 3]); 2] = [
+    (1.0, [0.86033, 3.42562, 6.43730]),
+    (10.0, [1.42887, 4.30580, 7.22811]),
+];
