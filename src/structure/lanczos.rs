@@ -185,13 +185,17 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
         let b = dot(&w, &mw).max(0.0).sqrt();
         beta.push(b);
         let size = j + 1;
-        if size >= first_check && ((size - first_check) % 6 == 0 || size == steps) {
-            if let Some(r) = ritz(&alpha, &beta, &basis, n, want, s) {
-                result = Some(r);
-                break;
-            }
+        let check =
+            size >= first_check && ((size - first_check).is_multiple_of(6) || size == steps);
+        if let Some(r) = check
+            .then(|| ritz(&alpha, &beta, &basis, n, want, s))
+            .flatten()
+        {
+            result = Some(r);
+            break;
         }
-        if !(b > 1e-14 * a.abs()) || size == steps {
+        let breakdown = b.is_nan() || b <= 1e-14 * a.abs();
+        if breakdown || size == steps {
             break; // invariant subspace or out of steps: let the dense solver answer
         }
         basis.push(w.iter().map(|x| x / b).collect());
@@ -239,7 +243,7 @@ fn ritz(
     for c in 0..want {
         let col = mm - 1 - c;
         let th = theta[col];
-        if !(th > 0.0) || last_beta * y[(mm - 1, col)].abs() > RITZ_TOL * th {
+        if th.is_nan() || th <= 0.0 || last_beta * y[(mm - 1, col)].abs() > RITZ_TOL * th {
             return None;
         }
     }
