@@ -71,8 +71,9 @@ pub enum DofKind {
 
 /// Global numbering of the full (unconstrained) degrees of freedom.
 ///
-/// Node i has w = 4i, w' = 4i+1, v = 4i+2, v' = 4i+3; torsion node j (element ends at even j,
-/// element midpoints at odd j) is 4 (n_nodes) + j.
+/// Node-interleaved, so that the matrices are banded (half-bandwidth 10): node i has
+/// w = 6i, w' = 6i+1, v = 6i+2, v' = 6i+3, phi = 6i+4, and the torsion midpoint of element e
+/// (between nodes e and e+1) is 6e+5.
 #[derive(Clone, Debug)]
 pub struct Dofs {
     pub n_nodes: usize,
@@ -86,24 +87,25 @@ pub struct Dofs {
 
 impl Dofs {
     pub fn w(i: usize) -> usize {
-        4 * i
+        6 * i
     }
     pub fn wp(i: usize) -> usize {
-        4 * i + 1
+        6 * i + 1
     }
     pub fn v(i: usize) -> usize {
-        4 * i + 2
+        6 * i + 2
     }
     pub fn vp(i: usize) -> usize {
-        4 * i + 3
+        6 * i + 3
     }
+    /// Torsion node `j`: element ends at even j (node j/2), midpoints at odd j.
     pub fn phi(&self, j: usize) -> usize {
-        4 * self.n_nodes + j
+        6 * (j / 2) + if j.is_multiple_of(2) { 4 } else { 5 }
     }
 
     fn new(mesh: &Mesh, blade: &Blade) -> Self {
         let n_nodes = mesh.nodes_m.len();
-        let n_full = 4 * n_nodes + 2 * mesh.elements() + 1;
+        let n_full = 6 * n_nodes - 1;
         let tol = 1e-9 * blade.tip_m();
         let mut fixed = vec![false; n_full];
         let root = &blade.root;

@@ -5,7 +5,7 @@
 //! (1.6 ms for the SH-60 blade); this path factors K + s M once (Cholesky, s a small positive
 //! shift so that zero-frequency rigid modes are allowed), runs Lanczos on the operator
 //! (K + s M)^-1 M with full M-orthogonalization, and keeps the Ritz pairs whose residual bound
-//! beta_m |y_m| is below 1e-12 of theta. A Sturm-sequence count (the inertia of K - mu M by
+//! beta_m |y_m| is below 1e-10 of theta (eigenvalue error of order its square). A Sturm-sequence count (the inertia of K - mu M by
 //! Bunch-Kaufman, Sylvester's law) then proves that no eigenvalue below the last one kept was
 //! missed: single-vector Lanczos can miss one of a repeated pair. Anything short of that, or a
 //! shifted matrix that is not positive definite, falls back to the dense solver, so the answer
@@ -17,11 +17,78 @@ use super::StructureError;
 use super::modes::generalized_eigen;
 
 /// Relative Ritz residual accepted as converged.
-const RITZ_TOL: f64 = 1e-12;
+const RITZ_TOL: f64 = 1e-10;
 
-fn mat_vec(a: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
+/// Half-bandwidth of a row-major n x n matrix: the largest |i - j| of a nonzero entry.
+pub fn bandwidth(a: &[f64], n: usize) -> usize {
+    let mut b = 0;
     for i in 0..n {
-        out[i] = dot(&a[i * n..(i + 1) * n], x);
+        let row = &a[i * n..(i + 1) * n];
+        if let Some(j) = row.iter().rposition(|&x| x != 0.0) {
+            b = b.max(j.saturating_sub(i));
+        }
+        if let Some(j) = row.iter().position(|&x| x != 0.0) {
+            b = b.max(i.saturating_sub(j));
+        }
+    }
+    b
+}
+
+/// y = A x for a row-major matrix of half-bandwidth `b`.
+fn mat_vec(a: &[f64], n: usize, b: usize, x: &[f64], out: &mut [f64]) {
+    for i in 0..n {
+        let (lo, hi) = (i.saturating_sub(b), (i + b + 1).min(n));
+        out[i] = dot(&a[i * n + lo..i * n + hi], &x[lo..hi]);
+    }
+}
+
+/// Cholesky factor L (row-major, lower) of a symmetric positive-definite band matrix.
+struct BandCholesky {
+    l: Vec<f64>,
+    n: usize,
+    b: usize,
+}
+
+impl BandCholesky {
+    fn new(a: &[f64], n: usize, b: usize) -> Option<Self> {
+        let mut l = vec![0.0; n * n];
+        for j in 0..n {
+            let lo = j.saturating_sub(b);
+            let d = a[j * n + j] - dot(&l[j * n + lo..j * n + j], &l[j * n + lo..j * n + j]);
+            if d.is_nan() || d <= 0.0 {
+                return None;
+            }
+            let ljj = d.sqrt();
+            l[j * n + j] = ljj;
+            for i in (j + 1)..(j + b + 1).min(n) {
+                let lo = i.saturating_sub(b);
+                let s = if lo < j {
+                    dot(&l[i * n + lo..i * n + j], &l[j * n + lo..j * n + j])
+                } else {
+                    0.0
+                };
+                l[i * n + j] = (0.5 * (a[i * n + j] + a[j * n + i]) - s) / ljj;
+            }
+        }
+        Some(BandCholesky { l, n, b })
+    }
+
+    /// Solves (L L^T) x = rhs, writing x.
+    fn solve(&self, rhs: &[f64], x: &mut Vec<f64>) {
+        let (n, b, l) = (self.n, self.b, &self.l);
+        x.clear();
+        x.extend_from_slice(rhs);
+        for i in 0..n {
+            let lo = i.saturating_sub(b);
+            let acc = dot(&l[i * n + lo..i * n + i], &x[lo..i]);
+            x[i] = (x[i] - acc) / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let xi = x[i] / l[i * n + i];
+            x[i] = xi;
+            let lo = i.saturating_sub(b);
+            axpy(&mut x[lo..i], xi, &l[i * n + lo..i * n + i]);
+        }
     }
 }
 
@@ -55,15 +122,37 @@ fn axpy(y: &mut [f64], c: f64, x: &[f64]) {
 /// Number of eigenvalues of (K, M) strictly below `mu` (M positive definite): the number of
 /// negative eigenvalues of K - mu M.
 pub fn count_below(k: &[f64], m: &[f64], n: usize, mu: f64) -> usize {
-    let a = Mat::<f64>::from_fn(n, n, |i, j| {
-        0.5 * (k[i * n + j] + k[j * n + i]) - mu * 0.5 * (m[i * n + j] + m[j * n + i])
-    });
-    // Unpivoted LDL^T is the classical Sturm check of finite-element eigensolvers; where it
-    // meets a zero pivot, Bunch-Kaufman (pivoted, block pivots) decides.
-    if let Ok(f) = a.ldlt(Side::Lower) {
-        let d = f.D();
-        return (0..n).filter(|&i| d[i] < 0.0).count();
+    // Unpivoted band LDL^T is the classical Sturm check of finite-element eigensolvers; where
+    // a pivot is too small to trust, dense Bunch-Kaufman (block pivots) decides.
+    let b = bandwidth(k, n).max(bandwidth(m, n));
+    let a: Vec<f64> = k.iter().zip(m).map(|(p, q)| p - mu * q).collect();
+    let scale = (0..n).map(|i| a[i * n + i].abs()).fold(0.0, f64::max);
+    let mut l = vec![0.0; n * n];
+    let mut d = vec![0.0; n];
+    let mut ok = true;
+    let mut tmp = vec![0.0; b + 1];
+    for j in 0..n {
+        let lo = j.saturating_sub(b);
+        // tmp[k - lo] = L_jk d_k
+        for (t, kk) in tmp.iter_mut().zip(lo..j) {
+            *t = l[j * n + kk] * d[kk];
+        }
+        let dj = a[j * n + j] - dot(&l[j * n + lo..j * n + j], &tmp[..j - lo]);
+        if dj.is_nan() || dj.abs() <= 1e-12 * scale {
+            ok = false;
+            break;
+        }
+        d[j] = dj;
+        for i in (j + 1)..(j + b + 1).min(n) {
+            let lo_i = i.saturating_sub(b).max(lo);
+            let s = dot(&l[i * n + lo_i..i * n + j], &tmp[lo_i - lo..j - lo]);
+            l[i * n + j] = (0.5 * (a[i * n + j] + a[j * n + i]) - s) / dj;
+        }
     }
+    if ok {
+        return d.iter().filter(|&&x| x < 0.0).count();
+    }
+    let a = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[i * n + j] + a[j * n + i]));
     let f = a.lblt(Side::Lower);
     let (d, s) = (f.B_diag(), f.B_subdiag());
     let mut neg = 0;
@@ -116,33 +205,10 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
         .map(|i| k[i * n + i] / m[i * n + i])
         .fold(0.0f64, |a, b| a.max(b.abs()));
     let s = (1e-9 * ratio).max(f64::MIN_POSITIVE);
-    let shifted = Mat::<f64>::from_fn(n, n, |i, j| {
-        0.5 * (k[i * n + j] + k[j * n + i]) + s * 0.5 * (m[i * n + j] + m[j * n + i])
-    });
-    let llt = shifted.llt(Side::Lower).ok()?;
-    // The factor copied row-major for allocation-free substitutions.
-    let lf: Vec<f64> = {
-        let l = llt.L();
-        (0..n * n).map(|ij| l[(ij / n, ij % n)]).collect()
-    };
-    let solve = |rhs: &[f64], x: &mut Vec<f64>| {
-        x.clear();
-        x.extend_from_slice(rhs);
-        // L y = b
-        for i in 0..n {
-            let row = &lf[i * n..i * n + i];
-            let acc: f64 = row.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
-            x[i] = (x[i] - acc) / lf[i * n + i];
-        }
-        // L^T x = y
-        for i in (0..n).rev() {
-            let xi = x[i] / lf[i * n + i];
-            x[i] = xi;
-            for j in 0..i {
-                x[j] -= lf[i * n + j] * xi;
-            }
-        }
-    };
+    let b = bandwidth(k, n).max(bandwidth(m, n));
+    let shifted: Vec<f64> = k.iter().zip(m).map(|(p, q)| p + s * q).collect();
+    let chol = BandCholesky::new(&shifted, n, b)?;
+    let solve = |rhs: &[f64], x: &mut Vec<f64>| chol.solve(rhs, x);
 
     // Deterministic start vector with no special structure.
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
@@ -155,7 +221,7 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
         })
         .collect();
     let mut mq = vec![0.0; n];
-    mat_vec(m, n, &q, &mut mq);
+    mat_vec(m, n, b, &q, &mut mq);
     let nrm = dot(&q, &mq).sqrt();
     q.iter_mut().for_each(|x| *x /= nrm);
     mq.iter_mut().for_each(|x| *x /= nrm);
@@ -168,7 +234,7 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
     mbasis.push(mq);
     let mut mw = vec![0.0; n];
     let mut w = Vec::with_capacity(n);
-    let first_check = (want + 10).min(steps);
+    let first_check = (want + 8).min(steps);
     let mut result = None;
     for j in 0..steps {
         solve(&mbasis[j], &mut w);
@@ -181,12 +247,12 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
                 axpy(&mut w, c, qi);
             }
         }
-        mat_vec(m, n, &w, &mut mw);
-        let b = dot(&w, &mw).max(0.0).sqrt();
-        beta.push(b);
+        mat_vec(m, n, b, &w, &mut mw);
+        let bj = dot(&w, &mw).max(0.0).sqrt();
+        beta.push(bj);
         let size = j + 1;
         let check =
-            size >= first_check && ((size - first_check).is_multiple_of(6) || size == steps);
+            size >= first_check && ((size - first_check).is_multiple_of(4) || size == steps);
         if let Some(r) = check
             .then(|| ritz(&alpha, &beta, &basis, n, want, s))
             .flatten()
@@ -194,12 +260,12 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
             result = Some(r);
             break;
         }
-        let breakdown = b.is_nan() || b <= 1e-14 * a.abs();
+        let breakdown = bj.is_nan() || bj <= 1e-14 * a.abs();
         if breakdown || size == steps {
             break; // invariant subspace or out of steps: let the dense solver answer
         }
-        basis.push(w.iter().map(|x| x / b).collect());
-        mbasis.push(mw.iter().map(|x| x / b).collect());
+        basis.push(w.iter().map(|x| x / bj).collect());
+        mbasis.push(mw.iter().map(|x| x / bj).collect());
     }
     let (vals, vecs) = result?;
     // Sturm check: exactly `want` eigenvalues below a point just above the last one kept (a
