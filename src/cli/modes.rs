@@ -163,6 +163,11 @@ pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String
         let curves = fan_plot(&rotor.blades[0], rotor.omega_rad_s, &speeds, &opts)
             .map_err(|e| CliError::config(anyhow::anyhow!("fan plot: {e}")))?;
         let svg = fan_svg(&rotor, &curves);
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("creating {}", dir.display()))
+                .map_err(CliError::io)?;
+        }
         crate::atomic::write_atomic(path, svg.as_bytes())
             .with_context(|| format!("writing {}", path.display()))
             .map_err(CliError::io)?;
