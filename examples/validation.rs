@@ -10,21 +10,10 @@ use rotorfault::structure::reference::{
     CANTILEVER_BETA_L, HINGED_FLAP, HINGED_LAG, TORSION_SPRING, WRIGHT_1982, cable_per_rev,
     rigid_uniform_per_rev, uniform_blade,
 };
-use rotorfault::structure::{BeamOptions, BladeModes, ModeKind, ModeOptions, blade_modes};
+use rotorfault::structure::{BladeModes, ModeKind, ModeOptions, blade_modes};
 
 fn modes(b: &Blade, omega: f64, elements: usize, count: usize) -> BladeModes {
-    blade_modes(
-        b,
-        &ModeOptions {
-            beam: BeamOptions {
-                elements,
-                omega_rad_s: omega,
-                collective_rad: 0.0,
-            },
-            count,
-        },
-    )
-    .expect("modes")
+    blade_modes(b, &ModeOptions::at(omega).elements(elements).count(count)).expect("modes")
 }
 
 fn kind(m: &BladeModes, k: ModeKind) -> Vec<f64> {

@@ -21,6 +21,15 @@
 //!
 //! Aerodynamic and kinematic faults (`pitch_link`, `tab`, `freeplay`) leave the structure, and
 //! so the rotating natural frequencies, unchanged; they act in the response.
+//!
+//! ```
+//! use rotorfault::fault::{Fault, FaultKind};
+//! let f: Fault = "pitch_link:-11clicks".parse().unwrap();
+//! assert_eq!(f.kind, FaultKind::PitchLink);
+//! assert!((f.pitch_offset_rad().to_degrees() + 0.43).abs() < 1e-12);
+//! assert_eq!(f.to_string(), "pitch_link:-11clicks");
+//! assert!("pitch_link:-1lb".parse::<Fault>().is_err());
+//! ```
 
 use std::fmt;
 
@@ -521,23 +530,7 @@ pub fn modify_span(b: &mut Blade, r1: f64, r2: f64, f: impl Fn(&mut Section)) {
     if r2 <= r1 {
         return;
     }
-    let interp = |b: &Blade, r: f64| -> Section {
-        let at = b.at(r);
-        Section {
-            r_m: r,
-            mass_kg_per_m: at.mass_kg_per_m,
-            ei_flap_n_m2: at.ei_flap_n_m2,
-            ei_lag_n_m2: at.ei_lag_n_m2,
-            gj_n_m2: at.gj_n_m2,
-            polar_inertia_kg_m: at.polar_inertia_kg_m,
-            cg_offset_m: at.cg_offset_m,
-            ac_offset_m: at.ac_offset_m,
-            chord_m: at.chord_m,
-            twist_rad: at.twist_rad,
-            airfoil: at.airfoil,
-        }
-    };
-    let (a_out, b_out) = (interp(b, r1), interp(b, r2));
+    let (a_out, b_out) = (b.at(r1), b.at(r2));
     let mut a_in = a_out.clone();
     let mut b_in = b_out.clone();
     f(&mut a_in);

@@ -5,6 +5,21 @@
 //! carry a fault; the model says what the fault does to the blade's modes, response, hub loads,
 //! seat vibration and track.
 //!
+//! ```
+//! use rotorfault::fault::Fault;
+//! use rotorfault::rotor::presets;
+//! use rotorfault::structure::{ModeKind, ModeOptions, blade_modes};
+//!
+//! // The SH-60 preset with 2.74 % moisture absorbed by blade 1 (seed 000).
+//! let rotor = presets::load("sh60").expect("a preset").expect("valid");
+//! let fault: Fault = "moisture:2.74%".parse().expect("fault syntax");
+//! let wet = rotor.with_faults(&[(fault, 1)]).expect("fault applies");
+//! let dry = blade_modes(&rotor.blades[0], &ModeOptions::at(rotor.omega_rad_s)).unwrap();
+//! let damp = blade_modes(&wet.blades[0], &ModeOptions::at(rotor.omega_rad_s)).unwrap();
+//! assert_eq!(dry.modes[0].kind, ModeKind::Lag); // first lag, 0.271 /rev
+//! assert!(damp.per_rev(2) < dry.per_rev(2)); // the heavier blade's second flap is lower
+//! ```
+//!
 //! ## Conventions (documented once, used everywhere)
 //!
 //! - Rotation counter-clockwise seen from above. Azimuth psi = 0 with blade 1 over the tail;

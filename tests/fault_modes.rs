@@ -2,9 +2,7 @@
 
 use rotorfault::fault::{Fault, SEED000_PITCH_CONTROL_PCT};
 use rotorfault::rotor::{Rotor, presets};
-use rotorfault::structure::{
-    BeamOptions, BladeModes, DEFAULT_ELEMENTS, ModeKind, ModeOptions, blade_modes,
-};
+use rotorfault::structure::{BladeModes, ModeKind, ModeOptions, blade_modes};
 
 fn sh60() -> Rotor {
     presets::load("sh60").unwrap().unwrap()
@@ -19,18 +17,7 @@ fn modes_with(r: &Rotor, fault: Option<&str>) -> BladeModes {
             .unwrap(),
         None => r.blades[0].clone(),
     };
-    blade_modes(
-        &blade,
-        &ModeOptions {
-            beam: BeamOptions {
-                elements: DEFAULT_ELEMENTS,
-                omega_rad_s: r.omega_rad_s,
-                collective_rad: 0.0,
-            },
-            count: 9,
-        },
-    )
-    .unwrap()
+    blade_modes(&blade, &ModeOptions::at(r.omega_rad_s)).unwrap()
 }
 
 fn first_of(m: &BladeModes, kind: ModeKind) -> f64 {
@@ -156,17 +143,7 @@ fn a_negative_mass_larger_than_the_local_blade_is_an_error_not_a_panic() {
     let r = sh60();
     let f: Fault = "mass_imbalance:-20kg@0.99R".parse().unwrap();
     let b = f.apply(&r.blades[0], r.radius_m).unwrap();
-    let e = blade_modes(
-        &b,
-        &ModeOptions {
-            beam: BeamOptions {
-                elements: DEFAULT_ELEMENTS,
-                omega_rad_s: r.omega_rad_s,
-                collective_rad: 0.0,
-            },
-            count: 9,
-        },
-    );
+    let e = blade_modes(&b, &ModeOptions::at(r.omega_rad_s));
     assert!(matches!(
         e,
         Err(rotorfault::structure::StructureError::MassNotPositiveDefinite)

@@ -2,17 +2,10 @@
 
 use rotorfault::rotor::calibrate::{S76_TARGETS, SH60_TARGETS, frequency_of};
 use rotorfault::rotor::presets;
-use rotorfault::structure::{BeamOptions, DEFAULT_ELEMENTS, ModeKind, ModeOptions, blade_modes};
+use rotorfault::structure::{ModeKind, ModeOptions, blade_modes};
 
 fn opts(omega: f64, count: usize) -> ModeOptions {
-    ModeOptions {
-        beam: BeamOptions {
-            elements: DEFAULT_ELEMENTS,
-            omega_rad_s: omega,
-            collective_rad: 0.0,
-        },
-        count,
-    }
+    ModeOptions::at(omega).count(count)
 }
 
 #[test]

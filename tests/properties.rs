@@ -2,6 +2,9 @@
 
 use proptest::prelude::*;
 use rotorfault::rotor::{Blade, PointMass, Root, RootKind, Section};
+use rotorfault::structure::beam::assemble;
+use rotorfault::structure::lanczos::lowest_eigenpairs;
+use rotorfault::structure::modes::generalized_eigen;
 use rotorfault::structure::{BeamOptions, ModeKind, ModeOptions, blade_modes};
 
 /// A random articulated blade: 2-6 stations with positive properties, hinge offset 1-8 % (a zero offset has a zero lag frequency),
@@ -120,5 +123,23 @@ proptest! {
         let rigid = (1.0 + e * s / i + blade.root.flap_spring_n_m_per_rad / (i * omega * omega)).sqrt();
         prop_assert!(flap.omega_rad_s / omega <= rigid * (1.0 + 1e-9),
             "{} > rigid {rigid}", flap.omega_rad_s / omega);
+    }
+
+    #[test]
+    fn lanczos_agrees_with_the_dense_faer_solver(
+        (blade, omega) in blade_strategy(true),
+        collective in -0.1f64..0.3,
+    ) {
+        // The fast path (banded shift-invert Lanczos + Sturm check) against faer's dense
+        // Cholesky-reduced self-adjoint solver: eigenvalues to 1e-8 relative (both carry
+        // round-off of order eps * cond, about 1e-9 here).
+        let m = assemble(&blade, &opts(omega, collective).beam);
+        let n = m.n();
+        let (fast, _) = lowest_eigenpairs(&m.stiffness, &m.mass, n, 10).unwrap();
+        let (dense, _) = generalized_eigen(&m.stiffness, &m.mass, n).unwrap();
+        for i in 0..10 {
+            prop_assert!((fast[i] - dense[i]).abs() <= 1e-8 * dense[i].abs().max(1.0),
+                "mode {i}: {} vs {}", fast[i], dense[i]);
+        }
     }
 }

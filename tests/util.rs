@@ -6,20 +6,13 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 use rotorfault::rotor::Blade;
-use rotorfault::structure::{BeamOptions, BladeModes, ModeOptions, blade_modes};
+use rotorfault::structure::{BladeModes, ModeOptions, blade_modes};
 
 /// Modes with `elements` elements at `omega`, zero collective.
 pub fn modes(blade: &Blade, omega: f64, elements: usize, count: usize) -> BladeModes {
     blade_modes(
         blade,
-        &ModeOptions {
-            beam: BeamOptions {
-                elements,
-                omega_rad_s: omega,
-                collective_rad: 0.0,
-            },
-            count,
-        },
+        &ModeOptions::at(omega).elements(elements).count(count),
     )
     .expect("modes")
 }

@@ -167,6 +167,42 @@ struct RawScaleSpan {
     polar_inertia: Option<f64>,
 }
 
+/// Validated multiplicative factors (1 where absent).
+struct ScaleFactors {
+    mass: f64,
+    ei_flap: f64,
+    ei_lag: f64,
+    gj: f64,
+    polar_inertia: f64,
+}
+
+impl ScaleFactors {
+    fn check(c: &Checker, p: &KeyPath, raw: [Option<f64>; 5]) -> Result<Self, InputError> {
+        let keys = ["mass", "ei_flap", "ei_lag", "gj", "polar_inertia"];
+        let mut v = [1.0; 5];
+        for i in 0..5 {
+            if let Some(x) = raw[i] {
+                v[i] = c.positive(&p.key(keys[i]), x)?;
+            }
+        }
+        Ok(ScaleFactors {
+            mass: v[0],
+            ei_flap: v[1],
+            ei_lag: v[2],
+            gj: v[3],
+            polar_inertia: v[4],
+        })
+    }
+
+    fn apply(&self, s: &mut Section) {
+        s.mass_kg_per_m *= self.mass;
+        s.ei_flap_n_m2 *= self.ei_flap;
+        s.ei_lag_n_m2 *= self.ei_lag;
+        s.gj_n_m2 *= self.gj;
+        s.polar_inertia_kg_m *= self.polar_inertia;
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSection {
@@ -405,19 +441,14 @@ fn parse_blade(
     apply_scale: bool,
 ) -> Result<Blade, InputError> {
     let src = c.src;
-    let sp = bp.key("scale");
-    let scale = rb.scale.as_ref().filter(|_| apply_scale);
-    let factor = |key: &str, v: Option<f64>| -> Result<f64, InputError> {
-        match v {
-            None => Ok(1.0),
-            Some(x) => c.positive(&sp.key(key), x),
-        }
+    let scale = match rb.scale.as_ref().filter(|_| apply_scale) {
+        Some(f) => ScaleFactors::check(
+            c,
+            &bp.key("scale"),
+            [f.mass, f.ei_flap, f.ei_lag, f.gj, f.polar_inertia],
+        )?,
+        None => ScaleFactors::check(c, &bp.key("scale"), [None; 5])?,
     };
-    let s_mass = factor("mass", scale.and_then(|s| s.mass))?;
-    let s_eif = factor("ei_flap", scale.and_then(|s| s.ei_flap))?;
-    let s_eil = factor("ei_lag", scale.and_then(|s| s.ei_lag))?;
-    let s_gj = factor("gj", scale.and_then(|s| s.gj))?;
-    let s_ip = factor("polar_inertia", scale.and_then(|s| s.polar_inertia))?;
 
     if rb.sections.len() < 2 {
         return Err(src.error(
@@ -447,20 +478,21 @@ fn parse_blade(
                 ),
             )
         })?;
-        sections.push(Section {
+        let mut section = Section {
             r_m: r,
-            mass_kg_per_m: s_mass * c.positive(&p.key("mass_kg_per_m"), s.mass_kg_per_m)?,
-            ei_flap_n_m2: s_eif * c.positive(&p.key("ei_flap_n_m2"), s.ei_flap_n_m2)?,
-            ei_lag_n_m2: s_eil * c.positive(&p.key("ei_lag_n_m2"), s.ei_lag_n_m2)?,
-            gj_n_m2: s_gj * c.positive(&p.key("gj_n_m2"), s.gj_n_m2)?,
-            polar_inertia_kg_m: s_ip
-                * c.positive(&p.key("polar_inertia_kg_m"), s.polar_inertia_kg_m)?,
+            mass_kg_per_m: c.positive(&p.key("mass_kg_per_m"), s.mass_kg_per_m)?,
+            ei_flap_n_m2: c.positive(&p.key("ei_flap_n_m2"), s.ei_flap_n_m2)?,
+            ei_lag_n_m2: c.positive(&p.key("ei_lag_n_m2"), s.ei_lag_n_m2)?,
+            gj_n_m2: c.positive(&p.key("gj_n_m2"), s.gj_n_m2)?,
+            polar_inertia_kg_m: c.positive(&p.key("polar_inertia_kg_m"), s.polar_inertia_kg_m)?,
             cg_offset_m: c.finite(&p.key("cg_offset_m"), s.cg_offset_m)?,
             ac_offset_m: c.finite(&p.key("ac_offset_m"), s.ac_offset_m)?,
             chord_m: c.positive(&p.key("chord_m"), s.chord_m)?,
             twist_rad: deg_to_rad(c.in_range(&p.key("twist_deg"), s.twist_deg, -45.0, 45.0)?),
             airfoil,
-        });
+        };
+        scale.apply(&mut section);
+        sections.push(section);
     }
     if apply_scale {
         for (j, span) in rb.scale_spans.iter().enumerate() {
@@ -470,23 +502,19 @@ fn parse_blade(
             if hi < lo {
                 return Err(src.error(&p.key("to_r_m"), "to_r_m must not be below from_r_m"));
             }
-            let f = span;
-            let get = |key: &str, v: Option<f64>| -> Result<f64, InputError> {
-                v.map_or(Ok(1.0), |x| c.positive(&p.key(key), x))
-            };
-            let (fm, fef, fel, fgj, fip) = (
-                get("mass", f.mass)?,
-                get("ei_flap", f.ei_flap)?,
-                get("ei_lag", f.ei_lag)?,
-                get("gj", f.gj)?,
-                get("polar_inertia", f.polar_inertia)?,
-            );
+            let f = ScaleFactors::check(
+                c,
+                &p,
+                [
+                    span.mass,
+                    span.ei_flap,
+                    span.ei_lag,
+                    span.gj,
+                    span.polar_inertia,
+                ],
+            )?;
             for s in sections.iter_mut().filter(|s| s.r_m >= lo && s.r_m <= hi) {
-                s.mass_kg_per_m *= fm;
-                s.ei_flap_n_m2 *= fef;
-                s.ei_lag_n_m2 *= fel;
-                s.gj_n_m2 *= fgj;
-                s.polar_inertia_kg_m *= fip;
+                f.apply(s);
             }
         }
     }

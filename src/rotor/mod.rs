@@ -58,21 +58,6 @@ pub struct Section {
     pub airfoil: usize,
 }
 
-/// Section properties interpolated at a point (the airfoil of the nearest inboard station).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SectionAt {
-    pub mass_kg_per_m: f64,
-    pub ei_flap_n_m2: f64,
-    pub ei_lag_n_m2: f64,
-    pub gj_n_m2: f64,
-    pub polar_inertia_kg_m: f64,
-    pub cg_offset_m: f64,
-    pub ac_offset_m: f64,
-    pub chord_m: f64,
-    pub twist_rad: f64,
-    pub airfoil: usize,
-}
-
 /// A concentrated mass on the blade (tip weight, balance weight, a fault's added mass).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct PointMass {
@@ -156,11 +141,15 @@ impl Blade {
         }
     }
 
-    /// Properties at radius `r`, linearly interpolated between stations.
-    pub fn at(&self, r: f64) -> SectionAt {
+    /// Properties at radius `r`, linearly interpolated between stations (clamped to the table;
+    /// the airfoil is that of the inboard station of the segment), as a [`Section`] at `r`.
+    pub fn at(&self, r: f64) -> Section {
         let s = &self.sections;
         if s.len() == 1 {
-            return s[0].clone().into();
+            return Section {
+                r_m: r,
+                ..s[0].clone()
+            };
         }
         let k = self.segment(r);
         let (a, b) = (&s[k], &s[k + 1]);
@@ -171,7 +160,8 @@ impl Blade {
             1.0
         };
         let l = |x: f64, y: f64| x + t * (y - x);
-        SectionAt {
+        Section {
+            r_m: r,
             mass_kg_per_m: l(a.mass_kg_per_m, b.mass_kg_per_m),
             ei_flap_n_m2: l(a.ei_flap_n_m2, b.ei_flap_n_m2),
             ei_lag_n_m2: l(a.ei_lag_n_m2, b.ei_lag_n_m2),
@@ -234,23 +224,6 @@ impl Blade {
     pub fn flap_first_moment_kg_m(&self) -> f64 {
         let e = self.root.flap_hinge_m;
         self.mass_moment(e, self.tip_m(), 1) - e * self.mass_moment(e, self.tip_m(), 0)
-    }
-}
-
-impl From<Section> for SectionAt {
-    fn from(s: Section) -> Self {
-        SectionAt {
-            mass_kg_per_m: s.mass_kg_per_m,
-            ei_flap_n_m2: s.ei_flap_n_m2,
-            ei_lag_n_m2: s.ei_lag_n_m2,
-            gj_n_m2: s.gj_n_m2,
-            polar_inertia_kg_m: s.polar_inertia_kg_m,
-            cg_offset_m: s.cg_offset_m,
-            ac_offset_m: s.ac_offset_m,
-            chord_m: s.chord_m,
-            twist_rad: s.twist_rad,
-            airfoil: s.airfoil,
-        }
     }
 }
 
@@ -348,37 +321,8 @@ impl Rotor {
 mod tests {
     use super::*;
 
-    pub(crate) fn uniform_blade(e: f64, r: f64, m: f64) -> Blade {
-        let sec = |x: f64| Section {
-            r_m: x,
-            mass_kg_per_m: m,
-            ei_flap_n_m2: 1.0,
-            ei_lag_n_m2: 1.0,
-            gj_n_m2: 1.0,
-            polar_inertia_kg_m: 1.0,
-            cg_offset_m: 0.0,
-            ac_offset_m: 0.0,
-            chord_m: 0.5,
-            twist_rad: 0.0,
-            airfoil: 0,
-        };
-        Blade {
-            sections: vec![sec(e), sec(r)],
-            point_masses: vec![],
-            root: Root {
-                kind: RootKind::Articulated,
-                flap_hinge_m: e,
-                lag_hinge_m: e,
-                flap_spring_n_m_per_rad: 0.0,
-                lag_spring_n_m_per_rad: 0.0,
-                precone_rad: 0.0,
-                lag_damper_n_s_per_m: 0.0,
-                lag_damper_arm_m: 0.0,
-                pitch_link_stiffness_n_per_m: 0.0,
-                pitch_horn_arm_m: 0.0,
-                delta3_rad: 0.0,
-            },
-        }
+    fn uniform_blade(e: f64, r: f64, m: f64) -> Blade {
+        crate::structure::reference::uniform_blade(RootKind::Articulated, e, r, m, 1.0, 1.0, 1.0)
     }
 
     #[test]

@@ -11,7 +11,9 @@ pub mod reference;
 pub mod shape;
 
 pub use beam::{BeamOptions, DEFAULT_ELEMENTS, Mesh};
-pub use modes::{BladeModes, Mode, ModeKind, ModeOptions, blade_modes, fan_plot};
+pub use modes::{
+    BladeModes, DEFAULT_MODE_COUNT, Mode, ModeKind, ModeOptions, blade_modes, fan_plot,
+};
 
 /// Errors of the structural solver.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

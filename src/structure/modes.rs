@@ -76,6 +76,33 @@ pub struct ModeOptions {
     pub count: usize,
 }
 
+/// Default number of modes reported (seed 000 Table 5 lists nine).
+pub const DEFAULT_MODE_COUNT: usize = 9;
+
+impl ModeOptions {
+    /// Default mesh, zero collective, [`DEFAULT_MODE_COUNT`] modes at `omega_rad_s`.
+    pub fn at(omega_rad_s: f64) -> Self {
+        ModeOptions {
+            beam: BeamOptions {
+                elements: super::DEFAULT_ELEMENTS,
+                omega_rad_s,
+                collective_rad: 0.0,
+            },
+            count: DEFAULT_MODE_COUNT,
+        }
+    }
+    /// With `n` beam elements.
+    pub fn elements(mut self, n: usize) -> Self {
+        self.beam.elements = n;
+        self
+    }
+    /// Keeping the lowest `n` modes.
+    pub fn count(mut self, n: usize) -> Self {
+        self.count = n;
+        self
+    }
+}
+
 /// Assembles and solves the rotating natural modes of `blade`.
 pub fn blade_modes(blade: &Blade, opts: &ModeOptions) -> Result<BladeModes, StructureError> {
     modes_of(assemble(blade, &opts.beam), opts.count)
