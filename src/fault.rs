@@ -43,6 +43,10 @@ pub const BALANCE_STATION_M: f64 = 41.5 * M_PER_IN;
 /// Trim-mass element of seed 000: centre and length as fractions of the radius.
 pub const TRIM_MASS_CENTRE_R: f64 = 0.94;
 pub const TRIM_MASS_LENGTH_R: f64 = 0.01;
+/// Trim-tab span of the SH-60 (seed 001), fractions of the radius.
+pub const TAB_SPAN_R: (f64, f64) = (0.70, 0.87);
+/// Span of seed 000's damaged flap: the tip element, fractions of the radius.
+pub const DAMAGED_FLAP_SPAN_R: (f64, f64) = (0.94, 1.0);
 /// Control-system stiffness reduction that takes the SH-60 preset's first torsion frequency from
 /// 4.29 to 4.00 /rev (seed 000's damaged pitch control; found by bisection, checked by a test).
 pub const SEED000_PITCH_CONTROL_PCT: f64 = 38.0;
@@ -424,6 +428,45 @@ impl Fault {
             Unit::G => self.severity.value / 1000.0,
             _ => 0.0,
         }
+    }
+
+    /// Aerodynamic increments of the fault (empty for structural faults).
+    ///
+    /// - `pitch_link`: a rigid pitch offset of the blade.
+    /// - `tab` in inches (seed 001): a tab bent up by 0.015 in over 0.70-0.87 R lowers the
+    ///   section lift by the equivalent of 0.11 deg of angle of attack (the seed's "decrease in
+    ///   zero-lift angle ... reduces blade sectional lift") and adds a nose-up moment
+    ///   coefficient of 0.0042; both scale linearly with the bend.
+    /// - `tab` in degrees (seed 000 damaged flap): a 5 deg flap on the tip element (0.94-1.0 R,
+    ///   6 % of the blade) adds 0.0061 to the lift at zero angle and -0.0084 to the moment
+    ///   coefficient, scaled linearly with the flap angle.
+    pub fn aero_increments(&self, radius_m: f64) -> crate::aero::AeroIncrements {
+        let mut inc = crate::aero::AeroIncrements::default();
+        match (self.kind, self.severity.unit) {
+            (FaultKind::PitchLink, _) => inc.pitch_offset_rad = self.pitch_offset_rad(),
+            (FaultKind::Tab, Unit::Deg) => {
+                let k = self.severity.value / 5.0;
+                inc.spans.push(crate::aero::SpanIncrement {
+                    r1_m: DAMAGED_FLAP_SPAN_R.0 * radius_m,
+                    r2_m: DAMAGED_FLAP_SPAN_R.1 * radius_m,
+                    d_alpha0_rad: 0.0,
+                    d_cl0: 0.0061 * k,
+                    d_cm: -0.0084 * k,
+                });
+            }
+            (FaultKind::Tab, _) => {
+                let k = self.severity.value / 0.015;
+                inc.spans.push(crate::aero::SpanIncrement {
+                    r1_m: TAB_SPAN_R.0 * radius_m,
+                    r2_m: TAB_SPAN_R.1 * radius_m,
+                    d_alpha0_rad: (0.11 * k).to_radians(),
+                    d_cl0: 0.0,
+                    d_cm: 0.0042 * k,
+                });
+            }
+            _ => {}
+        }
+        inc
     }
 
     /// Whether the fault changes the blade's structure or inertia (and so its modes).

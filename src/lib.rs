@@ -44,11 +44,17 @@
 // Index loops read like the formulas they implement in the numerical kernels.
 #![allow(clippy::needless_range_loop)]
 
+pub mod aero;
 pub mod atomic;
+pub mod case;
 pub mod cli;
+pub mod dynamics;
 pub mod fault;
+pub mod harmonics;
 pub mod input;
+pub mod loads;
 pub mod plot;
 pub mod rotor;
 pub mod structure;
+pub mod trim;
 pub mod units;

@@ -261,6 +261,8 @@ pub struct BeamMatrices {
     pub damping: Vec<f64>,
     /// Rotor speed of `stiffness`, rad/s.
     pub omega_rad_s: f64,
+    /// Collective at which the bending stiffness was rotated, rad.
+    pub collective_rad: f64,
 }
 
 impl BeamMatrices {
@@ -427,6 +429,7 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
         mesh,
         dofs,
         omega_rad_s: opts.omega_rad_s,
+        collective_rad: opts.collective_rad,
     }
 }
 

@@ -283,3 +283,47 @@ pub fn fan_plot(
         })
         .collect())
 }
+
+/// Values of a mode shape at one radius: displacements and slopes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShapeAt {
+    pub w: f64,
+    pub wp: f64,
+    pub v: f64,
+    pub vp: f64,
+    pub phi: f64,
+    pub phip: f64,
+}
+
+impl BladeModes {
+    /// Mode `j` evaluated at radius `r` (m) through the element shape functions.
+    pub fn shape_at(&self, j: usize, r: f64) -> ShapeAt {
+        let mats = &self.matrices;
+        let nodes = &mats.mesh.nodes_m;
+        let e = match nodes.binary_search_by(|x| x.total_cmp(&r)) {
+            Ok(i) => i.min(nodes.len() - 2),
+            Err(0) => 0,
+            Err(i) => (i - 1).min(nodes.len() - 2),
+        };
+        let (xa, xb) = (nodes[e], nodes[e + 1]);
+        let h = xb - xa;
+        let xi = ((r - xa) / h).clamp(0.0, 1.0);
+        let hb = super::shape::Hermite::at(xi, h);
+        let lt = super::shape::Lagrange::at(xi, h);
+        let idx = mats.dofs.element(e);
+        let shape = &self.modes[j].shape;
+        let q = |d: usize| mats.dofs.reduced[d].map_or(0.0, |i| shape[i]);
+        let mut s = ShapeAt::default();
+        for a in 0..4 {
+            s.w += hb.n[a] * q(idx[a]);
+            s.wp += hb.d1[a] * q(idx[a]);
+            s.v += hb.n[a] * q(idx[4 + a]);
+            s.vp += hb.d1[a] * q(idx[4 + a]);
+        }
+        for a in 0..3 {
+            s.phi += lt.n[a] * q(idx[8 + a]);
+            s.phip += lt.d1[a] * q(idx[8 + a]);
+        }
+        s
+    }
+}

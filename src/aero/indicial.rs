@@ -1,0 +1,113 @@
+//! Indicial (Wagner) lift deficiency with the recursive update of seed 002 Eq. (6).
+//!
+//! Wagner's function phi(s) = 1 - A1 exp(-b1 s) - A2 exp(-b2 s), s in semichords travelled.
+//! The circulatory lift is C_Lc = C_LQS - X1 - X2 with, at discrete times,
+//! X_i(s + ds) = exp(-b_i beta^2 ds) X_i(s) + A_i dC_LQS exp(-b_i beta^2 ds / 2)
+//! (beta^2 = 1 - M^2 for the compressible coefficients). In a periodic solution the states are
+//! periodic too; since the update is linear, the periodic states follow in closed form from one
+//! pass over the revolution: X_0 = (sum of the pass started at zero) / (1 - product of the
+//! decays). That is the periodicity criterion of seed 002 satisfied exactly rather than by
+//! iteration.
+
+/// Two-term exponential approximation of Wagner's function.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Indicial {
+    pub a1: f64,
+    pub b1: f64,
+    pub a2: f64,
+    pub b2: f64,
+    /// Scale the exponents by beta^2 = 1 - M^2 (Leishman's compressible form).
+    pub compressible: bool,
+}
+
+/// R.T. Jones incompressible approximation.
+pub const JONES: Indicial = Indicial {
+    a1: 0.165,
+    b1: 0.0455,
+    a2: 0.335,
+    b2: 0.3,
+    compressible: false,
+};
+
+/// Leishman (Beddoes-Leishman) compressible coefficients, exponents times beta^2.
+pub const LEISHMAN: Indicial = Indicial {
+    a1: 0.3,
+    b1: 0.14,
+    a2: 0.7,
+    b2: 0.53,
+    compressible: true,
+};
+
+impl Indicial {
+    /// The frequency response of the approximation, C(k) = 1 - sum A_i i k / (i k + b_i),
+    /// for incompressible flow: (real, imaginary).
+    pub fn c_of_k(&self, k: f64) -> (f64, f64) {
+        let mut re = 1.0 - self.a1 - self.a2;
+        let mut im = 0.0;
+        for (a, b) in [(self.a1, self.b1), (self.a2, self.b2)] {
+            // a b / (b + i k) = a b (b - i k) / (b^2 + k^2)
+            let d = b * b + k * k;
+            re += a * b * b / d;
+            im -= a * b * k / d;
+        }
+        (re, im)
+    }
+
+    /// Periodic deficiency states for one section over one revolution sampled at N points.
+    /// `cl_qs[k]` is the quasi-steady lift coefficient at step k, `ds[k]` the semichords
+    /// travelled from step k to k+1, `beta2[k]` = 1 - M^2 at step k. Returns X1 + X2 at each
+    /// step (subtract from `cl_qs` to get the circulatory lift).
+    pub fn periodic_deficiency(&self, cl_qs: &[f64], ds: &[f64], beta2: &[f64]) -> Vec<f64> {
+        let n = cl_qs.len();
+        let mut total = vec![0.0; n];
+        for (a, b) in [(self.a1, self.b1), (self.a2, self.b2)] {
+            let decay: Vec<f64> = (0..n)
+                .map(|k| {
+                    let bb = if self.compressible { b * beta2[k] } else { b };
+                    (-bb * ds[k].max(0.0)).exp()
+                })
+                .collect();
+            // One pass from X_0 = 0 gives X_N = P X_0 + S; periodic X_0 = S / (1 - P).
+            let mut x = 0.0;
+            let mut prod = 1.0;
+            for k in 0..n {
+                let d_cl = cl_qs[(k + 1) % n] - cl_qs[k];
+                x = decay[k] * x + a * d_cl * decay[k].sqrt();
+                prod *= decay[k];
+            }
+            let mut x = if prod < 1.0 { x / (1.0 - prod) } else { 0.0 };
+            for k in 0..n {
+                total[k] += x;
+                let d_cl = cl_qs[(k + 1) % n] - cl_qs[k];
+                x = decay[k] * x + a * d_cl * decay[k].sqrt();
+            }
+        }
+        total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jones_frequency_response_matches_references() {
+        // REFERENCES.md section 2: C(0.1) = 0.8298 - 0.1627i, C(0.5) = 0.5900 - 0.1627i.
+        let (re, im) = JONES.c_of_k(0.1);
+        assert!(
+            (re - 0.8298).abs() < 5e-5 && (im + 0.1627).abs() < 5e-5,
+            "{re} {im}"
+        );
+        let (re, im) = JONES.c_of_k(0.5);
+        assert!(
+            (re - 0.5900).abs() < 5e-5 && (im + 0.1627).abs() < 5e-5,
+            "{re} {im}"
+        );
+    }
+
+    #[test]
+    fn steady_input_has_no_deficiency() {
+        let x = LEISHMAN.periodic_deficiency(&[0.5; 16], &[3.0; 16], &[0.8; 16]);
+        assert!(x.iter().all(|v| v.abs() < 1e-15));
+    }
+}

@@ -1,0 +1,192 @@
+//! Inflow models behind one interface, so that a wake model can be added later.
+//!
+//! All ratios are to the tip speed Omega R, positive down through the disk. The free-stream
+//! part mu tan(alpha_s) of the shaft-normal inflow is included, so lambda is the total
+//! inflow ratio of the blade-element velocities (U_P = lambda Omega R + blade motion).
+//!
+//! - Uniform momentum inflow: hover lambda = sqrt(CT/2); forward flight Glauert,
+//!   lambda = mu tan(alpha) + CT / (2 sqrt(mu^2 + lambda^2)), solved by Newton.
+//! - Linear inflow (Drees 1949, in the form of Leishman, *Principles of Helicopter
+//!   Aerodynamics*, 2nd ed., Table 3.2): lambda_i(r, psi) = lambda_i0 (1 + kx r cos psi +
+//!   ky r sin psi), kx = (4/3)(1 - cos chi - 1.8 mu^2)/sin chi, ky = -2 mu, wake skew
+//!   chi = atan(mu / lambda). With psi = 0 downstream, kx > 0 puts more inflow at the rear of
+//!   the disk.
+
+/// The inflow seen by the blade elements.
+pub trait Inflow: Send + Sync {
+    /// Total inflow ratio at r/R and azimuth psi (rad).
+    fn ratio(&self, r_over_r: f64, psi: f64) -> f64;
+    /// Mean induced part, for reports.
+    fn induced_mean(&self) -> f64;
+}
+
+/// Which inflow model a case uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InflowKind {
+    Uniform,
+    Linear,
+}
+
+/// Glauert's momentum inflow: the total shaft-normal inflow ratio lambda = mu tan(alpha_s) +
+/// lambda_i for thrust coefficient `ct`, in-plane advance ratio `mu` and shaft angle `alpha_s`
+/// (rad, positive for a forward tilt, which makes the free stream flow down through the
+/// disk). Newton on f(l) = l - mu tan(alpha_s) - ct / (2 sqrt(mu^2 + l^2)).
+pub fn glauert(ct: f64, mu: f64, alpha_s: f64) -> f64 {
+    let lc = mu * alpha_s.tan();
+    let mut l = (ct.abs() / 2.0).sqrt() + lc;
+    for _ in 0..50 {
+        let s = (mu * mu + l * l).sqrt().max(1e-12);
+        let f = l - lc - ct / (2.0 * s);
+        let df = 1.0 + ct * l / (2.0 * s * s * s);
+        let step = f / df;
+        l -= step;
+        if step.abs() < 1e-14 {
+            break;
+        }
+    }
+    l
+}
+
+/// Uniform inflow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Uniform {
+    pub lambda: f64,
+    pub lambda_i: f64,
+}
+
+impl Uniform {
+    pub fn momentum(ct: f64, mu: f64, alpha_s: f64) -> Self {
+        let lambda = glauert(ct, mu, alpha_s);
+        Uniform {
+            lambda,
+            lambda_i: lambda - mu * alpha_s.tan(),
+        }
+    }
+}
+
+impl Inflow for Uniform {
+    fn ratio(&self, _r: f64, _psi: f64) -> f64 {
+        self.lambda
+    }
+    fn induced_mean(&self) -> f64 {
+        self.lambda_i
+    }
+}
+
+/// Drees linear inflow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drees {
+    pub lambda_c: f64,
+    pub lambda_i0: f64,
+    pub kx: f64,
+    pub ky: f64,
+}
+
+impl Drees {
+    pub fn momentum(ct: f64, mu: f64, alpha_s: f64) -> Self {
+        let u = Uniform::momentum(ct, mu, alpha_s);
+        let (kx, ky) = drees_gradients(mu, u.lambda);
+        Drees {
+            lambda_c: mu * alpha_s.tan(),
+            lambda_i0: u.lambda_i,
+            kx,
+            ky,
+        }
+    }
+}
+
+/// Drees' gradients (kx, ky) for advance ratio mu and total inflow lambda.
+pub fn drees_gradients(mu: f64, lambda: f64) -> (f64, f64) {
+    let chi = mu.atan2(lambda.abs().max(1e-12));
+    let kx = if chi.sin().abs() < 1e-9 {
+        0.0
+    } else {
+        4.0 / 3.0 * (1.0 - chi.cos() - 1.8 * mu * mu) / chi.sin()
+    };
+    (kx, -2.0 * mu)
+}
+
+/// An inflow field of one of the built-in models (a value, so cases stay `Send` and `Clone`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InflowField {
+    Uniform(Uniform),
+    Linear(Drees),
+}
+
+impl InflowField {
+    /// Momentum inflow of the given kind.
+    pub fn momentum(kind: InflowKind, ct: f64, mu: f64, alpha_s: f64) -> Self {
+        match kind {
+            InflowKind::Uniform => InflowField::Uniform(Uniform::momentum(ct, mu, alpha_s)),
+            InflowKind::Linear => InflowField::Linear(Drees::momentum(ct, mu, alpha_s)),
+        }
+    }
+}
+
+impl Inflow for InflowField {
+    fn ratio(&self, r: f64, psi: f64) -> f64 {
+        match self {
+            InflowField::Uniform(u) => u.ratio(r, psi),
+            InflowField::Linear(d) => d.ratio(r, psi),
+        }
+    }
+    fn induced_mean(&self) -> f64 {
+        match self {
+            InflowField::Uniform(u) => u.induced_mean(),
+            InflowField::Linear(d) => d.induced_mean(),
+        }
+    }
+}
+
+impl Inflow for Drees {
+    fn ratio(&self, r: f64, psi: f64) -> f64 {
+        self.lambda_c + self.lambda_i0 * (1.0 + self.kx * r * psi.cos() + self.ky * r * psi.sin())
+    }
+    fn induced_mean(&self) -> f64 {
+        self.lambda_i0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn momentum_references() {
+        // Hover: sqrt(CT/2).
+        assert!((glauert(0.006, 0.0, 0.0) - (0.003f64).sqrt()).abs() < 1e-12);
+        // Edgewise, lambda_i/lambda_h at mu/lambda_h = 0.5, 1, 2, 3 (REFERENCES.md section 3).
+        let ct = 0.008;
+        let lh = (ct / 2.0f64).sqrt();
+        for (x, want) in [
+            (0.5, 0.93956),
+            (1.0, 0.78615),
+            (2.0, 0.48587),
+            (3.0, 0.33132),
+        ] {
+            let l = glauert(ct, x * lh, 0.0);
+            assert!((l / lh - want).abs() < 5e-5, "{x}: {}", l / lh);
+        }
+        // Worked trim rows: mu 0.1 shaft 2 deg -> 0.03206; mu 0.3, 6 deg -> 0.04144.
+        assert!((glauert(0.006, 0.1, 2f64.to_radians()) - 0.03206).abs() < 1e-5);
+        assert!((glauert(0.006, 0.3, 6f64.to_radians()) - 0.04144).abs() < 1e-5);
+    }
+
+    #[test]
+    fn drees_reduces_to_uniform_in_hover_and_has_the_stated_gradients() {
+        let d = Drees::momentum(0.006, 0.0, 0.0);
+        assert_eq!(d.kx, 0.0);
+        assert!((d.ratio(0.7, 1.0) - glauert(0.006, 0.0, 0.0)).abs() < 1e-12);
+        let d = Drees::momentum(0.006, 0.2, 0.0);
+        let chi = (0.2f64).atan2(glauert(0.006, 0.2, 0.0));
+        let kx = 4.0 / 3.0 * (1.0 - chi.cos() - 1.8 * 0.04) / chi.sin();
+        assert!((d.kx - kx).abs() < 1e-12 && (d.ky + 0.4).abs() < 1e-12);
+        // Mean over the disk azimuth equals the uniform value.
+        let mean: f64 = (0..360)
+            .map(|i| d.ratio(0.75, (i as f64).to_radians()))
+            .sum::<f64>()
+            / 360.0;
+        assert!((mean - glauert(0.006, 0.2, 0.0)).abs() < 1e-12);
+    }
+}

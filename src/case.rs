@@ -1,0 +1,554 @@
+//! The seam between the physics and everything that drives it: [`run_case`].
+//!
+//! A case is a rotor, a flight condition, faults on blades and model options; the result is
+//! the trimmed periodic response with hub and blade loads. `run_case` is pure (no I/O, no
+//! printing, no global state) and safe to call from many threads at once.
+
+use crate::aero::inflow::{InflowField, InflowKind, glauert};
+use crate::aero::{AeroIncrements, AeroOptions};
+use crate::dynamics::DynamicsError;
+use crate::dynamics::model::{ModalBlade, Operating};
+use crate::dynamics::periodic::{self, MeanJacobian, PeriodicOptions, PeriodicSolution};
+use crate::fault::{Fault, FaultError};
+use crate::harmonics::{Harmonic, analyze};
+use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
+use crate::rotor::{RootKind, Rotor};
+use crate::structure::{ModeOptions, StructureError, blade_modes};
+use crate::trim::{TrimMode, newton};
+use crate::units::M_PER_S_PER_KT;
+
+/// Flight speed.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum Speed {
+    Knots(f64),
+    /// Advance ratio in the shaft plane.
+    AdvanceRatio(f64),
+}
+
+/// The flight condition of a case.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Condition {
+    pub speed: Speed,
+    /// Gross weight, N; defaults to the rotor file's helicopter.
+    pub weight_n: Option<f64>,
+    /// Thrust target for wind-tunnel trim; defaults to weight / (rho A (Omega R)^2) / sigma.
+    pub ct_over_sigma: Option<f64>,
+    pub density_kg_m3: f64,
+    pub trim: TrimMode,
+}
+
+/// Model options of a case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelOptions {
+    pub aero: AeroOptions,
+    pub inflow: InflowKind,
+    /// Rotating modes per blade.
+    pub modes: usize,
+    pub elements: usize,
+    pub aero_stations: usize,
+    pub periodic: PeriodicOptions,
+    /// Highest hub harmonic reported.
+    pub hub_harmonics: usize,
+    /// Highest blade-tip harmonic reported.
+    pub tip_harmonics: usize,
+    /// Trim tolerance on the scaled residual (forces / W, moments / (W R), flapping in rad).
+    pub trim_tol: f64,
+    pub trim_max_iterations: usize,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions {
+            aero: AeroOptions::default(),
+            inflow: InflowKind::Uniform,
+            modes: 8,
+            elements: crate::structure::DEFAULT_ELEMENTS,
+            aero_stations: 16,
+            periodic: PeriodicOptions::default(),
+            hub_harmonics: 10,
+            tip_harmonics: 5,
+            trim_tol: 1e-7,
+            trim_max_iterations: 30,
+        }
+    }
+}
+
+/// Everything a case needs.
+#[derive(Clone, Debug)]
+pub struct CaseSpec {
+    pub rotor: Rotor,
+    pub condition: Condition,
+    /// Faults with 1-based blade numbers.
+    pub faults: Vec<(Fault, usize)>,
+    pub options: ModelOptions,
+}
+
+/// Why a case failed.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum CaseError {
+    #[error("{field}: {message}")]
+    Invalid {
+        field: &'static str,
+        message: String,
+    },
+    #[error(transparent)]
+    Fault(#[from] FaultError),
+    #[error("blade structure: {0}")]
+    Structure(#[from] StructureError),
+    #[error("blade response: {0}")]
+    Response(#[from] DynamicsError),
+    #[error("trim did not converge: {iterations} iterations, residual {residual:.3e}")]
+    TrimNotConverged { iterations: usize, residual: f64 },
+}
+
+/// Trimmed controls and rotor state.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TrimState {
+    pub theta0_deg: f64,
+    pub theta1c_deg: f64,
+    pub theta1s_deg: f64,
+    pub alpha_s_deg: f64,
+    pub phi_s_deg: f64,
+    pub mu: f64,
+    pub lambda: f64,
+    pub ct: f64,
+    pub ct_over_sigma: f64,
+    pub thrust_n: f64,
+}
+
+/// Convergence record of a case.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Convergence {
+    pub trim_iterations: usize,
+    pub trim_residual: f64,
+    /// Periodic-solver iterations of the final evaluation, summed over distinct blades.
+    pub response_iterations: usize,
+    /// Largest relative residual of the periodic modal equations.
+    pub response_residual: f64,
+}
+
+/// Per-blade results: tip harmonics (flap and lag in m, torsion in rad) and histories.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BladeResult {
+    pub tip_flap: Vec<Harmonic>,
+    pub tip_lag: Vec<Harmonic>,
+    pub tip_torsion: Vec<Harmonic>,
+    pub pitch_link: Vec<Harmonic>,
+    pub history: BladeHistory,
+}
+
+/// The result of a case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseResult {
+    pub trim: TrimState,
+    /// Hub harmonics per component (Fx, Fy, Fz in N; Mx, My, Mz in N m).
+    pub hub: [Vec<Harmonic>; 6],
+    pub hub_history: HubHistory,
+    pub blades: Vec<BladeResult>,
+    pub convergence: Convergence,
+}
+
+/// Names of the hub components, in order.
+pub const HUB_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
+
+struct Group {
+    blades: Vec<usize>,
+    modal: ModalBlade,
+    solution: Option<PeriodicSolution>,
+    jac: Option<MeanJacobian>,
+}
+
+struct Evaluation {
+    histories: Vec<BladeHistory>,
+    hub: HubHistory,
+    iterations: usize,
+    residual: f64,
+}
+
+/// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
+/// response and loads.
+pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
+    let rotor = &spec.rotor;
+    let opts = &spec.options;
+    let cond = &spec.condition;
+    validate(spec)?;
+    let damaged = rotor.with_faults(&spec.faults)?;
+    let nb = rotor.num_blades();
+    let mut increments = vec![AeroIncrements::default(); nb];
+    for (f, k) in &spec.faults {
+        let inc = f.aero_increments(rotor.radius_m);
+        increments[k - 1].pitch_offset_rad += inc.pitch_offset_rad;
+        increments[k - 1].spans.extend(inc.spans);
+    }
+    let aero = AeroOptions {
+        density_kg_m3: cond.density_kg_m3,
+        ..opts.aero
+    };
+    let omega = rotor.omega_rad_s;
+    let radius = rotor.radius_m;
+    let vtip = omega * radius;
+    let area = std::f64::consts::PI * radius * radius;
+    let norm_force = cond.density_kg_m3 * area * vtip * vtip;
+    let sigma = rotor.solidity();
+    let a = rotor.airfoils[rotor.blades[0].at(0.75 * radius).airfoil].lift_slope_per_rad;
+    let weight = cond
+        .weight_n
+        .or_else(|| rotor.helicopter.as_ref().map(|h| h.gross_weight_n));
+    let ct_target = match (cond.trim, cond.ct_over_sigma, weight) {
+        (TrimMode::WindTunnel { .. }, Some(x), _) => x * sigma,
+        (_, _, Some(w)) => w / norm_force,
+        _ => {
+            return Err(CaseError::Invalid {
+                field: "weight",
+                message: "propulsive trim needs a weight (condition or rotor file helicopter)"
+                    .into(),
+            });
+        }
+    };
+    let ct_sigma = ct_target / sigma;
+    if !(ct_sigma > 0.0 && ct_sigma <= 0.16) {
+        return Err(CaseError::Invalid {
+            field: "ct_over_sigma",
+            message: format!(
+                "CT/sigma = {ct_sigma:.4} is outside (0, 0.16]: beyond rotor stall for any real rotor"
+            ),
+        });
+    }
+
+    // Initial guess from rigid-blade theory (REFERENCES.md section 3).
+    let (v_ms, mu_guess) = match cond.speed {
+        Speed::Knots(kt) => (kt * M_PER_S_PER_KT, kt * M_PER_S_PER_KT / vtip),
+        Speed::AdvanceRatio(mu) => (mu * vtip, mu),
+    };
+    let (alpha0, phi0) = match cond.trim {
+        TrimMode::WindTunnel { shaft_rad } => (shaft_rad, 0.0),
+        TrimMode::Propulsive => {
+            let f = rotor
+                .helicopter
+                .as_ref()
+                .map_or(0.0, |h| h.flat_plate_area_m2);
+            let drag = 0.5 * cond.density_kg_m3 * v_ms * v_ms * f;
+            ((drag / weight.unwrap_or(1.0)).atan(), 0.0)
+        }
+    };
+    let lambda0 = glauert(ct_target, mu_guess, alpha0);
+    let th75 = (6.0 * ct_sigma / a + 1.5 * lambda0) / (1.0 + 1.5 * mu_guess * mu_guess);
+    // Twist zero reference: report collective as the control pitch (twist defined in the file).
+    let theta1s0 =
+        -(8.0 / 3.0) * mu_guess * (th75 - 0.75 * lambda0) / (1.0 + 1.5 * mu_guess * mu_guess);
+    let gamma = rotor.lock_number(0);
+    let beta0 = gamma * (th75 / 8.0 - lambda0 / 6.0);
+    let theta1c0 = (4.0 / 3.0) * mu_guess * beta0 / (1.0 + 0.5 * mu_guess * mu_guess);
+
+    // Distinct blades: same structure and same aerodynamic increments share one solution.
+    let mut groups: Vec<Group> = Vec::new();
+    let mut group_of = vec![0usize; nb];
+    for k in 0..nb {
+        if let Some(g) = groups.iter().position(|g| {
+            let j = g.blades[0];
+            damaged.blades[j] == damaged.blades[k] && increments[j] == increments[k]
+        }) {
+            groups[g].blades.push(k);
+            group_of[k] = g;
+            continue;
+        }
+        let mo = ModeOptions::at(omega)
+            .elements(opts.elements)
+            .count(opts.modes);
+        let mut mo = mo;
+        mo.beam.collective_rad = th75;
+        let modes = blade_modes(&damaged.blades[k], &mo)?;
+        let modal = ModalBlade::new(
+            &damaged.blades[k],
+            &modes,
+            radius,
+            &rotor.airfoils,
+            &aero,
+            &increments[k],
+            opts.aero_stations,
+        )?;
+        group_of[k] = groups.len();
+        groups.push(Group {
+            blades: vec![k],
+            modal,
+            solution: None,
+            jac: None,
+        });
+    }
+    let hinges: Vec<(f64, f64)> = damaged
+        .blades
+        .iter()
+        .map(|b| (b.root.flap_hinge_m, b.root.lag_hinge_m))
+        .collect();
+    let hingeless = damaged.blades[0].root.kind == RootKind::Hingeless;
+
+    // Unknowns: [theta0, theta1c, theta1s] (+ [alpha_s, phi_s, lambda] for propulsive).
+    let propulsive = matches!(cond.trim, TrimMode::Propulsive);
+    let operating = |x: &[f64]| -> Operating {
+        let (alpha, lam) = if propulsive {
+            (x[3], x[5])
+        } else {
+            (alpha0, 0.0)
+        };
+        let mu = match cond.speed {
+            Speed::Knots(_) => v_ms * alpha.cos() / vtip,
+            Speed::AdvanceRatio(m) => m,
+        };
+        let inflow = if propulsive {
+            // The unknown total inflow sets the induced part; gradients follow the model.
+            let lambda_c = mu * alpha.tan();
+            match opts.inflow {
+                InflowKind::Uniform => InflowField::Uniform(crate::aero::inflow::Uniform {
+                    lambda: lam,
+                    lambda_i: lam - lambda_c,
+                }),
+                InflowKind::Linear => {
+                    let (kx, ky) = crate::aero::inflow::drees_gradients(mu, lam);
+                    InflowField::Linear(crate::aero::inflow::Drees {
+                        lambda_c,
+                        lambda_i0: lam - lambda_c,
+                        kx,
+                        ky,
+                    })
+                }
+            }
+        } else {
+            InflowField::momentum(opts.inflow, ct_target, mu, alpha)
+        };
+        Operating {
+            mu,
+            theta0_rad: x[0],
+            theta1c_rad: x[1],
+            theta1s_rad: x[2],
+            inflow,
+        }
+    };
+
+    let evaluate = |x: &[f64], groups: &mut Vec<Group>| -> Result<Evaluation, CaseError> {
+        let op = operating(x);
+        let mut iterations = 0;
+        let mut residual = 0.0f64;
+        let mut per_group = Vec::with_capacity(groups.len());
+        for g in groups.iter_mut() {
+            let res = periodic::solve(
+                &g.modal,
+                &op,
+                &opts.periodic,
+                g.solution.as_ref(),
+                g.jac.as_ref(),
+            );
+            let (sol, jac) = match res {
+                Ok(v) => v,
+                // A stale Jacobian can stall the chord iteration: retry with a fresh one.
+                Err(_) if g.jac.is_some() => {
+                    periodic::solve(&g.modal, &op, &opts.periodic, g.solution.as_ref(), None)?
+                }
+                Err(e) => return Err(e.into()),
+            };
+            iterations += sol.iterations;
+            residual = residual.max(sol.residual);
+            per_group.push(blade_history(&g.modal, &sol, &op));
+            g.solution = Some(sol);
+            g.jac = Some(jac);
+        }
+        let histories: Vec<BladeHistory> =
+            (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
+        let refs: Vec<&BladeHistory> = histories.iter().collect();
+        let hub = hub_history(&refs, &hinges);
+        Ok(Evaluation {
+            histories,
+            hub,
+            iterations,
+            residual,
+        })
+    };
+
+    let residuals = |x: &[f64], e: &Evaluation| -> Vec<f64> {
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let fz = mean(&e.hub.loads[2]);
+        if propulsive {
+            let (al, ph, lam) = (x[3], x[4], x[5]);
+            let w = weight.unwrap_or(0.0);
+            let mu = match cond.speed {
+                Speed::Knots(_) => v_ms * al.cos() / vtip,
+                Speed::AdvanceRatio(m) => m,
+            };
+            let f = rotor
+                .helicopter
+                .as_ref()
+                .map_or(0.0, |h| h.flat_plate_area_m2);
+            let drag = 0.5 * cond.density_kg_m3 * v_ms * v_ms * f;
+            let cg = rotor.helicopter.as_ref().map_or([0.0; 3], |h| h.cg_m);
+            let r = [-cg[0], -cg[1], -cg[2]];
+            let (fx, fy) = (mean(&e.hub.loads[0]), mean(&e.hub.loads[1]));
+            let (mx, my) = (mean(&e.hub.loads[3]), mean(&e.hub.loads[4]));
+            // Weight and drag in the shaft frame (alpha forward tilt, phi starboard down).
+            let gx = -w * al.sin();
+            let gy = w * ph.sin() * al.cos();
+            let gz = -w * al.cos() * ph.cos();
+            let (dx, dz) = (drag * al.cos(), -drag * al.sin());
+            let rxf = [r[1] * fz - r[2] * fy, r[2] * fx - r[0] * fz];
+            let ct = fz / norm_force;
+            vec![
+                (fx + gx + dx) / w,
+                (fy + gy) / w,
+                (fz + gz + dz) / w,
+                (mx + rxf[0]) / (w * radius),
+                (my + rxf[1]) / (w * radius),
+                lam - glauert(ct, mu, al),
+            ]
+        } else {
+            // Blade-average 1/rev flapping (hinge angle; tip flap / R for hingeless).
+            let (mut b1c, mut b1s) = (0.0, 0.0);
+            for h in &e.histories {
+                let series: Vec<f64> = if hingeless {
+                    h.tip_flap_m.iter().map(|w| w / radius).collect()
+                } else {
+                    h.beta_rad.clone()
+                };
+                let hh = analyze(&series, 1);
+                b1c += hh[1].cos / nb as f64;
+                b1s += hh[1].sin / nb as f64;
+            }
+            vec![fz / (ct_target * norm_force) - 1.0, b1c, b1s]
+        }
+    };
+
+    let x0: Vec<f64> = if propulsive {
+        vec![th75, theta1c0, theta1s0, alpha0, phi0, lambda0]
+    } else {
+        vec![th75, theta1c0, theta1s0]
+    };
+    let steps: Vec<f64> = if propulsive {
+        vec![1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-5]
+    } else {
+        vec![1e-4, 1e-4, 1e-4]
+    };
+    let debug = std::env::var_os("ROTORFAULT_DEBUG_TRIM").is_some();
+    let outcome = newton(&x0, &steps, opts.trim_tol, opts.trim_max_iterations, |x| {
+        let e = evaluate(x, &mut groups)?;
+        let r = residuals(x, &e);
+        if debug {
+            eprintln!("trim x {x:?} r {r:?} it {}", e.iterations);
+        }
+        Ok::<_, CaseError>(r)
+    })?;
+    if !outcome.converged {
+        return Err(CaseError::TrimNotConverged {
+            iterations: outcome.iterations,
+            residual: outcome.norm,
+        });
+    }
+    let x = outcome.x;
+    let e = evaluate(&x, &mut groups)?;
+    let op = operating(&x);
+    let fz = e.hub.loads[2].iter().sum::<f64>() / e.hub.loads[2].len() as f64;
+    let trim = TrimState {
+        theta0_deg: x[0].to_degrees(),
+        theta1c_deg: x[1].to_degrees(),
+        theta1s_deg: x[2].to_degrees(),
+        alpha_s_deg: if propulsive { x[3] } else { alpha0 }.to_degrees(),
+        phi_s_deg: if propulsive { x[4].to_degrees() } else { 0.0 },
+        mu: op.mu,
+        lambda: op.inflow_mean(),
+        ct: fz / norm_force,
+        ct_over_sigma: fz / norm_force / sigma,
+        thrust_n: fz,
+    };
+    let blades = e
+        .histories
+        .iter()
+        .map(|h| BladeResult {
+            tip_flap: analyze(&h.tip_flap_m, opts.tip_harmonics),
+            tip_lag: analyze(&h.tip_lag_m, opts.tip_harmonics),
+            tip_torsion: analyze(&h.tip_torsion_rad, opts.tip_harmonics),
+            pitch_link: analyze(&h.pitch_link_n, opts.tip_harmonics),
+            history: h.clone(),
+        })
+        .collect();
+    Ok(CaseResult {
+        trim,
+        hub: e.hub.harmonics(opts.hub_harmonics),
+        hub_history: e.hub,
+        blades,
+        convergence: Convergence {
+            trim_iterations: outcome.iterations,
+            trim_residual: outcome.norm,
+            response_iterations: e.iterations,
+            response_residual: e.residual,
+        },
+    })
+}
+
+impl Operating {
+    /// Disk-average total inflow ratio.
+    pub fn inflow_mean(&self) -> f64 {
+        use crate::aero::inflow::Inflow;
+        // Linear inflow is lambda_c + lambda_i0 at the hub centre, its disk average.
+        self.inflow.ratio(0.0, 0.0)
+    }
+}
+
+fn validate(spec: &CaseSpec) -> Result<(), CaseError> {
+    let c = &spec.condition;
+    let bad = |field: &'static str, message: String| Err(CaseError::Invalid { field, message });
+    match c.speed {
+        Speed::Knots(v) if !(v.is_finite() && (0.0..=250.0).contains(&v)) => {
+            return bad("speed_kt", format!("{v} kt: must lie in [0, 250]"));
+        }
+        Speed::AdvanceRatio(m) if !(m.is_finite() && (0.0..=0.5).contains(&m)) => {
+            return bad("mu", format!("{m}: must lie in [0, 0.5]"));
+        }
+        _ => {}
+    }
+    if let Some(w) = c.weight_n.filter(|w| !(w.is_finite() && *w > 0.0)) {
+        return bad("weight", format!("{w} N: must be positive"));
+    }
+    if let Some(x) = c
+        .ct_over_sigma
+        .filter(|x| !(x.is_finite() && *x > 0.0 && *x <= 0.16))
+    {
+        return bad(
+            "ct_over_sigma",
+            format!("{x}: must lie in (0, 0.16] (rotor stall beyond)"),
+        );
+    }
+    if !(c.density_kg_m3.is_finite() && c.density_kg_m3 > 0.1 && c.density_kg_m3 < 2.0) {
+        return bad("density", format!("{} kg/m^3", c.density_kg_m3));
+    }
+    if let TrimMode::WindTunnel { shaft_rad } = c.trim
+        && !(shaft_rad.is_finite() && shaft_rad.abs() <= 20f64.to_radians())
+    {
+        {
+            return bad(
+                "shaft_deg",
+                format!("{}: must lie in [-20, 20]", shaft_rad.to_degrees()),
+            );
+        }
+    }
+    let nb = spec.rotor.num_blades();
+    let o = &spec.options;
+    if !o.periodic.n_azimuth.is_multiple_of(nb) || !o.periodic.n_azimuth.is_multiple_of(2) {
+        return bad(
+            "n_azimuth",
+            format!(
+                "{} must be an even multiple of the blade count {nb}",
+                o.periodic.n_azimuth
+            ),
+        );
+    }
+    if o.modes == 0 || o.modes > 30 {
+        return bad("modes", format!("{}: must lie in 1..=30", o.modes));
+    }
+    for (f, k) in &spec.faults {
+        if *k < 1 || *k > nb {
+            return Err(FaultError::NoSuchBlade {
+                fault: f.to_string(),
+                blade: *k,
+                blades: nb,
+            }
+            .into());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,516 @@
+//! One blade reduced to its rotating modes, with everything the response and the loads need
+//! precomputed: modal frequencies and damping, mode shapes at the aerodynamic stations, the
+//! pitch-dependent centrifugal loads and the Coriolis tensor as modal integrals, and the
+//! coefficients that recover root shears by force summation.
+//!
+//! Equations (nondimensional time psi = Omega t, ' = d/dpsi, modes M-orthonormal):
+//! q'' + C q' + Lambda q = Q(q, q', psi) / Omega^2 with Lambda = diag(omega_j^2 / Omega^2),
+//! C = Phi^T C_damper Phi / Omega and
+//! Q_j = int (f_z W_j + f_t V_j + m_ea Phi_j) dx (aerodynamics)
+//!     + int [m Omega^2 e_g cos(th) V_j - 0.5 Omega^2 I_p sin(2 th) Phi_j
+//!            - m Omega^2 x e_g (sin(th) W'_j + cos(th) V'_j) - m Omega^2 x beta_p W_j] dx
+//!     + Omega^2 G_jab q_a q'_b
+//! where th = control pitch + twist and G_jab = 2 int m V_j int_e^x (W'_a W'_b + V'_a V'_b) ds dx
+//! is the Coriolis force of flapping (and lagging) on the in-plane motion, the nonlinear
+//! structural term that matters most for lag response. Other moderate-deflection terms are not
+//! modelled.
+
+use super::DynamicsError;
+use crate::aero::inflow::{Inflow, InflowField};
+use crate::aero::{
+    AeroIncrements, AeroKind, AeroOptions, SectionFlow, cl_quasi_steady, section_loads,
+};
+use crate::rotor::{Airfoil, Blade, GAUSS4};
+use crate::structure::modes::{BladeModes, ShapeAt};
+
+/// Mode shapes of all modes at one radius.
+#[derive(Clone, Debug)]
+pub struct StationShapes {
+    pub r_m: f64,
+    pub shapes: Vec<ShapeAt>,
+}
+
+/// An aerodynamic station: radius, quadrature weight (m) and section data.
+#[derive(Clone, Debug)]
+pub struct AeroStation {
+    pub r_m: f64,
+    pub weight_m: f64,
+    pub chord_m: f64,
+    pub twist_rad: f64,
+    pub ac_offset_m: f64,
+    pub airfoil: usize,
+    /// (d_alpha0, d_cl0, d_cm) of the blade's faults here.
+    pub inc: (f64, f64, f64),
+    pub shapes: Vec<ShapeAt>,
+}
+
+/// The operating point a blade sees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Operating {
+    /// In-plane advance ratio (air moving aft in the shaft plane).
+    pub mu: f64,
+    pub theta0_rad: f64,
+    pub theta1c_rad: f64,
+    pub theta1s_rad: f64,
+    pub inflow: InflowField,
+}
+
+impl Operating {
+    /// Control pitch (without twist and fault offset) and its psi-derivative at psi.
+    pub fn pitch(&self, psi: f64) -> (f64, f64) {
+        let (c, s) = (psi.cos(), psi.sin());
+        (
+            self.theta0_rad + self.theta1c_rad * c + self.theta1s_rad * s,
+            -self.theta1c_rad * s + self.theta1s_rad * c,
+        )
+    }
+}
+
+/// A blade in modal form.
+#[derive(Clone, Debug)]
+pub struct ModalBlade {
+    pub modes: usize,
+    pub omega_rad_s: f64,
+    pub radius_m: f64,
+    /// omega_j^2 / Omega^2.
+    pub lambda: Vec<f64>,
+    /// Modal damping per psi, row-major M x M.
+    pub damping: Vec<f64>,
+    pub stations: Vec<AeroStation>,
+    pub airfoils: Vec<Airfoil>,
+    pub aero: AeroOptions,
+    pub pitch_offset_rad: f64,
+    /// Coefficients of the pitch-dependent centrifugal generalized forces (already / Omega^2):
+    /// Q_j = cos(th_c) a_j + sin(th_c) b_j + sin(2 th_c) c_j + cos(2 th_c) d_j + e_j.
+    pub steady: [Vec<f64>; 5],
+    /// Coriolis tensor G_jab (index (j * M + a) * M + b).
+    pub coriolis: Vec<f64>,
+    pub root: RootRecovery,
+    /// Mode shapes at the tip.
+    pub tip: StationShapes,
+}
+
+/// Force-summation coefficients for the root shears (rotating frame, at the hinges).
+#[derive(Clone, Debug)]
+pub struct RootRecovery {
+    pub flap_hinge_m: f64,
+    pub lag_hinge_m: f64,
+    /// Omega^2 int m x dx, N (centrifugal force).
+    pub centrifugal_n: f64,
+    /// int m V_j dx (in-plane centrifugal of lag deflection, radial Coriolis).
+    pub rv: Vec<f64>,
+    /// int m (V_j - e_g sin(th) Phi_j) dx (in-plane inertia).
+    pub rt: Vec<f64>,
+    /// int m (W_j + e_g cos(th) Phi_j) dx (vertical inertia).
+    pub rz: Vec<f64>,
+    /// Omega^2 int m e_g cos(tw), Omega^2 int m e_g sin(tw): steady in-plane CG force, N.
+    pub cg_cos_n: f64,
+    pub cg_sin_n: f64,
+    /// In-plane Coriolis at the root, H_ab = 2 int m int (W'_a W'_b + V'_a V'_b).
+    pub coriolis: Vec<f64>,
+    /// Flap slope at the flap hinge, lag slope at the lag hinge, torsion at the root, per mode.
+    pub flap_slope: Vec<f64>,
+    pub lag_slope: Vec<f64>,
+    pub root_twist: Vec<f64>,
+    pub flap_spring_n_m_per_rad: f64,
+    pub lag_spring_n_m_per_rad: f64,
+    pub lag_damper_n_m_s_per_rad: f64,
+    pub control_stiffness_n_m_per_rad: f64,
+    pub pitch_horn_arm_m: f64,
+    pub tan_delta3: f64,
+}
+
+/// What the force evaluation returns for one azimuth.
+#[derive(Clone, Debug, Default)]
+pub struct AzimuthLoads {
+    /// Generalized forces / Omega^2.
+    pub q: Vec<f64>,
+    /// Integrated aerodynamic forces on the blade (normal up, in-plane lead), N.
+    pub aero_fz_n: f64,
+    pub aero_ft_n: f64,
+}
+
+impl ModalBlade {
+    /// Builds the modal model of `blade` from its modes (the lowest `modes.modes.len()` are
+    /// used). `increments` are the blade's aerodynamic faults.
+    pub fn new(
+        blade: &Blade,
+        modes: &BladeModes,
+        radius_m: f64,
+        airfoils: &[Airfoil],
+        aero: &AeroOptions,
+        increments: &AeroIncrements,
+        n_aero_stations: usize,
+    ) -> Result<Self, DynamicsError> {
+        let nm = modes.modes.len();
+        let omega = modes.omega_rad_s;
+        if omega <= 0.0 {
+            return Err(DynamicsError::Model("rotor speed must be positive".into()));
+        }
+        let lambda: Vec<f64> = modes
+            .modes
+            .iter()
+            .map(|m| (m.omega_rad_s / omega).powi(2))
+            .collect();
+        // Modal damping Phi^T C Phi / Omega.
+        let n = modes.matrices.n();
+        let c = &modes.matrices.damping;
+        let mut damping = vec![0.0; nm * nm];
+        for a in 0..nm {
+            for b in 0..nm {
+                let (x, y) = (&modes.modes[a].shape, &modes.modes[b].shape);
+                let mut s = 0.0;
+                for i in 0..n {
+                    if x[i] == 0.0 {
+                        continue;
+                    }
+                    for j in 0..n {
+                        s += x[i] * c[i * n + j] * y[j];
+                    }
+                }
+                damping[a * nm + b] = s / omega;
+            }
+        }
+
+        // Fine quadrature (exact for the piecewise-linear properties) for modal integrals.
+        let nodes = &modes.matrices.mesh.nodes_m;
+        let mut quad: Vec<(f64, f64)> = Vec::new();
+        for e in 0..nodes.len() - 1 {
+            let (xa, xb) = (nodes[e], nodes[e + 1]);
+            let mut edges = vec![xa];
+            edges.extend(blade.kinks_between(xa, xb));
+            edges.push(xb);
+            for w in edges.windows(2) {
+                let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
+                for &(g, gw) in GAUSS4.iter() {
+                    quad.push((mid + half * g, gw * half));
+                }
+            }
+        }
+        let om2 = omega * omega;
+        let th_mode = modes.matrices.collective_rad;
+        let beta_p = blade.root.precone_rad;
+        let mut steady: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; nm]);
+        let (mut rv, mut rt, mut rz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+        let (mut cg_cos, mut cg_sin, mut cent) = (0.0, 0.0, 0.0);
+        // Inner Coriolis integral I_ab(x) = int_e^x (W'_a W'_b + V'_a V'_b), accumulated in x.
+        let mut inner = vec![0.0; nm * nm];
+        let mut coriolis = vec![0.0; nm * nm * nm];
+        let mut root_cor = vec![0.0; nm * nm];
+        for &(x, wq) in &quad {
+            let s = blade.at(x);
+            let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, x)).collect();
+            let (ct, st) = (s.twist_rad.cos(), s.twist_rad.sin());
+            let (c2t, s2t) = ((2.0 * s.twist_rad).cos(), (2.0 * s.twist_rad).sin());
+            let (m, eg, ip) = (s.mass_kg_per_m, s.cg_offset_m, s.polar_inertia_kg_m);
+            let th = th_mode + s.twist_rad;
+            cent += wq * m * x;
+            cg_cos += wq * m * eg * ct;
+            cg_sin += wq * m * eg * st;
+            // Half of this point's own contribution to the inner integral (midpoint rule).
+            let mut here = vec![0.0; nm * nm];
+            for a in 0..nm {
+                for b in 0..nm {
+                    here[a * nm + b] = wq * (sh[a].wp * sh[b].wp + sh[a].vp * sh[b].vp);
+                }
+            }
+            for j in 0..nm {
+                let y = &sh[j];
+                steady[0][j] += wq * (m * eg * ct * y.v - m * x * eg * (st * y.wp + ct * y.vp));
+                steady[1][j] += wq * (-m * eg * st * y.v - m * x * eg * (ct * y.wp - st * y.vp));
+                steady[2][j] += wq * (-0.5 * ip * c2t * y.phi);
+                steady[3][j] += wq * (-0.5 * ip * s2t * y.phi);
+                steady[4][j] += wq * (-m * x * beta_p * y.w);
+                rv[j] += wq * m * y.v;
+                rt[j] += wq * m * (y.v - eg * th.sin() * y.phi);
+                rz[j] += wq * m * (y.w + eg * th.cos() * y.phi);
+                for ab in 0..nm * nm {
+                    let inn = inner[ab] + 0.5 * here[ab];
+                    coriolis[j * nm * nm + ab] += 2.0 * wq * m * y.v * inn;
+                }
+            }
+            for ab in 0..nm * nm {
+                root_cor[ab] += 2.0 * wq * m * (inner[ab] + 0.5 * here[ab]);
+                inner[ab] += here[ab];
+            }
+        }
+        // The centrifugal terms carry Omega^2, which the nondimensional equation divides out.
+        let _ = om2;
+        for p in &blade.point_masses {
+            let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, p.r_m)).collect();
+            cent += p.mass_kg * p.r_m;
+            for j in 0..nm {
+                rv[j] += p.mass_kg * sh[j].v;
+                rt[j] += p.mass_kg * sh[j].v;
+                rz[j] += p.mass_kg * sh[j].w;
+                steady[4][j] += -p.mass_kg * p.r_m * beta_p * sh[j].w;
+            }
+        }
+
+        // Aerodynamic stations: composite 2-point Gauss between breakpoints (root cutout, tip
+        // loss, fault span edges), about n_aero_stations points in all.
+        let r0 = aero.root_cutout_r * radius_m;
+        let r1 = aero.tip_loss_b * blade.tip_m().min(radius_m);
+        let start = r0.max(blade.root.beam_start_m());
+        let mut breaks = vec![start, r1];
+        for s in &increments.spans {
+            for r in [s.r1_m, s.r2_m] {
+                if r > start && r < r1 {
+                    breaks.push(r);
+                }
+            }
+        }
+        let segs = (n_aero_stations / 2).max(1);
+        for i in 1..segs {
+            breaks.push(start + (r1 - start) * i as f64 / segs as f64);
+        }
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        let g2 = 1.0 / 3f64.sqrt();
+        let mut stations = Vec::new();
+        for w in breaks.windows(2) {
+            let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
+            for g in [-g2, g2] {
+                let r = mid + half * g;
+                let s = blade.at(r);
+                stations.push(AeroStation {
+                    r_m: r,
+                    weight_m: half,
+                    chord_m: s.chord_m,
+                    twist_rad: s.twist_rad,
+                    ac_offset_m: s.ac_offset_m,
+                    airfoil: s.airfoil,
+                    inc: increments.at(r),
+                    shapes: (0..nm).map(|j| modes.shape_at(j, r)).collect(),
+                });
+            }
+        }
+
+        let root = &blade.root;
+        let start_r = root.beam_start_m();
+        let root_rec = RootRecovery {
+            flap_hinge_m: root.flap_hinge_m,
+            lag_hinge_m: root.lag_hinge_m,
+            centrifugal_n: om2 * cent,
+            rv,
+            rt,
+            rz,
+            cg_cos_n: om2 * cg_cos,
+            cg_sin_n: om2 * cg_sin,
+            coriolis: root_cor,
+            flap_slope: (0..nm)
+                .map(|j| modes.shape_at(j, root.flap_hinge_m).wp)
+                .collect(),
+            lag_slope: (0..nm)
+                .map(|j| modes.shape_at(j, root.lag_hinge_m).vp)
+                .collect(),
+            root_twist: (0..nm).map(|j| modes.shape_at(j, start_r).phi).collect(),
+            flap_spring_n_m_per_rad: root.flap_spring_n_m_per_rad,
+            lag_spring_n_m_per_rad: root.lag_spring_n_m_per_rad,
+            lag_damper_n_m_s_per_rad: root.lag_damper_n_m_s_per_rad(),
+            control_stiffness_n_m_per_rad: root.control_torsion_stiffness_n_m_per_rad(),
+            pitch_horn_arm_m: root.pitch_horn_arm_m,
+            tan_delta3: root.delta3_rad.tan(),
+        };
+        let tip_r = blade.tip_m();
+        Ok(ModalBlade {
+            modes: nm,
+            omega_rad_s: omega,
+            radius_m,
+            lambda,
+            damping,
+            stations,
+            airfoils: airfoils.to_vec(),
+            aero: *aero,
+            pitch_offset_rad: increments.pitch_offset_rad,
+            steady,
+            coriolis,
+            root: root_rec,
+            tip: StationShapes {
+                r_m: tip_r,
+                shapes: (0..nm).map(|j| modes.shape_at(j, tip_r)).collect(),
+            },
+        })
+    }
+
+    /// Section flow at every aerodynamic station for modal state (q, q') at azimuth psi.
+    fn flows(&self, psi: f64, q: &[f64], qp: &[f64], op: &Operating, out: &mut Vec<SectionFlow>) {
+        out.clear();
+        let om = self.omega_rad_s;
+        let vr = om * self.radius_m;
+        let (th_c, th_c_dot) = op.pitch(psi);
+        let (sp, cp) = (psi.sin(), psi.cos());
+        for st in &self.stations {
+            let (mut wp, mut wd, mut vd, mut phi, mut phid) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for (j, sh) in st.shapes.iter().enumerate() {
+                wp += sh.wp * q[j];
+                wd += sh.w * qp[j];
+                vd += sh.v * qp[j];
+                phi += sh.phi * q[j];
+                phid += sh.phi * qp[j];
+            }
+            let u_r = vr * op.mu * cp;
+            let u_t = om * st.r_m + vr * op.mu * sp + om * vd;
+            let u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi) + om * wd + u_r * wp;
+            out.push(SectionFlow {
+                u_t,
+                u_p,
+                theta: th_c + st.twist_rad + self.pitch_offset_rad + phi,
+                theta_dot: om * (th_c_dot + phid),
+                chord_m: st.chord_m,
+                ac_offset_m: st.ac_offset_m,
+            });
+        }
+    }
+
+    /// Generalized forces (/ Omega^2) and integrated aerodynamic loads at every azimuth of a
+    /// periodic history: q and q' are N x M row-major (row k at psi = 2 pi k / N).
+    pub fn forces_periodic(&self, q: &[f64], qp: &[f64], op: &Operating) -> Vec<AzimuthLoads> {
+        let nm = self.modes;
+        let n = q.len() / nm;
+        let ns = self.stations.len();
+        let mut flows: Vec<Vec<SectionFlow>> = Vec::with_capacity(n);
+        let mut buf = Vec::with_capacity(ns);
+        let mut cl = vec![0.0; n * ns];
+        let mut alpha = vec![0.0; n * ns];
+        for k in 0..n {
+            let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            self.flows(
+                psi,
+                &q[k * nm..(k + 1) * nm],
+                &qp[k * nm..(k + 1) * nm],
+                op,
+                &mut buf,
+            );
+            for (i, f) in buf.iter().enumerate() {
+                let st = &self.stations[i];
+                let (c, a) = cl_quasi_steady(f, &self.airfoils[st.airfoil], st.inc, &self.aero);
+                cl[k * ns + i] = c;
+                alpha[k * ns + i] = a;
+            }
+            flows.push(buf.clone());
+        }
+        if self.aero.kind == AeroKind::Unsteady {
+            // Periodic lift deficiency per station: semichords travelled per step and
+            // compressibility from the local Mach number.
+            let dpsi = 2.0 * std::f64::consts::PI / n as f64;
+            let mut series = vec![0.0; n];
+            let mut ds = vec![0.0; n];
+            let mut b2 = vec![0.0; n];
+            for i in 0..ns {
+                for k in 0..n {
+                    let f = &flows[k][i];
+                    let u = f.u_t.hypot(f.u_p);
+                    series[k] = cl[k * ns + i];
+                    ds[k] = 2.0 * u * dpsi / (self.omega_rad_s * f.chord_m);
+                    let mach = (u / self.aero.speed_of_sound_m_s).min(0.9);
+                    b2[k] = 1.0 - mach * mach;
+                }
+                let x = self.aero.indicial.periodic_deficiency(&series, &ds, &b2);
+                for k in 0..n {
+                    cl[k * ns + i] -= x[k];
+                }
+            }
+        }
+        (0..n)
+            .map(|k| {
+                let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                self.assemble_forces(
+                    psi,
+                    &q[k * nm..(k + 1) * nm],
+                    &qp[k * nm..(k + 1) * nm],
+                    op,
+                    &flows[k],
+                    &cl[k * ns..(k + 1) * ns],
+                    &alpha[k * ns..(k + 1) * ns],
+                )
+            })
+            .collect()
+    }
+
+    /// Generalized forces at one instant with quasi-steady lift, or with the circulatory lift
+    /// `cl_override` given by the caller (time marching with its own deficiency states).
+    /// Returns the loads and the quasi-steady lift coefficients per station.
+    pub fn forces_at(
+        &self,
+        psi: f64,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+        deficiency: Option<&[f64]>,
+    ) -> (AzimuthLoads, Vec<f64>, Vec<SectionFlow>) {
+        let mut flows = Vec::with_capacity(self.stations.len());
+        self.flows(psi, q, qp, op, &mut flows);
+        let mut cl_qs = Vec::with_capacity(flows.len());
+        let mut alpha = Vec::with_capacity(flows.len());
+        for (i, f) in flows.iter().enumerate() {
+            let st = &self.stations[i];
+            let (c, a) = cl_quasi_steady(f, &self.airfoils[st.airfoil], st.inc, &self.aero);
+            cl_qs.push(c);
+            alpha.push(a);
+        }
+        let cl: Vec<f64> = match deficiency {
+            Some(x) => cl_qs.iter().zip(x).map(|(c, d)| c - d).collect(),
+            None => cl_qs.clone(),
+        };
+        let loads = self.assemble_forces(psi, q, qp, op, &flows, &cl, &alpha);
+        (loads, cl_qs, flows)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble_forces(
+        &self,
+        psi: f64,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+        flows: &[SectionFlow],
+        cl: &[f64],
+        alpha: &[f64],
+    ) -> AzimuthLoads {
+        let nm = self.modes;
+        let om2 = self.omega_rad_s * self.omega_rad_s;
+        let mut out = AzimuthLoads {
+            q: vec![0.0; nm],
+            ..Default::default()
+        };
+        for (i, st) in self.stations.iter().enumerate() {
+            let l = section_loads(
+                &flows[i],
+                &self.airfoils[st.airfoil],
+                st.inc,
+                cl[i],
+                alpha[i],
+                &self.aero,
+            );
+            let w = st.weight_m;
+            out.aero_fz_n += w * l.f_z;
+            out.aero_ft_n += w * l.f_t;
+            for (j, sh) in st.shapes.iter().enumerate() {
+                out.q[j] += w * (l.f_z * sh.w + l.f_t * sh.v + l.m_ea * sh.phi) / om2;
+            }
+        }
+        let (th_c, _) = op.pitch(psi);
+        let th = th_c + self.pitch_offset_rad;
+        let (c1, s1, c2, s2) = (th.cos(), th.sin(), (2.0 * th).cos(), (2.0 * th).sin());
+        for j in 0..nm {
+            out.q[j] += c1 * self.steady[0][j]
+                + s1 * self.steady[1][j]
+                + s2 * self.steady[2][j]
+                + c2 * self.steady[3][j]
+                + self.steady[4][j];
+            let g = &self.coriolis[j * nm * nm..(j + 1) * nm * nm];
+            let mut s = 0.0;
+            for a in 0..nm {
+                if q[a] == 0.0 {
+                    continue;
+                }
+                for b in 0..nm {
+                    s += g[a * nm + b] * q[a] * qp[b];
+                }
+            }
+            out.q[j] += s;
+        }
+        out
+    }
+}

@@ -1,0 +1,141 @@
+//! Trim: Newton's method with a finite-difference Jacobian and Broyden updates, on either
+//! set of equations:
+//!
+//! - wind-tunnel trim (seed 002): theta0, theta1c, theta1s for a target CT/sigma and zero
+//!   first-harmonic flapping (the blade-average 1/rev hinge flapping, cosine and sine) at a
+//!   given shaft angle; the inflow follows from the target thrust;
+//! - propulsive (free-flight) trim (seeds 000/001): theta0, theta1c, theta1s, shaft pitch
+//!   alpha_s (positive forward tilt), shaft roll phi_s (positive starboard down) and the inflow
+//!   ratio, from force equilibrium of hub force, weight and fuselage drag (equivalent
+//!   flat-plate area) in the shaft frame, zero pitching and rolling moment about the CG, and
+//!   Glauert's momentum inflow for the rotor's own thrust. No tail rotor, no fuselage lift.
+//!
+//! The residual function is supplied by the caller; this module only knows unknowns,
+//! scalings and the iteration.
+
+/// Which trim.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum TrimMode {
+    Propulsive,
+    WindTunnel {
+        /// Shaft angle, rad, positive forward tilt.
+        shaft_rad: f64,
+    },
+}
+
+/// Outcome of a Newton trim.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrimOutcome {
+    pub x: Vec<f64>,
+    pub residual: Vec<f64>,
+    pub iterations: usize,
+    pub converged: bool,
+    pub norm: f64,
+}
+
+fn norm(r: &[f64]) -> f64 {
+    r.iter().fold(0.0f64, |a, b| a.max(b.abs()))
+}
+
+/// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`) and Broyden
+/// updates; a fresh Jacobian is taken when a step fails to reduce the residual.
+pub fn newton<E>(
+    x0: &[f64],
+    h: &[f64],
+    tol: f64,
+    max_iterations: usize,
+    mut f: impl FnMut(&[f64]) -> Result<Vec<f64>, E>,
+) -> Result<TrimOutcome, E> {
+    let n = x0.len();
+    let mut x = x0.to_vec();
+    let mut r = f(&x)?;
+    type Residual<'a, E> = dyn FnMut(&[f64]) -> Result<Vec<f64>, E> + 'a;
+    let jac = |x: &[f64], r: &[f64], f: &mut Residual<E>| {
+        let mut j = vec![0.0; n * n];
+        for c in 0..n {
+            let mut xp = x.to_vec();
+            xp[c] += h[c];
+            let rp = f(&xp)?;
+            for i in 0..n {
+                j[i * n + c] = (rp[i] - r[i]) / h[c];
+            }
+        }
+        Ok::<_, E>(j)
+    };
+    let mut j = jac(&x, &r, &mut f)?;
+    let mut it = 0;
+    while it < max_iterations {
+        if norm(&r) < tol {
+            return Ok(TrimOutcome {
+                norm: norm(&r),
+                x,
+                residual: r,
+                iterations: it,
+                converged: true,
+            });
+        }
+        it += 1;
+        let neg: Vec<f64> = r.iter().map(|v| -v).collect();
+        let dx = match crate::dynamics::periodic_lu(j.clone(), n) {
+            Some(lu) => lu.solve(&neg),
+            None => break,
+        };
+        // Backtracking on the max-norm.
+        let mut lam = 1.0;
+        let mut accepted = None;
+        for _ in 0..6 {
+            let xt: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + lam * b).collect();
+            let rt = f(&xt)?;
+            if norm(&rt) < norm(&r) || norm(&rt) < tol {
+                accepted = Some((xt, rt));
+                break;
+            }
+            lam *= 0.5;
+        }
+        match accepted {
+            Some((xt, rt)) => {
+                // Broyden's good update with the step actually taken.
+                let s: Vec<f64> = xt.iter().zip(&x).map(|(a, b)| a - b).collect();
+                let y: Vec<f64> = rt.iter().zip(&r).map(|(a, b)| a - b).collect();
+                let ss: f64 = s.iter().map(|v| v * v).sum();
+                if ss > 0.0 {
+                    for i in 0..n {
+                        let js: f64 = (0..n).map(|c| j[i * n + c] * s[c]).sum();
+                        let k = (y[i] - js) / ss;
+                        for c in 0..n {
+                            j[i * n + c] += k * s[c];
+                        }
+                    }
+                }
+                x = xt;
+                r = rt;
+            }
+            None => {
+                // No descent: refresh the Jacobian at the current point and retry.
+                j = jac(&x, &r, &mut f)?;
+            }
+        }
+    }
+    Ok(TrimOutcome {
+        norm: norm(&r),
+        converged: norm(&r) < tol,
+        x,
+        residual: r,
+        iterations: it,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn newton_solves_a_nonlinear_system() {
+        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, |x| {
+            Ok::<_, ()>(vec![x[0] * x[0] + x[1] - 3.0, x[0] - x[1] * x[1] + 1.0])
+        })
+        .unwrap();
+        assert!(out.converged);
+        // Solution (1.3247..., 1.2451...) of x^2 + y = 3, x = y^2 - 1.
+        let (x, y) = (out.x[0], out.x[1]);
+        assert!((x * x + y - 3.0).abs() < 1e-10 && (x - y * y + 1.0).abs() < 1e-10);
+    }
+}
