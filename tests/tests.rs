@@ -2,8 +2,10 @@
 
 mod util;
 
+mod aero_reference;
 mod cli_modes;
 mod fault_modes;
 mod presets;
 mod properties;
+mod rigid_flapping;
 mod structure_reference;
