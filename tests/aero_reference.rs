@@ -32,8 +32,12 @@ fn indicial_lift_matches_the_jones_approximation_of_theodorsen() {
         let (re, im) = recursion_response(k, 360);
         let (jr, ji) = JONES.c_of_k(k);
         let err = (re - jr).hypot(im - ji) / jr.hypot(ji);
-        assert!(err < 0.005, "k = {k}: recursion {re:.5}{im:+.5}i vs Jones {jr:.5}{ji:+.5}i");
-        let to_theo = (jr - theodorsen.0).hypot(ji - theodorsen.1) / theodorsen.0.hypot(theodorsen.1);
+        assert!(
+            err < 0.005,
+            "k = {k}: recursion {re:.5}{im:+.5}i vs Jones {jr:.5}{ji:+.5}i"
+        );
+        let to_theo =
+            (jr - theodorsen.0).hypot(ji - theodorsen.1) / theodorsen.0.hypot(theodorsen.1);
         assert!(to_theo < 0.03, "Jones vs Theodorsen at k = {k}: {to_theo}");
     }
 }

@@ -15,7 +15,7 @@ use rotorfault::dynamics::model::{ModalBlade, Operating};
 use rotorfault::dynamics::periodic::{PeriodicOptions, solve};
 use rotorfault::harmonics::analyze;
 use rotorfault::loads::{blade_history, hub_history};
-use rotorfault::rotor::{Airfoil, Rotor, RootKind};
+use rotorfault::rotor::{Airfoil, RootKind, Rotor};
 use rotorfault::structure::reference::uniform_blade;
 use rotorfault::structure::{ModeOptions, blade_modes};
 use rotorfault::trim::TrimMode;
@@ -83,9 +83,11 @@ fn classical() -> AeroOptions {
 /// Closed forms: (beta0, beta1c, beta1s, CT/(sigma a)).
 fn closed_form(mu: f64, lambda: f64, th0: f64, tw: f64, th1c: f64, th1s: f64) -> [f64; 4] {
     let g = GAMMA;
-    let b0 = g * (th0 * (1.0 + mu * mu) / 8.0 + tw * (0.1 + mu * mu / 12.0) + mu * th1s / 6.0
-        - lambda / 6.0);
-    let b1c = -((8.0 / 3.0) * mu * (th0 + 0.75 * tw - 0.75 * lambda) + (1.0 + 1.5 * mu * mu) * th1s)
+    let b0 = g
+        * (th0 * (1.0 + mu * mu) / 8.0 + tw * (0.1 + mu * mu / 12.0) + mu * th1s / 6.0
+            - lambda / 6.0);
+    let b1c = -((8.0 / 3.0) * mu * (th0 + 0.75 * tw - 0.75 * lambda)
+        + (1.0 + 1.5 * mu * mu) * th1s)
         / (1.0 - mu * mu / 2.0);
     let b1s = th1c - (4.0 / 3.0) * mu * b0 / (1.0 + mu * mu / 2.0);
     let ct = th0 * (1.0 / 6.0 + mu * mu / 4.0) + tw * (1.0 + mu * mu) / 8.0 + mu * th1s / 4.0
@@ -157,7 +159,11 @@ fn flapping_and_thrust_match_blade_element_theory() {
             // Time integration of the full flap equation (REFERENCES.md): -0.021, 3.897, 0.998
             // deg, given to 3 decimals.
             for (g, w) in got[..3].iter().zip([-0.021, 3.897, 0.998]) {
-                assert!((g.to_degrees() - w).abs() < 2e-3, "{} vs {w}", g.to_degrees());
+                assert!(
+                    (g.to_degrees() - w).abs() < 2e-3,
+                    "{} vs {w}",
+                    g.to_degrees()
+                );
             }
         }
     }
@@ -210,11 +216,20 @@ fn worked_wind_tunnel_trims_are_reproduced() {
             ("theta1c", t.theta1c_deg, th1c),
             ("theta1s", t.theta1s_deg, th1s),
         ] {
-            let tol = if mu > 0.25 && name == "theta1c" { 0.08 } else { 0.05 };
+            let tol = if mu > 0.25 && name == "theta1c" {
+                0.08
+            } else {
+                0.05
+            };
             assert!((g - w).abs() < tol, "mu {mu} {name}: {g:.4} vs {w}");
         }
-        let beta0 = analyze(&c.blades[0].history.beta_rad, 0)[0].cos.to_degrees();
-        assert!((beta0 - b0).abs() < 0.05, "mu {mu} beta0 {beta0:.4} vs {b0}");
+        let beta0 = analyze(&c.blades[0].history.beta_rad, 0)[0]
+            .cos
+            .to_degrees();
+        assert!(
+            (beta0 - b0).abs() < 0.05,
+            "mu {mu} beta0 {beta0:.4} vs {b0}"
+        );
         assert!((t.ct - 0.006).abs() < 0.006 * 1e-3, "CT {}", t.ct);
     }
 }

@@ -4,6 +4,7 @@ mod util;
 
 mod aero_reference;
 mod cli_modes;
+mod core_solvers;
 mod fault_modes;
 mod presets;
 mod properties;

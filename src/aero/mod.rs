@@ -39,7 +39,9 @@ pub struct AeroOptions {
     /// F_z = (rho c / 2) U_T^2 Cl, F_t = -(rho c / 2) (U_T U_P Cl + U_T^2 Cd), no stall, no
     /// compressibility.
     pub small_angle: bool,
-    /// Include the pitch-rate (three-quarter-chord) term in the angle of attack.
+    /// Pitch-rate terms: the three-quarter-chord angle of attack and the noncirculatory pitch
+    /// damping Cm_c/4 = -(pi/4) c theta_dot / U of thin-airfoil theory (Theodorsen with the
+    /// axis at the quarter chord), both in normal flow only.
     pub pitch_rate: bool,
     pub density_kg_m3: f64,
     pub speed_of_sound_m_s: f64,
@@ -163,7 +165,8 @@ pub fn angle_of_attack(flow: &SectionFlow, opts: &AeroOptions) -> f64 {
     // The 3/4-chord point lies half a chord behind the elastic axis at the 1/4 chord (less the
     // aerodynamic-centre offset): nose-up pitch rate moves it down, adding to alpha.
     let arm = 0.5 * flow.chord_m + flow.ac_offset_m;
-    let up = if opts.pitch_rate {
+    // In reversed flow the three-quarter-chord point is not behind the axis: no rate term.
+    let up = if opts.pitch_rate && flow.u_t > 0.0 {
         flow.u_p - arm * flow.theta_dot
     } else {
         flow.u_p
@@ -215,6 +218,11 @@ pub fn section_loads(
     let u2 = flow.u_t * flow.u_t + flow.u_p * flow.u_p;
     let u = u2.sqrt();
     let (l, d) = (q * u2 * cl, q * u2 * cd);
+    let cm = if opts.pitch_rate && flow.u_t > 0.0 && u > 0.0 {
+        cm - std::f64::consts::FRAC_PI_4 * flow.chord_m * flow.theta_dot / u
+    } else {
+        cm
+    };
     // cos phi = U_T/U, sin phi = U_P/U.
     let (c, s) = if u > 0.0 {
         (flow.u_t / u, flow.u_p / u)

@@ -79,6 +79,7 @@ pub fn march(
     }
     let lu = super::periodic_lu(kmat, m).ok_or(DynamicsError::Singular { harmonic: 0 })?;
     let mut prev_rev: Option<Vec<f64>> = None;
+    let mut last_change = f64::NAN;
     let ind = blade.aero.indicial;
     for rev in 0..opts.max_revolutions {
         let mut samples = Vec::with_capacity(opts.n_azimuth * m);
@@ -160,6 +161,10 @@ pub fn march(
                 .zip(&samples)
                 .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
                 / scale;
+            last_change = change;
+            if std::env::var_os("ROTORFAULT_DEBUG_MARCH").is_some() {
+                eprintln!("march rev {rev}: change {change:.3e}");
+            }
             if change < opts.tol {
                 return Ok(PeriodicSolution {
                     n_azimuth: opts.n_azimuth,
@@ -176,6 +181,6 @@ pub fn march(
     }
     Err(DynamicsError::NotConverged {
         iterations: opts.max_revolutions,
-        residual: f64::NAN,
+        residual: last_change,
     })
 }

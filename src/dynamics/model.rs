@@ -23,6 +23,37 @@ use crate::aero::{
 use crate::rotor::{Airfoil, Blade, GAUSS4};
 use crate::structure::modes::{BladeModes, ShapeAt};
 
+/// Fine steps per harmonic-balance sample for the indicial recursion (and the marching
+/// reference's substeps).
+pub const UNSTEADY_SUBSTEPS: usize = 8;
+
+/// The linear map (nf x n, row-major) of trigonometric interpolation with harmonics 0..=n/2-1
+/// from n samples onto a grid `sub` times finer.
+fn upsample_matrix(n: usize, sub: usize) -> Vec<f64> {
+    let h = n / 2 - 1;
+    let nf = n * sub;
+    let mut u = vec![0.0; nf * n];
+    for j in 0..nf {
+        let t = 2.0 * std::f64::consts::PI * j as f64 / nf as f64;
+        for i in 0..n {
+            let ti = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+            let mut w = 1.0 / n as f64;
+            for k in 1..=h {
+                w += 2.0 / n as f64 * (k as f64 * (t - ti)).cos();
+            }
+            u[j * n + i] = w;
+        }
+    }
+    u
+}
+
+fn apply_upsample(u: &[f64], x: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    u.chunks_exact(n)
+        .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
+        .collect()
+}
+
 /// Mode shapes of all modes at one radius.
 #[derive(Clone, Debug)]
 pub struct StationShapes {
@@ -88,6 +119,8 @@ pub struct ModalBlade {
     pub root: RootRecovery,
     /// Mode shapes at the tip.
     pub tip: StationShapes,
+    /// Cached interpolation matrix of the indicial substeps, for one sample count.
+    upsample: std::sync::OnceLock<(usize, Vec<f64>)>,
 }
 
 /// Force-summation coefficients for the root shears (rotating frame, at the hinges).
@@ -330,6 +363,7 @@ impl ModalBlade {
                 r_m: tip_r,
                 shapes: (0..nm).map(|j| modes.shape_at(j, tip_r)).collect(),
             },
+            upsample: std::sync::OnceLock::new(),
         })
     }
 
@@ -391,24 +425,45 @@ impl ModalBlade {
             flows.push(buf.clone());
         }
         if self.aero.kind == AeroKind::Unsteady {
-            // Periodic lift deficiency per station: semichords travelled per step and
-            // compressibility from the local Mach number.
-            let dpsi = 2.0 * std::f64::consts::PI / n as f64;
+            // Periodic lift deficiency per station by the recursion of seed 002 Eq. (6) on a
+            // grid UNSTEADY_SUBSTEPS times finer than the harmonic-balance samples (the
+            // quasi-steady lift and the flow speed trigonometrically interpolated), so that the
+            // step in semichords stays small (about 0.5 at the SH-60 tip) as the recursion
+            // requires; the marching reference takes the same fine step.
+            let sub = UNSTEADY_SUBSTEPS;
+            let nf = n * sub;
+            let dpsi = 2.0 * std::f64::consts::PI / nf as f64;
+            let cached;
+            let u = match self.upsample.get() {
+                Some((nn, m)) if *nn == n => m,
+                _ => {
+                    cached = upsample_matrix(n, sub);
+                    let _ = self.upsample.set((n, cached.clone()));
+                    &cached
+                }
+            };
             let mut series = vec![0.0; n];
-            let mut ds = vec![0.0; n];
-            let mut b2 = vec![0.0; n];
+            let mut speed = vec![0.0; n];
+            let mut ds = vec![0.0; nf];
+            let mut b2 = vec![0.0; nf];
             for i in 0..ns {
                 for k in 0..n {
                     let f = &flows[k][i];
-                    let u = f.u_t.hypot(f.u_p);
                     series[k] = cl[k * ns + i];
-                    ds[k] = 2.0 * u * dpsi / (self.omega_rad_s * f.chord_m);
-                    let mach = (u / self.aero.speed_of_sound_m_s).min(0.9);
-                    b2[k] = 1.0 - mach * mach;
+                    speed[k] = f.u_t.hypot(f.u_p);
                 }
-                let x = self.aero.indicial.periodic_deficiency(&series, &ds, &b2);
+                let fine_cl = apply_upsample(u, &series);
+                let fine_u = apply_upsample(u, &speed);
+                let chord = self.stations[i].chord_m;
+                for j in 0..nf {
+                    let u = fine_u[j].abs();
+                    ds[j] = 2.0 * u * dpsi / (self.omega_rad_s * chord);
+                    let mach = (u / self.aero.speed_of_sound_m_s).min(0.9);
+                    b2[j] = 1.0 - mach * mach;
+                }
+                let x = self.aero.indicial.periodic_deficiency(&fine_cl, &ds, &b2);
                 for k in 0..n {
-                    cl[k * ns + i] -= x[k];
+                    cl[k * ns + i] -= x[k * sub];
                 }
             }
         }
