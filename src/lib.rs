@@ -47,6 +47,7 @@
 pub mod aero;
 pub mod atomic;
 pub mod case;
+pub mod classify;
 pub mod cli;
 pub mod dynamics;
 pub mod fault;

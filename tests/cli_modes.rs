@@ -196,3 +196,105 @@ fn help_lists_exit_codes_and_conventions() {
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(s.contains("--fan-plot") && s.contains("KIND:SEVERITY"));
 }
+
+/// `rotorfault case` bad input: exit 2, a clear message, no panic.
+#[test]
+fn case_rejects_bad_input() {
+    let dir = tempdir();
+    let nan_rotor = write_rotor(
+        dir.path(),
+        &S76_TOML.replacen("mass_kg_per_m = 5.78", "mass_kg_per_m = nan", 1),
+    );
+    for (args, want) in [
+        (
+            vec![
+                "case",
+                "--mu",
+                "0.1",
+                "--trim",
+                "windtunnel",
+                "--ct-sigma",
+                "0.3",
+            ],
+            "ct_over_sigma",
+        ),
+        (vec!["case", "--speed-kt", "-20"], "speed_kt"),
+        (
+            vec!["case", "--mu", "0", "--rotor", nan_rotor.as_str()],
+            "mass_kg_per_m",
+        ),
+        (
+            vec!["case", "--mu", "0", "--fault", "dent:3%"],
+            "unknown fault kind",
+        ),
+        (
+            vec![
+                "case",
+                "--mu",
+                "0",
+                "--fault",
+                "moisture:2%",
+                "--blade",
+                "7",
+            ],
+            "--blade 7",
+        ),
+        (vec!["case"], "--speed-kt V or --mu MU"),
+    ] {
+        let out = run(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(want), "{args:?}: want {want} in {stderr}");
+        assert!(!stderr.contains("panicked"));
+    }
+}
+
+#[test]
+fn case_json_has_trim_baseline_damaged_and_delta() {
+    let out = run(&[
+        "case",
+        "--rotor",
+        "sh60",
+        "--mu",
+        "0",
+        "--weight-lb",
+        "16000",
+        "--fault",
+        "trim_mass_loss:25%",
+        "--blade",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["trim"]["theta0_deg"].as_f64().unwrap() > 5.0);
+    for part in ["baseline", "damaged"] {
+        let hub = v[part]["hub"].as_array().unwrap();
+        assert_eq!(hub.len(), 6 * 11);
+        let tip = v[part]["tip"].as_array().unwrap();
+        assert_eq!(tip.len(), 4 * 3 * 6);
+        assert_eq!(v[part]["status"], "converged");
+        assert!(v[part]["iterations"].as_u64().is_some());
+    }
+    // Loss of trim mass in hover: a 1/rev in-plane hub force of 230-450 lb. The centrifugal
+    // estimate, 25 % of the 1 %R element's mass at 0.94 R (1.37 kg) times Omega^2 r, is 432 lb
+    // with this preset's tip mass; the seed reports about 300 lb for its lighter tip.
+    let fx1 = v["delta"]["hub"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["component"] == "fx" && e["harmonic"] == 1)
+        .unwrap();
+    let m = fx1["magnitude"].as_f64().unwrap();
+    assert!((230.0..=450.0).contains(&m), "{m}");
+    assert_eq!(fx1["unit"], "lb");
+    // The class follows Table 4 (170 / 340 lb).
+    let want = if m > 340.0 { "significant" } else { "moderate" };
+    assert_eq!(fx1["class"], want);
+}

@@ -6,6 +6,7 @@
 //! - 2: usage or configuration error: a bad flag, rotor file, fault or campaign (do not retry);
 //! - 3: I/O error while writing results (retry may help).
 
+mod case;
 mod modes;
 
 use std::ffi::OsString;
@@ -36,6 +37,8 @@ pub struct Cli {
 pub enum Command {
     /// Rotating natural frequencies of the blades, with and without faults, and a fan plot.
     Modes(modes::ModesArgs),
+    /// One trimmed case: response and hub loads of the damaged rotor beside the baseline.
+    Case(case::CaseArgs),
 }
 
 /// How a command failed, which decides the exit code.
@@ -45,6 +48,8 @@ pub enum CliError {
     Config(anyhow::Error),
     /// Writing results failed (exit 3).
     Io(anyhow::Error),
+    /// The computation failed (a case that did not converge, exit 1).
+    Failed(anyhow::Error),
 }
 
 impl CliError {
@@ -58,11 +63,12 @@ impl CliError {
         match self {
             CliError::Config(_) => 2,
             CliError::Io(_) => 3,
+            CliError::Failed(_) => 1,
         }
     }
     fn error(&self) -> &anyhow::Error {
         match self {
-            CliError::Config(e) | CliError::Io(e) => e,
+            CliError::Config(e) | CliError::Io(e) | CliError::Failed(e) => e,
         }
     }
 }
@@ -94,11 +100,11 @@ where
         }
     };
     let sub = matches.subcommand().map(|(_, m)| m);
-    let result = match &cli.command {
-        Command::Modes(a) => sub
-            .ok_or_else(|| CliError::config(anyhow::anyhow!("missing subcommand arguments")))
-            .and_then(|m| modes::run(a, m)),
-    };
+    let sub = sub.ok_or_else(|| CliError::config(anyhow::anyhow!("missing subcommand arguments")));
+    let result = sub.and_then(|m| match &cli.command {
+        Command::Modes(a) => modes::run(a, m),
+        Command::Case(a) => case::run(a, m),
+    });
     match result {
         Ok(out) => match write_stdout(&out) {
             Ok(()) => ExitCode::SUCCESS,

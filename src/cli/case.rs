@@ -1,0 +1,402 @@
+//! `rotorfault case`: one trimmed case, damaged beside baseline, classified by Table 4.
+
+use std::fmt::Write as _;
+
+use serde_json::{Value, json};
+
+use super::{CliError, pair_faults};
+use crate::aero::AeroKind;
+use crate::aero::inflow::InflowKind;
+use crate::case::{CaseResult, CaseSpec, Condition, HUB_COMPONENTS, ModelOptions, Speed, run_case};
+use crate::classify::{Class, Measure};
+use crate::harmonics::Harmonic;
+use crate::rotor::presets;
+use crate::trim::TrimMode;
+use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3, wrap_deg};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Table,
+    Json,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TrimArg {
+    Propulsive,
+    Windtunnel,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum AeroArg {
+    QuasiSteady,
+    Unsteady,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InflowArg {
+    Uniform,
+    Linear,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  rotorfault case --rotor sh60 --mu 0 --weight-lb 16000 --fault moisture:2.74% --blade 1
+  rotorfault case --rotor sh60 --mu 0.3 --fault pitch_link:-1deg --blade 1 --format json
+  rotorfault case --rotor s76 --mu 0.38 --trim windtunnel --shaft-deg -5 --ct-sigma 0.0801
+
+Runs the damaged rotor and the baseline (same condition, no fault), each trimmed, and prints
+trim controls, blade-tip harmonics 0-5 and hub harmonics 0-10, and their differences (vector
+differences of harmonics, wrapped phase changes) classified by seed 000 Table 4. Units: lb,
+lb-in, in, deg. A case that does not converge exits 1 with its iterations and residual.")]
+pub struct CaseArgs {
+    /// A preset (sh60, s76) or a rotor file.
+    #[arg(long, default_value = "sh60", value_name = "sh60|s76|FILE")]
+    pub rotor: String,
+    /// Flight speed, knots (with propulsive trim the in-plane advance ratio follows).
+    #[arg(long, conflicts_with = "mu", allow_negative_numbers = true)]
+    pub speed_kt: Option<f64>,
+    /// Advance ratio in the shaft plane.
+    #[arg(long, allow_negative_numbers = true)]
+    pub mu: Option<f64>,
+    /// Gross weight, lb (default: the rotor file's helicopter).
+    #[arg(long, allow_negative_numbers = true)]
+    pub weight_lb: Option<f64>,
+    /// Thrust target CT/sigma for wind-tunnel trim (default: from the weight).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ct_sigma: Option<f64>,
+    /// Trim: propulsive (free flight) or windtunnel (CT/sigma and zero 1/rev flapping).
+    #[arg(long, value_enum, default_value_t = TrimArg::Propulsive)]
+    pub trim: TrimArg,
+    /// Shaft angle for wind-tunnel trim, deg, positive forward tilt.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub shaft_deg: f64,
+    /// Aerodynamics.
+    #[arg(long, value_enum, default_value_t = AeroArg::QuasiSteady)]
+    pub aero: AeroArg,
+    /// Inflow model.
+    #[arg(long, value_enum, default_value_t = InflowArg::Uniform)]
+    pub inflow: InflowArg,
+    /// Fault KIND:VALUE[UNIT][@STATION] (repeatable; applies to the --blade that follows).
+    #[arg(long = "fault", value_name = "KIND:SEVERITY")]
+    pub faults: Vec<String>,
+    /// Blade (1-based) of the preceding --fault (default 1).
+    #[arg(long = "blade", value_name = "K")]
+    pub blades: Vec<usize>,
+    /// Rotating modes per blade.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=20))]
+    pub modes: u32,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+fn hub_unit(c: usize) -> (&'static str, f64, Measure) {
+    if c < 3 {
+        ("lb", 1.0 / N_PER_LBF, Measure::ForceLb)
+    } else {
+        ("lb-in", 1.0 / (N_PER_LBF * M_PER_IN), Measure::MomentLbIn)
+    }
+}
+
+fn tip_unit(c: usize) -> (&'static str, &'static str, f64, Measure) {
+    match c {
+        0 => ("flap", "in", 1.0 / M_PER_IN, Measure::TipDisplacementIn),
+        1 => ("lag", "in", 1.0 / M_PER_IN, Measure::TipDisplacementIn),
+        _ => (
+            "torsion",
+            "deg",
+            180.0 / std::f64::consts::PI,
+            Measure::TipTorsionDeg,
+        ),
+    }
+}
+
+fn entry(h: &Harmonic, k: f64, unit: &str) -> Value {
+    let s = h.scaled(k);
+    json!({
+        "harmonic": h.n,
+        "cos": s.cos,
+        "sin": s.sin,
+        "magnitude": s.magnitude(),
+        "phase_deg": s.phase_deg(),
+        "unit": unit,
+    })
+}
+
+fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
+    let mut v = Vec::new();
+    for (b, br) in r.blades.iter().enumerate() {
+        for (c, h) in [&br.tip_flap, &br.tip_lag, &br.tip_torsion]
+            .into_iter()
+            .enumerate()
+        {
+            v.push((b, c, h));
+        }
+    }
+    v
+}
+
+fn result_json(r: &CaseResult) -> Value {
+    let mut hub = Vec::new();
+    for (c, hs) in r.hub.iter().enumerate() {
+        let (unit, k, _) = hub_unit(c);
+        for h in hs {
+            let mut e = entry(h, k, unit);
+            e["component"] = json!(HUB_COMPONENTS[c]);
+            hub.push(e);
+        }
+    }
+    let mut tip = Vec::new();
+    for (b, c, hs) in tips(r) {
+        let (name, unit, k, _) = tip_unit(c);
+        for h in hs {
+            let mut e = entry(h, k, unit);
+            e["blade"] = json!(b + 1);
+            e["component"] = json!(name);
+            tip.push(e);
+        }
+    }
+    json!({
+        "trim": trim_json(r),
+        "hub": hub,
+        "tip": tip,
+        "status": "converged",
+        "iterations": r.convergence.trim_iterations,
+        "response_iterations": r.convergence.response_iterations,
+        "residual": r.convergence.trim_residual,
+        "response_residual": r.convergence.response_residual,
+    })
+}
+
+fn trim_json(r: &CaseResult) -> Value {
+    let t = &r.trim;
+    json!({
+        "theta0_deg": t.theta0_deg,
+        "theta1c_deg": t.theta1c_deg,
+        "theta1s_deg": t.theta1s_deg,
+        "alpha_s_deg": t.alpha_s_deg,
+        "phi_s_deg": t.phi_s_deg,
+        "mu": t.mu,
+        "lambda": t.lambda,
+        "ct_over_sigma": t.ct_over_sigma,
+        "thrust_lb": t.thrust_n / N_PER_LBF,
+    })
+}
+
+/// A difference entry: vector difference with its class, and the wrapped phase change (counted
+/// only where both the damaged and the baseline quantity are not negligible: the phase of a
+/// vanishing harmonic means nothing).
+fn delta_entry(d: &Harmonic, b: &Harmonic, k: f64, unit: &str, m: Measure) -> Value {
+    let mut e = entry(&d.minus(b), k, unit);
+    let diff = d.minus(b).scaled(k);
+    let class = m.classify(diff.magnitude());
+    let dphase = if d.n == 0 {
+        0.0
+    } else {
+        wrap_deg(d.phase_deg() - b.phase_deg())
+    };
+    let small = |h: &Harmonic| m.classify(h.scaled(k).magnitude()) == Class::Negligible;
+    let phase_class = if small(d) || small(b) || d.n == 0 {
+        Class::Negligible
+    } else {
+        Measure::PhaseDeg.classify(dphase)
+    };
+    e["class"] = json!(class.as_str());
+    e["phase_change_deg"] = json!(dphase);
+    e["phase_class"] = json!(phase_class.as_str());
+    e
+}
+
+pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
+    let rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
+    let faults = pair_faults(&args.faults, &args.blades, matches, rotor.num_blades())?;
+    let speed = match (args.speed_kt, args.mu) {
+        (Some(v), _) => Speed::Knots(v),
+        (None, Some(m)) => Speed::AdvanceRatio(m),
+        (None, None) => {
+            return Err(CliError::config(anyhow::anyhow!(
+                "give the flight speed: --speed-kt V or --mu MU"
+            )));
+        }
+    };
+    let trim = match args.trim {
+        TrimArg::Propulsive => TrimMode::Propulsive,
+        TrimArg::Windtunnel => TrimMode::WindTunnel {
+            shaft_rad: args.shaft_deg.to_radians(),
+        },
+    };
+    let mut options = ModelOptions::for_aero(match args.aero {
+        AeroArg::QuasiSteady => AeroKind::QuasiSteady,
+        AeroArg::Unsteady => AeroKind::Unsteady,
+    });
+    options.inflow = match args.inflow {
+        InflowArg::Uniform => InflowKind::Uniform,
+        InflowArg::Linear => InflowKind::Linear,
+    };
+    options.modes = args.modes as usize;
+    let condition = Condition {
+        speed,
+        weight_n: args.weight_lb.map(|w| w * N_PER_LBF),
+        ct_over_sigma: args.ct_sigma,
+        density_kg_m3: RHO_SEA_LEVEL_KG_PER_M3,
+        trim,
+    };
+    let fail = |e: crate::case::CaseError| match e {
+        crate::case::CaseError::Invalid { .. } | crate::case::CaseError::Fault(_) => {
+            CliError::config(anyhow::anyhow!("{e}"))
+        }
+        other => CliError::Failed(anyhow::anyhow!("{other}")),
+    };
+    let baseline_spec = CaseSpec {
+        rotor: rotor.clone(),
+        condition: condition.clone(),
+        faults: vec![],
+        options,
+    };
+    let damaged_spec = CaseSpec {
+        faults: faults.clone(),
+        ..baseline_spec.clone()
+    };
+    let (base, dam) = rayon::join(|| run_case(&baseline_spec), || run_case(&damaged_spec));
+    let base = base.map_err(fail)?;
+    let dam = dam.map_err(fail)?;
+
+    // Differences.
+    let mut dhub = Vec::new();
+    for c in 0..6 {
+        let (unit, k, m) = hub_unit(c);
+        for (d, b) in dam.hub[c].iter().zip(&base.hub[c]) {
+            let mut e = delta_entry(d, b, k, unit, m);
+            e["component"] = json!(HUB_COMPONENTS[c]);
+            dhub.push(e);
+        }
+    }
+    let mut dtip = Vec::new();
+    for ((bd, c, hd), (_, _, hb)) in tips(&dam).into_iter().zip(tips(&base)) {
+        let (name, unit, k, m) = tip_unit(c);
+        for (d, b) in hd.iter().zip(hb) {
+            let mut e = delta_entry(d, b, k, unit, m);
+            e["blade"] = json!(bd + 1);
+            e["component"] = json!(name);
+            dtip.push(e);
+        }
+    }
+    let faults_text: Vec<String> = faults
+        .iter()
+        .map(|(f, k)| format!("{f} on blade {k}"))
+        .collect();
+    let out = json!({
+        "rotor": rotor.name,
+        "faults": faults_text,
+        "trim": trim_json(&dam),
+        "baseline": result_json(&base),
+        "damaged": result_json(&dam),
+        "delta": { "hub": dhub, "tip": dtip },
+        "status": "converged",
+        "iterations": dam.convergence.trim_iterations,
+        "residual": dam.convergence.trim_residual,
+    });
+    Ok(match args.format {
+        Format::Json => {
+            let mut s = serde_json::to_string_pretty(&out).map_err(CliError::io)?;
+            s.push('\n');
+            s
+        }
+        Format::Table => table(&out, &faults),
+    })
+}
+
+fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
+    let mut s = String::new();
+    let f = |x: &Value| x.as_f64().unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "rotor {}; faults: {}",
+        v["rotor"].as_str().unwrap_or(""),
+        if faults.is_empty() {
+            "none".to_string()
+        } else {
+            v["faults"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|x| x.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                })
+                .unwrap_or_default()
+        }
+    );
+    let _ = writeln!(s, "\ntrim            baseline    damaged");
+    for key in [
+        "theta0_deg",
+        "theta1c_deg",
+        "theta1s_deg",
+        "alpha_s_deg",
+        "phi_s_deg",
+        "ct_over_sigma",
+        "thrust_lb",
+    ] {
+        let _ = writeln!(
+            s,
+            "{key:<14} {:>10.4} {:>10.4}",
+            f(&v["baseline"]["trim"][key]),
+            f(&v["damaged"]["trim"][key])
+        );
+    }
+    let faulty: Vec<usize> = faults.iter().map(|x| x.1).collect();
+    let _ = writeln!(
+        s,
+        "\ntip response change (damaged - baseline), faulty blade(s), Table 4 class"
+    );
+    let _ = writeln!(
+        s,
+        " blade component  n   magnitude unit  phase_deg  class        phase change  class"
+    );
+    for e in v["delta"]["tip"].as_array().into_iter().flatten() {
+        let b = e["blade"].as_u64().unwrap_or(0) as usize;
+        if !faulty.contains(&b) {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            " {:>5} {:<9} {:>2} {:>11.4} {:<4} {:>9.1}  {:<12} {:>7.1}       {}",
+            b,
+            e["component"].as_str().unwrap_or(""),
+            e["harmonic"],
+            f(&e["magnitude"]),
+            e["unit"].as_str().unwrap_or(""),
+            f(&e["phase_deg"]),
+            e["class"].as_str().unwrap_or(""),
+            f(&e["phase_change_deg"]),
+            e["phase_class"].as_str().unwrap_or("")
+        );
+    }
+    let _ = writeln!(s, "\nhub load change (damaged - baseline), Table 4 class");
+    let _ = writeln!(
+        s,
+        " component  n   magnitude unit   phase_deg  class        phase change  class"
+    );
+    for e in v["delta"]["hub"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            s,
+            " {:<9} {:>2} {:>11.1} {:<6} {:>9.1}  {:<12} {:>7.1}       {}",
+            e["component"].as_str().unwrap_or(""),
+            e["harmonic"],
+            f(&e["magnitude"]),
+            e["unit"].as_str().unwrap_or(""),
+            f(&e["phase_deg"]),
+            e["class"].as_str().unwrap_or(""),
+            f(&e["phase_change_deg"]),
+            e["phase_class"].as_str().unwrap_or("")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nconverged: trim {} iterations, residual {:.2e}",
+        v["iterations"],
+        f(&v["residual"])
+    );
+    s
+}
