@@ -9,4 +9,5 @@ mod fault_modes;
 mod presets;
 mod properties;
 mod rigid_flapping;
+mod seed000;
 mod structure_reference;
