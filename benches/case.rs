@@ -1,0 +1,48 @@
+//! Benchmarks of the trimmed case (the seam `run_case`), issue targets:
+//! hover with one faulty blade <= 5 ms; mu = 0.3 one faulty blade quasi-steady <= 30 ms,
+//! unsteady <= 60 ms (one core).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rotorfault::aero::AeroKind;
+use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
+use rotorfault::rotor::presets;
+use rotorfault::trim::TrimMode;
+use rotorfault::units::N_PER_LBF;
+
+fn spec(mu: f64, kind: AeroKind) -> CaseSpec {
+    CaseSpec {
+        rotor: presets::load("sh60").expect("preset").expect("valid"),
+        condition: Condition {
+            speed: Speed::AdvanceRatio(mu),
+            weight_n: Some(16_000.0 * N_PER_LBF),
+            ct_over_sigma: None,
+            density_kg_m3: 1.225,
+            trim: TrimMode::Propulsive,
+        },
+        faults: vec![("moisture:2.74%".parse().expect("fault"), 1)],
+        options: ModelOptions::for_aero(kind),
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("case");
+    g.sample_size(10);
+    let hover = spec(0.0, AeroKind::QuasiSteady);
+    g.bench_function("hover_one_faulty_blade", |b| {
+        b.iter(|| run_case(black_box(&hover)).expect("converges"))
+    });
+    let fwd = spec(0.3, AeroKind::QuasiSteady);
+    g.bench_function("mu03_one_faulty_blade_quasi_steady", |b| {
+        b.iter(|| run_case(black_box(&fwd)).expect("converges"))
+    });
+    let fwd_u = spec(0.3, AeroKind::Unsteady);
+    g.bench_function("mu03_one_faulty_blade_unsteady", |b| {
+        b.iter(|| run_case(black_box(&fwd_u)).expect("converges"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
