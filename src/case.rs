@@ -338,6 +338,29 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         }
     };
 
+    // Hover with the CG on the shaft (or any wind-tunnel hover) is axisymmetric: the trim has no
+    // cyclic and no shaft tilt, every blade's response is constant in its own azimuth, and the
+    // periodic solve needs only a few samples. The outputs are then expanded to the full grid.
+    let cg_on_axis = rotor
+        .helicopter
+        .as_ref()
+        .is_none_or(|h| h.cg_m[0] == 0.0 && h.cg_m[1] == 0.0);
+    let axisymmetric = mu_guess == 0.0 && (!propulsive || cg_on_axis);
+    let n_sym = {
+        let mut n = nb;
+        while n < 8 || !n.is_multiple_of(2) {
+            n += nb;
+        }
+        n
+    };
+    let trim_periodic = if axisymmetric {
+        PeriodicOptions {
+            n_azimuth: n_sym,
+            ..opts.periodic
+        }
+    } else {
+        opts.periodic
+    };
     let evaluate = |x: &[f64], groups: &mut Vec<Group>| -> Result<Evaluation, CaseError> {
         let op = operating(x);
         let mut iterations = 0;
@@ -347,7 +370,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             let res = periodic::solve(
                 &g.modal,
                 &op,
-                &opts.periodic,
+                &trim_periodic,
                 g.solution.as_ref(),
                 g.jac.as_ref(),
             );
@@ -355,7 +378,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
                 Ok(v) => v,
                 // A stale Jacobian can stall the chord iteration: retry with a fresh one.
                 Err(_) if g.jac.is_some() => {
-                    periodic::solve(&g.modal, &op, &opts.periodic, g.solution.as_ref(), None)?
+                    periodic::solve(&g.modal, &op, &trim_periodic, g.solution.as_ref(), None)?
                 }
                 Err(e) => return Err(e.into()),
             };
@@ -438,14 +461,43 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     } else {
         vec![1e-4, 1e-4, 1e-4]
     };
-    let debug = std::env::var_os("ROTORFAULT_DEBUG_TRIM").is_some();
-    let outcome = newton(&x0, &steps, opts.trim_tol, opts.trim_max_iterations, |x| {
-        let e = evaluate(x, &mut groups)?;
-        let r = residuals(x, &e);
-        if debug {
-            eprintln!("trim x {x:?} r {r:?} it {}", e.iterations);
+    // Unknowns actually iterated: all, or in the axisymmetric case collective (and inflow).
+    let free: Vec<usize> = match (axisymmetric, propulsive) {
+        (false, _) => (0..x0.len()).collect(),
+        (true, true) => vec![0, 5],
+        (true, false) => vec![0],
+    };
+    let rows: Vec<usize> = match (axisymmetric, propulsive) {
+        (false, _) => (0..x0.len()).collect(),
+        (true, true) => vec![2, 5],
+        (true, false) => vec![0],
+    };
+    let mut full = x0.clone();
+    if axisymmetric {
+        for (i, v) in full.iter_mut().enumerate() {
+            if !free.contains(&i) {
+                *v = 0.0;
+            }
         }
-        Ok::<_, CaseError>(r)
+    }
+    let expand = |y: &[f64], base: &[f64]| -> Vec<f64> {
+        let mut x = base.to_vec();
+        for (k, &i) in free.iter().enumerate() {
+            x[i] = y[k];
+        }
+        x
+    };
+    let y0: Vec<f64> = free.iter().map(|&i| full[i]).collect();
+    let ysteps: Vec<f64> = free.iter().map(|&i| steps[i]).collect();
+    let debug = std::env::var_os("ROTORFAULT_DEBUG_TRIM").is_some();
+    let outcome = newton(&y0, &ysteps, opts.trim_tol, opts.trim_max_iterations, |y| {
+        let x = expand(y, &full);
+        let e = evaluate(&x, &mut groups)?;
+        let r_all = residuals(&x, &e);
+        if debug {
+            eprintln!("trim x {x:?} r {r_all:?} it {}", e.iterations);
+        }
+        Ok::<_, CaseError>(rows.iter().map(|&i| r_all[i]).collect())
     })?;
     if !outcome.converged {
         return Err(CaseError::TrimNotConverged {
@@ -453,8 +505,36 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             residual: outcome.norm,
         });
     }
-    let x = outcome.x;
-    let e = evaluate(&x, &mut groups)?;
+    let x = expand(&outcome.x, &full);
+    full.clone_from(&x);
+    let mut e = evaluate(&x, &mut groups)?;
+    if axisymmetric {
+        // Expand the constant responses to the full azimuth grid for the outputs.
+        let n = opts.periodic.n_azimuth;
+        let op = operating(&x);
+        let mut per_group = Vec::with_capacity(groups.len());
+        for g in groups.iter() {
+            let s = g.solution.as_ref().ok_or(CaseError::Invalid {
+                field: "solution",
+                message: "missing response".into(),
+            })?;
+            let m = s.modes;
+            let rep = |v: &[f64]| -> Vec<f64> { (0..n).flat_map(|_| v[..m].to_vec()).collect() };
+            let sol = PeriodicSolution {
+                n_azimuth: n,
+                modes: m,
+                q: rep(&s.q),
+                qp: vec![0.0; n * m],
+                qpp: vec![0.0; n * m],
+                iterations: s.iterations,
+                residual: s.residual,
+            };
+            per_group.push(blade_history(&g.modal, &sol, &op));
+        }
+        e.histories = (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
+        let refs: Vec<&BladeHistory> = e.histories.iter().collect();
+        e.hub = hub_history(&refs, &hinges);
+    }
     let op = operating(&x);
     let fz = e.hub.loads[2].iter().sum::<f64>() / e.hub.loads[2].len() as f64;
     let trim = TrimState {
