@@ -385,6 +385,13 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             iterations += sol.iterations;
             residual = residual.max(sol.residual);
             per_group.push(blade_history(&g.modal, &sol, &op));
+            // The first Jacobian was taken about the undeflected blade; retake it about the
+            // periodic solution so that later solves (trim perturbations) precondition well.
+            let jac = if g.jac.is_none() {
+                periodic::mean_jacobian(&g.modal, &op, &sol.q, &sol.qp)
+            } else {
+                jac
+            };
             g.solution = Some(sol);
             g.jac = Some(jac);
         }

@@ -548,23 +548,28 @@ impl ModalBlade {
         let (th_c, _) = op.pitch(psi);
         let th = th_c + self.pitch_offset_rad;
         let (c1, s1, c2, s2) = (th.cos(), th.sin(), (2.0 * th).cos(), (2.0 * th).sin());
+        // Coriolis: Q_j += G_jab (q_a q'_b), as one dot product per mode with the outer product.
+        let mut outer_stack = [0.0f64; 16 * 16];
+        let mut outer_heap = Vec::new();
+        let t: &mut [f64] = if nm <= 16 {
+            &mut outer_stack[..nm * nm]
+        } else {
+            outer_heap.resize(nm * nm, 0.0);
+            &mut outer_heap
+        };
+        for a in 0..nm {
+            for b in 0..nm {
+                t[a * nm + b] = q[a] * qp[b];
+            }
+        }
         for j in 0..nm {
             out.q[j] += c1 * self.steady[0][j]
                 + s1 * self.steady[1][j]
                 + s2 * self.steady[2][j]
                 + c2 * self.steady[3][j]
                 + self.steady[4][j];
-            let g = &self.coriolis[j * nm * nm..(j + 1) * nm * nm];
-            let mut s = 0.0;
-            for a in 0..nm {
-                if q[a] == 0.0 {
-                    continue;
-                }
-                for b in 0..nm {
-                    s += g[a * nm + b] * q[a] * qp[b];
-                }
-            }
-            out.q[j] += s;
+            out.q[j] +=
+                crate::structure::lanczos::dot(&self.coriolis[j * nm * nm..(j + 1) * nm * nm], t);
         }
         out
     }

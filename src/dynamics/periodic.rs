@@ -29,7 +29,7 @@ impl Default for PeriodicOptions {
     fn default() -> Self {
         PeriodicOptions {
             n_azimuth: 48,
-            tol: 1e-9,
+            tol: 1e-8,
             max_iterations: 300,
         }
     }
@@ -366,6 +366,8 @@ pub fn solve(
         };
         let rhs: Vec<f64> = z.iter().map(|x| -x).collect();
         let d =
+            // Inexact Newton: 1e-3 relative (tighter forcing costs more GMRES iterations than
+            // the Newton steps it saves, measured on the SH-60 at mu = 0.3).
             gmres(&rhs, 30, 1e-3, |v| matvec(v, &mut evaluations)).unwrap_or_else(|| rhs.clone());
         // Backtracking on the preconditioned residual.
         let mut step = 1.0;

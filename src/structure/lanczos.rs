@@ -93,7 +93,7 @@ impl BandCholesky {
 }
 
 /// Dot product with four independent accumulators (lets the compiler use SIMD).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f64; 4];
