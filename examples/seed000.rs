@@ -48,6 +48,44 @@ fn cell(d: &Harmonic, b: &Harmonic, k: f64, m: Measure, with_phase: bool) -> Str
     s
 }
 
+/// Every harmonic whose change is at least moderate (magnitude of the vector difference, or
+/// phase change where both are non-negligible), in the seed's notation `n-o` / `n-●`.
+fn notable(
+    label: &str,
+    d: &[Harmonic],
+    b: &[Harmonic],
+    k: f64,
+    m: Measure,
+    unit: &str,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    for (x, y) in d.iter().zip(b) {
+        let diff = x.minus(y).scaled(k).magnitude();
+        let c = m.classify(diff);
+        let small = |h: &Harmonic| {
+            m.classify(h.scaled(k).magnitude()) == rotorfault::classify::Class::Negligible
+        };
+        let pc = if x.n == 0 || small(x) || small(y) {
+            rotorfault::classify::Class::Negligible
+        } else {
+            Measure::PhaseDeg.classify(wrap_deg(x.phase_deg() - y.phase_deg()))
+        };
+        if c != rotorfault::classify::Class::Negligible {
+            out.push(
+                format!("{label} {}-{} {diff:.0} {unit}", x.n, c.symbol()).replace(" 0 in", " in"),
+            );
+        } else if pc != rotorfault::classify::Class::Negligible {
+            out.push(format!(
+                "{label} {}-{} phase {:+.0}",
+                x.n,
+                pc.symbol(),
+                wrap_deg(x.phase_deg() - y.phase_deg())
+            ));
+        }
+    }
+    out
+}
+
 fn short(c: &str) -> &str {
     match c {
         "significant" => "sig",
@@ -55,6 +93,40 @@ fn short(c: &str) -> &str {
         _ => "neg",
     }
 }
+
+/// SEED_RESULTS.md forward-flight cells: (tip, forces, moments) per fault.
+const SEED_FWD: [(&str, &str, &str); 6] = [
+    (
+        "steady lag +0.7 in (sig); steady flap -0.6 in (sig); 1/rev flap 0.3 in (mod)",
+        "1/rev Fx ~2000 lb (sig); 1/rev Fy ~2000 lb (sig); 1/rev Fz ~180 lb, phase ~40 deg (mod)",
+        "5/rev Mz ~5000 lb-in (mod); 10/rev Mz ~3000 lb-in (mod)",
+    ),
+    (
+        "neg",
+        "1/rev Fx ~360 lb, phase 90 deg (sig); 1/rev Fy ~360 lb, phase ~0 (sig)",
+        "neg",
+    ),
+    (
+        "steady lag +0.3 in (mod); steady flap -1 in (sig); 1/rev flap +0.4 in (mod)",
+        "4/rev Fx just under 200 lb (mod), 4/rev Fx phase change (sig)",
+        "1/rev Mx ~3000 lb-in (mod); 4/rev Mx phase change ~40 deg (sig); 1/rev My ~2800 lb-in, phase ~90 deg (mod); 4/rev My change ~5000 lb-in (sig), phase 50 -> -20 deg (sig); 4/rev Mz +6000 lb-in (sig), phase change ~90 deg (sig); steady Mx +40 %, steady Mz +30 %",
+    ),
+    (
+        "steady flap -0.8 in (sig); 1/rev flap +0.8 in (sig)",
+        "4/rev Fx phase change ~40 deg (sig); 1/rev Fz ~250 lb, phase ~-70 deg (mod)",
+        "4/rev Mx phase change 35-40 deg (sig); 4/rev My +5000 lb-in (sig), phase change ~70 deg (sig); 4/rev Mz +6000 lb-in (sig), phase change ~90 deg (sig); steady Mx +40 %, steady Mz +30 %",
+    ),
+    (
+        "steady lag +0.36 in (mod); steady flap -1.36 in (sig); 1/rev flap 0.47 in (mod); 3/rev flap 0.4 in, phase ~30 deg (mod); 3/rev torsion 0.4 deg, phase ~30 deg (mod)",
+        "1/rev Fx ~620 lb (sig); 5, 6, 9, 10/rev Fx 200-400 lb (mod); 1/rev Fy ~620 lb, phase ~90 deg (sig); 5, 6/rev Fy 200-250 lb (mod); 1/rev Fz ~410 lb, phase -70 deg (sig); 2, 3/rev Fz 170-200 lb (mod)",
+        "1/rev Mx ~5000 lb-in (sig), phase ~-20 deg; 2, 6/rev Mx 2500-4000 lb-in (mod); 1/rev My ~5000 lb-in (sig), phase ~-85 deg; 6/rev My ~3200 lb-in (mod); 4/rev My phase change ~20 deg (mod); 5/rev Mz ~8600 lb-in (sig); 10/rev Mz ~5500 lb-in (sig); 6/rev Mz ~2500 lb-in (mod); 4/rev Mz phase 85 -> -60 deg (sig); steady Mx, My +10 %",
+    ),
+    (
+        "steady flap -0.3 in (mod); 1/rev flap 0.5 in (mod); 3/rev flap 0.27 in, phase change ~30 deg (mod); 3/rev torsion 0.44 deg (mod); 4/rev torsion 0.25 deg (mod), phase change ~95 deg (sig)",
+        "1/rev Fx ~720 lb, phase ~0 (sig); 5, 6, 9, 10/rev Fx 200-400 lb (mod); 1/rev Fy ~720 lb, phase ~90 deg (sig); 5, 6/rev Fy ~200 lb (mod); 1, 2, 5, 8, 10/rev Fz 175-225 lb (mod)",
+        "4/rev Mx reduction ~3500 lb-in (mod); 5/rev Mz ~8500 lb-in (sig); 10/rev Mz ~5500 lb-in (sig); 4/rev Mz phase 85 -> -60 deg (sig)",
+    ),
+];
 
 fn main() {
     let faults = [
@@ -166,9 +238,70 @@ fn main() {
         "| fault | flap 0 | flap 1 | lag 0 | torsion 3 | Fx 1 | Fy 1 | Fz 1 | Mx 1 | My 1 | My 4 | Mz 4 | Mz 5 |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for (name, f) in &faults {
+    let mut cells = Vec::new();
+    for (i, (name, f)) in faults.iter().enumerate() {
         let d = run(0.3, Some(f), fwd_opts);
         let (bl, b0) = (&d.blades[0], &base.blades[0]);
+        let mut tip = notable(
+            "lag",
+            &bl.tip_lag,
+            &b0.tip_lag,
+            in_k,
+            Measure::TipDisplacementIn,
+            "in",
+        );
+        tip.extend(notable(
+            "flap",
+            &bl.tip_flap,
+            &b0.tip_flap,
+            in_k,
+            Measure::TipDisplacementIn,
+            "in",
+        ));
+        tip.extend(notable(
+            "torsion",
+            &bl.tip_torsion,
+            &b0.tip_torsion,
+            deg_k,
+            Measure::TipTorsionDeg,
+            "deg",
+        ));
+        let mut forces = Vec::new();
+        for (c, lab) in ["Fx", "Fy", "Fz"].iter().enumerate() {
+            forces.extend(notable(
+                lab,
+                &d.hub[c],
+                &base.hub[c],
+                lb_k,
+                Measure::ForceLb,
+                "lb",
+            ));
+        }
+        let mut moments = Vec::new();
+        for (c, lab) in ["Mx", "My", "Mz"].iter().enumerate() {
+            moments.extend(notable(
+                lab,
+                &d.hub[3 + c],
+                &base.hub[3 + c],
+                lbin_k,
+                Measure::MomentLbIn,
+                "lb-in",
+            ));
+        }
+        let join = |v: Vec<String>| {
+            if v.is_empty() {
+                "neg".to_string()
+            } else {
+                v.join("; ")
+            }
+        };
+        cells.push((
+            name.to_string(),
+            join(tip),
+            join(forces),
+            join(moments),
+            SEED_FWD[i],
+        ));
         println!(
             "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             cell(
@@ -238,5 +371,17 @@ fn main() {
                 true
             ),
         );
+    }
+    println!("\n#### Every seed cell beside ours (mu = 0.3)\n");
+    println!(
+        "Ours lists every harmonic whose change is moderate (`o`) or significant (`●`) in the \
+         seed's notation (`n-o` = n/rev moderate), by magnitude of the vector difference, or \
+         by phase change where both magnitudes are not negligible.\n"
+    );
+    println!("| fault | group | ours | seed 000 |\n|---|---|---|---|");
+    for (name, tip, forces, moments, seed) in cells {
+        println!("| {name} | tip | {tip} | {} |", seed.0);
+        println!("| | hub forces | {forces} | {} |", seed.1);
+        println!("| | hub moments | {moments} | {} |", seed.2);
     }
 }
