@@ -361,51 +361,69 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     } else {
         opts.periodic
     };
-    let evaluate = |x: &[f64], groups: &mut Vec<Group>| -> Result<Evaluation, CaseError> {
-        let op = operating(x);
-        let mut iterations = 0;
-        let mut residual = 0.0f64;
-        let mut per_group = Vec::with_capacity(groups.len());
-        for g in groups.iter_mut() {
-            let res = periodic::solve(
-                &g.modal,
-                &op,
-                &trim_periodic,
-                g.solution.as_ref(),
-                g.jac.as_ref(),
-            );
-            let (sol, jac) = match res {
-                Ok(v) => v,
-                // A stale Jacobian can stall the chord iteration: retry with a fresh one.
-                Err(_) if g.jac.is_some() => {
-                    periodic::solve(&g.modal, &op, &trim_periodic, g.solution.as_ref(), None)?
-                }
-                Err(e) => return Err(e.into()),
-            };
-            iterations += sol.iterations;
-            residual = residual.max(sol.residual);
-            per_group.push(blade_history(&g.modal, &sol, &op));
-            // The first Jacobian was taken about the undeflected blade; retake it about the
-            // periodic solution so that later solves (trim perturbations) precondition well.
-            let jac = if g.jac.is_none() {
-                periodic::mean_jacobian(&g.modal, &op, &sol.q, &sol.qp)
-            } else {
-                jac
-            };
-            g.solution = Some(sol);
-            g.jac = Some(jac);
-        }
-        let histories: Vec<BladeHistory> =
-            (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
-        let refs: Vec<&BladeHistory> = histories.iter().collect();
-        let hub = hub_history(&refs, &hinges);
-        Ok(Evaluation {
-            histories,
-            hub,
-            iterations,
-            residual,
-        })
+    // Inner tolerance for finite-difference trim columns: perturbations of 1e-4 rad change the
+    // response by about 1e-4 of itself, so 1e-6 resolves the change to 1 %.
+    let column_periodic = PeriodicOptions {
+        tol: 1e-6,
+        ..trim_periodic
     };
+    let evaluate =
+        |x: &[f64], groups: &mut Vec<Group>, column: bool| -> Result<Evaluation, CaseError> {
+            let op = operating(x);
+            let popts = if column {
+                column_periodic
+            } else {
+                trim_periodic
+            };
+            // A column starts from the current solution and must not replace it.
+            let saved: Vec<Option<PeriodicSolution>> = if column {
+                groups.iter().map(|g| g.solution.clone()).collect()
+            } else {
+                Vec::new()
+            };
+            let mut iterations = 0;
+            let mut residual = 0.0f64;
+            let mut per_group = Vec::with_capacity(groups.len());
+            for g in groups.iter_mut() {
+                let res =
+                    periodic::solve(&g.modal, &op, &popts, g.solution.as_ref(), g.jac.as_ref());
+                let (sol, jac) = match res {
+                    Ok(v) => v,
+                    // A stale Jacobian can stall the chord iteration: retry with a fresh one.
+                    Err(_) if g.jac.is_some() => {
+                        periodic::solve(&g.modal, &op, &popts, g.solution.as_ref(), None)?
+                    }
+                    Err(e) => return Err(e.into()),
+                };
+                iterations += sol.iterations;
+                residual = residual.max(sol.residual);
+                per_group.push(blade_history(&g.modal, &sol, &op));
+                // The first Jacobian was taken about the undeflected blade; retake it about the
+                // periodic solution so that later solves (trim perturbations) precondition well.
+                let jac = if g.jac.is_none() {
+                    periodic::mean_jacobian(&g.modal, &op, &sol.q, &sol.qp)
+                } else {
+                    jac
+                };
+                g.solution = Some(sol);
+                g.jac = Some(jac);
+            }
+            if column {
+                for (g, s) in groups.iter_mut().zip(saved) {
+                    g.solution = s;
+                }
+            }
+            let histories: Vec<BladeHistory> =
+                (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
+            let refs: Vec<&BladeHistory> = histories.iter().collect();
+            let hub = hub_history(&refs, &hinges);
+            Ok(Evaluation {
+                histories,
+                hub,
+                iterations,
+                residual,
+            })
+        };
 
     let residuals = |x: &[f64], e: &Evaluation| -> Vec<f64> {
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
@@ -496,16 +514,18 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     };
     let y0: Vec<f64> = free.iter().map(|&i| full[i]).collect();
     let ysteps: Vec<f64> = free.iter().map(|&i| steps[i]).collect();
-    let debug = std::env::var_os("ROTORFAULT_DEBUG_TRIM").is_some();
-    let outcome = newton(&y0, &ysteps, opts.trim_tol, opts.trim_max_iterations, |y| {
-        let x = expand(y, &full);
-        let e = evaluate(&x, &mut groups)?;
-        let r_all = residuals(&x, &e);
-        if debug {
-            eprintln!("trim x {x:?} r {r_all:?} it {}", e.iterations);
-        }
-        Ok::<_, CaseError>(rows.iter().map(|&i| r_all[i]).collect())
-    })?;
+    let outcome = newton(
+        &y0,
+        &ysteps,
+        opts.trim_tol,
+        opts.trim_max_iterations,
+        |y, column| {
+            let x = expand(y, &full);
+            let e = evaluate(&x, &mut groups, column)?;
+            let r_all = residuals(&x, &e);
+            Ok::<_, CaseError>(rows.iter().map(|&i| r_all[i]).collect())
+        },
+    )?;
     if !outcome.converged {
         return Err(CaseError::TrimNotConverged {
             iterations: outcome.iterations,
@@ -514,7 +534,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     }
     let x = expand(&outcome.x, &full);
     full.clone_from(&x);
-    let mut e = evaluate(&x, &mut groups)?;
+    let mut e = evaluate(&x, &mut groups, false)?;
     if axisymmetric {
         // Expand the constant responses to the full azimuth grid for the outputs.
         let n = opts.periodic.n_azimuth;

@@ -38,24 +38,26 @@ fn norm(r: &[f64]) -> f64 {
 }
 
 /// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`) and Broyden
-/// updates; a fresh Jacobian is taken when a step fails to reduce the residual.
+/// updates; a fresh Jacobian is taken when a step fails to reduce the residual. `f(x, column)`
+/// is told whether it is evaluating a finite-difference column (where a less tight inner
+/// solve is enough: the column needs the change to about 1e-3, not the value to 1e-8).
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
     max_iterations: usize,
-    mut f: impl FnMut(&[f64]) -> Result<Vec<f64>, E>,
+    mut f: impl FnMut(&[f64], bool) -> Result<Vec<f64>, E>,
 ) -> Result<TrimOutcome, E> {
     let n = x0.len();
     let mut x = x0.to_vec();
-    let mut r = f(&x)?;
-    type Residual<'a, E> = dyn FnMut(&[f64]) -> Result<Vec<f64>, E> + 'a;
+    let mut r = f(&x, false)?;
+    type Residual<'a, E> = dyn FnMut(&[f64], bool) -> Result<Vec<f64>, E> + 'a;
     let jac = |x: &[f64], r: &[f64], f: &mut Residual<E>| {
         let mut j = vec![0.0; n * n];
         for c in 0..n {
             let mut xp = x.to_vec();
             xp[c] += h[c];
-            let rp = f(&xp)?;
+            let rp = f(&xp, true)?;
             for i in 0..n {
                 j[i * n + c] = (rp[i] - r[i]) / h[c];
             }
@@ -85,7 +87,7 @@ pub fn newton<E>(
         let mut accepted = None;
         for _ in 0..6 {
             let xt: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + lam * b).collect();
-            let rt = f(&xt)?;
+            let rt = f(&xt, false)?;
             if norm(&rt) < norm(&r) || norm(&rt) < tol {
                 accepted = Some((xt, rt));
                 break;
@@ -129,7 +131,7 @@ pub fn newton<E>(
 mod tests {
     #[test]
     fn newton_solves_a_nonlinear_system() {
-        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, |x| {
+        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, |x, _| {
             Ok::<_, ()>(vec![x[0] * x[0] + x[1] - 3.0, x[0] - x[1] * x[1] + 1.0])
         })
         .unwrap();

@@ -162,9 +162,6 @@ pub fn march(
                 .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
                 / scale;
             last_change = change;
-            if std::env::var_os("ROTORFAULT_DEBUG_MARCH").is_some() {
-                eprintln!("march rev {rev}: change {change:.3e}");
-            }
             if change < opts.tol {
                 return Ok(PeriodicSolution {
                     n_azimuth: opts.n_azimuth,
