@@ -25,23 +25,26 @@ use crate::structure::modes::{BladeModes, ShapeAt};
 
 /// Fine steps per harmonic-balance sample for the indicial recursion (and the marching
 /// reference's substeps).
-pub const UNSTEADY_SUBSTEPS: usize = 8;
+pub const UNSTEADY_SUBSTEPS: usize = 4;
 
 /// The linear map (nf x n, row-major) of trigonometric interpolation with harmonics 0..=n/2-1
-/// from n samples onto a grid `sub` times finer.
+/// from n samples onto a grid `sub` times finer. Entry (j, i) is the Dirichlet-type kernel
+/// w(t_j - t_i), which takes only nf distinct values: they are tabulated once.
 fn upsample_matrix(n: usize, sub: usize) -> Vec<f64> {
     let h = n / 2 - 1;
     let nf = n * sub;
+    let kernel: Vec<f64> = (0..nf)
+        .map(|d| {
+            let t = 2.0 * std::f64::consts::PI * d as f64 / nf as f64;
+            (1..=h).fold(1.0 / n as f64, |w, k| {
+                w + 2.0 / n as f64 * (k as f64 * t).cos()
+            })
+        })
+        .collect();
     let mut u = vec![0.0; nf * n];
     for j in 0..nf {
-        let t = 2.0 * std::f64::consts::PI * j as f64 / nf as f64;
         for i in 0..n {
-            let ti = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
-            let mut w = 1.0 / n as f64;
-            for k in 1..=h {
-                w += 2.0 / n as f64 * (k as f64 * (t - ti)).cos();
-            }
-            u[j * n + i] = w;
+            u[j * n + i] = kernel[(j + nf - i * sub) % nf];
         }
     }
     u
@@ -50,7 +53,18 @@ fn upsample_matrix(n: usize, sub: usize) -> Vec<f64> {
 fn apply_upsample(u: &[f64], x: &[f64]) -> Vec<f64> {
     let n = x.len();
     u.chunks_exact(n)
-        .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
+        .map(|row| crate::structure::lanczos::dot(row, x))
+        .collect()
+}
+
+/// Linear interpolation of a periodic series onto a grid `sub` times finer.
+fn linear_upsample(x: &[f64], sub: usize) -> Vec<f64> {
+    let n = x.len();
+    (0..n * sub)
+        .map(|j| {
+            let (i, f) = (j / sub, (j % sub) as f64 / sub as f64);
+            x[i] + f * (x[(i + 1) % n] - x[i])
+        })
         .collect()
 }
 
@@ -428,7 +442,7 @@ impl ModalBlade {
             // Periodic lift deficiency per station by the recursion of seed 002 Eq. (6) on a
             // grid UNSTEADY_SUBSTEPS times finer than the harmonic-balance samples (the
             // quasi-steady lift and the flow speed trigonometrically interpolated), so that the
-            // step in semichords stays small (about 0.5 at the SH-60 tip) as the recursion
+            // step in semichords stays small (0.7 at the SH-60 tip with 72 samples) as the recursion
             // requires; the marching reference takes the same fine step.
             let sub = UNSTEADY_SUBSTEPS;
             let nf = n * sub;
@@ -453,7 +467,8 @@ impl ModalBlade {
                     speed[k] = f.u_t.hypot(f.u_p);
                 }
                 let fine_cl = apply_upsample(u, &series);
-                let fine_u = apply_upsample(u, &speed);
+                // The flow speed is smooth: linear interpolation is enough for the steps.
+                let fine_u = linear_upsample(&speed, sub);
                 let chord = self.stations[i].chord_m;
                 for j in 0..nf {
                     let u = fine_u[j].abs();
