@@ -8,19 +8,12 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rotorfault::aero::AeroKind;
 use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
 use rotorfault::rotor::presets;
-use rotorfault::trim::TrimMode;
 use rotorfault::units::N_PER_LBF;
 
 fn spec(mu: f64, kind: AeroKind) -> CaseSpec {
     CaseSpec {
         rotor: presets::load("sh60").expect("preset").expect("valid"),
-        condition: Condition {
-            speed: Speed::AdvanceRatio(mu),
-            weight_n: Some(16_000.0 * N_PER_LBF),
-            ct_over_sigma: None,
-            density_kg_m3: 1.225,
-            trim: TrimMode::Propulsive,
-        },
+        condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: vec![("moisture:2.74%".parse().expect("fault"), 1)],
         options: ModelOptions::for_aero(kind),
     }

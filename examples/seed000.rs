@@ -9,19 +9,12 @@ use rotorfault::classify::Measure;
 use rotorfault::fault::SEED000_PITCH_CONTROL_PCT;
 use rotorfault::harmonics::Harmonic;
 use rotorfault::rotor::presets;
-use rotorfault::trim::TrimMode;
 use rotorfault::units::{M_PER_IN, N_PER_LBF, wrap_deg};
 
 fn run(mu: f64, fault: Option<&str>, opts: ModelOptions) -> CaseResult {
     let spec = CaseSpec {
         rotor: presets::load("sh60").expect("preset").expect("valid"),
-        condition: Condition {
-            speed: Speed::AdvanceRatio(mu),
-            weight_n: Some(16_000.0 * N_PER_LBF),
-            ct_over_sigma: None,
-            density_kg_m3: 1.225,
-            trim: TrimMode::Propulsive,
-        },
+        condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: fault
             .map(|f| vec![(f.parse().expect("fault"), 1)])
             .unwrap_or_default(),

@@ -37,6 +37,19 @@ pub struct Condition {
     pub trim: TrimMode,
 }
 
+impl Condition {
+    /// Free flight at sea-level standard density with propulsive trim.
+    pub fn propulsive(speed: Speed, weight_n: f64) -> Self {
+        Condition {
+            speed,
+            weight_n: Some(weight_n),
+            ct_over_sigma: None,
+            density_kg_m3: crate::units::RHO_SEA_LEVEL_KG_PER_M3,
+            trim: TrimMode::Propulsive,
+        }
+    }
+}
+
 /// Model options of a case.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelOptions {

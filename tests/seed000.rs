@@ -6,7 +6,6 @@
 use rotorfault::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_case};
 use rotorfault::fault::SEED000_PITCH_CONTROL_PCT;
 use rotorfault::rotor::presets;
-use rotorfault::trim::TrimMode;
 use rotorfault::units::N_PER_LBF;
 
 pub fn seed000_faults() -> Vec<String> {
@@ -23,13 +22,7 @@ pub fn seed000_faults() -> Vec<String> {
 fn case(mu: f64, fault: Option<&str>) -> CaseResult {
     let spec = CaseSpec {
         rotor: presets::load("sh60").unwrap().unwrap(),
-        condition: Condition {
-            speed: Speed::AdvanceRatio(mu),
-            weight_n: Some(16_000.0 * N_PER_LBF),
-            ct_over_sigma: None,
-            density_kg_m3: 1.225,
-            trim: TrimMode::Propulsive,
-        },
+        condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: fault
             .map(|f| vec![(f.parse().unwrap(), 1)])
             .unwrap_or_default(),
