@@ -36,6 +36,12 @@
 //! - [`rotor`]: blade sections, root hardware, rotor and helicopter; rotor files and presets.
 //! - [`structure`]: rotating-beam finite elements and rotating modes.
 //! - [`fault`]: the fault catalogue, parsed from `KIND:VALUE[UNIT]`, applied to one blade.
+//! - [`aero`]: section loads (quasi-steady, indicial), inflow models.
+//! - [`dynamics`]: the modal blade model, the harmonic-balance periodic solver, the
+//!   time-marching reference.
+//! - [`trim`], [`loads`]: trim iteration; force summation and hub loads.
+//! - [`case`]: `run_case`, the one seam between the physics and what drives it.
+//! - [`harmonics`], [`classify`]: harmonic analysis in the project's convention; Table 4.
 //! - [`plot`]: small SVG line plots (fan plots).
 //! - [`input`]: TOML reading with file, line and key in every error.
 //! - [`atomic`]: atomic file writes.

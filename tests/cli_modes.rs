@@ -298,3 +298,11 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
     let want = if m > 340.0 { "significant" } else { "moderate" };
     assert_eq!(fx1["class"], want);
 }
+
+#[test]
+fn case_refuses_a_fault_it_does_not_model_yet() {
+    let out = run(&["case", "--mu", "0", "--fault", "freeplay:0.015in"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("not yet"), "{stderr}");
+}
