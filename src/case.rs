@@ -614,15 +614,6 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     })
 }
 
-impl Operating {
-    /// Disk-average total inflow ratio.
-    pub fn inflow_mean(&self) -> f64 {
-        use crate::aero::inflow::Inflow;
-        // Linear inflow is lambda_c + lambda_i0 at the hub centre, its disk average.
-        self.inflow.ratio(0.0, 0.0)
-    }
-}
-
 fn validate(spec: &CaseSpec) -> Result<(), CaseError> {
     let c = &spec.condition;
     let bad = |field: &'static str, message: String| Err(CaseError::Invalid { field, message });

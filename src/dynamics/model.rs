@@ -101,6 +101,12 @@ pub struct Operating {
 }
 
 impl Operating {
+    /// Disk-average total inflow ratio (linear inflow: lambda_c + lambda_i0, its value at the
+    /// hub centre).
+    pub fn inflow_mean(&self) -> f64 {
+        self.inflow.ratio(0.0, 0.0)
+    }
+
     /// Control pitch (without twist and fault offset) and its psi-derivative at psi.
     pub fn pitch(&self, psi: f64) -> (f64, f64) {
         let (c, s) = (psi.cos(), psi.sin());
