@@ -31,6 +31,8 @@ pub struct TrimOutcome {
     pub iterations: usize,
     pub converged: bool,
     pub norm: f64,
+    /// The last (Broyden-updated) Jacobian, row-major: a good start for a related trim.
+    pub jacobian: Vec<f64>,
 }
 
 fn norm(r: &[f64]) -> f64 {
@@ -41,11 +43,13 @@ fn norm(r: &[f64]) -> f64 {
 /// updates; a fresh Jacobian is taken when a step fails to reduce the residual. `f(x, column)`
 /// is told whether it is evaluating a finite-difference column (where a less tight inner
 /// solve is enough: the column needs the change to about 1e-3, not the value to 1e-8).
+/// `j0`, when given, replaces the initial finite-difference Jacobian.
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
     max_iterations: usize,
+    j0: Option<&[f64]>,
     mut f: impl FnMut(&[f64], bool) -> Result<Vec<f64>, E>,
 ) -> Result<TrimOutcome, E> {
     let n = x0.len();
@@ -64,7 +68,10 @@ pub fn newton<E>(
         }
         Ok::<_, E>(j)
     };
-    let mut j = jac(&x, &r, &mut f)?;
+    let mut j = match j0 {
+        Some(j) if j.len() == n * n => j.to_vec(),
+        _ => jac(&x, &r, &mut f)?,
+    };
     let mut it = 0;
     while it < max_iterations {
         if norm(&r) < tol {
@@ -74,6 +81,7 @@ pub fn newton<E>(
                 residual: r,
                 iterations: it,
                 converged: true,
+                jacobian: j,
             });
         }
         it += 1;
@@ -124,6 +132,7 @@ pub fn newton<E>(
         x,
         residual: r,
         iterations: it,
+        jacobian: j,
     })
 }
 
@@ -131,7 +140,7 @@ pub fn newton<E>(
 mod tests {
     #[test]
     fn newton_solves_a_nonlinear_system() {
-        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, |x, _| {
+        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, None, |x, _| {
             Ok::<_, ()>(vec![x[0] * x[0] + x[1] - 3.0, x[0] - x[1] * x[1] + 1.0])
         })
         .unwrap();
