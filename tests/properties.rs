@@ -143,3 +143,55 @@ proptest! {
         }
     }
 }
+
+mod blade_index {
+    //! Blade-index symmetry of the whole case: a fault on blade k gives the hub loads of the
+    //! same fault on blade 1 delayed by the blade spacing, Delta = 2 pi (k - 1)/Nb: equal
+    //! magnitudes and phases shifted by -n Delta at every harmonic n (the faulty blade is at
+    //! the same fixed-frame azimuth a time Delta later).
+
+    use proptest::prelude::*;
+    use rotorfault::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_case};
+    use rotorfault::rotor::presets;
+    use rotorfault::units::{N_PER_LBF, wrap_deg};
+
+    fn case(mu: f64, fault: &str, blade: usize) -> CaseResult {
+        run_case(&CaseSpec {
+            rotor: presets::load("sh60").unwrap().unwrap(),
+            condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
+            faults: vec![(fault.parse().unwrap(), blade)],
+            options: ModelOptions::default(),
+        })
+        .unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+        #[test]
+        fn a_fault_on_blade_k_is_the_blade_1_signature_delayed(
+            fault in prop::sample::select(vec!["moisture:3%", "pitch_link:-0.5deg", "tab:0.02in", "mass_imbalance:4lb"]),
+            k in 2usize..=4,
+            forward in any::<bool>(),
+        ) {
+            let mu = if forward { 0.3 } else { 0.0 };
+            let one = case(mu, fault, 1);
+            let other = case(mu, fault, k);
+            let delta = 360.0 * (k - 1) as f64 / 4.0;
+            for c in 0..6 {
+                let big = one.hub[c].iter().map(|h| h.magnitude()).fold(1e-9f64, f64::max);
+                for (a, b) in one.hub[c].iter().zip(&other.hub[c]).skip(1).take(5) {
+                    prop_assert!((a.magnitude() - b.magnitude()).abs() < 1e-6 * big,
+                        "component {c} harmonic {}: {} vs {}", a.n, a.magnitude(), b.magnitude());
+                    if a.magnitude() > 1e-3 * big {
+                        let shift = wrap_deg(b.phase_deg() - a.phase_deg() + a.n as f64 * delta);
+                        prop_assert!(shift.abs() < 1e-4, "component {c} harmonic {}: {shift}", a.n);
+                    }
+                }
+            }
+            // The faulty blade's own tip response does not depend on its index.
+            let d = one.blades[0].tip_flap[1].minus(&other.blades[k - 1].tip_flap[1]).magnitude();
+            prop_assert!(d < 1e-9);
+        }
+    }
+}
