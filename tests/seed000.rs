@@ -91,18 +91,17 @@ fn hover_signatures_follow_physics() {
     assert!(fx1_lb(&d, &base) < 1e-6);
     let dl = d.blades[0].tip_lag[0].cos - base.blades[0].tip_lag[0].cos;
     assert!(dl.abs() < 1e-9, "{dl}");
-    // Identical blades transmit only multiples of Nb/rev: every other hub harmonic of the
-    // baseline is zero to round-off (each blade's history is the same function of its own
-    // azimuth; the sum cancels exactly on an azimuth grid that is a multiple of Nb).
-    for c in 0..6 {
-        let scale = base.hub[c]
-            .iter()
-            .map(|h| h.magnitude())
-            .fold(1.0f64, f64::max);
-        for h in &base.hub[c] {
-            if h.n % 4 != 0 {
-                assert!(h.magnitude() < 1e-9 * scale, "hub {c} harmonic {}", h.n);
-            }
+    assert_only_multiples_of_nb(&base);
+}
+
+/// Identical blades transmit only multiples of Nb/rev: every other hub harmonic is zero to
+/// round-off (each blade's history is the same function of its own azimuth, and the sum
+/// cancels exactly on an azimuth grid that is a multiple of Nb), 1e-9 of the largest.
+fn assert_only_multiples_of_nb(c: &CaseResult) {
+    for (k, hs) in c.hub.iter().enumerate() {
+        let scale = hs.iter().map(|h| h.magnitude()).fold(1.0f64, f64::max);
+        for h in hs.iter().filter(|h| h.n % 4 != 0) {
+            assert!(h.magnitude() < 1e-9 * scale, "hub {k} harmonic {}", h.n);
         }
     }
 }
@@ -110,17 +109,7 @@ fn hover_signatures_follow_physics() {
 #[test]
 fn forward_flight_baseline_transmits_only_4_and_8_per_rev() {
     let base = case(0.3, None);
-    for c in 0..6 {
-        let scale = base.hub[c]
-            .iter()
-            .map(|h| h.magnitude())
-            .fold(1.0f64, f64::max);
-        for h in &base.hub[c] {
-            if h.n % 4 != 0 {
-                assert!(h.magnitude() < 1e-9 * scale, "hub {c} harmonic {}", h.n);
-            }
-        }
-    }
+    assert_only_multiples_of_nb(&base);
     // ... and a dissimilar rotor does not: the pitch-link fault gives a 1/rev hub force.
     let d = case(0.3, Some("pitch_link:-1deg"));
     assert!(fx1_lb(&d, &base) > 100.0);

@@ -307,6 +307,24 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
     })
 }
 
+/// One row of a difference table: component, harmonic, magnitude (with `digits`), unit,
+/// phase, class, phase change and its class.
+fn delta_row(s: &mut String, lead: &str, e: &Value, digits: usize) {
+    let f = |x: &Value| x.as_f64().unwrap_or(f64::NAN);
+    let _ = writeln!(
+        s,
+        "{lead}{:<9} {:>2} {:>11.digits$} {:<6} {:>9.1}  {:<12} {:>7.1}       {}",
+        e["component"].as_str().unwrap_or(""),
+        e["harmonic"],
+        f(&e["magnitude"]),
+        e["unit"].as_str().unwrap_or(""),
+        f(&e["phase_deg"]),
+        e["class"].as_str().unwrap_or(""),
+        f(&e["phase_change_deg"]),
+        e["phase_class"].as_str().unwrap_or("")
+    );
+}
+
 fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
     let mut s = String::new();
     let f = |x: &Value| x.as_f64().unwrap_or(f64::NAN);
@@ -356,22 +374,9 @@ fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
     );
     for e in v["delta"]["tip"].as_array().into_iter().flatten() {
         let b = e["blade"].as_u64().unwrap_or(0) as usize;
-        if !faulty.contains(&b) {
-            continue;
+        if faulty.contains(&b) {
+            delta_row(&mut s, &format!(" {b:>5} "), e, 4);
         }
-        let _ = writeln!(
-            s,
-            " {:>5} {:<9} {:>2} {:>11.4} {:<4} {:>9.1}  {:<12} {:>7.1}       {}",
-            b,
-            e["component"].as_str().unwrap_or(""),
-            e["harmonic"],
-            f(&e["magnitude"]),
-            e["unit"].as_str().unwrap_or(""),
-            f(&e["phase_deg"]),
-            e["class"].as_str().unwrap_or(""),
-            f(&e["phase_change_deg"]),
-            e["phase_class"].as_str().unwrap_or("")
-        );
     }
     let _ = writeln!(s, "\nhub load change (damaged - baseline), Table 4 class");
     let _ = writeln!(
@@ -379,18 +384,7 @@ fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
         " component  n   magnitude unit   phase_deg  class        phase change  class"
     );
     for e in v["delta"]["hub"].as_array().into_iter().flatten() {
-        let _ = writeln!(
-            s,
-            " {:<9} {:>2} {:>11.1} {:<6} {:>9.1}  {:<12} {:>7.1}       {}",
-            e["component"].as_str().unwrap_or(""),
-            e["harmonic"],
-            f(&e["magnitude"]),
-            e["unit"].as_str().unwrap_or(""),
-            f(&e["phase_deg"]),
-            e["class"].as_str().unwrap_or(""),
-            f(&e["phase_change_deg"]),
-            e["phase_class"].as_str().unwrap_or("")
-        );
+        delta_row(&mut s, " ", e, 1);
     }
     let _ = writeln!(
         s,
