@@ -59,6 +59,7 @@ pub mod dynamics;
 pub mod fault;
 pub mod harmonics;
 pub mod input;
+pub mod linalg;
 pub mod loads;
 pub mod plot;
 pub mod rotor;

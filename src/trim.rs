@@ -86,7 +86,7 @@ pub fn newton<E>(
         }
         it += 1;
         let neg: Vec<f64> = r.iter().map(|v| -v).collect();
-        let dx = match crate::dynamics::periodic_lu(j.clone(), n) {
+        let dx = match crate::linalg::Lu::new(j.clone(), n) {
             Some(lu) => lu.solve(&neg),
             None => break,
         };

@@ -17,8 +17,3 @@ pub enum DynamicsError {
     #[error("{0}")]
     Model(String),
 }
-
-/// LU factors of a small dense matrix (shared by the solvers).
-pub(crate) fn periodic_lu(a: Vec<f64>, n: usize) -> Option<periodic::Lu> {
-    periodic::Lu::new(a, n)
-}

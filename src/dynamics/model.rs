@@ -53,7 +53,7 @@ fn upsample_matrix(n: usize, sub: usize) -> Vec<f64> {
 fn apply_upsample(u: &[f64], x: &[f64]) -> Vec<f64> {
     let n = x.len();
     u.chunks_exact(n)
-        .map(|row| crate::structure::lanczos::dot(row, x))
+        .map(|row| crate::linalg::dot(row, x))
         .collect()
 }
 
@@ -589,8 +589,7 @@ impl ModalBlade {
                 + s2 * self.steady[2][j]
                 + c2 * self.steady[3][j]
                 + self.steady[4][j];
-            out.q[j] +=
-                crate::structure::lanczos::dot(&self.coriolis[j * nm * nm..(j + 1) * nm * nm], t);
+            out.q[j] += crate::linalg::dot(&self.coriolis[j * nm * nm..(j + 1) * nm * nm], t);
         }
         out
     }

@@ -15,6 +15,7 @@
 
 use super::DynamicsError;
 use super::model::{ModalBlade, Operating};
+use crate::linalg::Lu;
 
 /// Options of the periodic solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,57 +119,6 @@ impl Fourier {
             }
         }
         (x, xp, xpp)
-    }
-}
-
-/// Dense LU with partial pivoting for the small harmonic blocks.
-pub(crate) struct Lu {
-    n: usize,
-    a: Vec<f64>,
-    piv: Vec<usize>,
-}
-
-impl Lu {
-    pub(crate) fn new(mut a: Vec<f64>, n: usize) -> Option<Self> {
-        let mut piv = (0..n).collect::<Vec<_>>();
-        for k in 0..n {
-            let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))?;
-            if a[p * n + k].abs() < 1e-300 {
-                return None;
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-                piv.swap(k, p);
-            }
-            let d = a[k * n + k];
-            for i in (k + 1)..n {
-                let f = a[i * n + k] / d;
-                a[i * n + k] = f;
-                for j in (k + 1)..n {
-                    a[i * n + j] -= f * a[k * n + j];
-                }
-            }
-        }
-        Some(Lu { n, a, piv })
-    }
-
-    pub(crate) fn solve(&self, b: &[f64]) -> Vec<f64> {
-        let n = self.n;
-        let mut x: Vec<f64> = self.piv.iter().map(|&p| b[p]).collect();
-        for i in 0..n {
-            for j in 0..i {
-                x[i] -= self.a[i * n + j] * x[j];
-            }
-        }
-        for i in (0..n).rev() {
-            for j in (i + 1)..n {
-                x[i] -= self.a[i * n + j] * x[j];
-            }
-            x[i] /= self.a[i * n + i];
-        }
-        x
     }
 }
 

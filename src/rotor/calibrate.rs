@@ -190,21 +190,25 @@ pub fn fit(
         // Normal equations (J^T J + lambda diag) dx = -J^T r.
         let mut improved = false;
         for _ in 0..10 {
-            let mut a = vec![vec![0.0; np]; np];
+            let mut a = vec![0.0; np * np];
             let mut g = vec![0.0; np];
             for i in 0..targets.len() {
                 for p in 0..np {
                     g[p] -= jac[i][p] * r[i];
                     for q in 0..np {
-                        a[p][q] += jac[i][p] * jac[i][q];
+                        a[p * np + q] += jac[i][p] * jac[i][q];
                     }
                 }
             }
             for p in 0..np {
-                a[p][p] *= 1.0 + lambda;
-                a[p][p] += 1e-12;
+                a[p * np + p] = a[p * np + p] * (1.0 + lambda) + 1e-12;
             }
-            let dx = solve_small(a, g);
+            // A singular step (a target insensitive to every factor) raises the damping.
+            let Some(lu) = crate::linalg::Lu::new(a, np) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let dx = lu.solve(&g);
             let mut trial = f;
             for (j, &p) in params.iter().enumerate() {
                 trial.set(p, f.get(p) * dx[j].clamp(-0.5, 0.5).exp());
@@ -233,39 +237,6 @@ pub fn fit(
         iterations: it,
         rms: (cost(&r) / targets.len() as f64).sqrt(),
     })
-}
-
-/// Gaussian elimination with partial pivoting for the small normal equations.
-fn solve_small(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-    let n = b.len();
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
-            .unwrap_or(k);
-        a.swap(k, p);
-        b.swap(k, p);
-        let d = a[k][k];
-        if d.abs() < 1e-300 {
-            continue;
-        }
-        for i in (k + 1)..n {
-            let m = a[i][k] / d;
-            for j in k..n {
-                a[i][j] -= m * a[k][j];
-            }
-            b[i] -= m * b[k];
-        }
-    }
-    let mut x = vec![0.0; n];
-    for k in (0..n).rev() {
-        let s: f64 = ((k + 1)..n).map(|j| a[k][j] * x[j]).sum();
-        x[k] = if a[k][k].abs() < 1e-300 {
-            0.0
-        } else {
-            (b[k] - s) / a[k][k]
-        };
-    }
-    x
 }
 
 /// Seed 000 Table 3 (and Table 5's fifth flap and third lag): the SH-60 targets.

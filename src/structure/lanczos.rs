@@ -15,6 +15,7 @@ use faer::{Mat, Side};
 
 use super::StructureError;
 use super::modes::generalized_eigen;
+use crate::linalg::{dot, sub_scaled};
 
 /// Relative Ritz residual accepted as converged.
 const RITZ_TOL: f64 = 1e-10;
@@ -87,35 +88,8 @@ impl BandCholesky {
             let xi = x[i] / l[i * n + i];
             x[i] = xi;
             let lo = i.saturating_sub(b);
-            axpy(&mut x[lo..i], xi, &l[i * n + lo..i * n + i]);
+            sub_scaled(&mut x[lo..i], xi, &l[i * n + lo..i * n + i]);
         }
-    }
-}
-
-/// Dot product with four independent accumulators (lets the compiler use SIMD).
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 4];
-    let chunks = n / 4;
-    for c in 0..chunks {
-        let i = 4 * c;
-        acc[0] += a[i] * b[i];
-        acc[1] += a[i + 1] * b[i + 1];
-        acc[2] += a[i + 2] * b[i + 2];
-        acc[3] += a[i + 3] * b[i + 3];
-    }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for i in 4 * chunks..n {
-        s += a[i] * b[i];
-    }
-    s
-}
-
-/// y -= c x
-fn axpy(y: &mut [f64], c: f64, x: &[f64]) {
-    for (p, q) in y.iter_mut().zip(x) {
-        *p -= c * q;
     }
 }
 
@@ -244,7 +218,7 @@ fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat
         for _ in 0..2 {
             for (qi, mqi) in basis.iter().zip(&mbasis) {
                 let c = dot(mqi, &w);
-                axpy(&mut w, c, qi);
+                sub_scaled(&mut w, c, qi);
             }
         }
         mat_vec(m, n, b, &w, &mut mw);
