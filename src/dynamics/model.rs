@@ -20,7 +20,7 @@ use crate::aero::inflow::{Inflow, InflowField};
 use crate::aero::{
     AeroIncrements, AeroKind, AeroOptions, SectionFlow, cl_quasi_steady, section_loads,
 };
-use crate::rotor::{Airfoil, Blade, GAUSS4};
+use crate::rotor::{Airfoil, Blade};
 use crate::structure::modes::{BladeModes, ShapeAt};
 
 /// Fine steps per harmonic-balance sample for the indicial recursion (and the marching
@@ -227,19 +227,10 @@ impl ModalBlade {
 
         // Fine quadrature (exact for the piecewise-linear properties) for modal integrals.
         let nodes = &modes.matrices.mesh.nodes_m;
-        let mut quad: Vec<(f64, f64)> = Vec::new();
-        for e in 0..nodes.len() - 1 {
-            let (xa, xb) = (nodes[e], nodes[e + 1]);
-            let mut edges = vec![xa];
-            edges.extend(blade.kinks_between(xa, xb));
-            edges.push(xb);
-            for w in edges.windows(2) {
-                let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
-                for &(g, gw) in GAUSS4.iter() {
-                    quad.push((mid + half * g, gw * half));
-                }
-            }
-        }
+        let quad: Vec<(f64, f64)> = nodes
+            .windows(2)
+            .flat_map(|w| blade.quadrature(w[0], w[1]))
+            .collect();
         let om2 = omega * omega;
         let th_mode = modes.matrices.collective_rad;
         let beta_p = blade.root.precone_rad;
@@ -287,8 +278,6 @@ impl ModalBlade {
                 inner[ab] += here[ab];
             }
         }
-        // The centrifugal terms carry Omega^2, which the nondimensional equation divides out.
-        let _ = om2;
         for p in &blade.point_masses {
             let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, p.r_m)).collect();
             cent += p.mass_kg * p.r_m;

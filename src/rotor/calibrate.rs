@@ -19,8 +19,6 @@ pub struct Factors {
     pub pitch_link: f64,
     /// Extra factor on mass and polar inertia of the stations inboard of [`INBOARD_TO_R`].
     pub mass_inboard: f64,
-    /// Lag hinge spring, N m/rad (absolute, added to the blade's own).
-    pub lag_spring_n_m_per_rad: f64,
 }
 
 /// Stations at or inboard of this fraction of the tip radius take `mass_inboard`.
@@ -35,7 +33,6 @@ impl Default for Factors {
             gj: 1.0,
             pitch_link: 1.0,
             mass_inboard: 1.0,
-            lag_spring_n_m_per_rad: 0.0,
         }
     }
 }
@@ -49,7 +46,6 @@ pub enum Param {
     Gj,
     PitchLink,
     MassInboard,
-    LagSpring,
 }
 
 impl Factors {
@@ -61,7 +57,6 @@ impl Factors {
             Param::Gj => self.gj,
             Param::PitchLink => self.pitch_link,
             Param::MassInboard => self.mass_inboard,
-            Param::LagSpring => self.lag_spring_n_m_per_rad,
         }
     }
     fn set(&mut self, p: Param, v: f64) {
@@ -72,7 +67,6 @@ impl Factors {
             Param::Gj => self.gj = v,
             Param::PitchLink => self.pitch_link = v,
             Param::MassInboard => self.mass_inboard = v,
-            Param::LagSpring => self.lag_spring_n_m_per_rad = v,
         }
     }
 
@@ -96,7 +90,6 @@ impl Factors {
             p.mass_kg *= self.mass;
         }
         b.root.pitch_link_stiffness_n_per_m *= self.pitch_link;
-        b.root.lag_spring_n_m_per_rad += self.lag_spring_n_m_per_rad;
         b
     }
 }

@@ -183,19 +183,31 @@ impl Blade {
             .filter(move |&r| r > lo && r < hi)
     }
 
+    /// Quadrature points and weights on [a, b]: 4-point Gauss on every sub-interval between
+    /// property stations, so piecewise-linear properties times polynomials up to degree 6
+    /// integrate exactly (kinks are never straddled).
+    pub fn quadrature(&self, a: f64, b: f64) -> Vec<(f64, f64)> {
+        let mut edges = vec![a];
+        edges.extend(self.kinks_between(a, b));
+        edges.push(b);
+        let mut out = Vec::with_capacity(4 * (edges.len() - 1));
+        for w in edges.windows(2) {
+            let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
+            if half > 0.0 {
+                out.extend(GAUSS4.iter().map(|&(g, gw)| (mid + half * g, gw * half)));
+            }
+        }
+        out
+    }
+
     /// Integral from `a` to `b` of m(r) * r^p dr for p = 0, 1, 2 about the origin, exact for
     /// the piecewise-linear mass distribution, plus point masses with a <= r_p < b.
     pub fn mass_moment(&self, a: f64, b: f64, p: i32) -> f64 {
-        let mut total = 0.0;
-        let mut lo = a;
-        let mut edges: Vec<f64> = self.kinks_between(a, b).collect();
-        edges.push(b);
-        for hi in edges {
-            if hi > lo {
-                total += gauss_integrate(lo, hi, |r| self.at(r).mass_kg_per_m * r.powi(p));
-            }
-            lo = hi;
-        }
+        let mut total: f64 = self
+            .quadrature(a, b)
+            .into_iter()
+            .map(|(r, w)| w * self.at(r).mass_kg_per_m * r.powi(p))
+            .sum();
         for pm in &self.point_masses {
             if pm.r_m >= a && pm.r_m < b {
                 total += pm.mass_kg * pm.r_m.powi(p);

@@ -29,7 +29,7 @@
 //! stations, so piecewise-linear properties are integrated without error from the kinks.
 
 use super::shape::{Hermite, Lagrange};
-use crate::rotor::{Blade, GAUSS4, RootKind};
+use crate::rotor::{Blade, RootKind};
 
 /// Spanwise mesh of one blade: node radii from the beam root to the tip.
 #[derive(Clone, Debug, PartialEq)]
@@ -323,29 +323,21 @@ pub fn assemble(blade: &Blade, opts: &BeamOptions) -> BeamMatrices {
         let mut me = [[0.0; 11]; 11];
         let mut ke = [[0.0; 11]; 11];
         let mut kre = [[0.0; 11]; 11];
-        // Sub-intervals between property stations.
-        let mut edges: Vec<f64> = vec![xa];
-        edges.extend(blade.kinks_between(xa, xb));
-        edges.push(xb);
-        for w in edges.windows(2) {
-            let (lo, hi) = (w[0], w[1]);
-            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-            for &(g, gw) in GAUSS4.iter() {
-                let x = mid + half * g;
-                let s = blade.at(x);
-                let pt = PointTerms {
-                    m: s.mass_kg_per_m,
-                    eg: s.cg_offset_m,
-                    ip: s.polar_inertia_kg_m,
-                    eif: s.ei_flap_n_m2,
-                    eil: s.ei_lag_n_m2,
-                    gj: s.gj_n_m2,
-                    tension: tension.at(x),
-                    theta: opts.collective_rad + s.twist_rad,
-                    x,
-                };
-                add_point(&mut me, &mut ke, &mut kre, (x - xa) / h, h, &pt, gw * half);
-            }
+        // Quadrature between property stations (exact for piecewise-linear properties).
+        for (x, wq) in blade.quadrature(xa, xb) {
+            let s = blade.at(x);
+            let pt = PointTerms {
+                m: s.mass_kg_per_m,
+                eg: s.cg_offset_m,
+                ip: s.polar_inertia_kg_m,
+                eif: s.ei_flap_n_m2,
+                eil: s.ei_lag_n_m2,
+                gj: s.gj_n_m2,
+                tension: tension.at(x),
+                theta: opts.collective_rad + s.twist_rad,
+                x,
+            };
+            add_point(&mut me, &mut ke, &mut kre, (x - xa) / h, h, &pt, wq);
         }
         // Point masses inside this element (a mass on a node goes to the element on its left,
         // or the first element).
