@@ -311,16 +311,26 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
 
     // Unknowns: [theta0, theta1c, theta1s] (+ [alpha_s, phi_s, lambda] for propulsive).
     let propulsive = matches!(cond.trim, TrimMode::Propulsive);
+    // In-plane advance ratio at shaft angle alpha (a given mu stays as given).
+    let mu_at = |alpha: f64| match cond.speed {
+        Speed::Knots(_) => v_ms * alpha.cos() / vtip,
+        Speed::AdvanceRatio(m) => m,
+    };
+    // Blade histories of every blade from those of the distinct ones, and the hub sum.
+    let rotor_loads = |per_group: &[BladeHistory]| -> (Vec<BladeHistory>, HubHistory) {
+        let histories: Vec<BladeHistory> =
+            (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
+        let refs: Vec<&BladeHistory> = histories.iter().collect();
+        let hub = hub_history(&refs, &hinges);
+        (histories, hub)
+    };
     let operating = |x: &[f64]| -> Operating {
         let (alpha, lam) = if propulsive {
             (x[3], x[5])
         } else {
             (alpha0, 0.0)
         };
-        let mu = match cond.speed {
-            Speed::Knots(_) => v_ms * alpha.cos() / vtip,
-            Speed::AdvanceRatio(m) => m,
-        };
+        let mu = mu_at(alpha);
         let inflow = if propulsive {
             // The unknown total inflow sets the induced part; gradients follow the model.
             let lambda_c = mu * alpha.tan();
@@ -426,10 +436,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
                     g.solution = s;
                 }
             }
-            let histories: Vec<BladeHistory> =
-                (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
-            let refs: Vec<&BladeHistory> = histories.iter().collect();
-            let hub = hub_history(&refs, &hinges);
+            let (histories, hub) = rotor_loads(&per_group);
             Ok(Evaluation {
                 histories,
                 hub,
@@ -444,10 +451,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         if propulsive {
             let (al, ph, lam) = (x[3], x[4], x[5]);
             let w = weight.unwrap_or(0.0);
-            let mu = match cond.speed {
-                Speed::Knots(_) => v_ms * al.cos() / vtip,
-                Speed::AdvanceRatio(m) => m,
-            };
+            let mu = mu_at(al);
             let f = rotor
                 .helicopter
                 .as_ref()
@@ -612,9 +616,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             };
             per_group.push(blade_history(&g.modal, &sol, &op));
         }
-        e.histories = (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
-        let refs: Vec<&BladeHistory> = e.histories.iter().collect();
-        e.hub = hub_history(&refs, &hinges);
+        (e.histories, e.hub) = rotor_loads(&per_group);
     }
     let op = operating(&x);
     let fz = e.hub.loads[2].iter().sum::<f64>() / e.hub.loads[2].len() as f64;
