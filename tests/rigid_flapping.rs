@@ -233,3 +233,41 @@ fn worked_wind_tunnel_trims_are_reproduced() {
         assert!((t.ct - 0.006).abs() < 0.006 * 1e-3, "CT {}", t.ct);
     }
 }
+
+#[test]
+fn coriolis_coupling_is_the_rigid_blade_two_beta_beta_dot() {
+    // Rigid flap-lag blade (Johnson, Helicopter Theory, 9.x): zeta'' + nu^2 zeta = 2 beta
+    // beta' + ..., per unit flap inertia I. With M-orthonormal rigid modes W = V = (x - e)/sqrt(I)
+    // the modal tensor entry G_(lag, flap, flap) must be 2 / sqrt(I) (sign of the lag mode's
+    // normalization aside). A stiff uniform blade (S = 10) is rigid to about 1e-5.
+    let e = 0.05 * R;
+    let c = chord();
+    let m = 3.0 * RHO * A * c * R / GAMMA;
+    let s = 10.0 * m * OMEGA * OMEGA * R.powi(4);
+    let b = uniform_blade(RootKind::Articulated, e, R, m, s, s, 1e9);
+    let modes = blade_modes(&b, &ModeOptions::at(OMEGA).count(4)).unwrap();
+    let mb = ModalBlade::new(
+        &b,
+        &modes,
+        R,
+        &[rigid_rotor(0.0).airfoils[0].clone()],
+        &classical(),
+        &AeroIncrements::default(),
+        8,
+    )
+    .unwrap();
+    let kinds: Vec<_> = modes.modes.iter().map(|x| x.kind).collect();
+    let lag = kinds
+        .iter()
+        .position(|k| *k == rotorfault::structure::ModeKind::Lag)
+        .unwrap();
+    let flap = kinds
+        .iter()
+        .position(|k| *k == rotorfault::structure::ModeKind::Flap)
+        .unwrap();
+    let nm = mb.modes;
+    let g = mb.coriolis[(lag * nm + flap) * nm + flap];
+    let inertia = b.flap_inertia_kg_m2();
+    let want = 2.0 / inertia.sqrt();
+    assert!((g.abs() / want - 1.0).abs() < 1e-4, "{g} vs {want}");
+}

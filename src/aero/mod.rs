@@ -314,3 +314,54 @@ mod tests {
         assert!(l.f_t > 0.0);
     }
 }
+
+#[cfg(test)]
+mod pitch_rate_tests {
+    use super::*;
+
+    #[test]
+    fn pitch_rate_terms_are_theodorsens_quasi_steady_ones() {
+        // Thin airfoil pitching about the quarter chord (Theodorsen, a = -1/2, C(k) = 1):
+        // circulatory lift 2 pi rho U b^2 theta_dot and noncirculatory moment about the axis
+        // -pi rho b^3 U theta_dot, b the semichord. With a = 2 pi, zero angle and no flow
+        // through the disk, the section model must give both exactly.
+        let foil = Airfoil {
+            name: "thin".into(),
+            lift_slope_per_rad: 2.0 * std::f64::consts::PI,
+            cl0: 0.0,
+            cd0: 0.0,
+            cd1_per_rad: 0.0,
+            cd2_per_rad2: 0.0,
+            cm0: 0.0,
+            cl_max: 10.0,
+            cl_min: -10.0,
+        };
+        let o = AeroOptions {
+            compressibility: false,
+            stall: false,
+            ..AeroOptions::default()
+        };
+        let (u, c, rate) = (150.0, 0.6, 0.8);
+        let f = SectionFlow {
+            u_t: u,
+            u_p: 0.0,
+            theta: 0.0,
+            theta_dot: rate,
+            chord_m: c,
+            ac_offset_m: 0.0,
+        };
+        let (cl, a) = cl_quasi_steady(&f, &foil, (0.0, 0.0, 0.0), &o);
+        let l = section_loads(&f, &foil, (0.0, 0.0, 0.0), cl, a, &o);
+        let (rho, b) = (o.density_kg_m3, 0.5 * c);
+        let lift = 2.0 * std::f64::consts::PI * rho * u * b * b * rate;
+        let moment = -std::f64::consts::PI * rho * b.powi(3) * u * rate;
+        // cos(phi) = 1 here, and alpha = arctan(b theta_dot / U) differs from the linear
+        // b theta_dot / U by (b theta_dot/U)^2 / 3 = 7e-6 relative.
+        assert!((l.f_z / lift - 1.0).abs() < 1e-5, "{} vs {lift}", l.f_z);
+        assert!(
+            (l.m_ea / moment - 1.0).abs() < 1e-12,
+            "{} vs {moment}",
+            l.m_ea
+        );
+    }
+}
