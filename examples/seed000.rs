@@ -31,7 +31,8 @@ fn cell(d: &Harmonic, b: &Harmonic, k: f64, m: Measure, with_phase: bool) -> Str
     } else {
         format!("{:.2} ({})", diff.magnitude(), short(c.as_str()))
     };
-    if with_phase && d.n > 0 {
+    // The phase of a negligible difference is round-off: not shown.
+    if with_phase && d.n > 0 && c != rotorfault::classify::Class::Negligible {
         s.push_str(&format!(", phase {:.0}", diff.phase_deg()));
         let dp = wrap_deg(d.phase_deg() - b.phase_deg());
         if m.classify(b.scaled(k).magnitude()).as_str() != "negligible" {
@@ -78,6 +79,90 @@ fn notable(
     }
     out
 }
+
+/// A quantity of a case: a tip response of blade 1 (0 flap, 1 lag, 2 torsion) or a hub
+/// component (0..6 = Fx .. Mz).
+#[derive(Clone, Copy)]
+enum Q {
+    Tip(usize),
+    Hub(usize),
+}
+
+impl Q {
+    fn label(self) -> &'static str {
+        match self {
+            Q::Tip(c) => ["flap", "lag", "torsion"][c],
+            Q::Hub(c) => ["Fx", "Fy", "Fz", "Mx", "My", "Mz"][c],
+        }
+    }
+    fn unit(self) -> &'static str {
+        match self {
+            Q::Tip(2) => "deg",
+            Q::Tip(_) => "in",
+            Q::Hub(c) if c < 3 => "lb",
+            Q::Hub(_) => "lb-in",
+        }
+    }
+}
+
+/// The harmonics of `q` in the damaged and baseline cases, the factor to US units, the Table 4
+/// measure, and whether a phase is shown.
+fn quantity<'a>(
+    d: &'a CaseResult,
+    b: &'a CaseResult,
+    q: Q,
+) -> (&'a [Harmonic], &'a [Harmonic], f64, Measure, bool) {
+    let tip = |r: &'a CaseResult, c: usize| -> &'a [Harmonic] {
+        let bl = &r.blades[0];
+        [&bl.tip_flap, &bl.tip_lag, &bl.tip_torsion][c]
+    };
+    match q {
+        Q::Tip(2) => (
+            tip(d, 2),
+            tip(b, 2),
+            180.0 / std::f64::consts::PI,
+            Measure::TipTorsionDeg,
+            false,
+        ),
+        Q::Tip(c) => (
+            tip(d, c),
+            tip(b, c),
+            1.0 / M_PER_IN,
+            Measure::TipDisplacementIn,
+            false,
+        ),
+        Q::Hub(c) if c < 3 => (
+            &d.hub[c],
+            &b.hub[c],
+            1.0 / N_PER_LBF,
+            Measure::ForceLb,
+            true,
+        ),
+        Q::Hub(c) => (
+            &d.hub[c],
+            &b.hub[c],
+            1.0 / (N_PER_LBF * M_PER_IN),
+            Measure::MomentLbIn,
+            true,
+        ),
+    }
+}
+
+/// Columns of the forward-flight table: label, quantity, harmonic.
+const FWD_COLUMNS: [(&str, Q, usize); 12] = [
+    ("flap 0", Q::Tip(0), 0),
+    ("flap 1", Q::Tip(0), 1),
+    ("lag 0", Q::Tip(1), 0),
+    ("torsion 3", Q::Tip(2), 3),
+    ("Fx 1", Q::Hub(0), 1),
+    ("Fy 1", Q::Hub(1), 1),
+    ("Fz 1", Q::Hub(2), 1),
+    ("Mx 1", Q::Hub(3), 1),
+    ("My 1", Q::Hub(4), 1),
+    ("My 4", Q::Hub(4), 4),
+    ("Mz 4", Q::Hub(5), 4),
+    ("Mz 5", Q::Hub(5), 5),
+];
 
 fn short(c: &str) -> &str {
     match c {
@@ -149,8 +234,6 @@ fn main() {
     ];
     let in_k = 1.0 / M_PER_IN;
     let deg_k = 180.0 / std::f64::consts::PI;
-    let lb_k = 1.0 / N_PER_LBF;
-    let lbin_k = 1.0 / (N_PER_LBF * M_PER_IN);
     let hover_opts = ModelOptions::default();
     let base = run(0.0, None, hover_opts);
     println!("\n## 4. The seed 000 study (aeroelastic response, trim and hub loads)\n");
@@ -177,41 +260,20 @@ fn main() {
     println!("|---|---|---|---|---|---|---|");
     for (i, (name, f)) in faults.iter().enumerate() {
         let d = run(0.0, Some(f), hover_opts);
-        let bl = &d.blades[0];
-        let b0 = &base.blades[0];
-        println!(
-            "| {name} | {} | {} | {} | {} | {} | {} |",
-            cell(
-                &bl.tip_lag[0],
-                &b0.tip_lag[0],
-                in_k,
-                Measure::TipDisplacementIn,
-                false
-            ),
-            cell(
-                &bl.tip_flap[0],
-                &b0.tip_flap[0],
-                in_k,
-                Measure::TipDisplacementIn,
-                false
-            ),
-            cell(
-                &bl.tip_torsion[0],
-                &b0.tip_torsion[0],
-                deg_k,
-                Measure::TipTorsionDeg,
-                false
-            ),
-            cell(&d.hub[0][1], &base.hub[0][1], lb_k, Measure::ForceLb, true),
-            cell(
-                &d.hub[3][1],
-                &base.hub[3][1],
-                lbin_k,
-                Measure::MomentLbIn,
-                true
-            ),
-            seed_hover[i]
-        );
+        let row: Vec<String> = [
+            (Q::Tip(1), 0),
+            (Q::Tip(0), 0),
+            (Q::Tip(2), 0),
+            (Q::Hub(0), 1),
+            (Q::Hub(3), 1),
+        ]
+        .iter()
+        .map(|&(q, n)| {
+            let (hd, hb, k, m, phase) = quantity(&d, &base, q);
+            cell(&hd[n], &hb[n], k, m, phase)
+        })
+        .collect();
+        println!("| {name} | {} | {} |", row.join(" | "), seed_hover[i]);
     }
 
     let fwd_opts = ModelOptions {
@@ -227,61 +289,28 @@ fn main() {
          and 5/rev Mz.\n",
         base.trim.theta0_deg, base.trim.theta1c_deg, base.trim.theta1s_deg, base.trim.alpha_s_deg
     );
-    println!(
-        "| fault | flap 0 | flap 1 | lag 0 | torsion 3 | Fx 1 | Fy 1 | Fz 1 | Mx 1 | My 1 | My 4 | Mz 4 | Mz 5 |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let header: Vec<&str> = FWD_COLUMNS.iter().map(|c| c.0).collect();
+    println!("| fault | {} |", header.join(" | "));
+    println!("|---|{}", "---|".repeat(header.len()));
     let mut cells = Vec::new();
     for (i, (name, f)) in faults.iter().enumerate() {
         let d = run(0.3, Some(f), fwd_opts);
-        let (bl, b0) = (&d.blades[0], &base.blades[0]);
-        let mut tip = notable(
-            "lag",
-            &bl.tip_lag,
-            &b0.tip_lag,
-            in_k,
-            Measure::TipDisplacementIn,
-            "in",
-        );
-        tip.extend(notable(
-            "flap",
-            &bl.tip_flap,
-            &b0.tip_flap,
-            in_k,
-            Measure::TipDisplacementIn,
-            "in",
-        ));
-        tip.extend(notable(
-            "torsion",
-            &bl.tip_torsion,
-            &b0.tip_torsion,
-            deg_k,
-            Measure::TipTorsionDeg,
-            "deg",
-        ));
-        let mut forces = Vec::new();
-        for (c, lab) in ["Fx", "Fy", "Fz"].iter().enumerate() {
-            forces.extend(notable(
-                lab,
-                &d.hub[c],
-                &base.hub[c],
-                lb_k,
-                Measure::ForceLb,
-                "lb",
-            ));
-        }
-        let mut moments = Vec::new();
-        for (c, lab) in ["Mx", "My", "Mz"].iter().enumerate() {
-            moments.extend(notable(
-                lab,
-                &d.hub[3 + c],
-                &base.hub[3 + c],
-                lbin_k,
-                Measure::MomentLbIn,
-                "lb-in",
-            ));
-        }
-        let join = |v: Vec<String>| {
+        let row: Vec<String> = FWD_COLUMNS
+            .iter()
+            .map(|&(_, q, n)| {
+                let (hd, hb, k, m, phase) = quantity(&d, &base, q);
+                cell(&hd[n], &hb[n], k, m, phase)
+            })
+            .collect();
+        println!("| {name} | {} |", row.join(" | "));
+        let group = |qs: &[Q]| {
+            let v: Vec<String> = qs
+                .iter()
+                .flat_map(|&q| {
+                    let (hd, hb, k, m, _) = quantity(&d, &base, q);
+                    notable(q.label(), hd, hb, k, m, q.unit())
+                })
+                .collect();
             if v.is_empty() {
                 "neg".to_string()
             } else {
@@ -290,80 +319,11 @@ fn main() {
         };
         cells.push((
             name.to_string(),
-            join(tip),
-            join(forces),
-            join(moments),
+            group(&[Q::Tip(1), Q::Tip(0), Q::Tip(2)]),
+            group(&[Q::Hub(0), Q::Hub(1), Q::Hub(2)]),
+            group(&[Q::Hub(3), Q::Hub(4), Q::Hub(5)]),
             SEED_FWD[i],
         ));
-        println!(
-            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            cell(
-                &bl.tip_flap[0],
-                &b0.tip_flap[0],
-                in_k,
-                Measure::TipDisplacementIn,
-                false
-            ),
-            cell(
-                &bl.tip_flap[1],
-                &b0.tip_flap[1],
-                in_k,
-                Measure::TipDisplacementIn,
-                false
-            ),
-            cell(
-                &bl.tip_lag[0],
-                &b0.tip_lag[0],
-                in_k,
-                Measure::TipDisplacementIn,
-                false
-            ),
-            cell(
-                &bl.tip_torsion[3],
-                &b0.tip_torsion[3],
-                deg_k,
-                Measure::TipTorsionDeg,
-                false
-            ),
-            cell(&d.hub[0][1], &base.hub[0][1], lb_k, Measure::ForceLb, true),
-            cell(&d.hub[1][1], &base.hub[1][1], lb_k, Measure::ForceLb, true),
-            cell(&d.hub[2][1], &base.hub[2][1], lb_k, Measure::ForceLb, true),
-            cell(
-                &d.hub[3][1],
-                &base.hub[3][1],
-                lbin_k,
-                Measure::MomentLbIn,
-                true
-            ),
-            cell(
-                &d.hub[4][1],
-                &base.hub[4][1],
-                lbin_k,
-                Measure::MomentLbIn,
-                true
-            ),
-            cell(
-                &d.hub[4][4],
-                &base.hub[4][4],
-                lbin_k,
-                Measure::MomentLbIn,
-                true
-            ),
-            cell(
-                &d.hub[5][4],
-                &base.hub[5][4],
-                lbin_k,
-                Measure::MomentLbIn,
-                true
-            ),
-            cell(
-                &d.hub[5][5],
-                &base.hub[5][5],
-                lbin_k,
-                Measure::MomentLbIn,
-                true
-            ),
-        );
     }
     println!("\n#### Every seed cell beside ours (mu = 0.3)\n");
     println!(

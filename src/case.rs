@@ -531,52 +531,11 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     };
     let y0: Vec<f64> = free.iter().map(|&i| full[i]).collect();
     let ysteps: Vec<f64> = free.iter().map(|&i| steps[i]).collect();
-    // With the unsteady option, trim first with quasi-steady lift (cheap) and start the
-    // unsteady trim from its controls, responses and Jacobian: the indicial states change the
-    // trim little, so a few Broyden steps finish it.
-    let mut y_start = y0.clone();
-    let mut j_start: Option<Vec<f64>> = None;
-    if aero.kind == crate::aero::AeroKind::Unsteady {
-        let mut qs_groups: Vec<Group> = groups
-            .iter()
-            .map(|g| {
-                let mut modal = g.modal.clone();
-                modal.aero.kind = crate::aero::AeroKind::QuasiSteady;
-                Group {
-                    blades: g.blades.clone(),
-                    modal,
-                    solution: None,
-                    jac: None,
-                }
-            })
-            .collect();
-        let pre = newton(
-            &y0,
-            &ysteps,
-            opts.trim_tol,
-            opts.trim_max_iterations,
-            None,
-            |y, column| {
-                let x = expand(y, &full);
-                let e = evaluate(&x, &mut qs_groups, column)?;
-                let r_all = residuals(&x, &e);
-                Ok::<_, CaseError>(rows.iter().map(|&i| r_all[i]).collect())
-            },
-        )?;
-        if pre.converged {
-            y_start = pre.x;
-            j_start = Some(pre.jacobian);
-            for (g, q) in groups.iter_mut().zip(qs_groups) {
-                g.solution = q.solution;
-            }
-        }
-    }
     let outcome = newton(
-        &y_start,
+        &y0,
         &ysteps,
         opts.trim_tol,
         opts.trim_max_iterations,
-        j_start.as_deref(),
         |y, column| {
             let x = expand(y, &full);
             let e = evaluate(&x, &mut groups, column)?;

@@ -31,8 +31,6 @@ pub struct TrimOutcome {
     pub iterations: usize,
     pub converged: bool,
     pub norm: f64,
-    /// The last (Broyden-updated) Jacobian, row-major: a good start for a related trim.
-    pub jacobian: Vec<f64>,
 }
 
 fn norm(r: &[f64]) -> f64 {
@@ -40,16 +38,15 @@ fn norm(r: &[f64]) -> f64 {
 }
 
 /// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`) and Broyden
-/// updates; a fresh Jacobian is taken when a step fails to reduce the residual. `f(x, column)`
+/// updates; a fresh Jacobian is taken when a step fails to reduce the residual or reduces it
+/// by less than half. `f(x, column)`
 /// is told whether it is evaluating a finite-difference column (where a less tight inner
 /// solve is enough: the column needs the change to about 1e-3, not the value to 1e-8).
-/// `j0`, when given, replaces the initial finite-difference Jacobian.
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
     max_iterations: usize,
-    j0: Option<&[f64]>,
     mut f: impl FnMut(&[f64], bool) -> Result<Vec<f64>, E>,
 ) -> Result<TrimOutcome, E> {
     let n = x0.len();
@@ -68,10 +65,7 @@ pub fn newton<E>(
         }
         Ok::<_, E>(j)
     };
-    let mut j = match j0 {
-        Some(j) if j.len() == n * n => j.to_vec(),
-        _ => jac(&x, &r, &mut f)?,
-    };
+    let mut j = jac(&x, &r, &mut f)?;
     let mut it = 0;
     while it < max_iterations {
         if norm(&r) < tol {
@@ -81,7 +75,6 @@ pub fn newton<E>(
                 residual: r,
                 iterations: it,
                 converged: true,
-                jacobian: j,
             });
         }
         it += 1;
@@ -117,8 +110,14 @@ pub fn newton<E>(
                         }
                     }
                 }
+                // A step that did not at least halve the residual means the (Broyden or
+                // borrowed) Jacobian has gone stale: take a fresh one at the new point.
+                let stale = norm(&rt) > 0.5 * norm(&r) && norm(&rt) >= tol;
                 x = xt;
                 r = rt;
+                if stale {
+                    j = jac(&x, &r, &mut f)?;
+                }
             }
             None => {
                 // No descent: refresh the Jacobian at the current point and retry.
@@ -132,7 +131,6 @@ pub fn newton<E>(
         x,
         residual: r,
         iterations: it,
-        jacobian: j,
     })
 }
 
@@ -140,7 +138,7 @@ pub fn newton<E>(
 mod tests {
     #[test]
     fn newton_solves_a_nonlinear_system() {
-        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, None, |x, _| {
+        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, |x, _| {
             Ok::<_, ()>(vec![x[0] * x[0] + x[1] - 3.0, x[0] - x[1] * x[1] + 1.0])
         })
         .unwrap();

@@ -114,3 +114,20 @@ fn forward_flight_baseline_transmits_only_4_and_8_per_rev() {
     let d = case(0.3, Some("pitch_link:-1deg"));
     assert!(fx1_lb(&d, &base) > 100.0);
 }
+
+#[test]
+fn unsteady_forward_flight_lag_damper_case_trims() {
+    // Regression: a quasi-steady pre-trim borrowed its Jacobian into this case and left it at
+    // a residual floor of 5e-5 for 30 iterations (found regenerating docs/validation.md).
+    let spec = CaseSpec {
+        rotor: presets::load("sh60").unwrap().unwrap(),
+        condition: Condition::propulsive(Speed::AdvanceRatio(0.3), 16_000.0 * N_PER_LBF),
+        faults: vec![("lag_damper:100%".parse().unwrap(), 1)],
+        options: ModelOptions {
+            inflow: rotorfault::aero::inflow::InflowKind::Linear,
+            ..ModelOptions::for_aero(rotorfault::aero::AeroKind::Unsteady)
+        },
+    };
+    let c = run_case(&spec).unwrap();
+    assert!(c.convergence.trim_residual < 1e-7);
+}
