@@ -59,31 +59,52 @@ impl Indicial {
     /// step (subtract from `cl_qs` to get the circulatory lift).
     pub fn periodic_deficiency(&self, cl_qs: &[f64], ds: &[f64], beta2: &[f64]) -> Vec<f64> {
         let n = cl_qs.len();
+        let d_cl = |k: usize| cl_qs[(k + 1) % n] - cl_qs[k];
+        // One pass from X_0 = 0 gives X_N = P X_0 + S per term; periodic X_0 = S / (1 - P).
+        let decay: Vec<(f64, f64)> = (0..n).map(|k| self.decays(ds[k], beta2[k])).collect();
+        let (mut x, mut prod) = ((0.0, 0.0), (1.0, 1.0));
+        for k in 0..n {
+            x = self.advance(x, d_cl(k), decay[k]);
+            prod = (prod.0 * decay[k].0, prod.1 * decay[k].1);
+        }
+        let periodic = |s: f64, p: f64| if p < 1.0 { s / (1.0 - p) } else { 0.0 };
+        let mut x = (periodic(x.0, prod.0), periodic(x.1, prod.1));
         let mut total = vec![0.0; n];
-        for (a, b) in [(self.a1, self.b1), (self.a2, self.b2)] {
-            let decay: Vec<f64> = (0..n)
-                .map(|k| {
-                    let bb = if self.compressible { b * beta2[k] } else { b };
-                    (-bb * ds[k].max(0.0)).exp()
-                })
-                .collect();
-            // One pass from X_0 = 0 gives X_N = P X_0 + S; periodic X_0 = S / (1 - P).
-            let mut x = 0.0;
-            let mut prod = 1.0;
-            for k in 0..n {
-                let d_cl = cl_qs[(k + 1) % n] - cl_qs[k];
-                x = decay[k] * x + a * d_cl * decay[k].sqrt();
-                prod *= decay[k];
-            }
-            let mut x = if prod < 1.0 { x / (1.0 - prod) } else { 0.0 };
-            for k in 0..n {
-                total[k] += x;
-                let d_cl = cl_qs[(k + 1) % n] - cl_qs[k];
-                x = decay[k] * x + a * d_cl * decay[k].sqrt();
-            }
+        for k in 0..n {
+            total[k] = x.0 + x.1;
+            x = self.advance(x, d_cl(k), decay[k]);
         }
         total
     }
+
+    /// Decay factors exp(-b_i beta^2 ds) of the two terms over `ds` semichords.
+    pub fn decays(&self, ds: f64, beta2: f64) -> (f64, f64) {
+        let b2 = if self.compressible { beta2 } else { 1.0 };
+        let ds = ds.max(0.0);
+        ((-self.b1 * b2 * ds).exp(), (-self.b2 * b2 * ds).exp())
+    }
+
+    /// One step of seed 002 Eq. (6): the states (X1, X2) after `ds` semichords with a
+    /// quasi-steady lift change `d_cl`.
+    pub fn step(&self, x: (f64, f64), d_cl: f64, ds: f64, beta2: f64) -> (f64, f64) {
+        self.advance(x, d_cl, self.decays(ds, beta2))
+    }
+
+    /// Eq. (6) with the decay factors already known.
+    fn advance(&self, x: (f64, f64), d_cl: f64, (d1, d2): (f64, f64)) -> (f64, f64) {
+        (
+            d1 * x.0 + self.a1 * d_cl * d1.sqrt(),
+            d2 * x.1 + self.a2 * d_cl * d2.sqrt(),
+        )
+    }
+}
+
+/// Semichords travelled by a section of `chord_m` at flow speed `u_m_s` over `dt_s`, and
+/// beta^2 = 1 - M^2 (Mach capped at 0.9).
+pub fn step_semichords(u_m_s: f64, chord_m: f64, dt_s: f64, speed_of_sound_m_s: f64) -> (f64, f64) {
+    let u = u_m_s.abs();
+    let mach = (u / speed_of_sound_m_s).min(0.9);
+    (2.0 * u * dt_s / chord_m, 1.0 - mach * mach)
 }
 
 #[cfg(test)]

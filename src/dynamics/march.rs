@@ -11,6 +11,7 @@ use super::DynamicsError;
 use super::model::{ModalBlade, Operating};
 use super::periodic::{MeanJacobian, PeriodicSolution};
 use crate::aero::AeroKind;
+use crate::aero::indicial::step_semichords;
 
 /// Options of the marching reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -110,19 +111,13 @@ pub fn march(
                     let (_, cl_now, flows_now) = blade.forces_at(psi1, &q1, &qp1, op, None);
                     for i in 0..ns {
                         let f = &flows_now[i];
-                        let u = f.u_t.hypot(f.u_p);
-                        let ds = 2.0 * u * h / (blade.omega_rad_s * f.chord_m);
-                        let mach = (u / blade.aero.speed_of_sound_m_s).min(0.9);
-                        let b2 = if ind.compressible {
-                            1.0 - mach * mach
-                        } else {
-                            1.0
-                        };
-                        let d1 = (-ind.b1 * b2 * ds.max(0.0)).exp();
-                        let d2 = (-ind.b2 * b2 * ds.max(0.0)).exp();
-                        let dcl = cl_now[i] - cl_prev[i];
-                        x1n[i] = d1 * x1[i] + ind.a1 * dcl * d1.sqrt();
-                        x2n[i] = d2 * x2[i] + ind.a2 * dcl * d2.sqrt();
+                        let (ds, b2) = step_semichords(
+                            f.u_t.hypot(f.u_p),
+                            f.chord_m,
+                            h / blade.omega_rad_s,
+                            blade.aero.speed_of_sound_m_s,
+                        );
+                        (x1n[i], x2n[i]) = ind.step((x1[i], x2[i]), cl_now[i] - cl_prev[i], ds, b2);
                     }
                     Some(def_sum(&x1n, &x2n))
                 } else {

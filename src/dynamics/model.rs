@@ -466,10 +466,12 @@ impl ModalBlade {
                 let fine_u = linear_upsample(&speed, sub);
                 let chord = self.stations[i].chord_m;
                 for j in 0..nf {
-                    let u = fine_u[j].abs();
-                    ds[j] = 2.0 * u * dpsi / (self.omega_rad_s * chord);
-                    let mach = (u / self.aero.speed_of_sound_m_s).min(0.9);
-                    b2[j] = 1.0 - mach * mach;
+                    (ds[j], b2[j]) = crate::aero::indicial::step_semichords(
+                        fine_u[j],
+                        chord,
+                        dpsi / self.omega_rad_s,
+                        self.aero.speed_of_sound_m_s,
+                    );
                 }
                 let x = self.aero.indicial.periodic_deficiency(&fine_cl, &ds, &b2);
                 for k in 0..n {
