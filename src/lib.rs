@@ -44,6 +44,10 @@
 //! - [`harmonics`], [`classify`]: harmonic analysis in the project's convention; Table 4.
 //! - [`plot`]: small SVG line plots (fan plots).
 //! - [`input`]: TOML reading with file, line and key in every error.
+//! - [`campaign`]: campaign files and the planner (cases with stable ids, shards).
+//! - [`runner`]: the parallel campaign runner (rayon), resumable by whole files.
+//! - [`dataset`]: the Parquet tables, their columns, layout, metadata and finalization.
+//! - [`hash`]: stable hashes and seeded random draws.
 //! - [`atomic`]: atomic file writes.
 //! - [`cli`]: the command line, the only layer that prints.
 
@@ -52,17 +56,21 @@
 
 pub mod aero;
 pub mod atomic;
+pub mod campaign;
 pub mod case;
 pub mod classify;
 pub mod cli;
+pub mod dataset;
 pub mod dynamics;
 pub mod fault;
 pub mod harmonics;
+pub mod hash;
 pub mod input;
 pub mod linalg;
 pub mod loads;
 pub mod plot;
 pub mod rotor;
+pub mod runner;
 pub mod structure;
 pub mod trim;
 pub mod units;

@@ -22,6 +22,18 @@ pub const M_PER_S_PER_KT: f64 = 1852.0 / 3600.0;
 /// Sea-level standard air density, kg/m^3 (ISA).
 pub const RHO_SEA_LEVEL_KG_PER_M3: f64 = 1.225;
 
+/// Air density of the International Standard Atmosphere in the troposphere (ISO 2533: sea level
+/// 288.15 K and 1.225 kg/m^3, lapse rate 0.0065 K/m, R = 287.05287 J/(kg K)), kg/m^3, for a
+/// geopotential altitude in metres up to the tropopause (11 km); `None` outside [-610 m, 11 km].
+pub fn isa_density_kg_m3(altitude_m: f64) -> Option<f64> {
+    if !(-610.0..=11_000.0).contains(&altitude_m) {
+        return None;
+    }
+    let theta = 1.0 - 0.0065 * altitude_m / 288.15;
+    let exponent = G_M_PER_S2 / (287.052_87 * 0.0065) - 1.0;
+    Some(RHO_SEA_LEVEL_KG_PER_M3 * theta.powf(exponent))
+}
+
 /// Degrees to radians.
 #[inline]
 pub fn deg_to_rad(deg: f64) -> f64 {
@@ -79,5 +91,21 @@ mod tests {
         assert_eq!(wrap_deg(-180.0), 180.0);
         assert_eq!(wrap_deg(190.0), -170.0);
         assert_eq!(wrap_deg(-541.0), 179.0);
+    }
+
+    #[test]
+    fn isa_density_matches_the_standard_table() {
+        // ISO 2533 / U.S. Standard Atmosphere 1976 table: 1000 m 1.1117, 3048 m (10,000 ft)
+        // 0.9046, 11000 m 0.3639 kg/m^3, tabulated to 4 digits.
+        for (h, rho) in [
+            (0.0, 1.225),
+            (1000.0, 1.1117),
+            (3048.0, 0.9046),
+            (11000.0, 0.3639),
+        ] {
+            let got = isa_density_kg_m3(h).unwrap();
+            assert!((got - rho).abs() < 1e-4, "{h} m: {got} vs {rho}");
+        }
+        assert!(isa_density_kg_m3(12_000.0).is_none());
     }
 }

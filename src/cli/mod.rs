@@ -6,6 +6,7 @@
 //! - 2: usage or configuration error: a bad flag, rotor file, fault or campaign (do not retry);
 //! - 3: I/O error while writing results (retry may help).
 
+mod campaign;
 mod case;
 mod modes;
 
@@ -39,6 +40,12 @@ pub enum Command {
     Modes(modes::ModesArgs),
     /// One trimmed case: response and hub loads of the damaged rotor beside the baseline.
     Case(case::CaseArgs),
+    /// Count a campaign's cases per fault and shard, with its hash and a run-time estimate.
+    Plan(campaign::PlanArgs),
+    /// Run a campaign (or one shard of it) into a Parquet dataset.
+    Run(campaign::RunArgs),
+    /// Check a run directory's shards and write manifest.json and _SUCCESS.
+    Finalize(campaign::FinalizeArgs),
 }
 
 /// How a command failed, which decides the exit code.
@@ -50,6 +57,11 @@ pub enum CliError {
     Io(anyhow::Error),
     /// The computation failed (a case that did not converge, exit 1).
     Failed(anyhow::Error),
+    /// The command ran and has output, but some cases failed (exit 1).
+    SomeFailed {
+        output: String,
+        error: anyhow::Error,
+    },
 }
 
 impl CliError {
@@ -63,12 +75,13 @@ impl CliError {
         match self {
             CliError::Config(_) => 2,
             CliError::Io(_) => 3,
-            CliError::Failed(_) => 1,
+            CliError::Failed(_) | CliError::SomeFailed { .. } => 1,
         }
     }
     fn error(&self) -> &anyhow::Error {
         match self {
             CliError::Config(e) | CliError::Io(e) | CliError::Failed(e) => e,
+            CliError::SomeFailed { error, .. } => error,
         }
     }
 }
@@ -104,10 +117,17 @@ where
     let result = sub.and_then(|m| match &cli.command {
         Command::Modes(a) => modes::run(a, m),
         Command::Case(a) => case::run(a, m),
+        Command::Plan(a) => campaign::plan(a),
+        Command::Run(a) => campaign::run(a),
+        Command::Finalize(a) => campaign::finalize_cmd(a),
     });
     match result {
         Ok(out) => match write_stdout(&out) {
             Ok(()) => ExitCode::SUCCESS,
+            Err(e) => report(&CliError::io(e)),
+        },
+        Err(CliError::SomeFailed { output, error }) => match write_stdout(&output) {
+            Ok(()) => report(&CliError::Failed(error)),
             Err(e) => report(&CliError::io(e)),
         },
         Err(e) => report(&e),

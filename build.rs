@@ -1,0 +1,22 @@
+//! Records the git commit of the checkout being built (when there is one) so that datasets can
+//! say which code wrote them. Not a git checkout, or no git: nothing is recorded.
+
+use std::process::Command;
+
+fn main() {
+    println!("cargo:rerun-if-changed=.git/HEAD");
+    println!("cargo:rerun-if-changed=.git/refs/heads");
+    println!("cargo:rerun-if-env-changed=ROTORFAULT_GIT_COMMIT");
+    let commit = std::env::var("ROTORFAULT_GIT_COMMIT").ok().or_else(|| {
+        Command::new("git")
+            .args(["rev-parse", "HEAD"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .map(|s| s.trim().to_string())
+    });
+    if let Some(c) = commit.filter(|c| !c.is_empty()) {
+        println!("cargo:rustc-env=ROTORFAULT_GIT_COMMIT={c}");
+    }
+}

@@ -1,0 +1,548 @@
+//! `rotorfault plan`, `run` and `finalize`: campaigns from the command line.
+
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use serde_json::json;
+
+use super::CliError;
+use crate::campaign::{self, Campaign, PlannedCase};
+use crate::dataset::Layout;
+use crate::dataset::finalize::{FinalizeError, finalize};
+use crate::runner::{self, Existing, Progress, RunError, Shard};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Table,
+    Json,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProgressArg {
+    /// A bar on a terminal, log lines otherwise.
+    Auto,
+    Bar,
+    Log,
+    None,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Prints the number of cases per fault entry and per shard, the campaign hash (which changes
+whenever a case or the output layout changes, not with comments) and a run-time estimate from
+a few calibration cases run here, on one thread each.
+
+Example:
+  rotorfault plan campaigns/ganguli1995_forward.toml --shard-count 4")]
+pub struct PlanArgs {
+    /// The campaign file (TOML; see campaigns/README.md and schemas/campaign.schema.json).
+    pub campaign: PathBuf,
+    /// Shards to split the campaign into.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub shard_count: u32,
+    /// Worker threads per shard assumed for the estimate (default: this machine's cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// Calibration cases to run for the estimate (0: no estimate).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=50))]
+    pub calibrate: u32,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = RUN_HELP)]
+pub struct RunArgs {
+    /// The campaign file (TOML).
+    pub campaign: PathBuf,
+    /// Output directory; the dataset goes to OUT/NAME/data/{cases,harmonics}/*.parquet.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Worker threads (default: this machine's cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// This process's shard (0-based; default from the batch scheduler's environment).
+    #[arg(long, requires = "shard_count")]
+    pub shard_index: Option<u32>,
+    /// Number of shards.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub shard_count: Option<u32>,
+    /// Keep the complete files of a previous run of this shard and run the rest.
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Delete this shard's files from a previous run and run everything.
+    #[arg(long)]
+    pub force: bool,
+    /// Progress display on stderr.
+    #[arg(long, value_enum, default_value_t = ProgressArg::Auto)]
+    pub progress: ProgressArg,
+}
+
+const RUN_HELP: &str = "Runs the campaign's cases on a thread pool (one case per task) and writes a Parquet dataset:
+OUT/NAME/data/cases/*.parquet (one row per case) and OUT/NAME/data/harmonics/*.parquet (hub,
+blade-tip and pitch-link harmonics, long format); schemas/ documents every column. Files are
+written whole (staging file, fsync, rename), so a killed run leaves only complete files and
+--resume finishes it without losing or repeating a case. A case that does not converge is a
+row with its status and message. An unsharded run finalizes itself (manifest.json and
+_SUCCESS beside data/).
+
+Sharding: case i of the plan belongs to shard i mod N. Without --shard-index the index comes
+from SLURM_ARRAY_TASK_ID (minus SLURM_ARRAY_TASK_MIN, divided by SLURM_ARRAY_TASK_STEP),
+JOB_COMPLETION_INDEX (Kubernetes Indexed Jobs) or AWS_BATCH_JOB_ARRAY_INDEX, in that order;
+without --shard-count the count comes from SLURM_ARRAY_TASK_COUNT. Shards write disjoint,
+deterministically named files into the same OUT/NAME/data, so a retried or duplicated task
+rewrites the same files. Run `rotorfault finalize OUT/NAME` when all shards are done.
+
+Exit codes: 0 every case converged; 1 some cases did not converge or failed (the dataset is
+still complete and valid); 2 usage or configuration error (do not retry); 3 I/O error (retry).
+
+Examples:
+  rotorfault run campaigns/smoke.toml
+  rotorfault run campaigns/training_grid.toml --out /scratch/rf --shard-count 16   # in a Slurm array
+  rotorfault run campaigns/ganguli1995_forward.toml --resume";
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Checks that every shard's files are present, readable, of one campaign and schema, and hold
+every planned case exactly once; then writes OUT/NAME/manifest.json and OUT/NAME/_SUCCESS.
+Exit 1 when shards are missing or files disagree (the message lists them), 2 when DIR is not
+a run directory, 3 on an I/O error.")]
+pub struct FinalizeArgs {
+    /// The run directory OUT/NAME.
+    pub dir: PathBuf,
+}
+
+fn load(path: &Path) -> Result<(Campaign, Vec<PlannedCase>), CliError> {
+    let c = campaign::load(path).map_err(CliError::config)?;
+    let plan = c.plan();
+    Ok((c, plan))
+}
+
+fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Cases per fault entry, in plan order.
+fn by_fault(plan: &[PlannedCase]) -> Vec<(String, usize)> {
+    let mut v: Vec<(String, usize)> = Vec::new();
+    for c in plan {
+        match v.iter_mut().find(|(n, _)| *n == c.fault_name) {
+            Some(e) => e.1 += 1,
+            None => v.push((c.fault_name.clone(), 1)),
+        }
+    }
+    v
+}
+
+pub(super) fn plan(args: &PlanArgs) -> Result<String, CliError> {
+    let (c, plan) = load(&args.campaign)?;
+    let n = args.shard_count as usize;
+    let jobs = args.jobs.map_or_else(default_jobs, |j| j as usize);
+    let hash = c.hash(&plan);
+    let per_shard: Vec<(usize, usize, usize)> = (0..n)
+        .map(|s| {
+            let ch = runner::chunks(&plan, Shard { index: s, count: n }, c.output.cases_per_file);
+            (s, ch.iter().map(|x| x.cases.len()).sum(), ch.len())
+        })
+        .collect();
+    // Calibration: evenly spaced cases, one thread each.
+    let k = (args.calibrate as usize).min(plan.len());
+    let mut secs = Vec::new();
+    for i in 0..k {
+        let case = &plan[i * plan.len() / k];
+        let rows = runner::run_one(&c, case);
+        secs.push(rows.case[0].wall_time_s);
+    }
+    let mean = (!secs.is_empty()).then(|| secs.iter().sum::<f64>() / secs.len() as f64);
+    let largest_shard = per_shard.iter().map(|x| x.1).max().unwrap_or(0);
+    // A pool of `jobs` threads keeps about 95 % of them busy (measured, README).
+    let estimate = mean.map(|m| m * largest_shard as f64 / (jobs as f64 * 0.95));
+    let draws = c.dissimilarity.map_or(1, |d| d.draws);
+    match args.format {
+        Format::Json => {
+            let v = json!({
+                "campaign": c.name,
+                "file": c.source.display().to_string(),
+                "hash": hash,
+                "rotor": c.rotor_spec,
+                "cases": plan.len(),
+                "conditions": c.conditions.len(),
+                "draws": draws,
+                "cases_per_file": c.output.cases_per_file,
+                "by_fault": by_fault(&plan).into_iter().map(|(n, k)| json!({"fault_name": n, "cases": k})).collect::<Vec<_>>(),
+                "shards": per_shard.iter().map(|(s, k, f)| json!({"shard": s, "cases": k, "files": f})).collect::<Vec<_>>(),
+                "calibration": {
+                    "cases": secs.len(),
+                    "mean_case_s": mean,
+                    "jobs": jobs,
+                    "estimated_shard_s": estimate,
+                },
+            });
+            Ok(format!(
+                "{}\n",
+                serde_json::to_string_pretty(&v).map_err(CliError::io)?
+            ))
+        }
+        Format::Table => {
+            let mut s = String::new();
+            let _ = writeln!(
+                s,
+                "campaign {} ({}), hash {hash}",
+                c.name,
+                c.source.display()
+            );
+            let _ = writeln!(
+                s,
+                "rotor {}: {} conditions x {} case(s) each (1 baseline + {} faulted) x {draws} draw(s) = {} cases",
+                c.rotor_spec,
+                c.conditions.len(),
+                1 + c.faults.len(),
+                c.faults.len(),
+                plan.len()
+            );
+            let _ = writeln!(s, "\nfault_name                       cases");
+            for (name, k) in by_fault(&plan) {
+                let _ = writeln!(s, "{name:<30} {k:>7}");
+            }
+            let _ = writeln!(
+                s,
+                "\nshard    cases   files ({} cases per file)",
+                c.output.cases_per_file
+            );
+            for (sh, k, f) in &per_shard {
+                let _ = writeln!(s, "{sh:>5} {k:>8} {f:>7}");
+            }
+            match (mean, estimate) {
+                (Some(m), Some(e)) => {
+                    let _ = writeln!(
+                        s,
+                        "\nestimate: {:.3} s per case (mean of {} calibration cases); about {} per shard on {jobs} thread(s)",
+                        m,
+                        secs.len(),
+                        human(e)
+                    );
+                }
+                _ => {
+                    let _ = writeln!(s, "\nestimate: none (--calibrate 0)");
+                }
+            }
+            Ok(s)
+        }
+    }
+}
+
+fn human(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+/// The shard from the flags, else from a batch scheduler's environment.
+fn shard_from(
+    index: Option<u32>,
+    count: Option<u32>,
+    env: &dyn Fn(&str) -> Option<String>,
+) -> Result<Shard, CliError> {
+    let num = |k: &str| -> Result<Option<i64>, CliError> {
+        match env(k) {
+            None => Ok(None),
+            Some(v) => v
+                .trim()
+                .parse::<i64>()
+                .map(Some)
+                .map_err(|_| CliError::config(anyhow::anyhow!("{k}={v:?} is not an integer"))),
+        }
+    };
+    let slurm = match num("SLURM_ARRAY_TASK_ID")? {
+        Some(id) => {
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let step = num("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
+            Some(((id - min) / step, "SLURM_ARRAY_TASK_ID"))
+        }
+        None => None,
+    };
+    let count = match count {
+        Some(c) => Some(c as usize),
+        None if slurm.is_some() => num("SLURM_ARRAY_TASK_COUNT")?.map(|c| c as usize),
+        None => None,
+    };
+    let Some(count) = count else {
+        return Ok(Shard::WHOLE);
+    };
+    let (idx, from) = match index {
+        Some(i) => (i as i64, "--shard-index"),
+        None => match slurm {
+            Some(s) => s,
+            None => match num("JOB_COMPLETION_INDEX")? {
+                Some(i) => (i, "JOB_COMPLETION_INDEX"),
+                None => match num("AWS_BATCH_JOB_ARRAY_INDEX")? {
+                    Some(i) => (i, "AWS_BATCH_JOB_ARRAY_INDEX"),
+                    None => {
+                        return Err(CliError::config(anyhow::anyhow!(
+                            "--shard-count {count} needs --shard-index or a scheduler index (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX, AWS_BATCH_JOB_ARRAY_INDEX)"
+                        )));
+                    }
+                },
+            },
+        },
+    };
+    if idx < 0 || idx as usize >= count {
+        return Err(CliError::config(anyhow::anyhow!(
+            "shard index {idx} (from {from}) is outside 0..{count}"
+        )));
+    }
+    Ok(Shard {
+        index: idx as usize,
+        count,
+    })
+}
+
+/// Draws progress: an indicatif bar, or a log line at most every 10 s (and at the end).
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    log: bool,
+    start: Instant,
+    last: Mutex<Option<Instant>>,
+}
+
+impl Reporter {
+    fn new(mode: ProgressArg, total: usize) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let (bar, log) = match mode {
+            ProgressArg::Auto if terminal => (true, false),
+            ProgressArg::Auto => (false, true),
+            ProgressArg::Bar => (true, false),
+            ProgressArg::Log => (false, true),
+            ProgressArg::None => (false, false),
+        };
+        let bar = bar.then(|| {
+            let b = indicatif::ProgressBar::new(total as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} cases, {per_sec}, ETA {eta} {msg}",
+            ) {
+                b.set_style(style.progress_chars("=> "));
+            }
+            b
+        });
+        Reporter {
+            bar,
+            log,
+            start: Instant::now(),
+            last: Mutex::new(None),
+        }
+    }
+
+    fn update(&self, p: Progress) {
+        if let Some(b) = &self.bar {
+            b.set_position(p.done as u64);
+            if p.failed > 0 {
+                b.set_message(format!("({} not converged/failed)", p.failed));
+            }
+        }
+        if self.log {
+            let now = Instant::now();
+            let Ok(mut last) = self.last.lock() else {
+                return;
+            };
+            let due = last.is_none_or(|t| now - t >= Duration::from_secs(10));
+            if due || p.done == p.total {
+                *last = Some(now);
+                let el = self.start.elapsed().as_secs_f64();
+                let ran = p.done - p.kept;
+                let rate = if el > 0.0 { ran as f64 / el } else { 0.0 };
+                let eta = if rate > 0.0 {
+                    format!("{:.0} s", (p.total - p.done) as f64 / rate)
+                } else {
+                    "-".into()
+                };
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "progress: {}/{} cases ({:.0} %), {rate:.1} cases/s, ETA {eta}, {} not converged/failed{}",
+                    p.done,
+                    p.total,
+                    100.0 * p.done as f64 / p.total.max(1) as f64,
+                    p.failed,
+                    if p.kept > 0 {
+                        format!(", {} kept from before", p.kept)
+                    } else {
+                        String::new()
+                    }
+                );
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
+    let (c, plan) = load(&args.campaign)?;
+    let shard = shard_from(args.shard_index, args.shard_count, &|k| {
+        std::env::var(k).ok()
+    })?;
+    let jobs = args.jobs.map_or_else(default_jobs, |j| j as usize);
+    let existing = match (args.resume, args.force) {
+        (true, _) => Existing::Resume,
+        (_, true) => Existing::Force,
+        _ => Existing::Refuse,
+    };
+    let layout = Layout::new(&args.out, &c.name);
+    let total = runner::chunks(&plan, shard, c.output.cases_per_file)
+        .iter()
+        .map(|x| x.cases.len())
+        .sum();
+    let reporter = Reporter::new(args.progress, total);
+    let t0 = Instant::now();
+    let result = runner::run_shard(&c, &plan, &layout, shard, jobs, existing, &|p| {
+        reporter.update(p)
+    });
+    reporter.finish();
+    let s = result.map_err(|e| match e {
+        RunError::Config(m) => CliError::config(anyhow::anyhow!(m)),
+        RunError::Dataset(d) => CliError::io(d),
+    })?;
+    let elapsed = t0.elapsed().as_secs_f64();
+
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "campaign {} (hash {}), shard {}/{}: {} cases",
+        c.name,
+        c.hash(&plan),
+        shard.index,
+        shard.count,
+        s.shard_cases
+    );
+    let _ = writeln!(
+        out,
+        "ran {} ({} kept from a previous run): {} converged, {} not converged, {} failed",
+        s.ran, s.kept, s.converged, s.not_converged, s.failed
+    );
+    if s.ran > 0 {
+        let _ = writeln!(
+            out,
+            "{:.1} s elapsed on {jobs} thread(s): {:.1} cases/s, {:.3} s per case",
+            elapsed,
+            s.ran as f64 / elapsed.max(1e-9),
+            s.case_seconds / s.ran as f64
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nfault_name                       cases  not converged/failed"
+    );
+    for (name, k, bad) in &s.by_fault {
+        let _ = writeln!(out, "{name:<30} {k:>7} {bad:>7}");
+    }
+    let data = layout.data();
+    let _ = writeln!(out, "\ndataset: {}", data.display());
+    if shard.count == 1 {
+        let m = finalize(&layout.root).map_err(|e| match e {
+            FinalizeError::Dataset(d) => CliError::io(d),
+            other => CliError::io(anyhow::anyhow!("{other}")),
+        })?;
+        let _ = writeln!(out, "manifest: {}", layout.manifest().display());
+        let _ = writeln!(
+            out,
+            "query:   duckdb -c \"SELECT fault_kind, count(*) FROM '{}/cases/*.parquet' GROUP BY ALL\"",
+            data.display()
+        );
+        debug_assert_eq!(m.plan_cases, plan.len());
+    } else {
+        let _ = writeln!(
+            out,
+            "when every shard is done: rotorfault finalize {}",
+            layout.root.display()
+        );
+    }
+    let bad = s.not_converged + s.failed;
+    if bad > 0 {
+        return Err(CliError::SomeFailed {
+            output: out,
+            error: anyhow::anyhow!(
+                "{bad} of {} cases did not converge or failed (status and message in the cases table)",
+                s.ran
+            ),
+        });
+    }
+    Ok(out)
+}
+
+pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
+    let m = finalize(&args.dir).map_err(|e| match e {
+        FinalizeError::NotADataset { .. } => CliError::config(e),
+        FinalizeError::Incomplete { .. } => CliError::Failed(e.into()),
+        FinalizeError::Dataset(d) => CliError::io(d),
+    })?;
+    let counts: Vec<String> = m
+        .status_counts
+        .iter()
+        .map(|(k, v)| format!("{v} {k}"))
+        .collect();
+    Ok(format!(
+        "{}: campaign {} (hash {}), {} cases in {} shard(s): {}\nwrote {} and {}\n",
+        args.dir.display(),
+        m.campaign_name,
+        m.campaign_hash,
+        m.plan_cases,
+        m.shard_count,
+        counts.join(", "),
+        args.dir.join("manifest.json").display(),
+        args.dir.join("_SUCCESS").display()
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| {
+            vars.iter()
+                .find(|(a, _)| *a == k)
+                .map(|(_, v)| v.to_string())
+        }
+    }
+
+    #[test]
+    fn shard_index_comes_from_the_scheduler() {
+        let s = shard_from(None, None, &env(&[])).ok().unwrap();
+        assert_eq!(s, Shard::WHOLE);
+        // Slurm array 1-4: task 3 is shard 2 of 4.
+        let v = [
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        let s = shard_from(None, None, &env(&v)).ok().unwrap();
+        assert_eq!(s, Shard { index: 2, count: 4 });
+        let s = shard_from(None, Some(8), &env(&[("JOB_COMPLETION_INDEX", "7")]))
+            .ok()
+            .unwrap();
+        assert_eq!(s, Shard { index: 7, count: 8 });
+        let s = shard_from(None, Some(3), &env(&[("AWS_BATCH_JOB_ARRAY_INDEX", "0")]))
+            .ok()
+            .unwrap();
+        assert_eq!(s, Shard { index: 0, count: 3 });
+        // The flag wins over the environment.
+        let s = shard_from(Some(1), Some(3), &env(&[("JOB_COMPLETION_INDEX", "2")]))
+            .ok()
+            .unwrap();
+        assert_eq!(s, Shard { index: 1, count: 3 });
+        assert!(shard_from(None, Some(3), &env(&[("JOB_COMPLETION_INDEX", "3")])).is_err());
+        assert!(shard_from(None, Some(3), &env(&[])).is_err());
+        assert!(shard_from(None, Some(3), &env(&[("JOB_COMPLETION_INDEX", "x")])).is_err());
+    }
+}

@@ -1,0 +1,286 @@
+//! Writing and reading the dataset's Parquet files.
+//!
+//! A file is encoded in memory (Zstd level 3, one row group per 65,536 rows), written to a
+//! staging file in `.staging/`, fsynced and renamed into `data/TABLE/`: a killed run leaves
+//! either the finished file or nothing under the final name. Footer key-value metadata (which
+//! DuckDB, Polars and pyarrow all show) carries the schema version, the campaign text and hash,
+//! the shard and chunk, the code version and the conventions.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use arrow::array::RecordBatch;
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+
+use super::tables::{self, Column};
+use super::{CONVENTIONS, ChunkId, Layout, SCHEMA_VERSION, Table, code_version};
+
+/// Errors of dataset files.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: not a readable Parquet file: {message}", path.display())]
+    Corrupt { path: PathBuf, message: String },
+    #[error("{}: {message}", path.display())]
+    Mismatch { path: PathBuf, message: String },
+    #[error("encoding {table}: {message}")]
+    Encode {
+        table: &'static str,
+        message: String,
+    },
+}
+
+impl DatasetError {
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        DatasetError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// Metadata keys.
+pub mod keys {
+    pub const SCHEMA_VERSION: &str = "rotorfault.schema_version";
+    pub const TABLE: &str = "rotorfault.table";
+    pub const CAMPAIGN_NAME: &str = "rotorfault.campaign_name";
+    pub const CAMPAIGN_HASH: &str = "rotorfault.campaign_hash";
+    pub const CAMPAIGN: &str = "rotorfault.campaign";
+    pub const PLAN_CASES: &str = "rotorfault.plan_cases";
+    pub const SHARD: &str = "rotorfault.shard";
+    pub const SHARD_COUNT: &str = "rotorfault.shard_count";
+    pub const CHUNK: &str = "rotorfault.chunk";
+    pub const CHUNK_CASES: &str = "rotorfault.chunk_cases";
+    pub const CASES_PER_FILE: &str = "rotorfault.cases_per_file";
+    pub const CRATE_VERSION: &str = "rotorfault.crate_version";
+    pub const GIT_COMMIT: &str = "rotorfault.git_commit";
+    pub const CONVENTIONS: &str = "rotorfault.conventions";
+    pub const UNITS: &str = "rotorfault.units";
+    /// The tables the run writes, comma-separated.
+    pub const TABLES: &str = "rotorfault.tables";
+}
+
+/// What a file says about the run that wrote it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunInfo {
+    pub campaign_name: String,
+    pub campaign_hash: String,
+    pub campaign_text: String,
+    pub plan_cases: usize,
+    pub cases_per_file: usize,
+    /// The tables the run writes.
+    pub tables: Vec<Table>,
+}
+
+fn kv(k: &str, v: impl Into<String>) -> KeyValue {
+    KeyValue::new(k.to_string(), v.into())
+}
+
+/// Encodes `rows` of table `t` as a Parquet file.
+pub fn encode<R>(
+    t: Table,
+    cols: &[Column<R>],
+    rows: &[R],
+    run: &RunInfo,
+    chunk: ChunkId,
+    chunk_cases: usize,
+) -> Result<Vec<u8>, DatasetError> {
+    let enc = |e: &dyn std::fmt::Display| DatasetError::Encode {
+        table: t.name(),
+        message: e.to_string(),
+    };
+    let schema = tables::schema(t);
+    let batch = tables::batch(cols, schema.clone(), rows).map_err(|e| enc(&e))?;
+    let (version, commit) = code_version();
+    let units: serde_json::Map<String, serde_json::Value> = cols
+        .iter()
+        .filter(|c| !c.unit.is_empty())
+        .map(|c| (c.name.to_string(), serde_json::Value::from(c.unit)))
+        .collect();
+    let mut meta = vec![
+        kv(keys::SCHEMA_VERSION, SCHEMA_VERSION),
+        kv(keys::TABLE, t.name()),
+        kv(keys::CAMPAIGN_NAME, run.campaign_name.clone()),
+        kv(keys::CAMPAIGN_HASH, run.campaign_hash.clone()),
+        kv(keys::CAMPAIGN, run.campaign_text.clone()),
+        kv(keys::PLAN_CASES, run.plan_cases.to_string()),
+        kv(keys::SHARD, chunk.shard.to_string()),
+        kv(keys::SHARD_COUNT, chunk.shard_count.to_string()),
+        kv(keys::CHUNK, chunk.chunk.to_string()),
+        kv(keys::CHUNK_CASES, chunk_cases.to_string()),
+        kv(keys::CASES_PER_FILE, run.cases_per_file.to_string()),
+        kv(keys::CRATE_VERSION, version.clone()),
+        kv(keys::CONVENTIONS, CONVENTIONS),
+        kv(keys::UNITS, serde_json::Value::Object(units).to_string()),
+        kv(
+            keys::TABLES,
+            run.tables
+                .iter()
+                .map(|t| t.name())
+                .collect::<Vec<_>>()
+                .join(","),
+        ),
+    ];
+    if let Some(c) = commit {
+        meta.push(kv(keys::GIT_COMMIT, c));
+    }
+    let level = ZstdLevel::try_new(3).map_err(|e| enc(&e))?;
+    let props = WriterProperties::builder()
+        .set_compression(Compression::ZSTD(level))
+        .set_max_row_group_row_count(Some(65_536))
+        .set_created_by(format!("rotorfault {version}"))
+        .set_key_value_metadata(Some(meta))
+        .build();
+    let mut buf = Vec::new();
+    let mut w = ArrowWriter::try_new(&mut buf, schema, Some(props)).map_err(|e| enc(&e))?;
+    w.write(&batch).map_err(|e| enc(&e))?;
+    w.close().map_err(|e| enc(&e))?;
+    Ok(buf)
+}
+
+/// Writes an encoded file into its place in the layout, atomically.
+pub fn install(
+    layout: &Layout,
+    t: Table,
+    chunk: ChunkId,
+    bytes: &[u8],
+) -> Result<(), DatasetError> {
+    let path = layout.part(t, chunk);
+    crate::atomic::write_atomic_via(&path, &layout.staging(), bytes)
+        .map_err(|e| DatasetError::io(&path, e))
+}
+
+/// Footer facts of one file, read without its data.
+#[derive(Clone, Debug)]
+pub struct FileFacts {
+    pub path: PathBuf,
+    pub rows: usize,
+    pub bytes: u64,
+    pub metadata: std::collections::BTreeMap<String, String>,
+}
+
+impl FileFacts {
+    pub fn get(&self, key: &str) -> Option<&str> {
+        self.metadata.get(key).map(String::as_str)
+    }
+    fn number(&self, key: &str) -> Result<usize, DatasetError> {
+        self.get(key)
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| DatasetError::Mismatch {
+                path: self.path.clone(),
+                message: format!("metadata key {key} is missing or not a number"),
+            })
+    }
+    pub fn chunk_cases(&self) -> Result<usize, DatasetError> {
+        self.number(keys::CHUNK_CASES)
+    }
+}
+
+/// Reads a file's footer and checks that its schema is table `t`'s.
+pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
+    let f = File::open(path).map_err(|e| DatasetError::io(path, e))?;
+    let bytes = f.metadata().map_err(|e| DatasetError::io(path, e))?.len();
+    let b = ParquetRecordBatchReaderBuilder::try_new(f).map_err(|e| DatasetError::Corrupt {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let want = tables::schema(t);
+    let got = b.schema();
+    if got.fields() != want.fields() {
+        return Err(DatasetError::Mismatch {
+            path: path.to_path_buf(),
+            message: format!(
+                "schema differs from the {} table of schema version {SCHEMA_VERSION}",
+                t.name()
+            ),
+        });
+    }
+    let md = b.metadata().file_metadata();
+    let metadata = md
+        .key_value_metadata()
+        .map(|kvs| {
+            kvs.iter()
+                .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(FileFacts {
+        path: path.to_path_buf(),
+        rows: md.num_rows().max(0) as usize,
+        bytes,
+        metadata,
+    })
+}
+
+/// Reads every record batch of a file (checking the schema first).
+pub fn read(path: &Path, t: Table) -> Result<Vec<RecordBatch>, DatasetError> {
+    facts(path, t)?;
+    let f = File::open(path).map_err(|e| DatasetError::io(path, e))?;
+    let corrupt = |e: &dyn std::fmt::Display| DatasetError::Corrupt {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
+        .map_err(|e| corrupt(&e))?
+        .build()
+        .map_err(|e| corrupt(&e))?;
+    reader
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| corrupt(&e))
+}
+
+/// The `case_id` column of a cases file, in row order.
+pub fn case_ids(path: &Path) -> Result<Vec<String>, DatasetError> {
+    let mut out = Vec::new();
+    for b in read(path, Table::Cases)? {
+        let col = b
+            .column_by_name("case_id")
+            .and_then(|c| c.as_any().downcast_ref::<arrow::array::StringArray>())
+            .ok_or_else(|| DatasetError::Mismatch {
+                path: path.to_path_buf(),
+                message: "no Utf8 case_id column".into(),
+            })?;
+        out.extend(col.iter().map(|v| v.unwrap_or_default().to_string()));
+    }
+    Ok(out)
+}
+
+/// The files of a table directory.
+#[derive(Clone, Debug, Default)]
+pub struct Listing {
+    /// Data files with their chunk ids, sorted.
+    pub parts: Vec<(ChunkId, PathBuf)>,
+    /// Anything else (which readers of the directory would trip over).
+    pub strays: Vec<PathBuf>,
+}
+
+/// The `.parquet` files of a table directory with their chunk ids; other names are strays.
+pub fn list(dir: &Path) -> Result<Listing, DatasetError> {
+    let mut parts = Vec::new();
+    let mut strays = Vec::new();
+    let rd = match std::fs::read_dir(dir) {
+        Ok(rd) => rd,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Listing::default()),
+        Err(e) => return Err(DatasetError::io(dir, e)),
+    };
+    for entry in rd {
+        let entry = entry.map_err(|e| DatasetError::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        match ChunkId::parse(&name) {
+            Some(id) => parts.push((id, entry.path())),
+            None => strays.push(entry.path()),
+        }
+    }
+    parts.sort();
+    strays.sort();
+    Ok(Listing { parts, strays })
+}

@@ -1,0 +1,149 @@
+//! The Parquet dataset a campaign writes: tables, their columns, file layout and metadata.
+//!
+//! Layout of a run directory `OUT/NAME/`:
+//!
+//! ```text
+//! OUT/NAME/data/cases/part-s0000-of-0001-c00000.parquet      one row per case
+//! OUT/NAME/data/harmonics/part-s0000-of-0001-c00000.parquet  long table of harmonics
+//! OUT/NAME/data/histories/...                                 only with [output] histories
+//! OUT/NAME/manifest.json, OUT/NAME/_SUCCESS                   written by finalize
+//! OUT/NAME/.staging/                                          staging files, renamed into data/
+//! ```
+//!
+//! `data/` holds only `.parquet` files, so `read_parquet('OUT/NAME/data/cases/*.parquet')`
+//! (DuckDB), `pl.scan_parquet` (Polars) and `pyarrow.dataset` read it as it is. A file is
+//! chunk `c` of shard `s` of `n`: the shard's cases in plan order, `cases_per_file` at a time,
+//! so its name and its content (wall times aside) depend only on the campaign and the shard
+//! count: a retried or duplicated task overwrites a file with the same content.
+//!
+//! Each table's columns are defined once, in [`tables`]; `schemas/*.md` documents them and a
+//! test checks that the files' Arrow schema is the documented one.
+
+pub mod finalize;
+pub mod io;
+pub mod rows;
+pub mod tables;
+
+use std::path::{Path, PathBuf};
+
+/// Version of the table schemas; additive changes only within a version.
+pub const SCHEMA_VERSION: &str = "1";
+
+/// The conventions, stored in every file's metadata.
+pub const CONVENTIONS: &str = "rotation counter-clockwise from above; psi = 0 with blade 1 over the tail; \
+blade k at psi + 2 pi (k-1)/Nb; hub frame x aft, y starboard, z up; harmonics X = X0 + \
+sum(Xnc cos n psi + Xns sin n psi), magnitude = hypot(Xnc, Xns), phase_deg = atan2(Xns, Xnc); \
+tip flap positive up, lag positive toward the leading edge, torsion positive nose up; units: \
+forces lb, moments lb-in, tip displacements in, angles deg";
+
+/// The tables of a dataset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Table {
+    Cases,
+    Harmonics,
+    Histories,
+}
+
+impl Table {
+    pub const ALL: [Table; 3] = [Table::Cases, Table::Harmonics, Table::Histories];
+    pub fn name(self) -> &'static str {
+        match self {
+            Table::Cases => "cases",
+            Table::Harmonics => "harmonics",
+            Table::Histories => "histories",
+        }
+    }
+}
+
+/// Where a run's files live.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// `OUT/NAME`.
+    pub root: PathBuf,
+}
+
+impl Layout {
+    pub fn new(out: &Path, campaign: &str) -> Self {
+        Layout {
+            root: out.join(campaign),
+        }
+    }
+    pub fn data(&self) -> PathBuf {
+        self.root.join("data")
+    }
+    pub fn table_dir(&self, t: Table) -> PathBuf {
+        self.data().join(t.name())
+    }
+    pub fn staging(&self) -> PathBuf {
+        self.root.join(".staging")
+    }
+    pub fn manifest(&self) -> PathBuf {
+        self.root.join("manifest.json")
+    }
+    pub fn success(&self) -> PathBuf {
+        self.root.join("_SUCCESS")
+    }
+    /// The file of chunk `chunk` of shard `shard` of `count` in table `t`.
+    pub fn part(&self, t: Table, chunk: ChunkId) -> PathBuf {
+        self.table_dir(t).join(chunk.file_name())
+    }
+}
+
+/// One file's place in the run: shard `shard` of `shard_count`, chunk `chunk`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ChunkId {
+    pub shard: usize,
+    pub shard_count: usize,
+    pub chunk: usize,
+}
+
+impl ChunkId {
+    pub fn file_name(&self) -> String {
+        format!(
+            "part-s{:04}-of-{:04}-c{:05}.parquet",
+            self.shard, self.shard_count, self.chunk
+        )
+    }
+    /// Parses a file name written by [`ChunkId::file_name`].
+    pub fn parse(name: &str) -> Option<Self> {
+        let rest = name.strip_prefix("part-s")?.strip_suffix(".parquet")?;
+        let (s, rest) = rest.split_once("-of-")?;
+        let (n, c) = rest.split_once("-c")?;
+        let id = ChunkId {
+            shard: s.parse().ok()?,
+            shard_count: n.parse().ok()?,
+            chunk: c.parse().ok()?,
+        };
+        (id.file_name() == name).then_some(id)
+    }
+}
+
+/// The code version stored in files: the crate version and, when the build saw a git checkout,
+/// the commit.
+pub fn code_version() -> (String, Option<&'static str>) {
+    (
+        env!("CARGO_PKG_VERSION").to_string(),
+        option_env!("ROTORFAULT_GIT_COMMIT").filter(|s| !s.is_empty()),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunk_names_round_trip() {
+        let c = ChunkId {
+            shard: 3,
+            shard_count: 4,
+            chunk: 12,
+        };
+        assert_eq!(c.file_name(), "part-s0003-of-0004-c00012.parquet");
+        assert_eq!(ChunkId::parse(&c.file_name()), Some(c));
+        assert_eq!(ChunkId::parse("part-s3-of-4-c12.parquet"), None);
+        assert_eq!(
+            ChunkId::parse(".part-s0003-of-0004-c00012.parquet.tmp"),
+            None
+        );
+    }
+}

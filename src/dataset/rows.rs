@@ -1,0 +1,319 @@
+//! Rows of the dataset's tables, made from a planned case and its outcome. Pure: no I/O.
+
+use crate::campaign::{Campaign, PlannedCase, faults_text};
+use crate::case::{CaseError, CaseResult, HUB_COMPONENTS};
+use crate::dynamics::DynamicsError;
+use crate::harmonics::Harmonic;
+use crate::units::{M_PER_IN, N_PER_LBF};
+
+/// Status of a case in the `cases` table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Status {
+    /// Trim and periodic response converged.
+    Converged,
+    /// An iteration stopped at its limit (trim or periodic response).
+    NotConverged,
+    /// The case could not be set up or solved (a singular system, invalid input).
+    Failed,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Converged => "converged",
+            Status::NotConverged => "not_converged",
+            Status::Failed => "failed",
+        }
+    }
+    pub fn of(e: &CaseError) -> Self {
+        match e {
+            CaseError::TrimNotConverged { .. }
+            | CaseError::Response(DynamicsError::NotConverged { .. }) => Status::NotConverged,
+            _ => Status::Failed,
+        }
+    }
+}
+
+/// One row of the `cases` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseRow {
+    pub case_id: String,
+    pub case_index: u64,
+    pub campaign: String,
+    pub condition_id: String,
+    pub fault_name: String,
+    pub fault_kind: String,
+    pub fault_blade: Option<u32>,
+    pub fault_blades: String,
+    pub severity: Option<f64>,
+    pub severity_unit: Option<String>,
+    pub fault_count: u32,
+    pub faults: String,
+    pub draw: Option<u32>,
+    pub dissimilarity: String,
+    pub rotor: String,
+    pub speed_kt: Option<f64>,
+    pub mu_input: Option<f64>,
+    pub weight_lb: Option<f64>,
+    pub ct_over_sigma_target: Option<f64>,
+    pub altitude_ft: Option<f64>,
+    pub density_kg_m3: f64,
+    pub trim_mode: String,
+    pub shaft_deg: Option<f64>,
+    pub aero: String,
+    pub inflow: String,
+    pub modes: u32,
+    pub status: Status,
+    pub message: Option<String>,
+    pub theta0_deg: Option<f64>,
+    pub theta1c_deg: Option<f64>,
+    pub theta1s_deg: Option<f64>,
+    pub alpha_s_deg: Option<f64>,
+    pub phi_s_deg: Option<f64>,
+    pub mu: Option<f64>,
+    pub lambda: Option<f64>,
+    pub ct_over_sigma: Option<f64>,
+    pub thrust_lb: Option<f64>,
+    pub trim_iterations: Option<u32>,
+    pub trim_residual: Option<f64>,
+    pub response_iterations: Option<u32>,
+    pub response_residual: Option<f64>,
+    pub wall_time_s: f64,
+}
+
+/// One row of the `harmonics` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HarmonicRow {
+    pub case_id: String,
+    pub source: &'static str,
+    pub component: &'static str,
+    pub blade: Option<u32>,
+    pub harmonic: u32,
+    pub cos: f64,
+    pub sin: f64,
+    pub magnitude: f64,
+    pub phase_deg: f64,
+    pub unit: &'static str,
+}
+
+/// One row of the `histories` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HistoryRow {
+    pub case_id: String,
+    pub source: &'static str,
+    pub component: &'static str,
+    pub blade: Option<u32>,
+    pub azimuth_deg: f64,
+    pub value: f64,
+    pub unit: &'static str,
+}
+
+/// All rows of one case.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CaseRows {
+    pub case: Vec<CaseRow>,
+    pub harmonics: Vec<HarmonicRow>,
+    pub histories: Vec<HistoryRow>,
+}
+
+const LB_PER_N: f64 = 1.0 / N_PER_LBF;
+const LB_IN_PER_N_M: f64 = 1.0 / (N_PER_LBF * M_PER_IN);
+const IN_PER_M: f64 = 1.0 / M_PER_IN;
+const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+
+/// Unit and scale of hub component `c` (forces lb, moments lb-in).
+pub fn hub_unit(c: usize) -> (&'static str, f64) {
+    if c < 3 {
+        ("lb", LB_PER_N)
+    } else {
+        ("lb-in", LB_IN_PER_N_M)
+    }
+}
+
+/// Name, unit and scale of tip component `c` (flap, lag in; torsion deg).
+pub fn tip_unit(c: usize) -> (&'static str, &'static str, f64) {
+    match c {
+        0 => ("flap", "in", IN_PER_M),
+        1 => ("lag", "in", IN_PER_M),
+        _ => ("torsion", "deg", DEG_PER_RAD),
+    }
+}
+
+/// The rows of one case from its plan and outcome.
+pub fn case_rows(
+    campaign: &Campaign,
+    case: &PlannedCase,
+    outcome: &Result<CaseResult, CaseError>,
+    wall_time_s: f64,
+) -> CaseRows {
+    let cond = &case.condition;
+    let kinds: std::collections::BTreeSet<&str> =
+        case.faults.iter().map(|(f, _)| f.kind.id()).collect();
+    let single = (case.faults.len() == 1).then(|| case.faults[0]);
+    // The weight the trim used: the rotor file's helicopter unless wind-tunnel CT/sigma.
+    let weight_lb = cond
+        .weight_lb
+        .or(match (cond.ct_over_sigma, &campaign.rotor.helicopter) {
+            (None, Some(h)) => Some(h.gross_weight_n * LB_PER_N),
+            _ => None,
+        });
+    let first = case.faults.first().map(|x| x.0);
+    let mut row = CaseRow {
+        case_id: case.id.clone(),
+        case_index: case.index as u64,
+        campaign: campaign.name.clone(),
+        condition_id: case.condition_id.clone(),
+        fault_name: case.fault_name.clone(),
+        fault_kind: if kinds.is_empty() {
+            "none".into()
+        } else {
+            kinds.into_iter().collect::<Vec<_>>().join("+")
+        },
+        fault_blade: single.map(|(_, k)| k as u32),
+        fault_blades: case
+            .faults
+            .iter()
+            .map(|(_, k)| k.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+        severity: first.map(|f| f.severity.value),
+        severity_unit: first.map(|f| f.severity.unit.suffix().to_string()),
+        fault_count: case.faults.len() as u32,
+        faults: faults_text(&case.faults),
+        draw: case.draw.map(|d| d as u32),
+        dissimilarity: faults_text(&case.dissimilarity),
+        rotor: campaign.rotor_spec.clone(),
+        speed_kt: cond.speed_kt(),
+        mu_input: cond.mu(),
+        weight_lb,
+        ct_over_sigma_target: cond.ct_over_sigma,
+        altitude_ft: cond.altitude_ft,
+        density_kg_m3: cond.density_kg_m3,
+        trim_mode: cond.trim_name().into(),
+        shaft_deg: cond.shaft_deg(),
+        aero: campaign.model.aero_name().into(),
+        inflow: campaign.model.inflow_name().into(),
+        modes: campaign.model.modes as u32,
+        status: Status::Converged,
+        message: None,
+        theta0_deg: None,
+        theta1c_deg: None,
+        theta1s_deg: None,
+        alpha_s_deg: None,
+        phi_s_deg: None,
+        mu: None,
+        lambda: None,
+        ct_over_sigma: None,
+        thrust_lb: None,
+        trim_iterations: None,
+        trim_residual: None,
+        response_iterations: None,
+        response_residual: None,
+        wall_time_s,
+    };
+    let r = match outcome {
+        Err(e) => {
+            row.status = Status::of(e);
+            row.message = Some(e.to_string());
+            if let CaseError::TrimNotConverged {
+                iterations,
+                residual,
+            } = e
+            {
+                row.trim_iterations = Some(*iterations as u32);
+                row.trim_residual = Some(*residual);
+            }
+            return CaseRows {
+                case: vec![row],
+                ..CaseRows::default()
+            };
+        }
+        Ok(r) => r,
+    };
+    let t = &r.trim;
+    row.theta0_deg = Some(t.theta0_deg);
+    row.theta1c_deg = Some(t.theta1c_deg);
+    row.theta1s_deg = Some(t.theta1s_deg);
+    row.alpha_s_deg = Some(t.alpha_s_deg);
+    row.phi_s_deg = Some(t.phi_s_deg);
+    row.mu = Some(t.mu);
+    row.lambda = Some(t.lambda);
+    row.ct_over_sigma = Some(t.ct_over_sigma);
+    row.thrust_lb = Some(t.thrust_n * LB_PER_N);
+    row.trim_iterations = Some(r.convergence.trim_iterations as u32);
+    row.trim_residual = Some(r.convergence.trim_residual);
+    row.response_iterations = Some(r.convergence.response_iterations as u32);
+    row.response_residual = Some(r.convergence.response_residual);
+
+    let mut harmonics = Vec::new();
+    let mut push = |source, component, blade: Option<u32>, hs: &[Harmonic], unit, k: f64| {
+        for h in hs {
+            let s = h.scaled(k);
+            harmonics.push(HarmonicRow {
+                case_id: case.id.clone(),
+                source,
+                component,
+                blade,
+                harmonic: h.n as u32,
+                cos: s.cos,
+                sin: s.sin,
+                magnitude: s.magnitude(),
+                phase_deg: s.phase_deg(),
+                unit,
+            });
+        }
+    };
+    for (c, hs) in r.hub.iter().enumerate() {
+        let (unit, k) = hub_unit(c);
+        push("hub", HUB_COMPONENTS[c], None, hs, unit, k);
+    }
+    for (b, br) in r.blades.iter().enumerate() {
+        let blade = Some(b as u32 + 1);
+        for (c, hs) in [&br.tip_flap, &br.tip_lag, &br.tip_torsion]
+            .into_iter()
+            .enumerate()
+        {
+            let (name, unit, k) = tip_unit(c);
+            push("tip", name, blade, hs, unit, k);
+        }
+        push("pitch_link", "load", blade, &br.pitch_link, "lb", LB_PER_N);
+    }
+
+    let mut histories = Vec::new();
+    if campaign.output.histories {
+        let mut push = |source, component, blade: Option<u32>, xs: &[f64], unit, k: f64| {
+            let n = xs.len();
+            for (i, &x) in xs.iter().enumerate() {
+                histories.push(HistoryRow {
+                    case_id: case.id.clone(),
+                    source,
+                    component,
+                    blade,
+                    azimuth_deg: 360.0 * i as f64 / n as f64,
+                    value: x * k,
+                    unit,
+                });
+            }
+        };
+        for (c, xs) in r.hub_history.loads.iter().enumerate() {
+            let (unit, k) = hub_unit(c);
+            push("hub", HUB_COMPONENTS[c], None, xs, unit, k);
+        }
+        for (b, br) in r.blades.iter().enumerate() {
+            let blade = Some(b as u32 + 1);
+            let h = &br.history;
+            for (c, xs) in [&h.tip_flap_m, &h.tip_lag_m, &h.tip_torsion_rad]
+                .into_iter()
+                .enumerate()
+            {
+                let (name, unit, k) = tip_unit(c);
+                push("tip", name, blade, xs, unit, k);
+            }
+        }
+    }
+    CaseRows {
+        case: vec![row],
+        harmonics,
+        histories,
+    }
+}

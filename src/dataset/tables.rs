@@ -1,0 +1,687 @@
+//! The columns of each table, defined once: name, type, nullability, unit and meaning, with the
+//! accessor that reads the value from a row. The Arrow schema and the record batches are both
+//! built from these lists, and `schemas/*.md` documents them (checked by a test).
+
+use std::sync::Arc;
+
+use arrow::array::{
+    ArrayRef, Float64Builder, RecordBatch, StringBuilder, UInt32Builder, UInt64Builder,
+};
+use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+
+use super::Table;
+use super::rows::{CaseRow, HarmonicRow, HistoryRow};
+
+/// A column's type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Utf8,
+    Float64,
+    UInt32,
+    UInt64,
+}
+
+impl Kind {
+    pub fn data_type(self) -> DataType {
+        match self {
+            Kind::Utf8 => DataType::Utf8,
+            Kind::Float64 => DataType::Float64,
+            Kind::UInt32 => DataType::UInt32,
+            Kind::UInt64 => DataType::UInt64,
+        }
+    }
+}
+
+/// One value read from a row.
+pub enum Cell<'a> {
+    Str(Option<&'a str>),
+    F64(Option<f64>),
+    U32(Option<u32>),
+    U64(Option<u64>),
+}
+
+/// A column of a table whose rows are `R`.
+pub struct Column<R> {
+    pub name: &'static str,
+    pub kind: Kind,
+    pub nullable: bool,
+    /// Unit of the values ("" when dimensionless or not a number).
+    pub unit: &'static str,
+    pub meaning: &'static str,
+    pub get: for<'a> fn(&'a R) -> Cell<'a>,
+}
+
+/// The description of a column, independent of its row type.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ColumnDoc {
+    pub name: &'static str,
+    pub kind: Kind,
+    pub nullable: bool,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+}
+
+macro_rules! col {
+    ($name:literal, $kind:ident, $null:literal, $unit:literal, $meaning:literal, $get:expr) => {
+        Column {
+            name: $name,
+            kind: Kind::$kind,
+            nullable: $null,
+            unit: $unit,
+            meaning: $meaning,
+            get: $get,
+        }
+    };
+}
+
+/// Columns of the `cases` table.
+pub static CASES: &[Column<CaseRow>] = &[
+    col!(
+        "case_id",
+        Utf8,
+        false,
+        "",
+        "stable hash of the canonical case (16 hex digits)",
+        |r| Cell::Str(Some(&r.case_id))
+    ),
+    col!(
+        "case_index",
+        UInt64,
+        false,
+        "",
+        "position in the campaign plan (0-based)",
+        |r| Cell::U64(Some(r.case_index))
+    ),
+    col!("campaign", Utf8, false, "", "campaign name", |r| Cell::Str(
+        Some(&r.campaign)
+    )),
+    col!(
+        "condition_id",
+        Utf8,
+        false,
+        "",
+        "hash of rotor, condition, model and dissimilarity draw: a faulted case and its baseline share it",
+        |r| Cell::Str(Some(&r.condition_id))
+    ),
+    col!(
+        "fault_name",
+        Utf8,
+        false,
+        "",
+        "the campaign's name for the fault entry; \"baseline\" for the fault-free case",
+        |r| Cell::Str(Some(&r.fault_name))
+    ),
+    col!(
+        "fault_kind",
+        Utf8,
+        false,
+        "",
+        "fault kind (sorted kinds joined by '+' for a combination); \"none\" for a baseline",
+        |r| Cell::Str(Some(&r.fault_kind))
+    ),
+    col!(
+        "fault_blade",
+        UInt32,
+        true,
+        "",
+        "blade of a single fault (1-based); null for a baseline or a combination",
+        |r| Cell::U32(r.fault_blade)
+    ),
+    col!(
+        "fault_blades",
+        Utf8,
+        false,
+        "",
+        "blades of the faults in order, comma-separated; empty for a baseline",
+        |r| Cell::Str(Some(&r.fault_blades))
+    ),
+    col!(
+        "severity",
+        Float64,
+        true,
+        "severity_unit",
+        "severity of the (first) fault in severity_unit; null for a baseline",
+        |r| Cell::F64(r.severity)
+    ),
+    col!(
+        "severity_unit",
+        Utf8,
+        true,
+        "",
+        "unit of severity (%, lb, kg, g, deg, clicks, in, mm, m)",
+        |r| Cell::Str(r.severity_unit.as_deref())
+    ),
+    col!(
+        "fault_count",
+        UInt32,
+        false,
+        "",
+        "number of seeded faults (0 for a baseline)",
+        |r| Cell::U32(Some(r.fault_count))
+    ),
+    col!(
+        "faults",
+        Utf8,
+        false,
+        "",
+        "every seeded fault, \"blade K: KIND:VALUEUNIT[@STATION]\" joined by \"; \"",
+        |r| Cell::Str(Some(&r.faults))
+    ),
+    col!(
+        "draw",
+        UInt32,
+        true,
+        "",
+        "dissimilarity draw (rotor instance); null without dissimilarity",
+        |r| Cell::U32(r.draw)
+    ),
+    col!(
+        "dissimilarity",
+        Utf8,
+        false,
+        "",
+        "the draw's inherent blade differences in the faults notation; empty without",
+        |r| Cell::Str(Some(&r.dissimilarity))
+    ),
+    col!(
+        "rotor",
+        Utf8,
+        false,
+        "",
+        "rotor preset or file as written in the campaign",
+        |r| Cell::Str(Some(&r.rotor))
+    ),
+    col!(
+        "speed_kt",
+        Float64,
+        true,
+        "kt",
+        "flight speed when given in knots",
+        |r| Cell::F64(r.speed_kt)
+    ),
+    col!(
+        "mu_input",
+        Float64,
+        true,
+        "",
+        "advance ratio when the speed was given as one",
+        |r| Cell::F64(r.mu_input)
+    ),
+    col!(
+        "weight_lb",
+        Float64,
+        true,
+        "lb",
+        "gross weight the trim used; null for wind-tunnel trim to a CT/sigma",
+        |r| Cell::F64(r.weight_lb)
+    ),
+    col!(
+        "ct_over_sigma_target",
+        Float64,
+        true,
+        "",
+        "wind-tunnel thrust target CT/sigma",
+        |r| Cell::F64(r.ct_over_sigma_target)
+    ),
+    col!(
+        "altitude_ft",
+        Float64,
+        true,
+        "ft",
+        "pressure altitude (ISA density) when given",
+        |r| Cell::F64(r.altitude_ft)
+    ),
+    col!(
+        "density_kg_m3",
+        Float64,
+        false,
+        "kg/m^3",
+        "air density",
+        |r| Cell::F64(Some(r.density_kg_m3))
+    ),
+    col!(
+        "trim_mode",
+        Utf8,
+        false,
+        "",
+        "propulsive or windtunnel",
+        |r| Cell::Str(Some(&r.trim_mode))
+    ),
+    col!(
+        "shaft_deg",
+        Float64,
+        true,
+        "deg",
+        "shaft angle of wind-tunnel trim, positive forward tilt",
+        |r| Cell::F64(r.shaft_deg)
+    ),
+    col!(
+        "aero",
+        Utf8,
+        false,
+        "",
+        "aerodynamic model: quasi-steady or unsteady",
+        |r| Cell::Str(Some(&r.aero))
+    ),
+    col!(
+        "inflow",
+        Utf8,
+        false,
+        "",
+        "inflow model: uniform or linear",
+        |r| Cell::Str(Some(&r.inflow))
+    ),
+    col!(
+        "modes",
+        UInt32,
+        false,
+        "",
+        "rotating modes per blade",
+        |r| Cell::U32(Some(r.modes))
+    ),
+    col!(
+        "status",
+        Utf8,
+        false,
+        "",
+        "converged, not_converged or failed",
+        |r| Cell::Str(Some(r.status.as_str()))
+    ),
+    col!(
+        "message",
+        Utf8,
+        true,
+        "",
+        "why the case did not converge or failed; null when converged",
+        |r| Cell::Str(r.message.as_deref())
+    ),
+    col!(
+        "theta0_deg",
+        Float64,
+        true,
+        "deg",
+        "trimmed collective (control pitch at the root)",
+        |r| Cell::F64(r.theta0_deg)
+    ),
+    col!(
+        "theta1c_deg",
+        Float64,
+        true,
+        "deg",
+        "trimmed lateral cyclic",
+        |r| Cell::F64(r.theta1c_deg)
+    ),
+    col!(
+        "theta1s_deg",
+        Float64,
+        true,
+        "deg",
+        "trimmed longitudinal cyclic",
+        |r| Cell::F64(r.theta1s_deg)
+    ),
+    col!(
+        "alpha_s_deg",
+        Float64,
+        true,
+        "deg",
+        "shaft angle, positive forward tilt",
+        |r| Cell::F64(r.alpha_s_deg)
+    ),
+    col!("phi_s_deg", Float64, true, "deg", "shaft roll angle", |r| {
+        Cell::F64(r.phi_s_deg)
+    }),
+    col!(
+        "mu",
+        Float64,
+        true,
+        "",
+        "advance ratio in the shaft plane at trim",
+        |r| Cell::F64(r.mu)
+    ),
+    col!(
+        "lambda",
+        Float64,
+        true,
+        "",
+        "total inflow ratio at trim",
+        |r| Cell::F64(r.lambda)
+    ),
+    col!(
+        "ct_over_sigma",
+        Float64,
+        true,
+        "",
+        "thrust coefficient over solidity at trim",
+        |r| Cell::F64(r.ct_over_sigma)
+    ),
+    col!(
+        "thrust_lb",
+        Float64,
+        true,
+        "lb",
+        "rotor thrust at trim",
+        |r| Cell::F64(r.thrust_lb)
+    ),
+    col!(
+        "trim_iterations",
+        UInt32,
+        true,
+        "",
+        "trim Newton iterations",
+        |r| Cell::U32(r.trim_iterations)
+    ),
+    col!(
+        "trim_residual",
+        Float64,
+        true,
+        "",
+        "final scaled trim residual",
+        |r| Cell::F64(r.trim_residual)
+    ),
+    col!(
+        "response_iterations",
+        UInt32,
+        true,
+        "",
+        "periodic-solver iterations of the final evaluation",
+        |r| Cell::U32(r.response_iterations)
+    ),
+    col!(
+        "response_residual",
+        Float64,
+        true,
+        "",
+        "largest relative residual of the periodic equations",
+        |r| Cell::F64(r.response_residual)
+    ),
+    col!(
+        "wall_time_s",
+        Float64,
+        false,
+        "s",
+        "wall time of the case on one thread",
+        |r| Cell::F64(Some(r.wall_time_s))
+    ),
+];
+
+/// Columns of the `harmonics` table.
+pub static HARMONICS: &[Column<HarmonicRow>] = &[
+    col!(
+        "case_id",
+        Utf8,
+        false,
+        "",
+        "the case (joins cases.case_id)",
+        |r| Cell::Str(Some(&r.case_id))
+    ),
+    col!(
+        "source",
+        Utf8,
+        false,
+        "",
+        "hub (fixed-frame hub loads), tip (blade tip response) or pitch_link (pitch-link load)",
+        |r| Cell::Str(Some(r.source))
+    ),
+    col!(
+        "component",
+        Utf8,
+        false,
+        "",
+        "hub: fx fy fz mx my mz; tip: flap lag torsion; pitch_link: load",
+        |r| Cell::Str(Some(r.component))
+    ),
+    col!(
+        "blade",
+        UInt32,
+        true,
+        "",
+        "blade (1-based) for tip and pitch_link; null for hub",
+        |r| Cell::U32(r.blade)
+    ),
+    col!(
+        "harmonic",
+        UInt32,
+        false,
+        "1/rev",
+        "harmonic number n (0 = mean)",
+        |r| Cell::U32(Some(r.harmonic))
+    ),
+    col!(
+        "cos",
+        Float64,
+        false,
+        "unit",
+        "coefficient of cos(n psi)",
+        |r| Cell::F64(Some(r.cos))
+    ),
+    col!(
+        "sin",
+        Float64,
+        false,
+        "unit",
+        "coefficient of sin(n psi)",
+        |r| Cell::F64(Some(r.sin))
+    ),
+    col!(
+        "magnitude",
+        Float64,
+        false,
+        "unit",
+        "hypot(cos, sin); for n = 0 the absolute mean",
+        |r| Cell::F64(Some(r.magnitude))
+    ),
+    col!(
+        "phase_deg",
+        Float64,
+        false,
+        "deg",
+        "atan2(sin, cos), so the harmonic is magnitude cos(n psi - phase)",
+        |r| Cell::F64(Some(r.phase_deg))
+    ),
+    col!(
+        "unit",
+        Utf8,
+        false,
+        "",
+        "unit of cos, sin and magnitude: lb, lb-in, in or deg",
+        |r| Cell::Str(Some(r.unit))
+    ),
+];
+
+/// Columns of the `histories` table (written only with `[output] histories = true`).
+pub static HISTORIES: &[Column<HistoryRow>] = &[
+    col!(
+        "case_id",
+        Utf8,
+        false,
+        "",
+        "the case (joins cases.case_id)",
+        |r| Cell::Str(Some(&r.case_id))
+    ),
+    col!("source", Utf8, false, "", "hub or tip", |r| Cell::Str(
+        Some(r.source)
+    )),
+    col!(
+        "component",
+        Utf8,
+        false,
+        "",
+        "hub: fx fy fz mx my mz; tip: flap lag torsion",
+        |r| Cell::Str(Some(r.component))
+    ),
+    col!(
+        "blade",
+        UInt32,
+        true,
+        "",
+        "blade (1-based) for tip; null for hub",
+        |r| Cell::U32(r.blade)
+    ),
+    col!(
+        "azimuth_deg",
+        Float64,
+        false,
+        "deg",
+        "hub: azimuth psi of blade 1; tip: the blade's own azimuth psi_k",
+        |r| Cell::F64(Some(r.azimuth_deg))
+    ),
+    col!(
+        "value",
+        Float64,
+        false,
+        "unit",
+        "the quantity at that azimuth",
+        |r| Cell::F64(Some(r.value))
+    ),
+    col!(
+        "unit",
+        Utf8,
+        false,
+        "",
+        "unit of value: lb, lb-in, in or deg",
+        |r| Cell::Str(Some(r.unit))
+    ),
+];
+
+fn docs<R>(cols: &[Column<R>]) -> Vec<ColumnDoc> {
+    cols.iter()
+        .map(|c| ColumnDoc {
+            name: c.name,
+            kind: c.kind,
+            nullable: c.nullable,
+            unit: c.unit,
+            meaning: c.meaning,
+        })
+        .collect()
+}
+
+/// The documented columns of a table.
+pub fn columns(t: Table) -> Vec<ColumnDoc> {
+    match t {
+        Table::Cases => docs(CASES),
+        Table::Harmonics => docs(HARMONICS),
+        Table::Histories => docs(HISTORIES),
+    }
+}
+
+/// The Arrow schema of a table.
+pub fn schema(t: Table) -> SchemaRef {
+    let fields: Vec<Field> = columns(t)
+        .iter()
+        .map(|c| Field::new(c.name, c.kind.data_type(), c.nullable))
+        .collect();
+    Arc::new(Schema::new(fields))
+}
+
+/// A record batch of `rows` in the columns `cols`.
+pub fn batch<R>(
+    cols: &[Column<R>],
+    schema: SchemaRef,
+    rows: &[R],
+) -> Result<RecordBatch, arrow::error::ArrowError> {
+    let mut arrays: Vec<ArrayRef> = Vec::with_capacity(cols.len());
+    for c in cols {
+        let a: ArrayRef = match c.kind {
+            Kind::Utf8 => {
+                let mut b = StringBuilder::with_capacity(rows.len(), rows.len() * 16);
+                for r in rows {
+                    match (c.get)(r) {
+                        Cell::Str(v) => b.append_option(v),
+                        _ => unreachable!("column {} is Utf8", c.name),
+                    }
+                }
+                Arc::new(b.finish())
+            }
+            Kind::Float64 => {
+                let mut b = Float64Builder::with_capacity(rows.len());
+                for r in rows {
+                    match (c.get)(r) {
+                        Cell::F64(v) => b.append_option(v),
+                        _ => unreachable!("column {} is Float64", c.name),
+                    }
+                }
+                Arc::new(b.finish())
+            }
+            Kind::UInt32 => {
+                let mut b = UInt32Builder::with_capacity(rows.len());
+                for r in rows {
+                    match (c.get)(r) {
+                        Cell::U32(v) => b.append_option(v),
+                        _ => unreachable!("column {} is UInt32", c.name),
+                    }
+                }
+                Arc::new(b.finish())
+            }
+            Kind::UInt64 => {
+                let mut b = UInt64Builder::with_capacity(rows.len());
+                for r in rows {
+                    match (c.get)(r) {
+                        Cell::U64(v) => b.append_option(v),
+                        _ => unreachable!("column {} is UInt64", c.name),
+                    }
+                }
+                Arc::new(b.finish())
+            }
+        };
+        arrays.push(a);
+    }
+    RecordBatch::try_new(schema, arrays)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_cell_matches_its_column_kind() {
+        // A unit test of the static tables: each accessor returns the cell kind its column
+        // declares (a mismatch would panic in `batch`).
+        let row = CaseRow {
+            case_id: "0".into(),
+            case_index: 0,
+            campaign: "c".into(),
+            condition_id: "1".into(),
+            fault_name: "baseline".into(),
+            fault_kind: "none".into(),
+            fault_blade: None,
+            fault_blades: String::new(),
+            severity: None,
+            severity_unit: None,
+            fault_count: 0,
+            faults: String::new(),
+            draw: None,
+            dissimilarity: String::new(),
+            rotor: "sh60".into(),
+            speed_kt: Some(0.0),
+            mu_input: None,
+            weight_lb: None,
+            ct_over_sigma_target: None,
+            altitude_ft: None,
+            density_kg_m3: 1.225,
+            trim_mode: "propulsive".into(),
+            shaft_deg: None,
+            aero: "quasi-steady".into(),
+            inflow: "uniform".into(),
+            modes: 8,
+            status: super::super::rows::Status::Failed,
+            message: Some("m".into()),
+            theta0_deg: None,
+            theta1c_deg: None,
+            theta1s_deg: None,
+            alpha_s_deg: None,
+            phi_s_deg: None,
+            mu: None,
+            lambda: None,
+            ct_over_sigma: None,
+            thrust_lb: None,
+            trim_iterations: None,
+            trim_residual: None,
+            response_iterations: None,
+            response_residual: None,
+            wall_time_s: 0.1,
+        };
+        let b = batch(CASES, schema(Table::Cases), &[row]).unwrap();
+        assert_eq!(b.num_rows(), 1);
+        assert_eq!(b.num_columns(), CASES.len());
+    }
+}

@@ -1,0 +1,431 @@
+//! Running a campaign shard: a rayon pool runs one case per task through
+//! [`crate::case::run_case`] and every finished chunk of `cases_per_file` cases becomes one
+//! Parquet file per table, so memory stays bounded however many cases there are and a killed
+//! run loses at most the chunks in flight.
+//!
+//! Resumption works on whole chunks: a chunk is done when its `cases` file (written last) and
+//! its other tables are present, readable, carry this campaign's hash and hold exactly the
+//! chunk's case ids; anything else is run again and overwritten. The library reports progress
+//! through a callback and never prints.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::campaign::{Campaign, PlannedCase};
+use crate::case::run_case;
+use crate::dataset::io::{self, DatasetError, RunInfo, keys};
+use crate::dataset::rows::{CaseRows, Status, case_rows};
+use crate::dataset::tables;
+use crate::dataset::{ChunkId, Layout, Table};
+
+/// What to do with files a previous run left for this shard.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Existing {
+    /// Refuse to run if any are there.
+    Refuse,
+    /// Keep the complete chunks, run the rest.
+    Resume,
+    /// Delete them and run everything.
+    Force,
+}
+
+/// Which part of the campaign this process runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+}
+
+/// Why a run could not start or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A configuration problem: retrying will not help (exit 2).
+    #[error("{0}")]
+    Config(String),
+    /// Reading or writing files failed (exit 3).
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+}
+
+/// Progress of a run, reported after every case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Cases of this shard finished, including those kept from a previous run.
+    pub done: usize,
+    pub total: usize,
+    /// Cases kept from a previous run.
+    pub kept: usize,
+    /// Cases that did not converge or failed.
+    pub failed: usize,
+}
+
+/// Counts of a finished shard.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    pub shard_cases: usize,
+    pub kept: usize,
+    pub ran: usize,
+    pub converged: usize,
+    pub not_converged: usize,
+    pub failed: usize,
+    pub chunks_written: usize,
+    /// Sum of the cases' wall times, s (the work, not the elapsed time).
+    pub case_seconds: f64,
+    /// Cases and failures per fault name, in plan order of first appearance.
+    pub by_fault: Vec<(String, usize, usize)>,
+}
+
+/// One chunk of a shard: its id and its cases.
+pub struct Chunk<'a> {
+    pub id: ChunkId,
+    pub cases: Vec<&'a PlannedCase>,
+}
+
+/// The chunks of shard `shard` in plan order.
+pub fn chunks<'a>(plan: &'a [PlannedCase], shard: Shard, per_file: usize) -> Vec<Chunk<'a>> {
+    let mine: Vec<&PlannedCase> = plan
+        .iter()
+        .filter(|c| c.shard(shard.count) == shard.index)
+        .collect();
+    mine.chunks(per_file.max(1))
+        .enumerate()
+        .map(|(i, cs)| Chunk {
+            id: ChunkId {
+                shard: shard.index,
+                shard_count: shard.count,
+                chunk: i,
+            },
+            cases: cs.to_vec(),
+        })
+        .collect()
+}
+
+/// The tables a campaign writes.
+pub fn tables_of(campaign: &Campaign) -> Vec<Table> {
+    if campaign.output.histories {
+        vec![Table::Harmonics, Table::Histories, Table::Cases]
+    } else {
+        vec![Table::Harmonics, Table::Cases]
+    }
+}
+
+/// Runs one case, turning a panic (a bug) into a failed row rather than a crashed run.
+pub fn run_one(campaign: &Campaign, case: &PlannedCase) -> CaseRows {
+    let spec = case.spec(campaign);
+    let t0 = Instant::now();
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_case(&spec)));
+    let wall = t0.elapsed().as_secs_f64();
+    match outcome {
+        Ok(r) => case_rows(campaign, case, &r, wall),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let mut rows = case_rows(
+                campaign,
+                case,
+                &Err(crate::case::CaseError::Invalid {
+                    field: "internal",
+                    message: String::new(),
+                }),
+                wall,
+            );
+            rows.case[0].message = Some(format!("internal error (please report): {what}"));
+            rows
+        }
+    }
+}
+
+/// Checks that `dir` can hold the run's files: creates the layout and a probe file.
+fn prepare_dirs(layout: &Layout, tables: &[Table]) -> Result<(), RunError> {
+    let mk = |d: &Path| {
+        std::fs::create_dir_all(d).map_err(|e| {
+            RunError::Config(format!(
+                "{}: cannot create the output directory: {e}",
+                d.display()
+            ))
+        })
+    };
+    mk(&layout.staging())?;
+    for t in tables {
+        mk(&layout.table_dir(*t))?;
+    }
+    let probe = layout
+        .staging()
+        .join(format!(".probe.{}", std::process::id()));
+    std::fs::write(&probe, b"probe").map_err(|e| {
+        RunError::Config(format!(
+            "{}: the output directory is not writable: {e}",
+            layout.root.display()
+        ))
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Whether chunk `chunk` is complete on disk for this campaign.
+fn chunk_complete(layout: &Layout, tables: &[Table], hash: &str, chunk: &Chunk) -> bool {
+    let ok = |t: Table| -> Result<bool, DatasetError> {
+        let path = layout.part(t, chunk.id);
+        if !path.exists() {
+            return Ok(false);
+        }
+        let f = io::facts(&path, t)?;
+        Ok(f.get(keys::CAMPAIGN_HASH) == Some(hash) && f.chunk_cases()? == chunk.cases.len())
+    };
+    let all = tables.iter().all(|&t| ok(t).unwrap_or(false));
+    all && io::case_ids(&layout.part(Table::Cases, chunk.id)).is_ok_and(|ids| {
+        ids.len() == chunk.cases.len() && ids.iter().zip(&chunk.cases).all(|(a, c)| *a == c.id)
+    })
+}
+
+/// Files of this run's data directory that belong to another campaign (by hash).
+fn foreign_files(layout: &Layout, tables: &[Table], hash: &str) -> Result<Vec<String>, RunError> {
+    let mut out = Vec::new();
+    for &t in tables {
+        for (_, p) in io::list(&layout.table_dir(t))?.parts {
+            if let Ok(f) = io::facts(&p, t)
+                && f.get(keys::CAMPAIGN_HASH) != Some(hash)
+            {
+                out.push(p.display().to_string());
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Runs shard `shard` of `campaign` into `layout` with `jobs` threads.
+pub fn run_shard(
+    campaign: &Campaign,
+    plan: &[PlannedCase],
+    layout: &Layout,
+    shard: Shard,
+    jobs: usize,
+    existing: Existing,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Summary, RunError> {
+    if shard.count == 0 || shard.index >= shard.count {
+        return Err(RunError::Config(format!(
+            "shard index {} is not below the shard count {}",
+            shard.index, shard.count
+        )));
+    }
+    let tables = tables_of(campaign);
+    let hash = campaign.hash(plan);
+    let run = Arc::new(RunInfo {
+        campaign_name: campaign.name.clone(),
+        campaign_hash: hash.clone(),
+        campaign_text: campaign.text.clone(),
+        plan_cases: plan.len(),
+        cases_per_file: campaign.output.cases_per_file,
+        tables: tables.clone(),
+    });
+    let all = chunks(plan, shard, campaign.output.cases_per_file);
+    let shard_cases: usize = all.iter().map(|c| c.cases.len()).sum();
+
+    // Decide what exists before writing anything.
+    let mine = |t: Table| -> Result<Vec<std::path::PathBuf>, RunError> {
+        Ok(io::list(&layout.table_dir(t))?
+            .parts
+            .into_iter()
+            .filter(|(id, _)| id.shard == shard.index && id.shard_count == shard.count)
+            .map(|(_, p)| p)
+            .collect())
+    };
+    let mut present = Vec::new();
+    for &t in &Table::ALL {
+        present.extend(mine(t)?);
+    }
+    match existing {
+        Existing::Refuse if !present.is_empty() => {
+            return Err(RunError::Config(format!(
+                "{} already holds {} file(s) of shard {}/{}: pass --resume to complete the run or --force to start again",
+                layout.data().display(),
+                present.len(),
+                shard.index,
+                shard.count
+            )));
+        }
+        Existing::Resume => {
+            let foreign = foreign_files(layout, &Table::ALL, &hash)?;
+            if let Some(first) = foreign.first() {
+                return Err(RunError::Config(format!(
+                    "{first} (and {} more) belong to another version of campaign {:?} (a different campaign hash); --resume cannot mix them: use --force or another --out",
+                    foreign.len() - 1,
+                    campaign.name
+                )));
+            }
+        }
+        _ => {}
+    }
+    prepare_dirs(layout, &tables)?;
+    for p in [layout.success(), layout.manifest()] {
+        match std::fs::remove_file(&p) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(DatasetError::io(&p, e).into()),
+        }
+    }
+    if existing == Existing::Force {
+        for p in &present {
+            std::fs::remove_file(p).map_err(|e| DatasetError::io(p, e))?;
+        }
+    }
+
+    let (kept_chunks, todo): (Vec<&Chunk>, Vec<&Chunk>) = all
+        .iter()
+        .partition(|c| existing == Existing::Resume && chunk_complete(layout, &tables, &hash, c));
+    let kept: usize = kept_chunks.iter().map(|c| c.cases.len()).sum();
+    let done = AtomicUsize::new(kept);
+    let failed = AtomicUsize::new(0);
+    progress(Progress {
+        done: kept,
+        total: shard_cases,
+        kept,
+        failed: 0,
+    });
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| RunError::Config(format!("cannot start {jobs} worker threads: {e}")))?;
+    let chunk_stats: Vec<ChunkStats> = pool.install(|| {
+        todo.par_iter()
+            .map(|chunk| -> Result<ChunkStats, RunError> {
+                let rows: Vec<CaseRows> = chunk
+                    .cases
+                    .par_iter()
+                    .map(|c| {
+                        let r = run_one(campaign, c);
+                        if r.case[0].status != Status::Converged {
+                            failed.fetch_add(1, Ordering::Relaxed);
+                        }
+                        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        progress(Progress {
+                            done: d,
+                            total: shard_cases,
+                            kept,
+                            failed: failed.load(Ordering::Relaxed),
+                        });
+                        r
+                    })
+                    .collect();
+                write_chunk(layout, &tables, &run, chunk, &rows)?;
+                Ok(ChunkStats::of(&rows))
+            })
+            .collect::<Result<Vec<_>, _>>()
+    })?;
+
+    let mut s = Summary {
+        shard_cases,
+        kept,
+        chunks_written: chunk_stats.len(),
+        ..Summary::default()
+    };
+    for c in &chunk_stats {
+        s.ran += c.cases;
+        s.converged += c.converged;
+        s.not_converged += c.not_converged;
+        s.failed += c.failed;
+        s.case_seconds += c.seconds;
+    }
+    // Per fault name, in plan order, over the whole shard (kept cases counted from the plan).
+    let failed_ids: std::collections::HashSet<&str> = chunk_stats
+        .iter()
+        .flat_map(|c| c.failed_ids.iter().map(String::as_str))
+        .collect();
+    for chunk in &all {
+        for c in &chunk.cases {
+            let bad = usize::from(failed_ids.contains(c.id.as_str()));
+            match s.by_fault.iter_mut().find(|(n, _, _)| *n == c.fault_name) {
+                Some(e) => {
+                    e.1 += 1;
+                    e.2 += bad;
+                }
+                None => s.by_fault.push((c.fault_name.clone(), 1, bad)),
+            }
+        }
+    }
+    Ok(s)
+}
+
+struct ChunkStats {
+    cases: usize,
+    converged: usize,
+    not_converged: usize,
+    failed: usize,
+    seconds: f64,
+    failed_ids: Vec<String>,
+}
+
+impl ChunkStats {
+    fn of(rows: &[CaseRows]) -> Self {
+        let mut s = ChunkStats {
+            cases: rows.len(),
+            converged: 0,
+            not_converged: 0,
+            failed: 0,
+            seconds: 0.0,
+            failed_ids: Vec::new(),
+        };
+        for r in rows {
+            let row = &r.case[0];
+            s.seconds += row.wall_time_s;
+            match row.status {
+                Status::Converged => s.converged += 1,
+                Status::NotConverged => s.not_converged += 1,
+                Status::Failed => s.failed += 1,
+            }
+            if row.status != Status::Converged {
+                s.failed_ids.push(row.case_id.clone());
+            }
+        }
+        s
+    }
+}
+
+/// Encodes and installs a chunk's files: the other tables first, `cases` last, so a present
+/// cases file means the chunk is complete.
+fn write_chunk(
+    layout: &Layout,
+    tables: &[Table],
+    run: &RunInfo,
+    chunk: &Chunk,
+    rows: &[CaseRows],
+) -> Result<(), RunError> {
+    let n = chunk.cases.len();
+    for &t in tables {
+        let bytes = match t {
+            Table::Cases => {
+                let r: Vec<_> = rows.iter().flat_map(|r| r.case.iter().cloned()).collect();
+                io::encode(t, tables::CASES, &r, run, chunk.id, n)?
+            }
+            Table::Harmonics => {
+                let r: Vec<_> = rows
+                    .iter()
+                    .flat_map(|r| r.harmonics.iter().cloned())
+                    .collect();
+                io::encode(t, tables::HARMONICS, &r, run, chunk.id, n)?
+            }
+            Table::Histories => {
+                let r: Vec<_> = rows
+                    .iter()
+                    .flat_map(|r| r.histories.iter().cloned())
+                    .collect();
+                io::encode(t, tables::HISTORIES, &r, run, chunk.id, n)?
+            }
+        };
+        io::install(layout, t, chunk.id, &bytes)?;
+    }
+    Ok(())
+}
