@@ -289,7 +289,7 @@ pub enum FaultError {
         blade: usize,
         blades: usize,
     },
-    #[error("{fault}: leaves a non-positive mass on the blade")]
+    #[error("{fault}: leaves a negative mass or polar inertia on the blade (or no mass at all)")]
     NegativeMass { fault: String },
 }
 
@@ -556,7 +556,11 @@ impl Fault {
             }
             FaultKind::PitchLink | FaultKind::Tab | FaultKind::Freeplay => {}
         }
-        if b.sections.iter().any(|s| s.polar_inertia_kg_m <= 0.0) || b.mass_kg() <= 0.0 {
+        if b.sections
+            .iter()
+            .any(|s| s.polar_inertia_kg_m < 0.0 || s.mass_kg_per_m < 0.0)
+            || b.mass_kg() <= 0.0
+        {
             return Err(FaultError::NegativeMass {
                 fault: self.to_string(),
             });

@@ -233,7 +233,9 @@ pub fn run_shard(
     let all = chunks(plan, shard, campaign.output.cases_per_file);
     let shard_cases: usize = all.iter().map(|c| c.cases.len()).sum();
 
-    // Decide what exists before writing anything.
+    // The directories first: an output directory that cannot be made is a configuration
+    // error (exit 2), found before any case runs. Then decide what exists.
+    prepare_dirs(layout, &tables)?;
     let mine = |t: Table| -> Result<Vec<std::path::PathBuf>, RunError> {
         Ok(io::list(&layout.table_dir(t))?
             .parts
@@ -268,7 +270,6 @@ pub fn run_shard(
         }
         _ => {}
     }
-    prepare_dirs(layout, &tables)?;
     for p in [layout.success(), layout.manifest()] {
         match std::fs::remove_file(&p) {
             Ok(()) => {}

@@ -39,7 +39,7 @@ fn norm(r: &[f64]) -> f64 {
 
 /// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`) and Broyden
 /// updates; a fresh Jacobian is taken when a step fails to reduce the residual or reduces it
-/// by less than half. `f(x, column)`
+/// by less than half; a trial point where `f` fails counts as a failed trial. `f(x, column)`
 /// is told whether it is evaluating a finite-difference column (where a less tight inner
 /// solve is enough: the column needs the change to about 1e-3, not the value to 1e-8).
 pub fn newton<E>(
@@ -88,8 +88,11 @@ pub fn newton<E>(
         let mut accepted = None;
         for _ in 0..6 {
             let xt: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + lam * b).collect();
-            let rt = f(&xt, false)?;
-            if norm(&rt) < norm(&r) || norm(&rt) < tol {
+            // A trial point where the residual cannot be evaluated (the periodic response
+            // does not converge that far from trim) is a failed trial: shorten the step.
+            if let Ok(rt) = f(&xt, false)
+                && (norm(&rt) < norm(&r) || norm(&rt) < tol)
+            {
                 accepted = Some((xt, rt));
                 break;
             }

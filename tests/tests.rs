@@ -3,8 +3,10 @@
 mod util;
 
 mod aero_reference;
+mod campaign_files;
 mod cli_modes;
 mod core_solvers;
+mod dataset_runs;
 mod fault_modes;
 mod presets;
 mod properties;

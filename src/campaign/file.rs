@@ -315,6 +315,23 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
             format!("the campaign plans {n} cases, more than the limit of {MAX_CASES}"),
         ));
     }
+    if let Some((a, b)) = super::first_duplicate(&campaign.plan()) {
+        let key = if raw.combined.iter().any(|c| c.name == b.fault_name) {
+            "combined"
+        } else {
+            "fault"
+        };
+        return Err(src.error(
+            &root.key(key),
+            format!(
+                "{:?} ({}) and {:?} ({}) are the same case: list each fault, severity and blade once",
+                a.fault_name,
+                super::faults_text(&a.faults),
+                b.fault_name,
+                super::faults_text(&b.faults)
+            ),
+        ));
+    }
     Ok(campaign)
 }
 

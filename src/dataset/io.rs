@@ -22,11 +22,11 @@ use super::{CONVENTIONS, ChunkId, Layout, SCHEMA_VERSION, Table, code_version};
 /// Errors of dataset files.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        /// Shown in the message (not as a separate cause, which would repeat it).
+        error: std::io::Error,
     },
     #[error("{}: not a readable Parquet file: {message}", path.display())]
     Corrupt { path: PathBuf, message: String },
@@ -40,10 +40,10 @@ pub enum DatasetError {
 }
 
 impl DatasetError {
-    pub fn io(path: &Path, source: std::io::Error) -> Self {
+    pub fn io(path: &Path, error: std::io::Error) -> Self {
         DatasetError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
 }

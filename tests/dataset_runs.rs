@@ -1,0 +1,482 @@
+//! The campaign runner and its dataset, driven through the real binary: documented schemas,
+//! partial failure, kill -9 and resume, shards equal to the unsharded run.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use arrow::array::{Array, RecordBatch};
+use arrow::util::display::array_value_to_string;
+
+use crate::util::run;
+use rotorfault::dataset::io::{self, keys};
+use rotorfault::dataset::{Table, tables};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn rf(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = run(args);
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Every row of a table as column -> value strings, keyed by (case_id, row within case).
+/// `skip` columns (wall time) are left out.
+fn rows(data: &Path, t: Table, skip: &[&str]) -> BTreeMap<(String, usize), Vec<(String, String)>> {
+    let mut out = BTreeMap::new();
+    let listing = io::list(&data.join(t.name())).unwrap();
+    assert!(listing.strays.is_empty(), "{:?}", listing.strays);
+    for (_, p) in listing.parts {
+        for b in io::read(&p, t).unwrap() {
+            add_rows(&b, skip, &mut out);
+        }
+    }
+    out
+}
+
+fn add_rows(
+    b: &RecordBatch,
+    skip: &[&str],
+    out: &mut BTreeMap<(String, usize), Vec<(String, String)>>,
+) {
+    let schema = b.schema();
+    let ids = b.column_by_name("case_id").unwrap();
+    for i in 0..b.num_rows() {
+        let id = array_value_to_string(ids, i).unwrap();
+        let mut vals = Vec::new();
+        for (f, c) in schema.fields().iter().zip(b.columns()) {
+            if skip.contains(&f.name().as_str()) {
+                continue;
+            }
+            let v = if c.is_null(i) {
+                "NULL".to_string()
+            } else {
+                array_value_to_string(c, i).unwrap()
+            };
+            vals.push((f.name().clone(), v));
+        }
+        let k = (0..)
+            .find(|k| !out.contains_key(&(id.clone(), *k)))
+            .unwrap();
+        out.insert((id, k), vals);
+    }
+}
+
+/// Forward-flight cases at 60-100 kt, a few tens of milliseconds each.
+fn forward_campaign(name: &str, per_file: usize) -> String {
+    format!(
+        r#"name = "{name}"
+seed = 3
+rotor = "sh60"
+[conditions]
+speed_kt = [60, 100]
+weight_lb = [16000]
+[[fault]]
+kind = "moisture"
+severity = [1, 2, 3]
+blades = [1, 2]
+[[fault]]
+kind = "pitch_link"
+unit = "deg"
+severity = [-1, 1]
+blades = [1, 3]
+[[fault]]
+kind = "tab"
+unit = "in"
+severity = [0.015]
+[output]
+cases_per_file = {per_file}
+"#
+    )
+}
+
+// --- The documented schemas.
+
+/// Parses the column table of `schemas/TABLE.md`: (name, type, nullable, unit).
+fn documented(t: Table) -> Vec<(String, String, bool, String)> {
+    let text = std::fs::read_to_string(root().join(format!("schemas/{}.md", t.name()))).unwrap();
+    let mut out = Vec::new();
+    let mut in_columns = false;
+    for line in text.lines() {
+        if line.starts_with("## ") {
+            in_columns = line == "## Columns";
+            continue;
+        }
+        if !in_columns || !line.starts_with("| `") {
+            continue;
+        }
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        let unit = if cells[3] == "-" { "" } else { cells[3] };
+        out.push((
+            cells[0].trim_matches('`').to_string(),
+            cells[1].to_string(),
+            match cells[2] {
+                "yes" => true,
+                "no" => false,
+                other => panic!("nullable {other}"),
+            },
+            unit.to_string(),
+        ));
+    }
+    assert!(!out.is_empty(), "no columns documented for {}", t.name());
+    out
+}
+
+#[test]
+fn written_files_have_the_documented_schema_and_metadata() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(
+        dir.path(),
+        "h.toml",
+        "name = \"h\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000]\n[[fault]]\nkind = \"moisture\"\nseverity = [2.74]\nblades = [1]\n[output]\nhistories = true\n",
+    );
+    let out = dir.path().join("out");
+    let (code, _, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let data = out.join("h/data");
+    for t in Table::ALL {
+        let doc = documented(t);
+        let listing = io::list(&data.join(t.name())).unwrap();
+        assert_eq!(listing.parts.len(), 1, "{}", t.name());
+        let path = &listing.parts[0].1;
+        // The file's Arrow schema, read back with the parquet crate, is the documented one.
+        let f = std::fs::File::open(path).unwrap();
+        let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+        let got: Vec<(String, String, bool)> = b
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| (f.name().clone(), f.data_type().to_string(), f.is_nullable()))
+            .collect();
+        let want: Vec<(String, String, bool)> = doc
+            .iter()
+            .map(|(n, t, nl, _)| (n.clone(), t.clone(), *nl))
+            .collect();
+        assert_eq!(got, want, "{}", t.name());
+        // Units: documented = the library's column list = the footer's units map.
+        let facts = io::facts(path, t).unwrap();
+        let units: serde_json::Value =
+            serde_json::from_str(facts.get(keys::UNITS).unwrap()).unwrap();
+        for ((name, _, _, unit), col) in doc.iter().zip(tables::columns(t)) {
+            assert_eq!(unit, col.unit, "{name}");
+            assert_eq!(
+                units.get(name).and_then(|u| u.as_str()).unwrap_or(""),
+                unit,
+                "{name}"
+            );
+        }
+        // Footer metadata.
+        assert_eq!(facts.get(keys::SCHEMA_VERSION), Some("1"));
+        assert_eq!(facts.get(keys::TABLE), Some(t.name()));
+        assert_eq!(facts.get(keys::CAMPAIGN_NAME), Some("h"));
+        assert!(facts.get(keys::CAMPAIGN).unwrap().contains("[[fault]]"));
+        assert_eq!(
+            facts.get(keys::CRATE_VERSION),
+            Some(env!("CARGO_PKG_VERSION"))
+        );
+        assert!(facts.get(keys::CONVENTIONS).unwrap().contains("atan2"));
+        assert_eq!(facts.get(keys::SHARD), Some("0"));
+    }
+    // Hover: 2 cases; harmonics 6 hub x 11 + 4 blades x (3 tip + 1 pitch link) x 6 per case.
+    assert_eq!(rows(&data, Table::Cases, &[]).len(), 2);
+    assert_eq!(rows(&data, Table::Harmonics, &[]).len(), 2 * (66 + 96));
+    // Only .parquet files in data/, manifest and _SUCCESS beside it.
+    assert!(out.join("h/_SUCCESS").exists());
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("h/manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["plan_cases"], 2);
+    assert_eq!(m["status_counts"]["converged"], 2);
+}
+
+// --- Exit codes and existing output.
+
+#[test]
+fn partly_failing_campaign_exits_1_with_a_valid_dataset() {
+    let dir = tempfile::tempdir().unwrap();
+    // 60,000 lb on one SH-60 rotor is beyond rotor stall (CT/sigma > 0.16): those cases fail.
+    let c = write(
+        dir.path(),
+        "p.toml",
+        "name = \"p\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000, 60000]\n[[fault]]\nkind = \"pitch_link\"\nunit = \"deg\"\nseverity = [-1]\nblades = [1]\n",
+    );
+    let out = dir.path().join("out");
+    let (code, stdout, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        stdout.contains("2 converged, 0 not converged, 2 failed"),
+        "{stdout}"
+    );
+    assert!(
+        err.contains("2 of 4 cases did not converge or failed"),
+        "{err}"
+    );
+    let cases = rows(&out.join("p/data"), Table::Cases, &[]);
+    assert_eq!(cases.len(), 4);
+    let failed: Vec<_> = cases
+        .values()
+        .filter(|r| r.iter().any(|(k, v)| k == "status" && v == "failed"))
+        .collect();
+    assert_eq!(failed.len(), 2);
+    for r in failed {
+        let msg = &r.iter().find(|(k, _)| k == "message").unwrap().1;
+        assert!(msg.contains("CT/sigma"), "{msg}");
+    }
+    assert!(
+        out.join("p/_SUCCESS").exists(),
+        "the dataset is still complete"
+    );
+    // A second run refuses to overwrite without --resume or --force (exit 2) ...
+    let (code, _, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--resume") && err.contains("--force"), "{err}");
+    // ... and --resume of a complete run reruns nothing.
+    let (code, stdout, _) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(0), "{stdout}");
+    assert!(stdout.contains("ran 0 (4 kept"), "{stdout}");
+    // A changed campaign cannot be resumed into the same directory.
+    std::fs::write(
+        &c,
+        std::fs::read_to_string(&c)
+            .unwrap()
+            .replace("[-1]", "[-0.5]"),
+    )
+    .unwrap();
+    let (code, _, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("different campaign hash"), "{err}");
+}
+
+// --- Kill -9 and resume.
+
+#[test]
+fn kill_9_then_resume_loses_and_repeats_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "k.toml", &forward_campaign("k", 2));
+    let out = dir.path().join("out");
+    let cases_dir = out.join("k/data/cases");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rotorfault"))
+        .args([
+            "run",
+            c.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--progress",
+            "none",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for the first three files, then kill -9 mid-run.
+    let t0 = Instant::now();
+    loop {
+        let n = std::fs::read_dir(&cases_dir)
+            .map(|d| d.count())
+            .unwrap_or(0);
+        if n >= 3 {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be killed"
+        );
+        assert!(t0.elapsed() < Duration::from_secs(120), "no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    child.wait().unwrap();
+    // 2 speeds x (1 + 6 + 4 + 4) = 30 cases in 15 files: the run was cut short.
+    let listing = io::list(&cases_dir).unwrap();
+    assert!(listing.parts.len() < 15, "killed before the end");
+    // Every file in data/ is a complete, readable Parquet file; nothing else is there.
+    for t in [Table::Cases, Table::Harmonics] {
+        let l = io::list(&out.join("k/data").join(t.name())).unwrap();
+        assert!(l.strays.is_empty(), "{:?}", l.strays);
+        for (_, p) in l.parts {
+            io::read(&p, t).unwrap();
+        }
+    }
+    assert!(!out.join("k/_SUCCESS").exists());
+    let (code, stdout, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+        "--progress",
+        "log",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("kept from a previous run"), "{stdout}");
+    assert!(
+        err.contains("progress: 30/30 cases"),
+        "log lines off a terminal: {err}"
+    );
+    let resumed = rows(&out.join("k/data"), Table::Cases, &["wall_time_s"]);
+    assert_eq!(resumed.len(), 30, "no case lost or duplicated");
+    assert!(resumed.keys().all(|(_, k)| *k == 0), "no case twice");
+    // Value for value equal to a run that was never interrupted.
+    let clean = dir.path().join("clean");
+    let (code, _, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        clean.to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        resumed,
+        rows(&clean.join("k/data"), Table::Cases, &["wall_time_s"])
+    );
+    assert_eq!(
+        rows(&out.join("k/data"), Table::Harmonics, &[]),
+        rows(&clean.join("k/data"), Table::Harmonics, &[])
+    );
+}
+
+// --- Shards.
+
+#[test]
+fn four_shards_in_separate_processes_equal_the_unsharded_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "s.toml", &forward_campaign("s", 3));
+    let sharded = dir.path().join("sharded");
+    let children: Vec<_> = (0..4)
+        .map(|i| {
+            let mut cmd = Command::new(env!("CARGO_BIN_EXE_rotorfault"));
+            cmd.args([
+                "run",
+                c.to_str().unwrap(),
+                "--out",
+                sharded.to_str().unwrap(),
+                "--jobs",
+                "1",
+                "--shard-count",
+                "4",
+                "--progress",
+                "none",
+            ]);
+            // Shard 3 takes its index from a Kubernetes Indexed Job's environment.
+            if i == 3 {
+                cmd.env("JOB_COMPLETION_INDEX", "3");
+            } else {
+                cmd.args(["--shard-index", &i.to_string()]);
+            }
+            cmd.stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for ch in children {
+        let o = ch.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("rotorfault finalize"));
+    }
+    // Not finalized until asked; then complete.
+    assert!(!sharded.join("s/_SUCCESS").exists());
+    let (code, stdout, err) = rf(&["finalize", sharded.join("s").to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("30 cases in 4 shard(s)"), "{stdout}");
+    assert!(sharded.join("s/_SUCCESS").exists());
+
+    let whole = dir.path().join("whole");
+    let (code, _, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    for t in [Table::Cases, Table::Harmonics] {
+        let a = rows(&sharded.join("s/data"), t, &["wall_time_s"]);
+        let b = rows(&whole.join("s/data"), t, &["wall_time_s"]);
+        assert!(!a.is_empty());
+        assert_eq!(a, b, "{} case for case, value for value", t.name());
+    }
+}
+
+#[test]
+fn finalize_reports_a_missing_shard() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(
+        dir.path(),
+        "m.toml",
+        "name = \"m\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000]\n[[fault]]\nkind = \"moisture\"\nseverity = [1, 2, 3]\n",
+    );
+    let out = dir.path().join("out");
+    let (code, _, err) = rf(&[
+        "run",
+        c.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--shard-index",
+        "1",
+        "--shard-count",
+        "3",
+        "--progress",
+        "none",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, _, err) = rf(&["finalize", out.join("m").to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("shards with missing files: 0, 2"), "{err}");
+    let (code, _, err) = rf(&["finalize", dir.path().to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+}
