@@ -55,11 +55,11 @@ impl fmt::Display for KeyPath {
 /// An error in a user's input file.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    #[error("{}: cannot read: {source}", file.display())]
+    #[error("{}: cannot read: {error}", file.display())]
     Io {
         file: PathBuf,
-        #[source]
-        source: std::io::Error,
+        /// Shown in the message (not as a separate cause, which would repeat it).
+        error: std::io::Error,
     },
     #[error("{}{}: {}{message}", file.display(), line.map(|l| format!(":{l}")).unwrap_or_default(), if key.is_empty() { String::new() } else { format!("{key}: ") })]
     Invalid {
@@ -97,9 +97,9 @@ pub struct TomlSource {
 impl TomlSource {
     /// Reads a file from disk.
     pub fn read(file: &Path) -> Result<Self, InputError> {
-        let text = std::fs::read_to_string(file).map_err(|source| InputError::Io {
+        let text = std::fs::read_to_string(file).map_err(|error| InputError::Io {
             file: file.to_path_buf(),
-            source,
+            error,
         })?;
         Ok(Self::from_text(file, text))
     }

@@ -20,7 +20,7 @@ use crate::case::run_case;
 use crate::dataset::io::{self, DatasetError, RunInfo, keys};
 use crate::dataset::rows::{CaseRows, Status, case_rows};
 use crate::dataset::tables;
-use crate::dataset::{ChunkId, Layout, Table};
+use crate::dataset::{ChunkSpan, Layout, Table, shard_chunks};
 
 /// What to do with files a previous run left for this shard.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,29 +83,14 @@ pub struct Summary {
     pub by_fault: Vec<(String, usize, usize)>,
 }
 
-/// One chunk of a shard: its id and its cases.
-pub struct Chunk<'a> {
-    pub id: ChunkId,
-    pub cases: Vec<&'a PlannedCase>,
-}
-
-/// The chunks of shard `shard` in plan order.
-pub fn chunks<'a>(plan: &'a [PlannedCase], shard: Shard, per_file: usize) -> Vec<Chunk<'a>> {
-    let mine: Vec<&PlannedCase> = plan
-        .iter()
-        .filter(|c| c.shard(shard.count) == shard.index)
-        .collect();
-    mine.chunks(per_file.max(1))
-        .enumerate()
-        .map(|(i, cs)| Chunk {
-            id: ChunkId {
-                shard: shard.index,
-                shard_count: shard.count,
-                chunk: i,
-            },
-            cases: cs.to_vec(),
-        })
-        .collect()
+/// The chunks of shard `shard` of a campaign.
+pub fn chunks(campaign: &Campaign, shard: Shard) -> Vec<ChunkSpan> {
+    shard_chunks(
+        campaign.case_count(),
+        shard.index,
+        shard.count,
+        campaign.output.cases_per_file,
+    )
 }
 
 /// The tables a campaign writes.
@@ -173,20 +158,25 @@ fn prepare_dirs(layout: &Layout, tables: &[Table]) -> Result<(), RunError> {
     Ok(())
 }
 
-/// Whether chunk `chunk` is complete on disk for this campaign.
-fn chunk_complete(layout: &Layout, tables: &[Table], hash: &str, chunk: &Chunk) -> bool {
+/// Whether chunk `chunk` (holding `cases`) is complete on disk for this campaign.
+fn chunk_complete(
+    layout: &Layout,
+    tables: &[Table],
+    hash: &str,
+    chunk: &ChunkSpan,
+    cases: &[PlannedCase],
+) -> bool {
     let ok = |t: Table| -> Result<bool, DatasetError> {
         let path = layout.part(t, chunk.id);
         if !path.exists() {
             return Ok(false);
         }
         let f = io::facts(&path, t)?;
-        Ok(f.get(keys::CAMPAIGN_HASH) == Some(hash) && f.chunk_cases()? == chunk.cases.len())
+        Ok(f.get(keys::CAMPAIGN_HASH) == Some(hash) && f.chunk_cases()? == cases.len())
     };
     let all = tables.iter().all(|&t| ok(t).unwrap_or(false));
-    all && io::case_ids(&layout.part(Table::Cases, chunk.id)).is_ok_and(|ids| {
-        ids.len() == chunk.cases.len() && ids.iter().zip(&chunk.cases).all(|(a, c)| *a == c.id)
-    })
+    all && io::case_ids(&layout.part(Table::Cases, chunk.id))
+        .is_ok_and(|ids| ids.len() == cases.len() && ids.iter().zip(cases).all(|(a, c)| *a == c.id))
 }
 
 /// Files of this run's data directory that belong to another campaign (by hash).
@@ -204,10 +194,10 @@ fn foreign_files(layout: &Layout, tables: &[Table], hash: &str) -> Result<Vec<St
     Ok(out)
 }
 
-/// Runs shard `shard` of `campaign` into `layout` with `jobs` threads.
+/// Runs shard `shard` of `campaign` into `layout` with `jobs` threads. Only the chunks in
+/// flight are in memory: cases are built from their plan index when their chunk starts.
 pub fn run_shard(
     campaign: &Campaign,
-    plan: &[PlannedCase],
     layout: &Layout,
     shard: Shard,
     jobs: usize,
@@ -221,17 +211,17 @@ pub fn run_shard(
         )));
     }
     let tables = tables_of(campaign);
-    let hash = campaign.hash(plan);
+    let hash = campaign.hash();
     let run = Arc::new(RunInfo {
         campaign_name: campaign.name.clone(),
         campaign_hash: hash.clone(),
         campaign_text: campaign.text.clone(),
-        plan_cases: plan.len(),
+        plan_cases: campaign.case_count(),
         cases_per_file: campaign.output.cases_per_file,
         tables: tables.clone(),
     });
-    let all = chunks(plan, shard, campaign.output.cases_per_file);
-    let shard_cases: usize = all.iter().map(|c| c.cases.len()).sum();
+    let all = chunks(campaign, shard);
+    let shard_cases: usize = all.iter().map(|c| c.len).sum();
 
     // The directories first: an output directory that cannot be made is a configuration
     // error (exit 2), found before any case runs. Then decide what exists.
@@ -283,10 +273,12 @@ pub fn run_shard(
         }
     }
 
-    let (kept_chunks, todo): (Vec<&Chunk>, Vec<&Chunk>) = all
-        .iter()
-        .partition(|c| existing == Existing::Resume && chunk_complete(layout, &tables, &hash, c));
-    let kept: usize = kept_chunks.iter().map(|c| c.cases.len()).sum();
+    let cases_of =
+        |c: &ChunkSpan| -> Vec<PlannedCase> { c.indices().map(|i| campaign.case(i)).collect() };
+    let (kept_chunks, todo): (Vec<&ChunkSpan>, Vec<&ChunkSpan>) = all.iter().partition(|c| {
+        existing == Existing::Resume && chunk_complete(layout, &tables, &hash, c, &cases_of(c))
+    });
+    let kept: usize = kept_chunks.iter().map(|c| c.len).sum();
     let done = AtomicUsize::new(kept);
     let failed = AtomicUsize::new(0);
     progress(Progress {
@@ -303,8 +295,8 @@ pub fn run_shard(
     let chunk_stats: Vec<ChunkStats> = pool.install(|| {
         todo.par_iter()
             .map(|chunk| -> Result<ChunkStats, RunError> {
-                let rows: Vec<CaseRows> = chunk
-                    .cases
+                let cases = cases_of(chunk);
+                let rows: Vec<CaseRows> = cases
                     .par_iter()
                     .map(|c| {
                         let r = run_one(campaign, c);
@@ -340,21 +332,23 @@ pub fn run_shard(
         s.failed += c.failed;
         s.case_seconds += c.seconds;
     }
-    // Per fault name, in plan order, over the whole shard (kept cases counted from the plan).
-    let failed_ids: std::collections::HashSet<&str> = chunk_stats
+    // Per fault name, in plan order, over the whole shard (failures of the cases run now).
+    let failed_names: Vec<&str> = chunk_stats
         .iter()
-        .flat_map(|c| c.failed_ids.iter().map(String::as_str))
+        .flat_map(|c| c.failed_names.iter().map(String::as_str))
         .collect();
     for chunk in &all {
-        for c in &chunk.cases {
-            let bad = usize::from(failed_ids.contains(c.id.as_str()));
-            match s.by_fault.iter_mut().find(|(n, _, _)| *n == c.fault_name) {
-                Some(e) => {
-                    e.1 += 1;
-                    e.2 += bad;
-                }
-                None => s.by_fault.push((c.fault_name.clone(), 1, bad)),
+        for i in chunk.indices() {
+            let name = campaign.fault_name_of(i);
+            match s.by_fault.iter_mut().find(|(n, _, _)| n == name) {
+                Some(e) => e.1 += 1,
+                None => s.by_fault.push((name.to_string(), 1, 0)),
             }
+        }
+    }
+    for name in failed_names {
+        if let Some(e) = s.by_fault.iter_mut().find(|(n, _, _)| n == name) {
+            e.2 += 1;
         }
     }
     Ok(s)
@@ -366,7 +360,7 @@ struct ChunkStats {
     not_converged: usize,
     failed: usize,
     seconds: f64,
-    failed_ids: Vec<String>,
+    failed_names: Vec<String>,
 }
 
 impl ChunkStats {
@@ -377,7 +371,7 @@ impl ChunkStats {
             not_converged: 0,
             failed: 0,
             seconds: 0.0,
-            failed_ids: Vec::new(),
+            failed_names: Vec::new(),
         };
         for r in rows {
             let row = &r.case[0];
@@ -388,7 +382,7 @@ impl ChunkStats {
                 Status::Failed => s.failed += 1,
             }
             if row.status != Status::Converged {
-                s.failed_ids.push(row.case_id.clone());
+                s.failed_names.push(row.fault_name.clone());
             }
         }
         s
@@ -401,10 +395,10 @@ fn write_chunk(
     layout: &Layout,
     tables: &[Table],
     run: &RunInfo,
-    chunk: &Chunk,
+    chunk: &ChunkSpan,
     rows: &[CaseRows],
 ) -> Result<(), RunError> {
-    let n = chunk.cases.len();
+    let n = chunk.len;
     for &t in tables {
         let bytes = match t {
             Table::Cases => {

@@ -263,8 +263,7 @@ fn fields<T: serde::de::DeserializeOwned>() -> BTreeSet<String> {
     }
     let g = Grab(std::cell::RefCell::new(Vec::new()));
     let _ = T::deserialize(&g);
-    let v = g.0.borrow().iter().map(|s| s.to_string()).collect();
-    v
+    g.0.borrow().iter().map(|s| s.to_string()).collect()
 }
 
 fn schema_keys(def: Option<&str>) -> BTreeSet<String> {
@@ -338,7 +337,13 @@ fn plan_is_the_full_product_with_stable_distinct_ids() {
     let again =
         campaign::parse_str(Path::new("elsewhere.toml"), &format!("# a comment\n{GRID}")).unwrap();
     assert_eq!(again.plan(), plan);
-    assert_eq!(again.hash(&again.plan()), c.hash(&plan));
+    assert_eq!(again.hash(), c.hash());
+    // Random access agrees with the plan.
+    for p in &plan {
+        assert_eq!(&c.case(p.index), p);
+    }
+    let names: usize = c.cases_per_fault_name().iter().map(|(_, k)| k).sum();
+    assert_eq!(names, plan.len());
     // A faulted case shares its condition id with its baseline, within one draw.
     for p in &plan {
         let base = plan
@@ -374,19 +379,20 @@ fn plan_is_the_full_product_with_stable_distinct_ids() {
 
 #[test]
 fn shards_partition_the_plan() {
-    let c = campaign::parse_str(Path::new("grid.toml"), GRID).unwrap();
+    let c = campaign::parse_str(
+        Path::new("grid.toml"),
+        &format!("{GRID}[output]\ncases_per_file = 5\n"),
+    )
+    .unwrap();
     let plan = c.plan();
     for n in [1, 3, 4, 7] {
         let mut seen = BTreeSet::new();
         for s in 0..n {
-            for ch in rotorfault::runner::chunks(
-                &plan,
-                rotorfault::runner::Shard { index: s, count: n },
-                5,
-            ) {
-                assert!(ch.cases.len() <= 5);
-                for case in ch.cases {
-                    assert!(seen.insert(case.id.clone()), "case in two shards");
+            let shard = rotorfault::runner::Shard { index: s, count: n };
+            for ch in rotorfault::runner::chunks(&c, shard) {
+                assert!(ch.len <= 5);
+                for i in ch.indices() {
+                    assert!(seen.insert(plan[i].id.clone()), "case in two shards");
                 }
             }
         }

@@ -188,7 +188,19 @@ fn written_files_have_the_documented_schema_and_metadata() {
         assert_eq!(facts.get(keys::SCHEMA_VERSION), Some("1"));
         assert_eq!(facts.get(keys::TABLE), Some(t.name()));
         assert_eq!(facts.get(keys::CAMPAIGN_NAME), Some("h"));
-        assert!(facts.get(keys::CAMPAIGN).unwrap().contains("[[fault]]"));
+        let text = b
+            .metadata()
+            .file_metadata()
+            .key_value_metadata()
+            .unwrap()
+            .iter()
+            .find(|kv| kv.key == keys::CAMPAIGN)
+            .and_then(|kv| kv.value.clone())
+            .unwrap();
+        assert!(
+            text.contains("[[fault]]"),
+            "the campaign text is in the footer"
+        );
         assert_eq!(
             facts.get(keys::CRATE_VERSION),
             Some(env!("CARGO_PKG_VERSION"))

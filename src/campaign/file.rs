@@ -315,7 +315,7 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
             format!("the campaign plans {n} cases, more than the limit of {MAX_CASES}"),
         ));
     }
-    if let Some((a, b)) = super::first_duplicate(&campaign.plan()) {
+    if let Some((a, b)) = super::first_duplicate(&campaign) {
         let key = if raw.combined.iter().any(|c| c.name == b.fault_name) {
             "combined"
         } else {

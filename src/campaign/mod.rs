@@ -4,7 +4,8 @@
 //! Plan order (which fixes case indices, shards and file contents): for each dissimilarity
 //! draw (or once, without), for each flight condition, the baseline first, then every
 //! `[[fault]]` entry in file order (severities outer, blades inner), then every
-//! `[[combined]]` entry. Case `i` of `n` belongs to shard `i mod shard_count`.
+//! `[[combined]]` entry. Case `i` of `n` belongs to shard `i mod shard_count`. Any case can be
+//! built from its index alone ([`Campaign::case`]), so nothing needs the whole plan in memory.
 //!
 //! A case id is the FNV-1a 64 hash ([`crate::hash`]) of the canonical case: the rotor file's
 //! text, the condition, the model options, the seeded faults and the dissimilarity faults, as
@@ -288,66 +289,117 @@ impl Campaign {
 
     /// Every case of the campaign, in plan order.
     pub fn plan(&self) -> Vec<PlannedCase> {
-        let draws: Vec<Option<usize>> = match self.dissimilarity {
-            None => vec![None],
-            Some(d) => (0..d.draws).map(Some).collect(),
-        };
-        let baseline = FaultSet {
-            name: "baseline".into(),
-            faults: Vec::new(),
-        };
         let mut out = Vec::with_capacity(self.case_count());
-        for draw in draws {
-            let dissimilarity = draw.map_or_else(Vec::new, |d| self.draw_faults(d));
-            for cond in &self.conditions {
-                let base = json!({
-                    "rotor": self.rotor_hash,
-                    "condition": cond.canonical(),
-                    "model": self.model.canonical(),
-                    "dissimilarity": faults_text(&dissimilarity),
-                });
-                let condition_id = crate::hash::hex_of(&base.to_string());
-                for set in std::iter::once(&baseline).chain(&self.faults) {
-                    let mut doc = base.clone();
-                    doc["faults"] = json!(faults_text(&set.faults));
-                    out.push(PlannedCase {
-                        index: out.len(),
-                        id: crate::hash::hex_of(&doc.to_string()),
-                        condition_id: condition_id.clone(),
-                        fault_name: set.name.clone(),
-                        draw,
-                        condition: cond.clone(),
-                        faults: set.faults.clone(),
-                        dissimilarity: dissimilarity.clone(),
-                    });
-                }
+        self.for_each_case(|c| out.push(c));
+        out
+    }
+
+    /// Calls `f` with every case in plan order, without holding them all.
+    pub fn for_each_case(&self, mut f: impl FnMut(PlannedCase)) {
+        let per_draw = self.conditions.len() * (1 + self.faults.len());
+        let mut draw = None;
+        let mut dissimilarity = Vec::new();
+        for i in 0..self.case_count() {
+            let d = self.dissimilarity.map(|_| i / per_draw);
+            if d != draw || i == 0 {
+                draw = d;
+                dissimilarity = d.map_or_else(Vec::new, |d| self.draw_faults(d));
+            }
+            f(self.case_with(i, &dissimilarity));
+        }
+    }
+
+    /// Case `index` of the plan (random access: a shard builds only its own cases).
+    pub fn case(&self, index: usize) -> PlannedCase {
+        let per_draw = self.conditions.len() * (1 + self.faults.len());
+        let dissimilarity = self
+            .dissimilarity
+            .map_or_else(Vec::new, |_| self.draw_faults(index / per_draw));
+        self.case_with(index, &dissimilarity)
+    }
+
+    /// The fault entry's name of case `index` (without building the case).
+    pub fn fault_name_of(&self, index: usize) -> &str {
+        match index % (1 + self.faults.len()) {
+            0 => "baseline",
+            k => &self.faults[k - 1].name,
+        }
+    }
+
+    fn case_with(&self, index: usize, dissimilarity: &[(Fault, usize)]) -> PlannedCase {
+        let sets = 1 + self.faults.len();
+        let per_draw = self.conditions.len() * sets;
+        let draw = self.dissimilarity.map(|_| index / per_draw);
+        let cond = &self.conditions[(index % per_draw) / sets];
+        let faults = match index % sets {
+            0 => Vec::new(),
+            k => self.faults[k - 1].faults.clone(),
+        };
+        let base = json!({
+            "rotor": self.rotor_hash,
+            "condition": cond.canonical(),
+            "model": self.model.canonical(),
+            "dissimilarity": faults_text(dissimilarity),
+        });
+        let condition_id = crate::hash::hex_of(&base.to_string());
+        let mut doc = base;
+        doc["faults"] = json!(faults_text(&faults));
+        PlannedCase {
+            index,
+            id: crate::hash::hex_of(&doc.to_string()),
+            condition_id,
+            fault_name: self.fault_name_of(index).to_string(),
+            draw,
+            condition: cond.clone(),
+            faults,
+            dissimilarity: dissimilarity.to_vec(),
+        }
+    }
+
+    /// Cases per fault entry name, in file order (the baseline first).
+    pub fn cases_per_fault_name(&self) -> Vec<(String, usize)> {
+        let reps = self.dissimilarity.map_or(1, |d| d.draws) * self.conditions.len();
+        let mut v: Vec<(String, usize)> = vec![("baseline".into(), reps)];
+        for set in &self.faults {
+            match v.iter_mut().find(|(n, _)| *n == set.name) {
+                Some(e) => e.1 += reps,
+                None => v.push((set.name.clone(), reps)),
             }
         }
-        out
+        v
     }
 
     /// The campaign hash: name, every case id in plan order and the output layout. Two runs
     /// with the same hash write the same files; comments and formatting do not change it.
-    pub fn hash(&self, plan: &[PlannedCase]) -> String {
+    pub fn hash(&self) -> String {
         let mut h = Fnv64::new();
         h.field(&self.name)
             .field(&self.output.cases_per_file.to_string())
             .field(&self.output.histories.to_string());
-        for c in plan {
+        self.for_each_case(|c| {
             h.field(&c.id);
-        }
+        });
         h.hex()
     }
 }
 
-/// Two planned cases with the same id: the campaign lists one case twice.
-pub fn first_duplicate(plan: &[PlannedCase]) -> Option<(&PlannedCase, &PlannedCase)> {
-    let mut seen = std::collections::HashMap::with_capacity(plan.len());
-    for c in plan {
-        if let Some(&j) = seen.get(c.id.as_str()) {
-            return Some((&plan[j], c));
+/// The first case whose id an earlier case already has (the campaign lists one case twice),
+/// with the earlier one: (earlier, later). Holds only one 64-bit id per case.
+pub fn first_duplicate(campaign: &Campaign) -> Option<(PlannedCase, PlannedCase)> {
+    let mut seen: std::collections::HashMap<u64, usize> =
+        std::collections::HashMap::with_capacity(campaign.case_count());
+    let mut dup = None;
+    campaign.for_each_case(|c| {
+        if dup.is_some() {
+            return;
         }
-        seen.insert(c.id.as_str(), c.index);
-    }
-    None
+        let key = u64::from_str_radix(&c.id, 16).unwrap_or_default();
+        if let Some(&j) = seen.get(&key) {
+            dup = Some((j, c));
+        } else {
+            seen.insert(key, c.index);
+        }
+    });
+    let (j, later) = dup?;
+    Some((campaign.case(j), later))
 }

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use serde_json::json;
 
 use super::CliError;
-use crate::campaign::{self, Campaign, PlannedCase};
+use crate::campaign::{self, Campaign};
 use crate::dataset::Layout;
 use crate::dataset::finalize::{FinalizeError, finalize};
 use crate::runner::{self, Existing, Progress, RunError, Shard};
@@ -116,45 +116,32 @@ pub struct FinalizeArgs {
     pub dir: PathBuf,
 }
 
-fn load(path: &Path) -> Result<(Campaign, Vec<PlannedCase>), CliError> {
-    let c = campaign::load(path).map_err(CliError::config)?;
-    let plan = c.plan();
-    Ok((c, plan))
+fn load(path: &Path) -> Result<Campaign, CliError> {
+    campaign::load(path).map_err(CliError::config)
 }
 
 fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// Cases per fault entry, in plan order.
-fn by_fault(plan: &[PlannedCase]) -> Vec<(String, usize)> {
-    let mut v: Vec<(String, usize)> = Vec::new();
-    for c in plan {
-        match v.iter_mut().find(|(n, _)| *n == c.fault_name) {
-            Some(e) => e.1 += 1,
-            None => v.push((c.fault_name.clone(), 1)),
-        }
-    }
-    v
-}
-
 pub(super) fn plan(args: &PlanArgs) -> Result<String, CliError> {
-    let (c, plan) = load(&args.campaign)?;
+    let c = load(&args.campaign)?;
+    let total = c.case_count();
     let n = args.shard_count as usize;
     let jobs = args.jobs.map_or_else(default_jobs, |j| j as usize);
-    let hash = c.hash(&plan);
+    let hash = c.hash();
     let per_shard: Vec<(usize, usize, usize)> = (0..n)
         .map(|s| {
-            let ch = runner::chunks(&plan, Shard { index: s, count: n }, c.output.cases_per_file);
-            (s, ch.iter().map(|x| x.cases.len()).sum(), ch.len())
+            let ch = runner::chunks(&c, Shard { index: s, count: n });
+            (s, ch.iter().map(|x| x.len).sum(), ch.len())
         })
         .collect();
     // Calibration: evenly spaced cases, one thread each.
-    let k = (args.calibrate as usize).min(plan.len());
+    let k = (args.calibrate as usize).min(total);
     let mut secs = Vec::new();
     for i in 0..k {
-        let case = &plan[i * plan.len() / k];
-        let rows = runner::run_one(&c, case);
+        let case = c.case(i * total / k);
+        let rows = runner::run_one(&c, &case);
         secs.push(rows.case[0].wall_time_s);
     }
     let mean = (!secs.is_empty()).then(|| secs.iter().sum::<f64>() / secs.len() as f64);
@@ -169,11 +156,11 @@ pub(super) fn plan(args: &PlanArgs) -> Result<String, CliError> {
                 "file": c.source.display().to_string(),
                 "hash": hash,
                 "rotor": c.rotor_spec,
-                "cases": plan.len(),
+                "cases": total,
                 "conditions": c.conditions.len(),
                 "draws": draws,
                 "cases_per_file": c.output.cases_per_file,
-                "by_fault": by_fault(&plan).into_iter().map(|(n, k)| json!({"fault_name": n, "cases": k})).collect::<Vec<_>>(),
+                "by_fault": c.cases_per_fault_name().into_iter().map(|(n, k)| json!({"fault_name": n, "cases": k})).collect::<Vec<_>>(),
                 "shards": per_shard.iter().map(|(s, k, f)| json!({"shard": s, "cases": k, "files": f})).collect::<Vec<_>>(),
                 "calibration": {
                     "cases": secs.len(),
@@ -202,10 +189,10 @@ pub(super) fn plan(args: &PlanArgs) -> Result<String, CliError> {
                 c.conditions.len(),
                 1 + c.faults.len(),
                 c.faults.len(),
-                plan.len()
+                total
             );
             let _ = writeln!(s, "\nfault_name                       cases");
-            for (name, k) in by_fault(&plan) {
+            for (name, k) in c.cases_per_fault_name() {
                 let _ = writeln!(s, "{name:<30} {k:>7}");
             }
             let _ = writeln!(
@@ -388,7 +375,7 @@ impl Reporter {
 }
 
 pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
-    let (c, plan) = load(&args.campaign)?;
+    let c = load(&args.campaign)?;
     let shard = shard_from(args.shard_index, args.shard_count, &|k| {
         std::env::var(k).ok()
     })?;
@@ -399,15 +386,10 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
         _ => Existing::Refuse,
     };
     let layout = Layout::new(&args.out, &c.name);
-    let total = runner::chunks(&plan, shard, c.output.cases_per_file)
-        .iter()
-        .map(|x| x.cases.len())
-        .sum();
+    let total = runner::chunks(&c, shard).iter().map(|x| x.len).sum();
     let reporter = Reporter::new(args.progress, total);
     let t0 = Instant::now();
-    let result = runner::run_shard(&c, &plan, &layout, shard, jobs, existing, &|p| {
-        reporter.update(p)
-    });
+    let result = runner::run_shard(&c, &layout, shard, jobs, existing, &|p| reporter.update(p));
     reporter.finish();
     let s = result.map_err(|e| match e {
         RunError::Config(m) => CliError::config(anyhow::anyhow!(m)),
@@ -420,7 +402,7 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
         out,
         "campaign {} (hash {}), shard {}/{}: {} cases",
         c.name,
-        c.hash(&plan),
+        c.hash(),
         shard.index,
         shard.count,
         s.shard_cases
@@ -459,7 +441,7 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
             "query:   duckdb -c \"SELECT fault_kind, count(*) FROM '{}/cases/*.parquet' GROUP BY ALL\"",
             data.display()
         );
-        debug_assert_eq!(m.plan_cases, plan.len());
+        debug_assert_eq!(m.plan_cases, c.case_count());
     } else {
         let _ = writeln!(
             out,

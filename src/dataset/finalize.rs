@@ -44,32 +44,12 @@ pub struct Manifest {
     pub json: serde_json::Value,
 }
 
-/// Number of cases of shard `s` of `n` when the plan has `total` cases.
-fn shard_cases(total: usize, s: usize, n: usize) -> usize {
-    if s >= total {
-        0
-    } else {
-        (total - s).div_ceil(n)
-    }
-}
-
 /// Every chunk a complete run has, with its case count.
 fn expected_chunks(total: usize, n: usize, per_file: usize) -> Vec<(ChunkId, usize)> {
-    let mut out = Vec::new();
-    for s in 0..n {
-        let m = shard_cases(total, s, n);
-        for c in 0..m.div_ceil(per_file) {
-            out.push((
-                ChunkId {
-                    shard: s,
-                    shard_count: n,
-                    chunk: c,
-                },
-                per_file.min(m - c * per_file),
-            ));
-        }
-    }
-    out
+    (0..n)
+        .flat_map(|s| super::shard_chunks(total, s, n, per_file))
+        .map(|c| (c.id, c.len))
+        .collect()
 }
 
 fn strings(path: &Path, t: Table, column: &str) -> Result<Vec<String>, DatasetError> {
@@ -306,19 +286,4 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
         status_counts,
         json: manifest,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn shard_chunks_cover_the_plan_once() {
-        for (total, n, k) in [(10, 1, 4), (10, 4, 2), (3, 4, 64), (1000, 7, 13)] {
-            let ex = expected_chunks(total, n, k);
-            let sum: usize = ex.iter().map(|(_, m)| m).sum();
-            assert_eq!(sum, total, "{total} {n} {k}");
-            assert!(ex.iter().all(|(_, m)| (1..=k).contains(m)));
-        }
-    }
 }

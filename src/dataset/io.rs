@@ -165,6 +165,7 @@ pub struct FileFacts {
     pub path: PathBuf,
     pub rows: usize,
     pub bytes: u64,
+    /// The `rotorfault.*` footer keys, except the campaign text.
     pub metadata: std::collections::BTreeMap<String, String>,
 }
 
@@ -209,6 +210,9 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         .key_value_metadata()
         .map(|kvs| {
             kvs.iter()
+                // Only this project's keys, without the campaign text: a run directory holds
+                // thousands of files and finalize keeps the facts of all of them.
+                .filter(|kv| kv.key.starts_with("rotorfault.") && kv.key != keys::CAMPAIGN)
                 .filter_map(|kv| kv.value.clone().map(|v| (kv.key.clone(), v)))
                 .collect()
         })

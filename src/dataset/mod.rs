@@ -118,6 +118,49 @@ impl ChunkId {
     }
 }
 
+/// A chunk: its id and the cases it holds, as positions `first..first + len` within its shard
+/// (position `j` of shard `s` of `n` is case `s + j n` of the plan).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ChunkSpan {
+    pub id: ChunkId,
+    pub first: usize,
+    pub len: usize,
+}
+
+impl ChunkSpan {
+    /// Plan indices of the chunk's cases, in order.
+    pub fn indices(&self) -> impl Iterator<Item = usize> + use<> {
+        let (s, n, first) = (self.id.shard, self.id.shard_count, self.first);
+        (0..self.len).map(move |j| s + (first + j) * n)
+    }
+}
+
+/// Number of cases of shard `shard` of `count` when the plan has `total` cases.
+pub fn shard_size(total: usize, shard: usize, count: usize) -> usize {
+    if shard >= total {
+        0
+    } else {
+        (total - shard).div_ceil(count.max(1))
+    }
+}
+
+/// The chunks of shard `shard` of `count`, `per_file` cases each (the last one shorter).
+pub fn shard_chunks(total: usize, shard: usize, count: usize, per_file: usize) -> Vec<ChunkSpan> {
+    let m = shard_size(total, shard, count);
+    let k = per_file.max(1);
+    (0..m.div_ceil(k))
+        .map(|c| ChunkSpan {
+            id: ChunkId {
+                shard,
+                shard_count: count,
+                chunk: c,
+            },
+            first: c * k,
+            len: k.min(m - c * k),
+        })
+        .collect()
+}
+
 /// The code version stored in files: the crate version and, when the build saw a git checkout,
 /// the commit.
 pub fn code_version() -> (String, Option<&'static str>) {

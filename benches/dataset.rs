@@ -1,0 +1,70 @@
+//! Benchmarks of the campaign machinery around `run_case`: planning a 5,208-case campaign, and
+//! turning one chunk of 64 hover cases into its two Parquet files (rows, Arrow batches, Zstd
+//! encoding). The end-to-end runner figures (cases per second, parallel efficiency, memory) are
+//! measured with the binary; README "Performance".
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rotorfault::campaign;
+use rotorfault::dataset::io::{RunInfo, encode};
+use rotorfault::dataset::rows::{CaseRows, case_rows};
+use rotorfault::dataset::{ChunkId, Table, tables};
+use rotorfault::runner::run_one;
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("dataset");
+    g.sample_size(10);
+    let grid = campaign::load(Path::new("campaigns/training_grid.toml")).expect("shipped");
+    g.bench_function("plan_training_grid_5208_cases", |b| {
+        b.iter(|| black_box(&grid).plan())
+    });
+
+    let hover = campaign::parse_str(
+        Path::new("bench.toml"),
+        "rotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000]\n[[fault]]\nkind = \"moisture\"\nseverity = [2.74]\nblades = [1]\n",
+    )
+    .expect("valid");
+    let plan = hover.plan();
+    // One solved case repeated: the encoding cost does not depend on the values.
+    let rows: Vec<CaseRows> = (0..64)
+        .map(|i| {
+            let case = &plan[i % plan.len()];
+            let spec = case.spec(&hover);
+            let r = rotorfault::case::run_case(&spec);
+            case_rows(&hover, case, &r, 0.0)
+        })
+        .collect();
+    let _ = run_one(&hover, &plan[0]);
+    let run = RunInfo {
+        campaign_name: "bench".into(),
+        campaign_hash: "0".into(),
+        campaign_text: hover.text.clone(),
+        plan_cases: 64,
+        cases_per_file: 64,
+        tables: vec![Table::Harmonics, Table::Cases],
+    };
+    let id = ChunkId {
+        shard: 0,
+        shard_count: 1,
+        chunk: 0,
+    };
+    g.bench_function("encode_chunk_64_cases", |b| {
+        b.iter(|| {
+            let cases: Vec<_> = rows.iter().flat_map(|r| r.case.iter().cloned()).collect();
+            let harm: Vec<_> = rows
+                .iter()
+                .flat_map(|r| r.harmonics.iter().cloned())
+                .collect();
+            let a = encode(Table::Cases, tables::CASES, &cases, &run, id, 64).expect("encodes");
+            let h =
+                encode(Table::Harmonics, tables::HARMONICS, &harm, &run, id, 64).expect("encodes");
+            black_box((a.len(), h.len()))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
