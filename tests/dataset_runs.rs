@@ -23,6 +23,20 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// `rotorfault run CAMPAIGN --out OUT --progress none EXTRA...`.
+fn run_campaign(campaign: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, String, String) {
+    let mut args = vec![
+        "run",
+        campaign.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "none",
+    ];
+    args.extend_from_slice(extra);
+    rf(&args)
+}
+
 fn rf(args: &[&str]) -> (Option<i32>, String, String) {
     let out = run(args);
     (
@@ -143,14 +157,7 @@ fn written_files_have_the_documented_schema_and_metadata() {
         "name = \"h\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000]\n[[fault]]\nkind = \"moisture\"\nseverity = [2.74]\nblades = [1]\n[output]\nhistories = true\n",
     );
     let out = dir.path().join("out");
-    let (code, _, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&c, &out, &[]);
     assert_eq!(code, Some(0), "{err}");
     let data = out.join("h/data");
     for t in Table::ALL {
@@ -232,14 +239,7 @@ fn partly_failing_campaign_exits_1_with_a_valid_dataset() {
         "name = \"p\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000, 60000]\n[[fault]]\nkind = \"pitch_link\"\nunit = \"deg\"\nseverity = [-1]\nblades = [1]\n",
     );
     let out = dir.path().join("out");
-    let (code, stdout, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--progress",
-        "none",
-    ]);
+    let (code, stdout, err) = run_campaign(&c, &out, &[]);
     assert_eq!(code, Some(1), "{err}");
     assert!(
         stdout.contains("2 converged, 0 not converged, 2 failed"),
@@ -265,26 +265,11 @@ fn partly_failing_campaign_exits_1_with_a_valid_dataset() {
         "the dataset is still complete"
     );
     // A second run refuses to overwrite without --resume or --force (exit 2) ...
-    let (code, _, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&c, &out, &[]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--resume") && err.contains("--force"), "{err}");
     // ... and --resume of a complete run reruns nothing.
-    let (code, stdout, _) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-        "--progress",
-        "none",
-    ]);
+    let (code, stdout, _) = run_campaign(&c, &out, &["--resume"]);
     assert_eq!(code, Some(0), "{stdout}");
     assert!(stdout.contains("ran 0 (4 kept"), "{stdout}");
     // A changed campaign cannot be resumed into the same directory.
@@ -295,15 +280,7 @@ fn partly_failing_campaign_exits_1_with_a_valid_dataset() {
             .replace("[-1]", "[-0.5]"),
     )
     .unwrap();
-    let (code, _, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&c, &out, &["--resume"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("different campaign hash"), "{err}");
 }
@@ -381,14 +358,7 @@ fn kill_9_then_resume_loses_and_repeats_nothing() {
     assert!(resumed.keys().all(|(_, k)| *k == 0), "no case twice");
     // Value for value equal to a run that was never interrupted.
     let clean = dir.path().join("clean");
-    let (code, _, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        clean.to_str().unwrap(),
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&c, &clean, &[]);
     assert_eq!(code, Some(0), "{err}");
     assert_eq!(
         resumed,
@@ -447,14 +417,7 @@ fn four_shards_in_separate_processes_equal_the_unsharded_run() {
     assert!(sharded.join("s/_SUCCESS").exists());
 
     let whole = dir.path().join("whole");
-    let (code, _, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        whole.to_str().unwrap(),
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&c, &whole, &[]);
     assert_eq!(code, Some(0), "{err}");
     for t in [Table::Cases, Table::Harmonics] {
         let a = rows(&sharded.join("s/data"), t, &["wall_time_s"]);
@@ -473,18 +436,7 @@ fn finalize_reports_a_missing_shard() {
         "name = \"m\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000]\n[[fault]]\nkind = \"moisture\"\nseverity = [1, 2, 3]\n",
     );
     let out = dir.path().join("out");
-    let (code, _, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--shard-index",
-        "1",
-        "--shard-count",
-        "3",
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&c, &out, &["--shard-index", "1", "--shard-count", "3"]);
     assert_eq!(code, Some(0), "{err}");
     let (code, _, err) = rf(&["finalize", out.join("m").to_str().unwrap()]);
     assert_eq!(code, Some(1), "{err}");

@@ -579,109 +579,28 @@ pub fn batch<R>(
     schema: SchemaRef,
     rows: &[R],
 ) -> Result<RecordBatch, arrow::error::ArrowError> {
-    let mut arrays: Vec<ArrayRef> = Vec::with_capacity(cols.len());
-    for c in cols {
-        let a: ArrayRef = match c.kind {
-            Kind::Utf8 => {
-                let mut b = StringBuilder::with_capacity(rows.len(), rows.len() * 16);
-                for r in rows {
-                    match (c.get)(r) {
-                        Cell::Str(v) => b.append_option(v),
-                        _ => unreachable!("column {} is Utf8", c.name),
-                    }
+    // One arm per kind: a builder filled from the accessor, which must return that kind.
+    macro_rules! build {
+        ($builder:expr, $cell:ident, $c:expr) => {{
+            let mut b = $builder;
+            for r in rows {
+                match ($c.get)(r) {
+                    Cell::$cell(v) => b.append_option(v),
+                    _ => unreachable!("column {} is not {}", $c.name, stringify!($cell)),
                 }
-                Arc::new(b.finish())
             }
-            Kind::Float64 => {
-                let mut b = Float64Builder::with_capacity(rows.len());
-                for r in rows {
-                    match (c.get)(r) {
-                        Cell::F64(v) => b.append_option(v),
-                        _ => unreachable!("column {} is Float64", c.name),
-                    }
-                }
-                Arc::new(b.finish())
-            }
-            Kind::UInt32 => {
-                let mut b = UInt32Builder::with_capacity(rows.len());
-                for r in rows {
-                    match (c.get)(r) {
-                        Cell::U32(v) => b.append_option(v),
-                        _ => unreachable!("column {} is UInt32", c.name),
-                    }
-                }
-                Arc::new(b.finish())
-            }
-            Kind::UInt64 => {
-                let mut b = UInt64Builder::with_capacity(rows.len());
-                for r in rows {
-                    match (c.get)(r) {
-                        Cell::U64(v) => b.append_option(v),
-                        _ => unreachable!("column {} is UInt64", c.name),
-                    }
-                }
-                Arc::new(b.finish())
-            }
-        };
-        arrays.push(a);
+            Arc::new(b.finish()) as ArrayRef
+        }};
     }
+    let n = rows.len();
+    let arrays: Vec<ArrayRef> = cols
+        .iter()
+        .map(|c| match c.kind {
+            Kind::Utf8 => build!(StringBuilder::with_capacity(n, n * 16), Str, c),
+            Kind::Float64 => build!(Float64Builder::with_capacity(n), F64, c),
+            Kind::UInt32 => build!(UInt32Builder::with_capacity(n), U32, c),
+            Kind::UInt64 => build!(UInt64Builder::with_capacity(n), U64, c),
+        })
+        .collect();
     RecordBatch::try_new(schema, arrays)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_cell_matches_its_column_kind() {
-        // A unit test of the static tables: each accessor returns the cell kind its column
-        // declares (a mismatch would panic in `batch`).
-        let row = CaseRow {
-            case_id: "0".into(),
-            case_index: 0,
-            campaign: "c".into(),
-            condition_id: "1".into(),
-            fault_name: "baseline".into(),
-            fault_kind: "none".into(),
-            fault_blade: None,
-            fault_blades: String::new(),
-            severity: None,
-            severity_unit: None,
-            fault_count: 0,
-            faults: String::new(),
-            draw: None,
-            dissimilarity: String::new(),
-            rotor: "sh60".into(),
-            speed_kt: Some(0.0),
-            mu_input: None,
-            weight_lb: None,
-            ct_over_sigma_target: None,
-            altitude_ft: None,
-            density_kg_m3: 1.225,
-            trim_mode: "propulsive".into(),
-            shaft_deg: None,
-            aero: "quasi-steady".into(),
-            inflow: "uniform".into(),
-            modes: 8,
-            status: super::super::rows::Status::Failed,
-            message: Some("m".into()),
-            theta0_deg: None,
-            theta1c_deg: None,
-            theta1s_deg: None,
-            alpha_s_deg: None,
-            phi_s_deg: None,
-            mu: None,
-            lambda: None,
-            ct_over_sigma: None,
-            thrust_lb: None,
-            trim_iterations: None,
-            trim_residual: None,
-            response_iterations: None,
-            response_residual: None,
-            wall_time_s: 0.1,
-        };
-        let b = batch(CASES, schema(Table::Cases), &[row]).unwrap();
-        assert_eq!(b.num_rows(), 1);
-        assert_eq!(b.num_columns(), CASES.len());
-    }
 }
