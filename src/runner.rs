@@ -226,11 +226,15 @@ pub fn run_shard(
     // The directories first: an output directory that cannot be made is a configuration
     // error (exit 2), found before any case runs. Then decide what exists.
     prepare_dirs(layout, &tables)?;
+    // This shard's files; an unsharded run owns every data file of the directory (including
+    // those of an earlier sharded layout, which --force must clear too).
     let mine = |t: Table| -> Result<Vec<std::path::PathBuf>, RunError> {
         Ok(io::list(&layout.table_dir(t))?
             .parts
             .into_iter()
-            .filter(|(id, _)| id.shard == shard.index && id.shard_count == shard.count)
+            .filter(|(id, _)| {
+                shard.count == 1 || (id.shard == shard.index && id.shard_count == shard.count)
+            })
             .map(|(_, p)| p)
             .collect())
     };

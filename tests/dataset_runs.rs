@@ -443,4 +443,16 @@ fn finalize_reports_a_missing_shard() {
     assert!(err.contains("shards with missing files: 0, 2"), "{err}");
     let (code, _, err) = rf(&["finalize", dir.path().to_str().unwrap()]);
     assert_eq!(code, Some(2), "{err}");
+    // An unsharded run refuses the directory, then --force clears the sharded files too.
+    let (code, _, err) = run_campaign(&c, &out, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    let (code, stdout, err) = run_campaign(&c, &out, &["--force"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("manifest:"), "{stdout}");
+    let l = io::list(&out.join("m/data/cases")).unwrap();
+    assert!(
+        l.parts.iter().all(|(id, _)| id.shard_count == 1),
+        "{:?}",
+        l.parts
+    );
 }
