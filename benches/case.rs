@@ -12,6 +12,7 @@ use rotorfault::units::N_PER_LBF;
 
 fn spec(mu: f64, kind: AeroKind) -> CaseSpec {
     CaseSpec {
+        fuselage: None,
         rotor: presets::load("sh60").expect("preset").expect("valid"),
         condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: vec![("moisture:2.74%".parse().expect("fault"), 1)],
@@ -29,6 +30,19 @@ fn bench(c: &mut Criterion) {
     let fwd = spec(0.3, AeroKind::QuasiSteady);
     g.bench_function("mu03_one_faulty_blade_quasi_steady", |b| {
         b.iter(|| run_case(black_box(&fwd)).expect("converges"))
+    });
+    // Station vibration (sh60 airframe, harmonics 1..8) and track on top of the same case:
+    // issue target at most 5 % more.
+    let fwd_st = CaseSpec {
+        fuselage: Some(std::sync::Arc::new(
+            rotorfault::fuselage::presets::load("sh60")
+                .expect("preset")
+                .expect("valid"),
+        )),
+        ..spec(0.3, AeroKind::QuasiSteady)
+    };
+    g.bench_function("mu03_one_faulty_blade_quasi_steady_with_stations", |b| {
+        b.iter(|| run_case(black_box(&fwd_st)).expect("converges"))
     });
     let fwd_u = spec(0.3, AeroKind::Unsteady);
     g.bench_function("mu03_one_faulty_blade_unsteady", |b| {

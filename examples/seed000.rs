@@ -13,6 +13,7 @@ use rotorfault::units::{M_PER_IN, N_PER_LBF, wrap_deg};
 
 fn run(mu: f64, fault: Option<&str>, opts: ModelOptions) -> CaseResult {
     let spec = CaseSpec {
+        fuselage: None,
         rotor: presets::load("sh60").expect("preset").expect("valid"),
         condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: fault

@@ -10,6 +10,7 @@ use crate::dynamics::DynamicsError;
 use crate::dynamics::model::{ModalBlade, Operating};
 use crate::dynamics::periodic::{self, MeanJacobian, PeriodicOptions, PeriodicSolution};
 use crate::fault::{Fault, FaultError};
+use crate::fuselage::{Fuselage, StationResponse};
 use crate::harmonics::{Harmonic, analyze};
 use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
 use crate::rotor::{RootKind, Rotor};
@@ -67,6 +68,8 @@ pub struct ModelOptions {
     /// Trim tolerance on the scaled residual (forces / W, moments / (W R), flapping in rad).
     pub trim_tol: f64,
     pub trim_max_iterations: usize,
+    /// Azimuth of the blade tracker in the fixed frame, deg (180: the nose).
+    pub tracker_azimuth_deg: f64,
 }
 
 impl ModelOptions {
@@ -96,6 +99,7 @@ impl Default for ModelOptions {
             tip_harmonics: 5,
             trim_tol: 1e-7,
             trim_max_iterations: 30,
+            tracker_azimuth_deg: 180.0,
         }
     }
 }
@@ -108,6 +112,9 @@ pub struct CaseSpec {
     /// Faults with 1-based blade numbers.
     pub faults: Vec<(Fault, usize)>,
     pub options: ModelOptions,
+    /// The airframe whose stations' vibration is computed from the hub loads (none: no
+    /// station output).
+    pub fuselage: Option<std::sync::Arc<Fuselage>>,
 }
 
 /// Why a case failed.
@@ -172,7 +179,24 @@ pub struct CaseResult {
     pub hub: [Vec<Harmonic>; 6],
     pub hub_history: HubHistory,
     pub blades: Vec<BladeResult>,
+    /// Vibration at the fuselage's stations and combinations, harmonics 1..=2 Nb (empty
+    /// without a fuselage).
+    pub stations: Vec<StationResponse>,
+    /// Tip track at the tracker azimuth: per blade, flap and lag deviations from the blade
+    /// mean, m (seed 001 Eq. (7)).
+    pub track: Vec<TrackDeviation>,
     pub convergence: Convergence,
+}
+
+/// One blade's track deviation.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct TrackDeviation {
+    /// 1-based.
+    pub blade: usize,
+    /// Flap (up) deviation from the mean, m.
+    pub flap_m: f64,
+    /// Lead-lag (lead) deviation from the mean, m.
+    pub lag_m: f64,
 }
 
 /// Names of the hub components, in order.
@@ -591,6 +615,28 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         ct_over_sigma: fz / norm_force / sigma,
         thrust_n: fz,
     };
+    let psi_t = opts.tracker_azimuth_deg.to_radians();
+    let flaps: Vec<&[f64]> = e
+        .histories
+        .iter()
+        .map(|h| h.tip_flap_m.as_slice())
+        .collect();
+    let lags: Vec<&[f64]> = e.histories.iter().map(|h| h.tip_lag_m.as_slice()).collect();
+    let track = crate::track::deviations(&flaps, psi_t)
+        .into_iter()
+        .zip(crate::track::deviations(&lags, psi_t))
+        .enumerate()
+        .map(|(k, (flap_m, lag_m))| TrackDeviation {
+            blade: k + 1,
+            flap_m,
+            lag_m,
+        })
+        .collect();
+    // Station vibration from the hub harmonics 1..=2 Nb.
+    let stations = match &spec.fuselage {
+        Some(f) => f.response(&e.hub.harmonics(2 * nb), omega, 2 * nb),
+        None => Vec::new(),
+    };
     let blades = e
         .histories
         .iter()
@@ -607,6 +653,8 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         hub: e.hub.harmonics(opts.hub_harmonics),
         hub_history: e.hub,
         blades,
+        stations,
+        track,
         convergence: Convergence {
             trim_iterations: outcome.iterations,
             trim_residual: outcome.norm,

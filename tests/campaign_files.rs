@@ -47,6 +47,7 @@ const KNOWN: &[&str] = &[
     "minimum",
     "maximum",
     "exclusiveMinimum",
+    "exclusiveMaximum",
     "minItems",
     "pattern",
     "oneOf",
@@ -105,6 +106,11 @@ fn validate(root: &Value, schema: &Value, v: &Value, at: &str, errors: &mut Vec<
             && x <= m
         {
             errors.push(format!("{at}: {x} <= {m}"));
+        }
+        if let Some(m) = s.get("exclusiveMaximum").and_then(Value::as_f64)
+            && x >= m
+        {
+            errors.push(format!("{at}: {x} >= {m}"));
         }
     }
     if let (Some(p), Some(text)) = (s.get("pattern").and_then(Value::as_str), v.as_str()) {

@@ -215,9 +215,14 @@ fn written_files_have_the_documented_schema_and_metadata() {
         assert!(facts.get(keys::CONVENTIONS).unwrap().contains("atan2"));
         assert_eq!(facts.get(keys::SHARD), Some("0"));
     }
-    // Hover: 2 cases; harmonics 6 hub x 11 + 4 blades x (3 tip + 1 pitch link) x 6 per case.
+    // Hover: 2 cases; per case 6 hub x 11 harmonics, 4 blades x (3 tip + 1 pitch link) x 6,
+    // 4 stations and combinations of the sh60 airframe x 8 harmonics x (velocity,
+    // acceleration), 4 blades x 2 track components.
     assert_eq!(rows(&data, Table::Cases, &[]).len(), 2);
-    assert_eq!(rows(&data, Table::Harmonics, &[]).len(), 2 * (66 + 96));
+    assert_eq!(
+        rows(&data, Table::Harmonics, &[]).len(),
+        2 * (66 + 96 + 64 + 8)
+    );
     // Only .parquet files in data/, manifest and _SUCCESS beside it.
     assert!(out.join("h/_SUCCESS").exists());
     let m: serde_json::Value =

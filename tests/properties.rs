@@ -157,6 +157,7 @@ mod blade_index {
 
     fn case(mu: f64, fault: &str, blade: usize) -> CaseResult {
         run_case(&CaseSpec {
+            fuselage: None,
             rotor: presets::load("sh60").unwrap().unwrap(),
             condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
             faults: vec![(fault.parse().unwrap(), blade)],

@@ -187,6 +187,7 @@ fn worked_wind_tunnel_trims_are_reproduced() {
     let rotor = rigid_rotor(-8.0);
     for (mu, tilt, th0, th1c, th1s, b0) in rows {
         let spec = CaseSpec {
+            fuselage: None,
             rotor: rotor.clone(),
             condition: Condition {
                 speed: Speed::AdvanceRatio(mu),

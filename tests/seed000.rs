@@ -21,6 +21,7 @@ pub fn seed000_faults() -> Vec<String> {
 
 fn case(mu: f64, fault: Option<&str>) -> CaseResult {
     let spec = CaseSpec {
+        fuselage: None,
         rotor: presets::load("sh60").unwrap().unwrap(),
         condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: fault
@@ -120,6 +121,7 @@ fn unsteady_forward_flight_lag_damper_case_trims() {
     // Regression: a quasi-steady pre-trim borrowed its Jacobian into this case and left it at
     // a residual floor of 5e-5 for 30 iterations (found regenerating docs/validation.md).
     let spec = CaseSpec {
+        fuselage: None,
         rotor: presets::load("sh60").unwrap().unwrap(),
         condition: Condition::propulsive(Speed::AdvanceRatio(0.3), 16_000.0 * N_PER_LBF),
         faults: vec![("lag_damper:100%".parse().unwrap(), 1)],

@@ -29,6 +29,7 @@ pub mod raw {
         pub description: Option<String>,
         pub seed: Option<u64>,
         pub rotor: String,
+        pub fuselage: Option<String>,
         pub conditions: Conditions,
         #[serde(default)]
         pub model: Model,
@@ -94,6 +95,7 @@ pub mod raw {
         pub azimuths: Option<usize>,
         pub hub_harmonics: Option<usize>,
         pub tip_harmonics: Option<usize>,
+        pub tracker_azimuth_deg: Option<f64>,
     }
 
     #[derive(Debug, Deserialize)]
@@ -212,6 +214,42 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
     };
     let nb = rotor.num_blades();
 
+    // Fuselage: a shipped model, a file relative to the campaign, "none", or the rotor
+    // preset's own (sh60) when not given.
+    let fuselage_spec = match &raw.fuselage {
+        Some(f) => Some(f.clone()),
+        None => crate::fuselage::presets::default_for_rotor(&raw.rotor).map(String::from),
+    }
+    .filter(|f| f != "none");
+    let (fuselage, fuselage_hash) = match &fuselage_spec {
+        None => (None, String::new()),
+        Some(f) => {
+            let fp = root.key("fuselage");
+            let (text, path) = match crate::fuselage::presets::text(f) {
+                Some(t) => (t.to_string(), None),
+                None => {
+                    let p = resolve(&src.file, f);
+                    let t = std::fs::read_to_string(&p).map_err(|e| {
+                        src.error(
+                            &fp,
+                            format!(
+                                "{f:?} is neither a shipped fuselage ({}), \"none\", nor a readable fuselage file: {e}",
+                                crate::fuselage::presets::NAMES.join(", ")
+                            ),
+                        )
+                    })?;
+                    (t, Some(p))
+                }
+            };
+            let model = match &path {
+                None => crate::fuselage::presets::load_spec(f),
+                Some(p) => crate::fuselage::file::parse_str(p, &text),
+            }
+            .map_err(|e| src.error(&fp, e.to_string()))?;
+            (Some(std::sync::Arc::new(model)), crate::hash::hex_of(&text))
+        }
+    };
+
     let conditions = conditions(&src, &c, &raw.conditions)?;
     let model = model(&src, &c, &raw.model)?;
 
@@ -302,6 +340,9 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
         rotor_spec: raw.rotor.clone(),
         rotor_hash: crate::hash::hex_of(&rotor_text),
         rotor,
+        fuselage_spec: fuselage_spec.unwrap_or_else(|| "none".into()),
+        fuselage,
+        fuselage_hash,
         conditions,
         model,
         faults,
@@ -623,6 +664,16 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
         20,
         defaults.tip_harmonics,
     )?;
+    let tracker_azimuth_deg = match raw.tracker_azimuth_deg {
+        None => defaults.tracker_azimuth_deg,
+        Some(v) if v.is_finite() && (0.0..360.0).contains(&v) => v,
+        Some(v) => {
+            return Err(src.error(
+                &p.key("tracker_azimuth_deg"),
+                format!("must lie in [0, 360), got {v}"),
+            ));
+        }
+    };
     if 2 * hub_harmonics.max(tip_harmonics) >= azimuths {
         return Err(src.error(
             &p.key("azimuths"),
@@ -639,6 +690,7 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
         azimuths,
         hub_harmonics,
         tip_harmonics,
+        tracker_azimuth_deg,
     })
 }
 

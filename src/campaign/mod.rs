@@ -8,7 +8,7 @@
 //! built from its index alone ([`Campaign::case`]), so nothing needs the whole plan in memory.
 //!
 //! A case id is the FNV-1a 64 hash ([`crate::hash`]) of the canonical case: the rotor file's
-//! text, the condition, the model options, the seeded faults and the dissimilarity faults, as
+//! text, the fuselage file's text, the condition, the model options, the seeded faults and the dissimilarity faults, as
 //! one JSON document. The same case in another campaign, shard or run has the same id. The
 //! condition id hashes the same document without the seeded faults, so a faulted case and its
 //! baseline share it.
@@ -108,6 +108,8 @@ pub struct ModelChoice {
     pub azimuths: usize,
     pub hub_harmonics: usize,
     pub tip_harmonics: usize,
+    /// Fixed-frame azimuth of the blade tracker, deg.
+    pub tracker_azimuth_deg: f64,
 }
 
 impl ModelChoice {
@@ -131,6 +133,7 @@ impl ModelChoice {
         o.periodic.n_azimuth = self.azimuths;
         o.hub_harmonics = self.hub_harmonics;
         o.tip_harmonics = self.tip_harmonics;
+        o.tracker_azimuth_deg = self.tracker_azimuth_deg;
         o
     }
     fn canonical(&self) -> serde_json::Value {
@@ -141,6 +144,7 @@ impl ModelChoice {
             "azimuths": self.azimuths,
             "hub_harmonics": self.hub_harmonics,
             "tip_harmonics": self.tip_harmonics,
+            "tracker_azimuth_deg": self.tracker_azimuth_deg,
         })
     }
 }
@@ -189,6 +193,11 @@ pub struct Campaign {
     /// Hash of the rotor file's text.
     pub rotor_hash: String,
     pub rotor: Rotor,
+    /// The `fuselage` entry ("none" without one).
+    pub fuselage_spec: String,
+    pub fuselage: Option<std::sync::Arc<crate::fuselage::Fuselage>>,
+    /// Hash of the fuselage file's text (empty without one).
+    pub fuselage_hash: String,
     pub conditions: Vec<ConditionPoint>,
     pub model: ModelChoice,
     pub faults: Vec<FaultSet>,
@@ -227,6 +236,7 @@ impl PlannedCase {
             condition: self.condition.condition(),
             faults,
             options: campaign.model.options(),
+            fuselage: campaign.fuselage.clone(),
         }
     }
     /// The shard (0-based) of this case among `count`.
@@ -337,6 +347,7 @@ impl Campaign {
         };
         let base = json!({
             "rotor": self.rotor_hash,
+            "fuselage": self.fuselage_hash,
             "condition": cond.canonical(),
             "model": self.model.canonical(),
             "dissimilarity": faults_text(dissimilarity),

@@ -12,7 +12,7 @@ use crate::classify::{Class, Measure};
 use crate::harmonics::Harmonic;
 use crate::rotor::presets;
 use crate::trim::TrimMode;
-use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3, wrap_deg};
+use crate::units::{G_M_PER_S2, M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3, wrap_deg};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -86,6 +86,13 @@ pub struct CaseArgs {
     /// Rotating modes per blade.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=20))]
     pub modes: u32,
+    /// Airframe for seat vibration: sh60 (representative), a fuselage file, or none (default:
+    /// sh60 with the sh60 rotor, none otherwise).
+    #[arg(long, value_name = "sh60|FILE|none")]
+    pub fuselage: Option<String>,
+    /// Fixed-frame azimuth of the blade tracker, deg (180: the nose).
+    #[arg(long, default_value_t = 180.0, allow_negative_numbers = true)]
+    pub tracker_azimuth_deg: f64,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -137,6 +144,46 @@ fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
     v
 }
 
+/// Station entries: velocity (in/s) and acceleration (g) per station and harmonic.
+fn stations_json(r: &CaseResult) -> Vec<Value> {
+    let mut out = Vec::new();
+    for st in &r.stations {
+        for (hs, unit, k) in [
+            (&st.velocity_m_s, "in/s", 1.0 / M_PER_IN),
+            (&st.acceleration_m_s2, "g", 1.0 / G_M_PER_S2),
+        ] {
+            for h in hs {
+                let mut e = entry(h, k, unit);
+                e["station"] = json!(st.name);
+                out.push(e);
+            }
+        }
+    }
+    out
+}
+
+/// Track entries: flap and lag deviations from the blade mean at the tracker, in.
+fn track_json(
+    track: &[crate::case::TrackDeviation],
+    base: Option<&[crate::case::TrackDeviation]>,
+) -> Vec<Value> {
+    let mut out = Vec::new();
+    for (i, t) in track.iter().enumerate() {
+        for (component, v, b) in [
+            ("flap", t.flap_m, base.map(|b| b[i].flap_m)),
+            ("lag", t.lag_m, base.map(|b| b[i].lag_m)),
+        ] {
+            out.push(json!({
+                "blade": t.blade,
+                "component": component,
+                "value": (v - b.unwrap_or(0.0)) / M_PER_IN,
+                "unit": "in",
+            }));
+        }
+    }
+    out
+}
+
 fn result_json(r: &CaseResult) -> Value {
     let mut hub = Vec::new();
     for (c, hs) in r.hub.iter().enumerate() {
@@ -161,6 +208,8 @@ fn result_json(r: &CaseResult) -> Value {
         "trim": trim_json(r),
         "hub": hub,
         "tip": tip,
+        "stations": stations_json(r),
+        "track": track_json(&r.track, None),
         "status": "converged",
         "iterations": r.convergence.trim_iterations,
         "response_iterations": r.convergence.response_iterations,
@@ -235,6 +284,24 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         InflowArg::Linear => InflowKind::Linear,
     };
     options.modes = args.modes as usize;
+    if !(args.tracker_azimuth_deg.is_finite() && (0.0..360.0).contains(&args.tracker_azimuth_deg)) {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--tracker-azimuth-deg {}: must lie in [0, 360)",
+            args.tracker_azimuth_deg
+        )));
+    }
+    options.tracker_azimuth_deg = args.tracker_azimuth_deg;
+    let fuselage = match args
+        .fuselage
+        .clone()
+        .or_else(|| crate::fuselage::presets::default_for_rotor(&args.rotor).map(String::from))
+    {
+        None => None,
+        Some(f) if f == "none" => None,
+        Some(f) => Some(std::sync::Arc::new(
+            crate::fuselage::presets::load_spec(&f).map_err(CliError::config)?,
+        )),
+    };
     let condition = Condition {
         speed,
         weight_n: args.weight_lb.map(|w| w * N_PER_LBF),
@@ -253,6 +320,7 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         condition: condition.clone(),
         faults: vec![],
         options,
+        fuselage,
     };
     let damaged_spec = CaseSpec {
         faults: faults.clone(),
@@ -282,6 +350,26 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
             dtip.push(e);
         }
     }
+    // Station changes: vector differences, classified like the other vibration measures only
+    // where Table 4 has a class (it has none for seat vibration): the class is omitted.
+    let mut dstations = Vec::new();
+    for (sd, sb) in dam.stations.iter().zip(&base.stations) {
+        for (hd, hb, unit, k) in [
+            (&sd.velocity_m_s, &sb.velocity_m_s, "in/s", 1.0 / M_PER_IN),
+            (
+                &sd.acceleration_m_s2,
+                &sb.acceleration_m_s2,
+                "g",
+                1.0 / G_M_PER_S2,
+            ),
+        ] {
+            for (d, b) in hd.iter().zip(hb) {
+                let mut e = entry(&d.minus(b), k, unit);
+                e["station"] = json!(sd.name);
+                dstations.push(e);
+            }
+        }
+    }
     let faults_text: Vec<String> = faults
         .iter()
         .map(|(f, k)| format!("{f} on blade {k}"))
@@ -292,7 +380,12 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         "trim": trim_json(&dam),
         "baseline": result_json(&base),
         "damaged": result_json(&dam),
-        "delta": { "hub": dhub, "tip": dtip },
+        "delta": {
+            "hub": dhub,
+            "tip": dtip,
+            "stations": dstations,
+            "track": track_json(&dam.track, Some(&base.track)),
+        },
         "status": "converged",
         "iterations": dam.convergence.trim_iterations,
         "residual": dam.convergence.trim_residual,
@@ -323,6 +416,13 @@ fn delta_row(s: &mut String, lead: &str, e: &Value, digits: usize) {
         f(&e["phase_change_deg"]),
         e["phase_class"].as_str().unwrap_or("")
     );
+}
+
+/// Number of blades, from the track entries (two per blade).
+fn track_len(v: &Value) -> u64 {
+    v["damaged"]["track"]
+        .as_array()
+        .map_or(0, |a| a.len() as u64 / 2)
 }
 
 fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
@@ -385,6 +485,64 @@ fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
     );
     for e in v["delta"]["hub"].as_array().into_iter().flatten() {
         delta_row(&mut s, " ", e, 1);
+    }
+    let stations = v["delta"]["stations"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    if !stations.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nstation vibration change (damaged - baseline), velocity at 1/rev and Nb/rev (every harmonic 1..2Nb, and g, in --format json); damaged level beside it"
+        );
+        let _ = writeln!(
+            s,
+            " station              n   change in/s  phase_deg   damaged in/s  phase_deg"
+        );
+        let damaged = v["damaged"]["stations"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
+        let nb = track_len(v);
+        for e in stations
+            .iter()
+            .filter(|e| e["unit"] == "in/s" && (e["harmonic"] == 1 || e["harmonic"] == nb))
+        {
+            let d = damaged.iter().find(|x| {
+                x["station"] == e["station"]
+                    && x["harmonic"] == e["harmonic"]
+                    && x["unit"] == "in/s"
+            });
+            let _ = writeln!(
+                s,
+                " {:<20} {:>2} {:>13.4} {:>10.1} {:>14.4} {:>10.1}",
+                e["station"].as_str().unwrap_or(""),
+                e["harmonic"],
+                f(&e["magnitude"]),
+                f(&e["phase_deg"]),
+                d.map_or(f64::NAN, |x| f(&x["magnitude"])),
+                d.map_or(f64::NAN, |x| f(&x["phase_deg"]))
+            );
+        }
+    }
+    let track = v["damaged"]["track"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    if !track.is_empty() {
+        let _ = writeln!(
+            s,
+            "\ntrack of the damaged rotor at the tracker: deviation from the blade mean, in (flap up, lag lead)"
+        );
+        for e in &track {
+            let _ = writeln!(
+                s,
+                " blade {} {:<5} {:>9.3}",
+                e["blade"],
+                e["component"].as_str().unwrap_or(""),
+                f(&e["value"])
+            );
+        }
     }
     let _ = writeln!(
         s,

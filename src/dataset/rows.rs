@@ -4,7 +4,7 @@ use crate::campaign::{Campaign, PlannedCase, faults_text};
 use crate::case::{CaseError, CaseResult, HUB_COMPONENTS};
 use crate::dynamics::DynamicsError;
 use crate::harmonics::Harmonic;
-use crate::units::{M_PER_IN, N_PER_LBF};
+use crate::units::{G_M_PER_S2, M_PER_IN, N_PER_LBF};
 
 /// Status of a case in the `cases` table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -52,6 +52,8 @@ pub struct CaseRow {
     pub draw: Option<u32>,
     pub dissimilarity: String,
     pub rotor: String,
+    pub fuselage: String,
+    pub tracker_azimuth_deg: f64,
     pub speed_kt: Option<f64>,
     pub mu_input: Option<f64>,
     pub weight_lb: Option<f64>,
@@ -86,7 +88,8 @@ pub struct CaseRow {
 pub struct HarmonicRow {
     pub case_id: String,
     pub source: &'static str,
-    pub component: &'static str,
+    /// A hub or tip component, or a station name.
+    pub component: String,
     pub blade: Option<u32>,
     pub harmonic: u32,
     pub cos: f64,
@@ -183,6 +186,8 @@ pub fn case_rows(
         draw: case.draw.map(|d| d as u32),
         dissimilarity: faults_text(&case.dissimilarity),
         rotor: campaign.rotor_spec.clone(),
+        fuselage: campaign.fuselage_spec.clone(),
+        tracker_azimuth_deg: campaign.model.tracker_azimuth_deg,
         speed_kt: cond.speed_kt(),
         mu_input: cond.mu(),
         weight_lb,
@@ -246,13 +251,13 @@ pub fn case_rows(
     row.response_residual = Some(r.convergence.response_residual);
 
     let mut harmonics = Vec::new();
-    let mut push = |source, component, blade: Option<u32>, hs: &[Harmonic], unit, k: f64| {
+    let mut push = |source, component: &str, blade: Option<u32>, hs: &[Harmonic], unit, k: f64| {
         for h in hs {
             let s = h.scaled(k);
             harmonics.push(HarmonicRow {
                 case_id: case.id.clone(),
                 source,
-                component,
+                component: component.to_string(),
                 blade,
                 harmonic: h.n as u32,
                 cos: s.cos,
@@ -277,6 +282,42 @@ pub fn case_rows(
             push("tip", name, blade, hs, unit, k);
         }
         push("pitch_link", "load", blade, &br.pitch_link, "lb", LB_PER_N);
+    }
+    for st in &r.stations {
+        push(
+            "station",
+            &st.name,
+            None,
+            &st.velocity_m_s,
+            "in/s",
+            IN_PER_M,
+        );
+        push(
+            "station",
+            &st.name,
+            None,
+            &st.acceleration_m_s2,
+            "g",
+            1.0 / G_M_PER_S2,
+        );
+    }
+    // Track: the signed deviation at the tracker in `cos` (harmonic 0, a steady reading).
+    for t in &r.track {
+        for (component, v) in [("flap", t.flap_m), ("lag", t.lag_m)] {
+            let x = v * IN_PER_M;
+            harmonics.push(HarmonicRow {
+                case_id: case.id.clone(),
+                source: "track",
+                component: component.to_string(),
+                blade: Some(t.blade as u32),
+                harmonic: 0,
+                cos: x,
+                sin: 0.0,
+                magnitude: x.abs(),
+                phase_deg: if x < 0.0 { 180.0 } else { 0.0 },
+                unit: "in",
+            });
+        }
     }
 
     let mut histories = Vec::new();

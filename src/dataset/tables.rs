@@ -192,6 +192,22 @@ pub static CASES: &[Column<CaseRow>] = &[
         |r| Cell::Str(Some(&r.rotor))
     ),
     col!(
+        "fuselage",
+        Utf8,
+        false,
+        "",
+        "fuselage model of the station vibration (preset or file), or none",
+        |r| Cell::Str(Some(&r.fuselage))
+    ),
+    col!(
+        "tracker_azimuth_deg",
+        Float64,
+        false,
+        "deg",
+        "fixed-frame azimuth of the blade tracker (180: the nose)",
+        |r| Cell::F64(Some(r.tracker_azimuth_deg))
+    ),
+    col!(
         "speed_kt",
         Float64,
         true,
@@ -419,7 +435,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
         Utf8,
         false,
         "",
-        "hub (fixed-frame hub loads), tip (blade tip response) or pitch_link (pitch-link load)",
+        "hub (fixed-frame hub loads), tip (blade tip response), pitch_link (pitch-link load), station (airframe vibration) or track (tip track at the tracker)",
         |r| Cell::Str(Some(r.source))
     ),
     col!(
@@ -427,15 +443,15 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
         Utf8,
         false,
         "",
-        "hub: fx fy fz mx my mz; tip: flap lag torsion; pitch_link: load",
-        |r| Cell::Str(Some(r.component))
+        "hub: fx fy fz mx my mz; tip: flap lag torsion; pitch_link: load; station: the station or combination name; track: flap lag",
+        |r| Cell::Str(Some(&r.component))
     ),
     col!(
         "blade",
         UInt32,
         true,
         "",
-        "blade (1-based) for tip and pitch_link; null for hub",
+        "blade (1-based) for tip, pitch_link and track; null for hub and station",
         |r| Cell::U32(r.blade)
     ),
     col!(
@@ -443,7 +459,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
         UInt32,
         false,
         "1/rev",
-        "harmonic number n (0 = mean)",
+        "harmonic number n (0 = mean; track rows are 0: a steady reading)",
         |r| Cell::U32(Some(r.harmonic))
     ),
     col!(
@@ -451,7 +467,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
         Float64,
         false,
         "unit",
-        "coefficient of cos(n psi)",
+        "coefficient of cos(n psi); track rows: the signed deviation",
         |r| Cell::F64(Some(r.cos))
     ),
     col!(
@@ -467,7 +483,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
         Float64,
         false,
         "unit",
-        "hypot(cos, sin); for n = 0 the absolute mean",
+        "hypot(cos, sin); for n = 0 the absolute mean (track: the absolute deviation)",
         |r| Cell::F64(Some(r.magnitude))
     ),
     col!(
@@ -483,7 +499,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
         Utf8,
         false,
         "",
-        "unit of cos, sin and magnitude: lb, lb-in, in or deg",
+        "unit of cos, sin and magnitude: lb, lb-in, in, deg; station: in/s (velocity) or g (acceleration)",
         |r| Cell::Str(Some(r.unit))
     ),
 ];

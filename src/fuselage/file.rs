@@ -1,0 +1,404 @@
+//! The fuselage file: TOML, SI units, the unit in every key name; long mode tables may live in
+//! a CSV file beside it. Documented in `schemas/fuselage.md`.
+//!
+//! ```toml
+//! units = "SI"
+//! name = "my-airframe"
+//!
+//! [rigid]
+//! mass_kg = 8000.0
+//! cg_m = [0.0, 0.0, -1.9]              # relative to the hub centre; x aft, y starboard, z up
+//! # About the CG; products of inertia as integrals (Ixz = int x z dm): the tensor holds -Ixz.
+//! inertia_kg_m2 = { xx = 6300.0, yy = 52000.0, zz = 50000.0, xz = 2500.0 }
+//!
+//! [[station]]
+//! name = "copilot_vertical"
+//! position_m = [-4.4, -0.7, -1.6]      # relative to the hub centre
+//! direction = [0.0, 0.0, 1.0]          # measured direction (normalized on reading)
+//!
+//! [[combination]]                      # weighted sums of stations, e.g. RT&B A+B, A-B
+//! name = "vertical_a_plus_b"
+//! terms = { copilot_vertical = 1.0, pilot_vertical = 1.0 }
+//!
+//! [[mode]]                             # elastic modes; or modes_csv = "modes.csv"
+//! name = "first vertical bending"
+//! frequency_hz = 6.5
+//! damping_ratio = 0.02
+//! generalized_mass_kg = 2200.0
+//! hub = [0.0, 0.0, 0.35, 0.0, 0.04, 0.0]   # x y z (m) and rx ry rz (rad) per unit coordinate
+//! stations = { copilot_vertical = 1.0, pilot_vertical = 1.0 }   # every station, m per unit
+//! ```
+//!
+//! `modes_csv` names a CSV file (relative to the TOML file) with the header
+//! `name,frequency_hz,damping_ratio,generalized_mass_kg,hub_x_m,hub_y_m,hub_z_m,hub_rx_rad,hub_ry_rad,hub_rz_rad`
+//! followed by one column per station (by name, any order), one mode per line; lines starting
+//! with `#` are comments. Errors name the CSV file, line and column.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::{Combination, Fuselage, Mode, Station};
+use crate::input::{Checker, InputError, KeyPath, TomlSource};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    units: String,
+    name: String,
+    description: Option<String>,
+    rigid: RawRigid,
+    #[serde(default)]
+    station: Vec<RawStation>,
+    #[serde(default)]
+    combination: Vec<RawCombination>,
+    #[serde(default)]
+    mode: Vec<RawMode>,
+    modes_csv: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRigid {
+    mass_kg: f64,
+    cg_m: [f64; 3],
+    inertia_kg_m2: RawInertia,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInertia {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    #[serde(default)]
+    xy: f64,
+    #[serde(default)]
+    xz: f64,
+    #[serde(default)]
+    yz: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStation {
+    name: String,
+    position_m: [f64; 3],
+    direction: [f64; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCombination {
+    name: String,
+    terms: BTreeMap<String, f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMode {
+    name: String,
+    frequency_hz: f64,
+    damping_ratio: f64,
+    generalized_mass_kg: f64,
+    hub: [f64; 6],
+    stations: BTreeMap<String, f64>,
+}
+
+/// Reads and validates a fuselage file.
+pub fn load(path: &Path) -> Result<Fuselage, InputError> {
+    parse(&TomlSource::read(path)?)
+}
+
+/// Validates fuselage text; `file` names it in errors and anchors `modes_csv`.
+pub fn parse_str(file: &Path, text: &str) -> Result<Fuselage, InputError> {
+    parse(&TomlSource::from_text(file, text.to_string()))
+}
+
+fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
+    let raw: RawFile = src.deserialize()?;
+    let c = Checker { src };
+    let top = KeyPath::root();
+    if !raw.units.eq_ignore_ascii_case("si") {
+        return Err(src.error(
+            &top.key("units"),
+            format!(
+                "fuselage files are SI (keys such as mass_kg); got units = {:?}",
+                raw.units
+            ),
+        ));
+    }
+    let _ = &raw.description;
+    let rp = top.key("rigid");
+    let mass = c.positive(&rp.key("mass_kg"), raw.rigid.mass_kg)?;
+    for (i, &x) in raw.rigid.cg_m.iter().enumerate() {
+        c.finite(&rp.key("cg_m").index(i), x)?;
+    }
+    let ip = rp.key("inertia_kg_m2");
+    let ri = &raw.rigid.inertia_kg_m2;
+    let xx = c.positive(&ip.key("xx"), ri.xx)?;
+    let yy = c.positive(&ip.key("yy"), ri.yy)?;
+    let zz = c.positive(&ip.key("zz"), ri.zz)?;
+    let xy = c.finite(&ip.key("xy"), ri.xy)?;
+    let xz = c.finite(&ip.key("xz"), ri.xz)?;
+    let yz = c.finite(&ip.key("yz"), ri.yz)?;
+    let inertia = [[xx, -xy, -xz], [-xy, yy, -yz], [-xz, -yz, zz]];
+    // Positive definite: leading principal minors.
+    let m2 = xx * yy - xy * xy;
+    let m3 = xx * (yy * zz - yz * yz) - xy * (xy * zz + yz * xz) - xz * (xy * yz + yy * xz);
+    if m2 <= 0.0 || m3 <= 0.0 {
+        return Err(src.error(
+            &ip,
+            "the inertia tensor is not positive definite (products of inertia too large for the moments)",
+        ));
+    }
+
+    if raw.station.is_empty() {
+        return Err(src.error(&top.key("station"), "give at least one [[station]]"));
+    }
+    let mut stations = Vec::new();
+    for (i, s) in raw.station.iter().enumerate() {
+        let p = top.key("station").index(i);
+        if s.name.is_empty() || stations.iter().any(|x: &Station| x.name == s.name) {
+            return Err(src.error(
+                &p.key("name"),
+                format!(
+                    "station names must be non-empty and unique; {:?} is not",
+                    s.name
+                ),
+            ));
+        }
+        for (k, &x) in s.position_m.iter().enumerate() {
+            c.finite(&p.key("position_m").index(k), x)?;
+        }
+        let n = s.direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if !(n.is_finite() && n > 0.0) {
+            return Err(src.error(&p.key("direction"), "must be a non-zero finite vector"));
+        }
+        stations.push(Station {
+            name: s.name.clone(),
+            position_m: s.position_m,
+            direction: s.direction.map(|x| x / n),
+        });
+    }
+    let index_of = |name: &str| stations.iter().position(|s| s.name == name);
+    let known = || {
+        stations
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+
+    let mut combinations = Vec::new();
+    for (i, cb) in raw.combination.iter().enumerate() {
+        let p = top.key("combination").index(i);
+        if index_of(&cb.name).is_some()
+            || combinations.iter().any(|x: &Combination| x.name == cb.name)
+        {
+            return Err(src.error(
+                &p.key("name"),
+                format!("{:?} is already a station or combination", cb.name),
+            ));
+        }
+        if cb.terms.is_empty() {
+            return Err(src.error(&p.key("terms"), "a combination needs at least one term"));
+        }
+        let mut terms = Vec::new();
+        for (name, &w) in &cb.terms {
+            let k = index_of(name).ok_or_else(|| {
+                src.error(
+                    &p.key("terms").key(name),
+                    format!("no station {name:?}; stations: {}", known()),
+                )
+            })?;
+            terms.push((k, c.finite(&p.key("terms").key(name), w)?));
+        }
+        combinations.push(Combination {
+            name: cb.name.clone(),
+            terms,
+        });
+    }
+
+    let mut modes = Vec::new();
+    for (i, m) in raw.mode.iter().enumerate() {
+        let p = top.key("mode").index(i);
+        let mut shapes = vec![f64::NAN; stations.len()];
+        for (name, &v) in &m.stations {
+            let k = index_of(name).ok_or_else(|| {
+                src.error(
+                    &p.key("stations").key(name),
+                    format!("no station {name:?}; stations: {}", known()),
+                )
+            })?;
+            shapes[k] = c.finite(&p.key("stations").key(name), v)?;
+        }
+        if let Some(k) = shapes.iter().position(|v| v.is_nan()) {
+            return Err(src.error(
+                &p.key("stations"),
+                format!(
+                    "mode {:?} has no shape at station {:?}",
+                    m.name, stations[k].name
+                ),
+            ));
+        }
+        modes.push(checked_mode(
+            &|key, msg| src.error(&p.key(key), msg),
+            &m.name,
+            [m.frequency_hz, m.damping_ratio, m.generalized_mass_kg],
+            m.hub,
+            shapes,
+        )?);
+    }
+    if let Some(csv) = &raw.modes_csv {
+        let path = src
+            .file
+            .parent()
+            .map_or_else(|| PathBuf::from(csv), |d| d.join(csv));
+        modes.extend(read_csv(&path, &stations)?);
+    }
+    Ok(Fuselage {
+        name: raw.name,
+        mass_kg: mass,
+        inertia_kg_m2: inertia,
+        cg_m: raw.rigid.cg_m,
+        stations,
+        combinations,
+        modes,
+    })
+}
+
+/// Checks one mode's numbers; `err(key, message)` locates a problem.
+fn checked_mode(
+    err: &dyn Fn(&str, String) -> InputError,
+    name: &str,
+    [f, zeta, mass]: [f64; 3],
+    hub: [f64; 6],
+    stations: Vec<f64>,
+) -> Result<Mode, InputError> {
+    if !(f.is_finite() && f > 0.0) {
+        return Err(err(
+            "frequency_hz",
+            format!(
+                "mode {name:?}: must be positive (rigid-body motion is the [rigid] section), got {f}"
+            ),
+        ));
+    }
+    if !(zeta.is_finite() && (0.0..1.0).contains(&zeta)) {
+        return Err(err(
+            "damping_ratio",
+            format!("mode {name:?}: must lie in [0, 1), got {zeta}"),
+        ));
+    }
+    if !(mass.is_finite() && mass > 0.0) {
+        return Err(err(
+            "generalized_mass_kg",
+            format!("mode {name:?}: the generalized mass must be positive, got {mass}"),
+        ));
+    }
+    if hub.iter().any(|x| !x.is_finite()) || stations.iter().any(|x| !x.is_finite()) {
+        return Err(err("hub", format!("mode {name:?}: shapes must be finite")));
+    }
+    Ok(Mode {
+        name: name.to_string(),
+        frequency_hz: f,
+        damping_ratio: zeta,
+        generalized_mass_kg: mass,
+        hub,
+        stations,
+    })
+}
+
+const CSV_FIXED: [&str; 10] = [
+    "name",
+    "frequency_hz",
+    "damping_ratio",
+    "generalized_mass_kg",
+    "hub_x_m",
+    "hub_y_m",
+    "hub_z_m",
+    "hub_rx_rad",
+    "hub_ry_rad",
+    "hub_rz_rad",
+];
+
+fn read_csv(path: &Path, stations: &[Station]) -> Result<Vec<Mode>, InputError> {
+    let text = std::fs::read_to_string(path).map_err(|error| InputError::Io {
+        file: path.to_path_buf(),
+        error,
+    })?;
+    let bad = |line: usize, key: &str, message: String| InputError::Invalid {
+        file: path.to_path_buf(),
+        line: Some(line),
+        key: key.to_string(),
+        message,
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let (hl, header) = lines
+        .next()
+        .ok_or_else(|| bad(1, "", "empty mode table: expected a header line".into()))?;
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    if cols.len() < CSV_FIXED.len() || cols[..CSV_FIXED.len()] != CSV_FIXED {
+        return Err(bad(
+            hl,
+            "",
+            format!("the header must start with {}", CSV_FIXED.join(",")),
+        ));
+    }
+    let mut station_col = vec![usize::MAX; stations.len()];
+    for (j, name) in cols.iter().enumerate().skip(CSV_FIXED.len()) {
+        let k = stations
+            .iter()
+            .position(|s| s.name == *name)
+            .ok_or_else(|| {
+                bad(
+                    hl,
+                    name,
+                    format!("no station {name:?} in the fuselage file"),
+                )
+            })?;
+        station_col[k] = j;
+    }
+    if let Some(k) = station_col.iter().position(|&j| j == usize::MAX) {
+        return Err(bad(
+            hl,
+            "",
+            format!("no column for station {:?}", stations[k].name),
+        ));
+    }
+    let mut modes = Vec::new();
+    for (ln, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != cols.len() {
+            return Err(bad(
+                ln,
+                "",
+                format!("{} fields, the header has {}", cells.len(), cols.len()),
+            ));
+        }
+        let num = |j: usize| -> Result<f64, InputError> {
+            cells[j]
+                .parse::<f64>()
+                .map_err(|_| bad(ln, cols[j], format!("{:?} is not a number", cells[j])))
+        };
+        let fixed: Vec<f64> = (1..CSV_FIXED.len()).map(num).collect::<Result<_, _>>()?;
+        let shapes: Vec<f64> = station_col
+            .iter()
+            .map(|&j| num(j))
+            .collect::<Result<_, _>>()?;
+        let hub = [fixed[3], fixed[4], fixed[5], fixed[6], fixed[7], fixed[8]];
+        modes.push(checked_mode(
+            &|key, msg| bad(ln, key, msg),
+            cells[0],
+            [fixed[0], fixed[1], fixed[2]],
+            hub,
+            shapes,
+        )?);
+    }
+    Ok(modes)
+}
