@@ -29,7 +29,8 @@
 //! stations = { copilot_vertical = 1.0, pilot_vertical = 1.0 }   # every station, m per unit
 //! ```
 //!
-//! `modes_csv` names a CSV file (relative to the TOML file) with the header
+//! `modes_csv` (a top-level key, so before the first `[table]`) names a CSV file (relative to
+//! the TOML file) with the header
 //! `name,frequency_hz,damping_ratio,generalized_mass_kg,hub_x_m,hub_y_m,hub_z_m,hub_rx_rad,hub_ry_rad,hub_rz_rad`
 //! followed by one column per station (by name, any order), one mode per line; lines starting
 //! with `#` are comments. Errors name the CSV file, line and column.

@@ -1,0 +1,291 @@
+//! The modal fuselage against closed forms, the fuselage file's errors, and blade track.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
+use rotorfault::fuselage::{C, Fuselage, Mode, Station, file, presets};
+use rotorfault::harmonics::Harmonic;
+use rotorfault::rotor::presets as rotors;
+use rotorfault::units::N_PER_LBF;
+
+fn station(name: &str, p: [f64; 3]) -> Station {
+    Station {
+        name: name.into(),
+        position_m: p,
+        direction: [0.0, 0.0, 1.0],
+    }
+}
+
+fn body(mass: f64, modes: Vec<Mode>) -> Fuselage {
+    Fuselage {
+        name: "test".into(),
+        mass_kg: mass,
+        inertia_kg_m2: [[5e3, 0.0, 0.0], [0.0, 4e4, 0.0], [0.0, 0.0, 4e4]],
+        cg_m: [0.0, 0.0, -2.0],
+        stations: vec![station("on_axis", [0.0, 0.0, -3.0])],
+        combinations: vec![],
+        modes,
+    }
+}
+
+#[test]
+fn rigid_fuselage_velocity_is_force_over_mass_omega() {
+    // A vertical force F cos(w t) through the CG line: a = F/M, v = F/(M w), 90 deg behind.
+    let f = body(8000.0, vec![]);
+    let (force, omega) = (4448.2, 27.0);
+    let hub: [Vec<Harmonic>; 6] = std::array::from_fn(|c| {
+        (0..=1)
+            .map(|n| Harmonic {
+                n,
+                cos: if c == 2 && n == 1 { force } else { 0.0 },
+                sin: 0.0,
+            })
+            .collect()
+    });
+    let r = f.response(&hub, omega, 1);
+    let v = r[0].velocity_m_s[0];
+    let want = force / (8000.0 * omega);
+    assert!((v.magnitude() - want).abs() < 1e-12 * want, "{v:?}");
+    // v = a / (i w): a in phase with F (phase 0), v lags by 90 deg: v = (F/Mw) sin(w t).
+    assert!(v.cos.abs() < 1e-15 && (v.sin - want).abs() < 1e-12 * want);
+    let a = r[0].acceleration_m_s2[0];
+    assert!((a.cos - force / 8000.0).abs() < 1e-12 && a.sin.abs() < 1e-15);
+}
+
+#[test]
+fn single_mode_fuselage_matches_the_analytic_frequency_response() {
+    // One elastic mode, shape 0.4 at the hub (z) and 0.9 at the station; the station is on the
+    // CG line so the rigid part is F/M exactly. Closed form of the modal part:
+    // a = -w^2 (0.9 * 0.4 F) / (m (wj^2 - w^2 + 2 i z wj w)).
+    let (wj_hz, zeta, m) = (6.6, 0.02, 2200.0);
+    let mode = Mode {
+        name: "bending".into(),
+        frequency_hz: wj_hz,
+        damping_ratio: zeta,
+        generalized_mass_kg: m,
+        hub: [0.0, 0.0, 0.4, 0.0, 0.0, 0.0],
+        stations: vec![0.9],
+    };
+    let f = body(8000.0, vec![mode]);
+    let wj = 2.0 * std::f64::consts::PI * wj_hz;
+    for w in [5.0, 27.0, wj, 108.0, 300.0] {
+        let load = C::new(1000.0, -250.0);
+        let mut loads = [C::ZERO; 6];
+        loads[2] = load;
+        let got = f.station_accelerations(w, loads)[0];
+        // Independent complex arithmetic in (re, im) pairs.
+        let (dr, di) = (m * (wj * wj - w * w), m * 2.0 * zeta * wj * w);
+        let (nr, ni) = (-w * w * 0.36 * load.re, -w * w * 0.36 * load.im);
+        let den = dr * dr + di * di;
+        let modal = ((nr * dr + ni * di) / den, (ni * dr - nr * di) / den);
+        let want = (load.re / 8000.0 + modal.0, load.im / 8000.0 + modal.1);
+        let scale = want.0.hypot(want.1);
+        assert!(
+            (got.re - want.0).abs() < 1e-9 * scale && (got.im - want.1).abs() < 1e-9 * scale,
+            "w = {w}: {got:?} vs {want:?}"
+        );
+    }
+}
+
+#[test]
+fn pitching_moment_rotates_the_rigid_body_about_the_cg() {
+    // A hub pitching moment My on a body with Iyy: alpha_y = My / Iyy; a station 3 m ahead of
+    // the CG (x = -3) moves vertically by alpha x r: (alpha_y e_y) x (-3 e_x) = +3 alpha_y e_z.
+    let mut f = body(8000.0, vec![]);
+    f.stations = vec![station("nose", [-3.0, 0.0, -2.0])];
+    let mut loads = [C::ZERO; 6];
+    loads[4] = C::new(4.0e4, 0.0);
+    let a = f.station_accelerations(27.0, loads)[0];
+    assert!(
+        (a.re - 3.0 * 4.0e4 / 4.0e4).abs() < 1e-12 && a.im.abs() < 1e-15,
+        "{a:?}"
+    );
+}
+
+#[test]
+fn shipped_sh60_airframe_has_the_seed_stations() {
+    let f = presets::load("sh60").unwrap().unwrap();
+    let names: Vec<&str> = f.stations.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["copilot_vertical", "pilot_vertical"]);
+    let combos: Vec<&str> = f.combinations.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(combos, ["vertical_a_plus_b", "roll_a_minus_b"]);
+    assert!(presets::SH60_TOML.contains("NOT the Sikorsky NASTRAN model"));
+}
+
+// --- The file format.
+
+const GOOD: &str = r#"units = "SI"
+name = "t"
+[rigid]
+mass_kg = 8000.0
+cg_m = [0.0, 0.0, -2.0]
+inertia_kg_m2 = { xx = 5000.0, yy = 40000.0, zz = 40000.0 }
+[[station]]
+name = "a"
+position_m = [-3.0, 0.0, -2.0]
+direction = [0.0, 0.0, 2.0]
+[[combination]]
+name = "twice_a"
+terms = { a = 2.0 }
+[[mode]]
+name = "m1"
+frequency_hz = 6.0
+damping_ratio = 0.02
+generalized_mass_kg = 2000.0
+hub = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0]
+stations = { a = 1.0 }
+"#;
+
+fn expect_error(text: &str, line: usize, key: &str, why: &str) {
+    let e = file::parse_str(Path::new("f.toml"), text).unwrap_err();
+    let s = e.to_string();
+    assert!(s.contains(&format!("f.toml:{line}: {key}")), "{s}");
+    assert!(s.contains(why), "{s}");
+}
+
+#[test]
+fn a_good_file_reads_and_normalizes_directions() {
+    let f = file::parse_str(Path::new("f.toml"), GOOD).unwrap();
+    assert_eq!(f.stations[0].direction, [0.0, 0.0, 1.0]);
+    assert_eq!(f.modes.len(), 1);
+    assert_eq!(f.combinations[0].terms, vec![(0, 2.0)]);
+}
+
+#[test]
+fn negative_mass_is_an_error_with_its_line() {
+    expect_error(
+        &GOOD.replace("mass_kg = 8000.0", "mass_kg = -8000.0"),
+        4,
+        "rigid.mass_kg",
+        "must be positive",
+    );
+}
+
+#[test]
+fn zero_generalized_mass_is_an_error() {
+    expect_error(
+        &GOOD.replace("generalized_mass_kg = 2000.0", "generalized_mass_kg = 0.0"),
+        18,
+        "mode[0].generalized_mass_kg",
+        "generalized mass must be positive",
+    );
+}
+
+#[test]
+fn a_mode_without_a_station_shape_is_an_error() {
+    expect_error(
+        &GOOD.replace("stations = { a = 1.0 }", "stations = { }"),
+        20,
+        "mode[0].stations",
+        "has no shape at station \"a\"",
+    );
+}
+
+#[test]
+fn a_combination_of_a_missing_station_is_an_error() {
+    expect_error(
+        &GOOD.replace("terms = { a = 2.0 }", "terms = { b = 2.0 }"),
+        13,
+        "combination[0].terms",
+        "no station \"b\"",
+    );
+}
+
+#[test]
+fn modes_from_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    // modes_csv is a top-level key: before the first [table].
+    let toml_text = GOOD.split("[[mode]]").next().unwrap().replace(
+        "name = \"t\"\n",
+        "name = \"t\"\nmodes_csv = \"modes.csv\"\n",
+    );
+    let p = dir.path().join("f.toml");
+    std::fs::write(&p, &toml_text).unwrap();
+    let header = "name,frequency_hz,damping_ratio,generalized_mass_kg,hub_x_m,hub_y_m,hub_z_m,hub_rx_rad,hub_ry_rad,hub_rz_rad,a\n";
+    std::fs::write(
+        dir.path().join("modes.csv"),
+        format!("# two modes\n{header}m1,6.0,0.02,2000,0,0,0.3,0,0,0,1.0\nm2,12.0,0.03,900,0,0.1,0,0.05,0,0,-0.5\n"),
+    )
+    .unwrap();
+    let f = file::load(&p).unwrap();
+    assert_eq!(f.modes.len(), 2);
+    assert_eq!(f.modes[1].hub, [0.0, 0.1, 0.0, 0.05, 0.0, 0.0]);
+    assert_eq!(f.modes[1].stations, vec![-0.5]);
+    // A bad cell names the CSV file, its line and column.
+    std::fs::write(
+        dir.path().join("modes.csv"),
+        format!("{header}m1,6.0,0.02,zero,0,0,0.3,0,0,0,1.0\n"),
+    )
+    .unwrap();
+    let e = file::load(&p).unwrap_err().to_string();
+    assert!(e.contains("modes.csv:2: generalized_mass_kg"), "{e}");
+}
+
+// --- Track.
+
+/// A trimmed case at 40 kt, W = 19,000 lb (forward flight: the blades are read at different
+/// rotor azimuths, which is what the tracker sees).
+fn forward_with(faults: &[(&str, usize)], fuselage: bool) -> rotorfault::case::CaseResult {
+    let rotor = rotors::load("sh60").unwrap().unwrap();
+    run_case(&CaseSpec {
+        rotor,
+        condition: Condition::propulsive(Speed::Knots(40.0), 19_000.0 * N_PER_LBF),
+        faults: faults
+            .iter()
+            .map(|(f, k)| (f.parse().unwrap(), *k))
+            .collect(),
+        options: ModelOptions::default(),
+        fuselage: fuselage.then(|| Arc::new(presets::load("sh60").unwrap().unwrap())),
+    })
+    .unwrap()
+}
+
+#[test]
+fn track_deviations_sum_to_zero_and_follow_the_faulty_blade() {
+    let flap_of = |r: &rotorfault::case::CaseResult| -> Vec<f64> {
+        r.track.iter().map(|t| t.flap_m).collect()
+    };
+    let one = forward_with(&[("pitch_link:-11clicks", 1)], false);
+    let flap1 = flap_of(&one);
+    for k in 1..=4 {
+        let r = forward_with(&[("pitch_link:-11clicks", k)], false);
+        let flap = flap_of(&r);
+        let lag: Vec<f64> = r.track.iter().map(|t| t.lag_m).collect();
+        assert!(flap.iter().sum::<f64>().abs() < 1e-12);
+        assert!(lag.iter().sum::<f64>().abs() < 1e-12);
+        // The faulty blade deviates most, low (less pitch) and leading (less drag).
+        let (imax, _) = flap
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .unwrap();
+        assert_eq!(imax + 1, k);
+        assert!(flap[k - 1] < 0.0 && lag[k - 1] > 0.0, "{flap:?} {lag:?}");
+        // Moving the fault from blade 1 to blade k permutes the pattern cyclically: every blade
+        // is read at its own azimuth psi_t, and the rotor with the fault on blade k is the rotor
+        // with the fault on blade 1 turned by (k - 1) blade spacings. To the solver tolerance
+        // (1e-8 relative periodic, 1e-7 trim): 1e-6 of the largest deviation.
+        for i in 0..4 {
+            let j = (i + 4 - (k - 1)) % 4;
+            assert!(
+                (flap[i] - flap1[j]).abs() < 1e-6 * flap1[0].abs(),
+                "fault on {k}: {flap:?} vs {flap1:?}"
+            );
+        }
+    }
+    // No fault at all: no deviation.
+    let none = forward_with(&[], true);
+    assert!(
+        none.track
+            .iter()
+            .all(|t| t.flap_m.abs() < 1e-9 && t.lag_m.abs() < 1e-9)
+    );
+    assert_eq!(none.stations.len(), 4);
+    // Identical blades transmit only Nb/rev: 1/rev seat vibration vanishes.
+    assert!(
+        none.stations
+            .iter()
+            .all(|s| s.velocity_m_s[0].magnitude() < 1e-9)
+    );
+}
