@@ -716,15 +716,6 @@ fn validate(spec: &CaseSpec) -> Result<(), CaseError> {
         return bad("modes", format!("{}: must lie in 1..=30", o.modes));
     }
     for (f, k) in &spec.faults {
-        if f.kind == crate::fault::FaultKind::Freeplay {
-            return bad(
-                "fault",
-                format!(
-                    "{f}: pitch-link free play (a dead band in the pitch-link load) is not yet \
-                     modelled in the response; it would be silently ignored"
-                ),
-            );
-        }
         if *k < 1 || *k > nb {
             return Err(FaultError::NoSuchBlade {
                 fault: f.to_string(),

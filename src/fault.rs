@@ -15,7 +15,7 @@
 //! | `tab` | tab bend (in) or flap angle (deg), signed | zero-lift angle and moment increments (aerodynamic) | 0.70-0.87 R (in), 0.94-1.0 R (deg) |
 //! | `pitch_control` | control-system stiffness reduction (%) | pitch-link stiffness x (1 - p) | root |
 //! | `lag_damper` | damper constant reduction (%) | damper constant x (1 - p) | root |
-//! | `freeplay` | pitch-link bearing clearance (in) | dead band in the pitch-link load (not yet in the response: `run_case` refuses it) | root |
+//! | `freeplay` | pitch-link bearing clearance (in) | dead band in the pitch-link load (seed 001 Eq. (6)): angle = clearance / pitch-horn arm (SH-60 preset: 0.015 in / 0.2 m = 0.109 deg) | root |
 //! | `cg_shift` | chordwise CG shift toward the leading edge (in; mm, m), signed | CG offset + d, polar inertia by the parallel-axis theorem | whole blade |
 //! | `stiffness_loss` | flap, lag and torsion stiffness reduction (%) | EI and GJ x (1 - p) over 0.02 R | centred at 0.5 R |
 //!
@@ -554,7 +554,11 @@ impl Fault {
                     s.gj_n_m2 *= 1.0 - p;
                 });
             }
-            FaultKind::PitchLink | FaultKind::Tab | FaultKind::Freeplay => {}
+            FaultKind::Freeplay => {
+                // Clearance of the pitch-link bearing; the angle is clearance / horn arm.
+                b.root.pitch_link_freeplay_m += self.severity.value * M_PER_IN;
+            }
+            FaultKind::PitchLink | FaultKind::Tab => {}
         }
         if b.sections
             .iter()

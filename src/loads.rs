@@ -74,8 +74,7 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
         let beta = dot(&rr.flap_slope, q);
         let zeta = dot(&rr.lag_slope, q);
         let zeta_dot = om * dot(&rr.lag_slope, qp);
-        let phi0 = dot(&rr.root_twist, q);
-        let m_pl = rr.control_stiffness_n_m_per_rad * (phi0 + rr.tan_delta3 * beta);
+        let m_pl = rr.pitch_link_moment(rr.pitch_link_rotation(q));
         h.f_r_n.push(f_r);
         h.f_t_n.push(f_t);
         h.f_z_n.push(f_z);

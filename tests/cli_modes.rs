@@ -300,9 +300,45 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
 }
 
 #[test]
-fn case_refuses_a_fault_it_does_not_model_yet() {
-    let out = run(&["case", "--mu", "0", "--fault", "freeplay:0.015in"]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("not yet"), "{stderr}");
+fn case_runs_pitch_link_free_play_with_a_smaller_effect_than_the_pitch_link() {
+    // Seed 001: a 0.015 in bearing clearance on blade 1 changes track much less than the
+    // pitch link 11 clicks down, in the same direction (blade low and leading in hover).
+    let flap_of = |fault: &str| -> (f64, f64) {
+        let out = run(&[
+            "case",
+            "--mu",
+            "0",
+            "--weight-lb",
+            "19000",
+            "--fault",
+            fault,
+            "--format",
+            "json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let get = |c: &str| {
+            v["delta"]["track"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|t| t["blade"] == 1 && t["component"] == c)
+                .unwrap()["value"]
+                .as_f64()
+                .unwrap()
+        };
+        (get("flap"), get("lag"))
+    };
+    let (fp_flap, fp_lag) = flap_of("freeplay:0.015in");
+    let (pl_flap, pl_lag) = flap_of("pitch_link:-11clicks");
+    assert!(pl_flap < 0.0 && pl_lag > 0.0, "{pl_flap} {pl_lag}");
+    assert!(fp_flap < 0.0 && fp_lag > 0.0, "{fp_flap} {fp_lag}");
+    assert!(
+        fp_flap.abs() < 0.5 * pl_flap.abs(),
+        "{fp_flap} vs {pl_flap}"
+    );
 }

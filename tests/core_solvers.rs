@@ -25,8 +25,15 @@ fn rel_diff(a: &[Harmonic], b: &[Harmonic]) -> f64 {
 /// indicial recursion needs the finer sampling to keep aliasing of the quasi-steady lift out of
 /// the deficiency (with 48, hub moments differ by 0.9 %).
 fn compare_solvers(kind: AeroKind, n: usize) {
+    compare_solvers_with(kind, n, "pitch_link:-1deg");
+}
+
+/// Returns the faulty blade's pitch-link rotation over the revolution (periodic solution) and
+/// its free-play angle.
+fn compare_solvers_with(kind: AeroKind, n: usize, fault: &str) -> (Vec<f64>, f64) {
     let rotor = presets::load("sh60").unwrap().unwrap();
-    let fault: Fault = "pitch_link:-1deg".parse().unwrap();
+    let fault: Fault = fault.parse().unwrap();
+    let damaged = fault.apply(&rotor.blades[0], rotor.radius_m).unwrap();
     let aero = AeroOptions {
         kind,
         ..AeroOptions::default()
@@ -41,10 +48,11 @@ fn compare_solvers(kind: AeroKind, n: usize) {
     let mut mo = ModeOptions::at(rotor.omega_rad_s).count(8);
     mo.beam.collective_rad = op.theta0_rad;
     let modes = blade_modes(&rotor.blades[0], &mo).unwrap();
-    let build = |inc| {
+    let damaged_modes = blade_modes(&damaged, &mo).unwrap();
+    let build = |blade, modes, inc| {
         ModalBlade::new(
-            &rotor.blades[0],
-            &modes,
+            blade,
+            modes,
             rotor.radius_m,
             &rotor.airfoils,
             &aero,
@@ -53,8 +61,12 @@ fn compare_solvers(kind: AeroKind, n: usize) {
         )
         .unwrap()
     };
-    let healthy = build(Default::default());
-    let faulty = build(fault.aero_increments(rotor.radius_m));
+    let healthy = build(&rotor.blades[0], &modes, Default::default());
+    let faulty = build(
+        &damaged,
+        &damaged_modes,
+        fault.aero_increments(rotor.radius_m),
+    );
     let popts = PeriodicOptions {
         n_azimuth: n,
         ..PeriodicOptions::default()
@@ -102,13 +114,40 @@ fn compare_solvers(kind: AeroKind, n: usize) {
         let d = rel_diff(&hub_p[c], &hub_m[c]);
         assert!(d < 5e-3, "{kind:?} hub component {c}: {d:.2e}");
     }
-    // The fault does show: 1/rev hub force from the misadjusted blade.
-    assert!(hub_p[0][1].magnitude() > 100.0);
+    // The fault does show: 1/rev hub force from the faulty blade.
+    assert!(hub_p[0][1].magnitude() > 20.0, "{:?}", hub_p[0][1]);
+    let theta: Vec<f64> = (0..n)
+        .map(|k| {
+            faulty
+                .root
+                .pitch_link_rotation(&fp.q[k * fp.modes..(k + 1) * fp.modes])
+        })
+        .collect();
+    (theta, faulty.root.freeplay_rad)
 }
 
 #[test]
 fn periodic_solver_agrees_with_time_marching_quasi_steady() {
     compare_solvers(AeroKind::QuasiSteady, 48);
+}
+
+#[test]
+fn periodic_solver_with_pitch_link_free_play_agrees_with_time_marching() {
+    // Seed 001's worn bearing, 0.015 in of clearance (0.107 deg on the preset's 8 in horn). At
+    // these mu = 0.3 controls the pitch-link rotation enters the dead band over part of the
+    // revolution, so the load is piecewise linear there, the nonlinear case. Both solvers
+    // converge and agree to 0.5 % with 96 azimuths; at 48 the kinks of the dead band alias
+    // into the hub harmonics (Fx differs by 0.7 %, against 0.16 % for the smooth pitch-link
+    // fault), and the difference falls with the azimuth count (0.29 % at 96), not with the
+    // marching step: it is the harmonic balance's sampling, not the reference's.
+    let (theta, s) = compare_solvers_with(AeroKind::QuasiSteady, 96, "freeplay:0.015in");
+    assert!((s - 0.015 * 0.0254 / 0.2032).abs() < 1e-15);
+    let inside = theta.iter().filter(|t| t.abs() < s).count();
+    assert!(
+        inside > 0 && inside < theta.len(),
+        "{inside} of {} samples in the band",
+        theta.len()
+    );
 }
 
 #[test]

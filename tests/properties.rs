@@ -62,6 +62,7 @@ fn blade_strategy(coupled: bool) -> impl Strategy<Value = (Blade, f64)> {
                     pitch_link_stiffness_n_per_m: kpl,
                     pitch_horn_arm_m: 0.2,
                     delta3_rad: 0.0,
+                    pitch_link_freeplay_m: 0.0,
                 },
             };
             (blade, omega)

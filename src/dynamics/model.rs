@@ -171,6 +171,24 @@ pub struct RootRecovery {
     pub control_stiffness_n_m_per_rad: f64,
     pub pitch_horn_arm_m: f64,
     pub tan_delta3: f64,
+    /// Dead band of the pitch link at the pitch bearing, rad (0: none).
+    pub freeplay_rad: f64,
+}
+
+impl RootRecovery {
+    /// Rotation of the pitch link at the bearing: root twist plus the delta-3 share of flap.
+    pub fn pitch_link_rotation(&self, q: &[f64]) -> f64 {
+        crate::linalg::dot(&self.root_twist, q)
+            + self.tan_delta3 * crate::linalg::dot(&self.flap_slope, q)
+    }
+
+    /// Moment the pitch link carries at rotation `theta`, N m: K theta, or with free play the
+    /// dead band of seed 001 Eq. (6), K (theta - theta_s) beyond +theta_s, K (theta + theta_s)
+    /// beyond -theta_s, zero between.
+    pub fn pitch_link_moment(&self, theta: f64) -> f64 {
+        let s = self.freeplay_rad;
+        self.control_stiffness_n_m_per_rad * (theta - theta.clamp(-s, s))
+    }
 }
 
 /// What the force evaluation returns for one azimuth.
@@ -353,6 +371,7 @@ impl ModalBlade {
             control_stiffness_n_m_per_rad: root.control_torsion_stiffness_n_m_per_rad(),
             pitch_horn_arm_m: root.pitch_horn_arm_m,
             tan_delta3: root.delta3_rad.tan(),
+            freeplay_rad: root.pitch_link_freeplay_rad(),
         };
         let tip_r = blade.tip_m();
         Ok(ModalBlade {
@@ -581,6 +600,18 @@ impl ModalBlade {
                 + c2 * self.steady[3][j]
                 + self.steady[4][j];
             out.q[j] += crate::linalg::dot(&self.coriolis[j * nm * nm..(j + 1) * nm * nm], t);
+        }
+        // Pitch-link free play: the modes carry the linear control spring K theta; the dead
+        // band carries K (theta - clamp(theta)), so the difference K clamp(theta) acts as an
+        // applied moment through the pitch-link rotation's modal shape.
+        let rr = &self.root;
+        if rr.freeplay_rad > 0.0 {
+            let theta = rr.pitch_link_rotation(q);
+            let m =
+                rr.control_stiffness_n_m_per_rad * theta.clamp(-rr.freeplay_rad, rr.freeplay_rad);
+            for j in 0..nm {
+                out.q[j] += m * (rr.root_twist[j] + rr.tan_delta3 * rr.flap_slope[j]) / om2;
+            }
         }
         out
     }

@@ -26,6 +26,7 @@
 //! pitch_link_stiffness_n_per_m = 1.0e7
 //! pitch_horn_arm_m = 0.2
 //! delta3_deg = 0.0
+//! pitch_link_freeplay_m = 0.0       # optional: pitch-link bearing clearance
 //!
 //! [[airfoil]]
 //! name = "SC1095"
@@ -113,6 +114,8 @@ struct RawRoot {
     pitch_link_stiffness_n_per_m: f64,
     pitch_horn_arm_m: f64,
     delta3_deg: f64,
+    #[serde(default)]
+    pitch_link_freeplay_m: f64,
 }
 
 #[derive(Deserialize)]
@@ -428,6 +431,12 @@ fn parse_root(c: &Checker, p: &KeyPath, r: &RawRoot, radius: f64) -> Result<Root
         )?,
         pitch_horn_arm_m: c.non_negative(&p.key("pitch_horn_arm_m"), r.pitch_horn_arm_m)?,
         delta3_rad: deg_to_rad(c.in_range(&p.key("delta3_deg"), r.delta3_deg, -60.0, 60.0)?),
+        pitch_link_freeplay_m: c.in_range(
+            &p.key("pitch_link_freeplay_m"),
+            r.pitch_link_freeplay_m,
+            0.0,
+            0.01,
+        )?,
     })
 }
 

@@ -98,6 +98,9 @@ pub struct Root {
     pub pitch_horn_arm_m: f64,
     /// Pitch-flap coupling angle delta-3, rad: pitch change = -tan(delta3) * flap angle.
     pub delta3_rad: f64,
+    /// Free play (clearance) of the pitch-link bearing, m; 0 for none. The pitch link carries
+    /// no load while its stroke is within the clearance (seed 001 Eq. (6)).
+    pub pitch_link_freeplay_m: f64,
 }
 
 impl Root {
@@ -109,6 +112,15 @@ impl Root {
     /// Torsional stiffness of the control system at the pitch bearing, N m/rad.
     pub fn control_torsion_stiffness_n_m_per_rad(&self) -> f64 {
         self.pitch_link_stiffness_n_per_m * self.pitch_horn_arm_m * self.pitch_horn_arm_m
+    }
+
+    /// Free-play angle of the pitch link at the pitch bearing, rad: clearance / horn arm.
+    pub fn pitch_link_freeplay_rad(&self) -> f64 {
+        if self.pitch_horn_arm_m > 0.0 {
+            self.pitch_link_freeplay_m / self.pitch_horn_arm_m
+        } else {
+            0.0
+        }
     }
 
     /// Lag damper as a torsional damper on the lag angle, N m s/rad.

@@ -46,6 +46,7 @@ pub fn uniform_blade(
             pitch_link_stiffness_n_per_m: 0.0,
             pitch_horn_arm_m: 0.0,
             delta3_rad: 0.0,
+            pitch_link_freeplay_m: 0.0,
         },
     }
 }
