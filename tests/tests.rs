@@ -13,4 +13,5 @@ mod presets;
 mod properties;
 mod rigid_flapping;
 mod seed000;
+mod seed001;
 mod structure_reference;

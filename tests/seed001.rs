@@ -1,0 +1,113 @@
+//! Seed 001 trends (SEED_RESULTS.md) from the shipped campaign, at hover, 80 and 145 kt: what
+//! docs/validation.md section 5 shows over the whole sweep.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+use rotorfault::campaign;
+use rotorfault::case::{CaseResult, run_case};
+use rotorfault::harmonics::Harmonic;
+use rotorfault::units::M_PER_IN;
+
+struct Sweep {
+    speeds: Vec<f64>,
+    /// results[fault][speed]; fault 0 is the baseline.
+    results: Vec<Vec<CaseResult>>,
+    names: Vec<String>,
+}
+
+fn sweep() -> Sweep {
+    let c = campaign::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/campaigns/yang_sh60_speed_sweep.toml"
+    )))
+    .unwrap();
+    let keep = [0.0, 80.0, 145.0];
+    let plan: Vec<_> = c
+        .plan()
+        .into_iter()
+        .filter(|p| keep.contains(&p.condition.speed_kt().unwrap()))
+        .collect();
+    let out: Vec<CaseResult> = plan
+        .par_iter()
+        .map(|p| run_case(&p.spec(&c)).unwrap())
+        .collect();
+    let names: Vec<String> = c.cases_per_fault_name().into_iter().map(|x| x.0).collect();
+    let mut results = vec![Vec::new(); names.len()];
+    for (p, r) in plan.iter().zip(out) {
+        let i = names.iter().position(|n| *n == p.fault_name).unwrap();
+        results[i].push(r);
+    }
+    Sweep {
+        speeds: keep.to_vec(),
+        results,
+        names,
+    }
+}
+
+impl Sweep {
+    fn of(&self, name: &str) -> &[CaseResult] {
+        &self.results[self.names.iter().position(|n| n == name).unwrap()]
+    }
+    /// Vector change of the 1/rev velocity at a station from the baseline, in/s.
+    fn seat(&self, name: &str, station: &str, i: usize) -> f64 {
+        let v = |r: &CaseResult| -> Harmonic {
+            r.stations
+                .iter()
+                .find(|s| s.name == station)
+                .unwrap()
+                .velocity_m_s[0]
+        };
+        v(&self.of(name)[i])
+            .minus(&v(&self.of("baseline")[i]))
+            .magnitude()
+            / M_PER_IN
+    }
+    fn track(&self, name: &str, blade: usize, i: usize) -> (f64, f64) {
+        let t = self.of(name)[i].track[blade - 1];
+        (t.flap_m / M_PER_IN, t.lag_m / M_PER_IN)
+    }
+}
+
+#[test]
+fn seed001_trends() {
+    let s = sweep();
+    assert_eq!(s.speeds.len(), 3);
+    // Mass imbalance: seat 1/rev nearly independent of speed (centrifugal): within 2 %.
+    for st in ["copilot_vertical", "pilot_vertical"] {
+        let v: Vec<f64> = (0..3).map(|i| s.seat("mass_imbalance", st, i)).collect();
+        assert!(v[0] > 0.1, "{v:?}");
+        assert!(
+            v.iter().all(|x| (x / v[0] - 1.0).abs() < 0.02),
+            "{st}: {v:?}"
+        );
+    }
+    // ... blade 2 (+5 lb) leads and blade 4 (-3 lb) lags; deviations small (< 0.2 in).
+    for i in 0..3 {
+        let (f2, l2) = s.track("mass_imbalance", 2, i);
+        let (f4, l4) = s.track("mass_imbalance", 4, i);
+        assert!(l2 > 0.0 && l4 < 0.0, "{l2} {l4}");
+        assert!([f2, l2, f4, l4].iter().all(|x| x.abs() < 0.2));
+    }
+    // Trim tab up on blade 4: the blade flies high and lags; the flap deviation grows with
+    // speed (seed: ~0.5 in in hover to ~1.9 in at 145 kt).
+    let tab: Vec<(f64, f64)> = (0..3).map(|i| s.track("trim_tab", 4, i)).collect();
+    assert!(tab.iter().all(|(f, l)| *f > 0.0 && *l < 0.0), "{tab:?}");
+    assert!(tab[0].0 < tab[1].0 && tab[1].0 < tab[2].0, "{tab:?}");
+    assert!((1.4..2.4).contains(&tab[2].0), "{tab:?}");
+    // Pitch link 11 clicks down on blade 1: low and leading at every speed; hover flap
+    // deviation from the mean 1.57 in (seed 2.1 in: see docs/validation.md section 5).
+    let pl: Vec<(f64, f64)> = (0..3).map(|i| s.track("pitch_link", 1, i)).collect();
+    assert!(pl.iter().all(|(f, l)| *f < 0.0 && *l > 0.0), "{pl:?}");
+    assert!((1.3..2.2).contains(&-pl[0].0), "{pl:?}");
+    // Lead: 2 in in hover, a minimum near 80-100 kt, back up at 145 kt (seed 2 / 1.1 / 1.85 in).
+    assert!(pl[1].1 < pl[0].1 && pl[1].1 < pl[2].1, "{pl:?}");
+    // Free play: much smaller changes than the pitch link (a third or less).
+    for (i, p) in pl.iter().enumerate() {
+        let (ff, _) = s.track("freeplay", 1, i);
+        assert!(ff.abs() < p.0.abs() / 3.0, "{ff} vs {p:?}");
+        for st in ["copilot_vertical", "pilot_vertical"] {
+            assert!(s.seat("freeplay", st, i) < s.seat("pitch_link", st, i) / 2.0);
+        }
+    }
+}
