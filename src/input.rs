@@ -216,6 +216,24 @@ pub struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// The file's `units` key must say SI; `kind` and `example` name the file kind and one of
+    /// its unit-bearing keys for the message.
+    pub fn si_units(
+        &self,
+        path: &KeyPath,
+        units: &str,
+        kind: &str,
+        example: &str,
+    ) -> Result<(), InputError> {
+        if units.eq_ignore_ascii_case("si") {
+            Ok(())
+        } else {
+            Err(self.src.error(
+                path,
+                format!("{kind} files are SI (keys such as {example}); got units = {units:?}"),
+            ))
+        }
+    }
     pub fn finite(&self, path: &KeyPath, v: f64) -> Result<f64, InputError> {
         if v.is_finite() {
             Ok(v)

@@ -121,15 +121,7 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
     let raw: RawFile = src.deserialize()?;
     let c = Checker { src };
     let top = KeyPath::root();
-    if !raw.units.eq_ignore_ascii_case("si") {
-        return Err(src.error(
-            &top.key("units"),
-            format!(
-                "fuselage files are SI (keys such as mass_kg); got units = {:?}",
-                raw.units
-            ),
-        ));
-    }
+    c.si_units(&top.key("units"), &raw.units, "fuselage", "mass_kg")?;
     let _ = &raw.description;
     let rp = top.key("rigid");
     let mass = c.positive(&rp.key("mass_kg"), raw.rigid.mass_kg)?;

@@ -254,15 +254,7 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
     let raw: RawFile = src.deserialize()?;
     let c = Checker { src };
     let top = KeyPath::root();
-    if !raw.units.eq_ignore_ascii_case("si") {
-        return Err(src.error(
-            &top.key("units"),
-            format!(
-                "rotor files are SI (keys such as mass_kg_per_m); got units = {:?}",
-                raw.units
-            ),
-        ));
-    }
+    c.si_units(&top.key("units"), &raw.units, "rotor", "mass_kg_per_m")?;
 
     // Rotor.
     let rp = top.key("rotor");
