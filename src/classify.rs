@@ -6,7 +6,8 @@
 //! its prose calls about 30 deg moderate and 35-40 deg and more significant, so 10 / 35 here.
 //! A phase change only counts where the quantity itself is not negligible (the seed: "if the
 //! magnitude of a response quantity is negligible, then the phasing has no practical
-//! importance"). These are defaults; the diagnostics issue makes them configuration.
+//! importance"). The numbers live in `src/diagnose/table4.toml` (overridable: see
+//! [`crate::diagnose::thresholds`]); [`Measure::classify`] uses the shipped file.
 
 /// A Table 4 class.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
@@ -44,27 +45,28 @@ pub enum Measure {
     ForceLb,
     MomentLbIn,
     PhaseDeg,
+    /// Seat vibration velocity (no Table 4 entry; RT&B practice).
+    StationVelocityInS,
 }
 
 impl Measure {
-    /// (moderate from, significant above).
+    /// (moderate from, significant above) of the shipped Table 4.
     pub fn thresholds(self) -> (f64, f64) {
-        match self {
-            Measure::TipDisplacementIn | Measure::TipTorsionDeg => (0.25, 0.5),
-            Measure::ForceLb => (170.0, 340.0),
-            Measure::MomentLbIn => (2500.0, 5000.0),
-            Measure::PhaseDeg => (10.0, 35.0),
-        }
+        crate::diagnose::thresholds::Thresholds::table4().pair(self)
     }
+    /// The class under the shipped Table 4.
     pub fn classify(self, value: f64) -> Class {
-        let (m, s) = self.thresholds();
-        let v = value.abs();
-        if v > s || (self == Measure::PhaseDeg && v >= s) {
-            Class::Significant
-        } else if v >= m {
-            Class::Moderate
-        } else {
-            Class::Negligible
+        crate::diagnose::thresholds::Thresholds::table4().classify(self, value)
+    }
+    /// The measure's name, as stated beside every classified quantity.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::TipDisplacementIn => "tip_displacement_in",
+            Measure::TipTorsionDeg => "tip_torsion_deg",
+            Measure::ForceLb => "force_lb",
+            Measure::MomentLbIn => "moment_lb_in",
+            Measure::PhaseDeg => "phase_deg",
+            Measure::StationVelocityInS => "station_velocity_in_s",
         }
     }
 }

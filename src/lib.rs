@@ -61,6 +61,7 @@ pub mod case;
 pub mod classify;
 pub mod cli;
 pub mod dataset;
+pub mod diagnose;
 pub mod dynamics;
 pub mod fault;
 pub mod fuselage;

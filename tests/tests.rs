@@ -8,6 +8,7 @@ mod cli_modes;
 mod core_solvers;
 mod dataset_runs;
 mod fault_modes;
+mod featuremap;
 mod fuselage_track;
 mod presets;
 mod properties;

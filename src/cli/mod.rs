@@ -8,6 +8,7 @@
 
 mod campaign;
 mod case;
+mod featuremap;
 mod modes;
 
 use std::ffi::OsString;
@@ -46,6 +47,8 @@ pub enum Command {
     Run(campaign::RunArgs),
     /// Check a run directory's shards and write manifest.json and _SUCCESS.
     Finalize(campaign::FinalizeArgs),
+    /// Feature maps (seed 000 Tables 6-9) of a dataset, optionally beside the seed's.
+    Featuremap(featuremap::FeaturemapArgs),
 }
 
 /// How a command failed, which decides the exit code.
@@ -120,6 +123,7 @@ where
         Command::Plan(a) => campaign::plan(a),
         Command::Run(a) => campaign::run(a),
         Command::Finalize(a) => campaign::finalize_cmd(a),
+        Command::Featuremap(a) => featuremap::run(a),
     });
     match result {
         Ok(out) => match write_stdout(&out) {

@@ -21,6 +21,7 @@
 
 pub mod finalize;
 pub mod io;
+pub mod read;
 pub mod rows;
 pub mod tables;
 

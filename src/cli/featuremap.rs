@@ -1,0 +1,143 @@
+//! `rotorfault featuremap`: seed 000 Tables 6-9 style feature maps from a dataset.
+
+use std::path::PathBuf;
+
+use serde_json::json;
+
+use super::CliError;
+use crate::dataset::read;
+use crate::diagnose::featuremap::{self, Filter};
+use crate::diagnose::signatures::signatures;
+use crate::diagnose::thresholds::Thresholds;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Md,
+    Csv,
+    Json,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Compare {
+    /// Seed 000 Table 6 (hover), as read back in SEED_RESULTS.md.
+    Seed000,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Rows: every converged faulted case (fault, severity, blade, condition) against the baseline of
+its condition; columns: the faulty blade's tip lag, flap and torsion, the hub Fx Fy Fz Mx My Mz,
+and seat vibration at 1/rev; each cell lists the harmonics whose vector change (or phase change)
+is not negligible under the thresholds: `1-o` moderate, `4-●` significant, `4φ-●` significant
+phase change only, `-` none.
+
+Examples:
+  rotorfault run campaigns/ganguli1995_hover.toml
+  rotorfault featuremap out/ganguli1995_hover --compare seed000
+  rotorfault featuremap out/yang_sh60_speed_sweep --speed-kt 80 --format csv")]
+pub struct FeaturemapArgs {
+    /// A run directory OUT/NAME (or its data/ directory).
+    pub dataset: PathBuf,
+    /// Keep cases at this flight speed, kt.
+    #[arg(long, conflicts_with = "mu")]
+    pub speed_kt: Option<f64>,
+    /// Keep cases at this advance ratio.
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Keep this fault entry (the campaign's fault name).
+    #[arg(long)]
+    pub fault: Option<String>,
+    /// Keep this severity (in the fault's unit).
+    #[arg(long, allow_negative_numbers = true)]
+    pub severity: Option<f64>,
+    /// Thresholds file (default: the shipped seed 000 Table 4, src/diagnose/table4.toml).
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Md)]
+    pub format: Format,
+    /// Print ours beside a seed's table, with the share of cells whose class agrees.
+    #[arg(long, value_enum)]
+    pub compare: Option<Compare>,
+}
+
+pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
+    let t = match &args.thresholds {
+        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
+        None => *Thresholds::table4(),
+    };
+    let not_dataset = |e: crate::dataset::io::DatasetError| match e {
+        crate::dataset::io::DatasetError::Io { .. } => CliError::io(e),
+        other => CliError::config(other),
+    };
+    let cases = read::cases(&args.dataset).map_err(not_dataset)?;
+    let harmonics = read::harmonics(&args.dataset).map_err(not_dataset)?;
+    let sigs = signatures(&cases, &harmonics, &t);
+    let filter = Filter {
+        speed_kt: args.speed_kt,
+        mu: args.mu,
+        fault_name: args.fault.clone(),
+        severity: args.severity,
+    };
+    let rows = featuremap::build(&sigs, &filter);
+    if rows.is_empty() {
+        return Err(CliError::config(anyhow::anyhow!(
+            "{}: no converged faulted case with a baseline matches the selection",
+            args.dataset.display()
+        )));
+    }
+    if let Some(Compare::Seed000) = args.compare {
+        let (cells, pct) = featuremap::compare_seed000(&rows);
+        if cells.is_empty() {
+            return Err(CliError::config(anyhow::anyhow!(
+                "none of the seed 000 hover cases (the ganguli1995_hover fault names at the seed severities) is in {}",
+                args.dataset.display()
+            )));
+        }
+        let agree = cells.iter().filter(|c| c.agrees).count();
+        return Ok(match args.format {
+            Format::Json => format!(
+                "{}\n",
+                serde_json::to_string_pretty(&json!({
+                    "agreement_percent": pct,
+                    "cells": cells.iter().map(|c| json!({
+                        "fault_name": c.fault_name,
+                        "quantity": c.quantity,
+                        "ours": c.ours.as_str(),
+                        "seed": c.seed,
+                        "agrees": c.agrees,
+                    })).collect::<Vec<_>>(),
+                }))
+                .map_err(CliError::io)?
+            ),
+            Format::Md | Format::Csv => {
+                let mut s = String::from(
+                    "| fault | quantity | ours | seed 000 Table 6 | agrees |\n|---|---|---|---|---|\n",
+                );
+                for c in &cells {
+                    s.push_str(&format!(
+                        "| {} | {} | {} | {} | {} |\n",
+                        c.fault_name,
+                        c.quantity,
+                        c.ours.symbol(),
+                        c.seed,
+                        if c.agrees { "yes" } else { "no" }
+                    ));
+                }
+                s.push_str(&format!(
+                    "\nclass agreement: {agree} of {} cells ({pct:.0} %)\n",
+                    cells.len()
+                ));
+                s
+            }
+        });
+    }
+    Ok(match args.format {
+        Format::Md => featuremap::to_markdown(&rows),
+        Format::Csv => featuremap::to_csv(&rows),
+        Format::Json => format!(
+            "{}\n",
+            serde_json::to_string_pretty(&featuremap::to_json(&rows)).map_err(CliError::io)?
+        ),
+    })
+}

@@ -1,0 +1,137 @@
+//! Reading a dataset back into typed records (for diagnostics): every `cases` and `harmonics`
+//! file of a run directory, checked against the documented schema on the way.
+
+use std::path::{Path, PathBuf};
+
+use arrow::array::{Array, Float64Array, RecordBatch, StringArray, UInt32Array};
+
+use super::Table;
+use super::io::{self, DatasetError};
+
+/// The `cases` columns diagnostics use.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseRecord {
+    pub case_id: String,
+    pub condition_id: String,
+    pub fault_name: String,
+    pub fault_kind: String,
+    pub fault_blades: String,
+    pub severity: Option<f64>,
+    pub severity_unit: Option<String>,
+    pub speed_kt: Option<f64>,
+    pub mu_input: Option<f64>,
+    pub status: String,
+}
+
+/// One `harmonics` row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HarmonicRecord {
+    pub case_id: String,
+    pub source: String,
+    pub component: String,
+    pub blade: Option<u32>,
+    pub harmonic: u32,
+    pub cos: f64,
+    pub sin: f64,
+    pub unit: String,
+}
+
+/// The data directory of a run: `DIR/data` when it exists, else `DIR` itself (so both
+/// `OUT/NAME` and `OUT/NAME/data` work).
+pub fn data_dir(dir: &Path) -> PathBuf {
+    let d = dir.join("data");
+    if d.is_dir() { d } else { dir.to_path_buf() }
+}
+
+fn col<'a, T: 'static>(b: &'a RecordBatch, name: &str, path: &Path) -> Result<&'a T, DatasetError> {
+    b.column_by_name(name)
+        .and_then(|c| c.as_any().downcast_ref::<T>())
+        .ok_or_else(|| DatasetError::Mismatch {
+            path: path.to_path_buf(),
+            message: format!("column {name} is missing or of another type"),
+        })
+}
+
+fn opt_str(a: &StringArray, i: usize) -> Option<String> {
+    (!a.is_null(i)).then(|| a.value(i).to_string())
+}
+
+fn opt_f64(a: &Float64Array, i: usize) -> Option<f64> {
+    (!a.is_null(i)).then(|| a.value(i))
+}
+
+fn files(dir: &Path, t: Table) -> Result<Vec<PathBuf>, DatasetError> {
+    let l = io::list(&data_dir(dir).join(t.name()))?;
+    if l.parts.is_empty() {
+        return Err(DatasetError::Mismatch {
+            path: data_dir(dir).join(t.name()),
+            message: format!("no {} files: is this a rotorfault dataset?", t.name()),
+        });
+    }
+    Ok(l.parts.into_iter().map(|(_, p)| p).collect())
+}
+
+/// Every case of the dataset at `dir`.
+pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
+    let mut out = Vec::new();
+    for p in files(dir, Table::Cases)? {
+        for b in io::read(&p, Table::Cases)? {
+            let s = |n| col::<StringArray>(&b, n, &p);
+            let f = |n| col::<Float64Array>(&b, n, &p);
+            let (id, cond, name, kind, blades, unit, status) = (
+                s("case_id")?,
+                s("condition_id")?,
+                s("fault_name")?,
+                s("fault_kind")?,
+                s("fault_blades")?,
+                s("severity_unit")?,
+                s("status")?,
+            );
+            let (sev, kt, mu) = (f("severity")?, f("speed_kt")?, f("mu_input")?);
+            for i in 0..b.num_rows() {
+                out.push(CaseRecord {
+                    case_id: id.value(i).to_string(),
+                    condition_id: cond.value(i).to_string(),
+                    fault_name: name.value(i).to_string(),
+                    fault_kind: kind.value(i).to_string(),
+                    fault_blades: blades.value(i).to_string(),
+                    severity: opt_f64(sev, i),
+                    severity_unit: opt_str(unit, i),
+                    speed_kt: opt_f64(kt, i),
+                    mu_input: opt_f64(mu, i),
+                    status: status.value(i).to_string(),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Every harmonic row of the dataset at `dir`.
+pub fn harmonics(dir: &Path) -> Result<Vec<HarmonicRecord>, DatasetError> {
+    let mut out = Vec::new();
+    for p in files(dir, Table::Harmonics)? {
+        for b in io::read(&p, Table::Harmonics)? {
+            let s = |n| col::<StringArray>(&b, n, &p);
+            let f = |n| col::<Float64Array>(&b, n, &p);
+            let (id, source, comp, unit) =
+                (s("case_id")?, s("source")?, s("component")?, s("unit")?);
+            let blade = col::<UInt32Array>(&b, "blade", &p)?;
+            let n = col::<UInt32Array>(&b, "harmonic", &p)?;
+            let (c, sn) = (f("cos")?, f("sin")?);
+            for i in 0..b.num_rows() {
+                out.push(HarmonicRecord {
+                    case_id: id.value(i).to_string(),
+                    source: source.value(i).to_string(),
+                    component: comp.value(i).to_string(),
+                    blade: (!blade.is_null(i)).then(|| blade.value(i)),
+                    harmonic: n.value(i),
+                    cos: c.value(i),
+                    sin: sn.value(i),
+                    unit: unit.value(i).to_string(),
+                });
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,324 @@
+//! Feature maps in the style of seed 000 Tables 6-9: rows are faulted cases (fault, severity,
+//! blade, condition), columns are quantities (the faulty blade's tip lag, flap and torsion; the
+//! six hub components; seat vibration at 1/rev), and each cell lists the harmonics whose change
+//! is not negligible, in the seed's notation: `1-o` moderate, `4-●` significant, and `4φ-●` for
+//! a significant phase change of a harmonic whose magnitude change is negligible. Rendered as
+//! Markdown, CSV or JSON; `--compare seed000` sets the hover map beside Table 6.
+
+use serde_json::{Value, json};
+
+use super::signatures::{Delta, Signature};
+use crate::classify::Class;
+
+/// The columns: (title, source, component, blade-specific).
+pub const COLUMNS: [(&str, &str, &str, bool); 10] = [
+    ("tip lag", "tip", "lag", true),
+    ("tip flap", "tip", "flap", true),
+    ("tip torsion", "tip", "torsion", true),
+    ("Fx", "hub", "fx", false),
+    ("Fy", "hub", "fy", false),
+    ("Fz", "hub", "fz", false),
+    ("Mx", "hub", "mx", false),
+    ("My", "hub", "my", false),
+    ("Mz", "hub", "mz", false),
+    ("seat 1/rev", "station", "", false),
+];
+
+/// One row of a feature map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub fault_name: String,
+    pub fault_kind: String,
+    pub severity: Option<f64>,
+    pub unit: Option<String>,
+    pub blades: String,
+    pub speed_kt: Option<f64>,
+    pub mu: Option<f64>,
+    /// Per column: the entries that count (harmonic, class, phase class, change magnitude).
+    pub cells: Vec<Vec<Entry>>,
+}
+
+/// One harmonic in a cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Entry {
+    pub harmonic: u32,
+    /// For seat vibration: the station.
+    pub station: Option<String>,
+    pub class: Class,
+    pub phase_class: Class,
+    pub magnitude: f64,
+    pub phase_change_deg: f64,
+    pub unit: String,
+}
+
+impl Entry {
+    /// The seed's notation.
+    pub fn notation(&self) -> String {
+        let at = self
+            .station
+            .as_ref()
+            .map(|s| format!(" {s}"))
+            .unwrap_or_default();
+        if self.class != Class::Negligible {
+            format!("{}-{}{at}", self.harmonic, self.class.symbol())
+        } else {
+            format!("{}φ-{}{at}", self.harmonic, self.phase_class.symbol())
+        }
+    }
+}
+
+/// Which rows to keep.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Filter {
+    pub speed_kt: Option<f64>,
+    pub mu: Option<f64>,
+    pub fault_name: Option<String>,
+    pub severity: Option<f64>,
+}
+
+impl Filter {
+    fn keeps(&self, s: &Signature) -> bool {
+        let near = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (None, _) => true,
+            (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+            (Some(_), None) => false,
+        };
+        near(self.speed_kt, s.case.speed_kt)
+            && near(self.mu, s.case.mu_input)
+            && near(self.severity, s.case.severity)
+            && self
+                .fault_name
+                .as_ref()
+                .is_none_or(|n| *n == s.case.fault_name)
+    }
+}
+
+/// The first faulty blade of a case (its tip columns).
+fn faulty_blade(s: &Signature) -> Option<u32> {
+    s.case.fault_blades.split(',').next()?.trim().parse().ok()
+}
+
+fn counts(d: &Delta) -> bool {
+    d.class != Class::Negligible || d.phase_class != Class::Negligible
+}
+
+/// The feature map of `signatures` under `filter`.
+pub fn build(signatures: &[Signature], filter: &Filter) -> Vec<Row> {
+    signatures
+        .iter()
+        .filter(|s| filter.keeps(s))
+        .map(|s| {
+            let blade = faulty_blade(s);
+            let cells = COLUMNS
+                .iter()
+                .map(|&(_, source, component, per_blade)| {
+                    s.deltas
+                        .iter()
+                        .filter(|d| d.key.source == source)
+                        .filter(|d| component.is_empty() || d.key.component == component)
+                        .filter(|d| !per_blade || d.key.blade == blade)
+                        .filter(|d| {
+                            source != "station" || (d.key.harmonic == 1 && d.key.unit == "in/s")
+                        })
+                        .filter(|d| counts(d))
+                        .map(|d| Entry {
+                            harmonic: d.key.harmonic,
+                            station: (source == "station").then(|| d.key.component.clone()),
+                            class: d.class,
+                            phase_class: d.phase_class,
+                            magnitude: d.change.magnitude(),
+                            phase_change_deg: d.phase_change_deg,
+                            unit: d.key.unit.clone(),
+                        })
+                        .collect()
+                })
+                .collect();
+            Row {
+                fault_name: s.case.fault_name.clone(),
+                fault_kind: s.case.fault_kind.clone(),
+                severity: s.case.severity,
+                unit: s.case.severity_unit.clone(),
+                blades: s.case.fault_blades.clone(),
+                speed_kt: s.case.speed_kt,
+                mu: s.case.mu_input,
+                cells,
+            }
+        })
+        .collect()
+}
+
+fn label(r: &Row) -> String {
+    let sev = match (r.severity, &r.unit) {
+        (Some(v), Some(u)) => format!(" {v}{u}"),
+        _ => String::new(),
+    };
+    let cond = match (r.speed_kt, r.mu) {
+        (Some(v), _) => format!(", {v} kt"),
+        (_, Some(m)) => format!(", mu {m}"),
+        _ => String::new(),
+    };
+    format!("{}{sev} (blade {}{cond})", r.fault_name, r.blades)
+}
+
+fn cell_text(c: &[Entry]) -> String {
+    if c.is_empty() {
+        "-".into()
+    } else {
+        c.iter().map(Entry::notation).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// Markdown table.
+pub fn to_markdown(rows: &[Row]) -> String {
+    let mut s = String::from("| fault |");
+    for (t, ..) in COLUMNS {
+        s.push_str(&format!(" {t} |"));
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(COLUMNS.len()));
+    s.push('\n');
+    for r in rows {
+        s.push_str(&format!("| {} |", label(r)));
+        for c in &r.cells {
+            s.push_str(&format!(" {} |", cell_text(c)));
+        }
+        s.push('\n');
+    }
+    s.push_str(
+        "\nn-o: moderate change of the n/rev harmonic; n-●: significant; nφ-●: significant \
+         phase change only; -: nothing above negligible (seed 000 Table 4 thresholds).\n",
+    );
+    s
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// CSV: one line per row, one column per quantity (cells in the seed's notation).
+pub fn to_csv(rows: &[Row]) -> String {
+    let mut s = String::from("fault_name,severity,severity_unit,blades,speed_kt,mu");
+    for (t, ..) in COLUMNS {
+        s.push(',');
+        s.push_str(&csv_field(t));
+    }
+    s.push('\n');
+    for r in rows {
+        let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        s.push_str(&format!(
+            "{},{},{},{},{},{}",
+            csv_field(&r.fault_name),
+            opt(r.severity),
+            csv_field(r.unit.as_deref().unwrap_or("")),
+            csv_field(&r.blades),
+            opt(r.speed_kt),
+            opt(r.mu)
+        ));
+        for c in &r.cells {
+            s.push(',');
+            s.push_str(&csv_field(&cell_text(c)));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// JSON: rows with every entry's numbers.
+pub fn to_json(rows: &[Row]) -> Value {
+    json!(
+        rows.iter()
+            .map(|r| json!({
+                "fault_name": r.fault_name,
+                "fault_kind": r.fault_kind,
+                "severity": r.severity,
+                "severity_unit": r.unit,
+                "blades": r.blades,
+                "speed_kt": r.speed_kt,
+                "mu": r.mu,
+                "cells": COLUMNS.iter().zip(&r.cells).map(|((t, ..), c)| json!({
+                    "quantity": t,
+                    "text": cell_text(c),
+                    "entries": c.iter().map(|e| json!({
+                        "harmonic": e.harmonic,
+                        "station": e.station,
+                        "class": e.class.as_str(),
+                        "phase_class": e.phase_class.as_str(),
+                        "magnitude": e.magnitude,
+                        "phase_change_deg": e.phase_change_deg,
+                        "unit": e.unit,
+                    })).collect::<Vec<_>>(),
+                })).collect::<Vec<_>>(),
+            }))
+            .collect::<Vec<_>>()
+    )
+}
+
+/// Seed 000 Table 6 (hover), as SEED_RESULTS.md reads it back from the seed's prose: per fault
+/// (the `ganguli1995_hover` fault names and the seed severities), the classes of the change in
+/// steady tip lag, steady tip flap, steady tip torsion, 1/rev Fx and 1/rev Mx. "o|●" where the
+/// seed says "mod/sig".
+pub const SEED000_TABLE6: [(&str, f64, [&str; 5]); 6] = [
+    ("moisture", 2.74, ["●", "●", "-", "●", "-"]),
+    ("trim_mass_loss", 25.0, ["o", "o", "-", "o", "-"]),
+    ("pitch_link", -1.0, ["●", "●", "-", "o", "o"]),
+    ("damaged_flap", 5.0, ["o", "o|●", "-", "-", "-"]),
+    ("pitch_control", 38.0, ["●", "●", "-", "●", "o"]),
+    ("lag_damper", 100.0, ["-", "-", "-", "-", "-"]),
+];
+
+/// The quantities of Table 6: (title, column index, harmonic).
+pub const TABLE6_QUANTITIES: [(&str, usize, u32); 5] = [
+    ("steady tip lag", 0, 0),
+    ("steady tip flap", 1, 0),
+    ("steady tip torsion", 2, 0),
+    ("1/rev Fx", 3, 1),
+    ("1/rev Mx", 6, 1),
+];
+
+/// One compared cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Compared {
+    pub fault_name: String,
+    pub quantity: &'static str,
+    pub ours: Class,
+    pub seed: &'static str,
+    pub agrees: bool,
+}
+
+/// Our hover map beside seed 000 Table 6: every cell, and the share that agree. Rows of the
+/// seed severities only; a fault missing from `rows` is skipped.
+pub fn compare_seed000(rows: &[Row]) -> (Vec<Compared>, f64) {
+    let mut out = Vec::new();
+    for (name, sev, seed) in SEED000_TABLE6 {
+        let Some(r) = rows
+            .iter()
+            .find(|r| r.fault_name == name && r.severity.is_some_and(|s| (s - sev).abs() < 1e-9))
+        else {
+            continue;
+        };
+        for ((q, col, n), want) in TABLE6_QUANTITIES.iter().zip(seed) {
+            let ours = r.cells[*col]
+                .iter()
+                .find(|e| e.harmonic == *n)
+                .map_or(Class::Negligible, |e| e.class);
+            let agrees = want.split('|').any(|w| w == ours.symbol());
+            out.push(Compared {
+                fault_name: name.to_string(),
+                quantity: q,
+                ours,
+                seed: want,
+                agrees,
+            });
+        }
+    }
+    let pct = if out.is_empty() {
+        0.0
+    } else {
+        100.0 * out.iter().filter(|c| c.agrees).count() as f64 / out.len() as f64
+    };
+    (out, pct)
+}

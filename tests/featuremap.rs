@@ -1,0 +1,139 @@
+//! Feature maps from a real dataset: the hover map of ganguli1995_hover against seed 000
+//! Table 6 (the agreement share and the cells that disagree, each explained in
+//! docs/validation.md section 6), formats, and thresholds as configuration.
+
+use std::path::PathBuf;
+
+use crate::util::run;
+
+fn hover_dataset() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let campaign =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/ganguli1995_hover.toml");
+    let out = run(&[
+        "run",
+        campaign.to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ds = dir.path().join("ganguli1995_hover");
+    (dir, ds)
+}
+
+#[test]
+fn hover_map_against_seed000_table6() {
+    let (_dir, ds) = hover_dataset();
+    let out = run(&[
+        "featuremap",
+        ds.to_str().unwrap(),
+        "--compare",
+        "seed000",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cells = v["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 30, "six faults x five Table 6 quantities");
+    // 20 of 30 agree. The ten that do not, each explained by physics in docs/validation.md
+    // section 6 (and section 4's notes); a change in any of them must update that text.
+    let disagree: Vec<(String, String)> = cells
+        .iter()
+        .filter(|c| c["agrees"] == false)
+        .map(|c| {
+            (
+                c["fault_name"].as_str().unwrap().to_string(),
+                c["quantity"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want: Vec<(String, String)> = [
+        ("moisture", "steady tip flap"),
+        ("trim_mass_loss", "steady tip lag"),
+        ("trim_mass_loss", "steady tip flap"),
+        ("trim_mass_loss", "1/rev Fx"),
+        ("pitch_link", "1/rev Fx"),
+        ("pitch_link", "1/rev Mx"),
+        ("pitch_control", "steady tip lag"),
+        ("pitch_control", "steady tip flap"),
+        ("pitch_control", "1/rev Fx"),
+        ("pitch_control", "1/rev Mx"),
+    ]
+    .map(|(a, b)| (a.to_string(), b.to_string()))
+    .to_vec();
+    assert_eq!(disagree, want);
+    assert!((v["agreement_percent"].as_f64().unwrap() - 200.0 / 3.0).abs() < 1e-9);
+    // The lag damper is invisible in hover by construction (no lag velocity): every cell "-".
+    assert!(
+        cells
+            .iter()
+            .filter(|c| c["fault_name"] == "lag_damper")
+            .all(|c| c["ours"] == "negligible")
+    );
+}
+
+#[test]
+fn map_formats_and_thresholds() {
+    let (dir, ds) = hover_dataset();
+    let md = run(&["featuremap", ds.to_str().unwrap(), "--severity", "2.74"]);
+    let text = String::from_utf8_lossy(&md.stdout);
+    assert!(
+        md.status.success(),
+        "{}",
+        String::from_utf8_lossy(&md.stderr)
+    );
+    assert!(
+        text.contains("| moisture 2.74% (blade 1, 0 kt) | 0-● |"),
+        "{text}"
+    );
+    let csv = run(&[
+        "featuremap",
+        ds.to_str().unwrap(),
+        "--fault",
+        "moisture",
+        "--format",
+        "csv",
+    ]);
+    let text = String::from_utf8_lossy(&csv.stdout);
+    assert_eq!(
+        text.lines().count(),
+        1 + 6,
+        "header and six severities: {text}"
+    );
+    // Thresholds are configuration: raising the force threshold drops moisture's 1/rev Fx
+    // (2,084 lb) from significant to negligible.
+    let t = dir.path().join("t.toml");
+    std::fs::write(
+        &t,
+        rotorfault::diagnose::thresholds::TABLE4_TOML
+            .replace("moderate = 170.0", "moderate = 3000.0")
+            .replace("significant = 340.0", "significant = 6000.0"),
+    )
+    .unwrap();
+    let j = run(&[
+        "featuremap",
+        ds.to_str().unwrap(),
+        "--severity",
+        "2.74",
+        "--thresholds",
+        t.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&j.stdout).unwrap();
+    assert_eq!(v[0]["cells"][3]["text"], "-", "{}", v[0]["cells"][3]);
+    // Not a dataset: exit 2.
+    let bad = run(&["featuremap", dir.path().join("nothing").to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2));
+}
