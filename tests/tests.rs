@@ -7,6 +7,7 @@ mod campaign_files;
 mod cli_modes;
 mod core_solvers;
 mod dataset_runs;
+mod diagnose;
 mod fault_modes;
 mod featuremap;
 mod fuselage_track;

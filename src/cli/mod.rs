@@ -8,6 +8,7 @@
 
 mod campaign;
 mod case;
+mod diagnose;
 mod featuremap;
 mod modes;
 
@@ -49,6 +50,8 @@ pub enum Command {
     Finalize(campaign::FinalizeArgs),
     /// Feature maps (seed 000 Tables 6-9) of a dataset, optionally beside the seed's.
     Featuremap(featuremap::FeaturemapArgs),
+    /// Diagnose a measured record (seat vibration and track) against a signature database.
+    Diagnose(diagnose::DiagnoseArgs),
 }
 
 /// How a command failed, which decides the exit code.
@@ -124,6 +127,7 @@ where
         Command::Run(a) => campaign::run(a),
         Command::Finalize(a) => campaign::finalize_cmd(a),
         Command::Featuremap(a) => featuremap::run(a),
+        Command::Diagnose(a) => diagnose::run(a),
     });
     match result {
         Ok(out) => match write_stdout(&out) {

@@ -1,0 +1,139 @@
+//! `rotorfault diagnose`: a reduced measured record against a signature database.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde_json::json;
+
+use super::CliError;
+use crate::dataset::read;
+use crate::diagnose::classifier::{Verdict, diagnose};
+use crate::diagnose::record;
+use crate::diagnose::signatures::signatures;
+use crate::diagnose::thresholds::Thresholds;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Table,
+    Json,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+RECORD is a reduced record (.json, or CSV with the header
+speed_kt,type,sensor,harmonic,magnitude_in_s,phase_deg,phase_clock,blade,flap_in,lag_in):
+per regime, the vibration at each sensor and harmonic (in/s, phase in the simulation's
+convention: atan2(sin, cos) in the azimuth of blade 1, or a clock angle) and each blade's track
+deviation (in). Sensors are the fuselage model's station names (copilot_vertical, pilot_vertical,
+vertical_a_plus_b, roll_a_minus_b for the sh60 airframe).
+
+The database is a dataset written by `rotorfault run` (its faulted cases against their
+baselines). Answers: hypotheses ranked by distance (in units of the moderate thresholds) with a
+relative likelihood, estimated severity and blade, and what to adjust or inspect; \"no fault\"
+when every reading is below its moderate threshold; \"unlike anything in the database\" when the
+nearest hypothesis is far. Exit 0 with an answer, 2 for a bad record or database.
+
+Example:
+  rotorfault run campaigns/yang_sh60_speed_sweep.toml
+  rotorfault diagnose record.csv --db out/yang_sh60_speed_sweep")]
+pub struct DiagnoseArgs {
+    /// The measured record (reduced: JSON or CSV).
+    pub record: PathBuf,
+    /// The signature database: a run directory OUT/NAME.
+    #[arg(long)]
+    pub db: PathBuf,
+    /// Thresholds file (default: the shipped seed 000 Table 4).
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+    /// How many hypotheses to print.
+    #[arg(long, default_value_t = 5)]
+    pub top: usize,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
+    let t = match &args.thresholds {
+        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
+        None => *Thresholds::table4(),
+    };
+    let rec = record::load(&args.record).map_err(|e| match e {
+        record::RecordError::Io { .. } => CliError::io(e),
+        other => CliError::config(other),
+    })?;
+    let cases = read::cases(&args.db).map_err(CliError::config)?;
+    let harm = read::harmonics(&args.db).map_err(CliError::config)?;
+    let nb = harm
+        .iter()
+        .filter(|h| h.source == "track")
+        .filter_map(|h| h.blade)
+        .max()
+        .unwrap_or(0);
+    let sigs = signatures(&cases, &harm, &t);
+    let d = diagnose(&rec, &sigs, nb, &t).map_err(CliError::config)?;
+    let verdict = match d.verdict {
+        Verdict::NoFault => "no fault",
+        Verdict::Fault => "fault",
+        Verdict::UnlikeAnything => "unlike anything in the database",
+    };
+    let top: Vec<_> = d.hypotheses.iter().take(args.top).collect();
+    Ok(match args.format {
+        Format::Json => format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json!({
+                "verdict": verdict,
+                "record_size": d.record_size,
+                "no_fault_likelihood": d.no_fault_likelihood,
+                "hypotheses": top.iter().map(|h| json!({
+                    "fault_name": h.fault_name,
+                    "fault_kind": h.fault_kind,
+                    "blades": h.blades,
+                    "severity": h.severity,
+                    "unit": h.unit,
+                    "distance": h.distance,
+                    "likelihood": h.likelihood,
+                    "advice": h.advice,
+                })).collect::<Vec<_>>(),
+                "notes": d.notes,
+            }))
+            .map_err(CliError::io)?
+        ),
+        Format::Table => {
+            let mut s = String::new();
+            let _ = writeln!(
+                s,
+                "verdict: {verdict} (record size {:.2} thresholds; no-fault likelihood {:.2})",
+                d.record_size, d.no_fault_likelihood
+            );
+            let _ = writeln!(
+                s,
+                "\n rank  fault                 blade(s)  severity        distance  likelihood  advice"
+            );
+            for (i, h) in top.iter().enumerate() {
+                let blades = h
+                    .blades
+                    .iter()
+                    .map(|b| b.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",");
+                let _ = writeln!(
+                    s,
+                    " {:>4}  {:<20}  {:<8}  {:>8.3} {:<6} {:>8.3}  {:>10.3}  {}",
+                    i + 1,
+                    h.fault_name,
+                    blades,
+                    h.severity,
+                    h.unit,
+                    h.distance,
+                    h.likelihood,
+                    h.advice
+                );
+            }
+            for n in &d.notes {
+                let _ = writeln!(s, "note: {n}");
+            }
+            s
+        }
+    })
+}

@@ -1,0 +1,208 @@
+//! Diagnosis of reduced records against a signature database: round trips from simulated
+//! cases (fault, blade and severity not in the database), "no fault", and bad records.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
+use rotorfault::fuselage::presets as airframes;
+use rotorfault::rotor::presets;
+use rotorfault::units::{M_PER_IN, N_PER_LBF};
+use serde_json::{Value, json};
+
+use crate::util::run;
+
+/// The shipped signature database, run once for all tests of this module.
+fn db() -> &'static Path {
+    static DB: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &DB.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let c = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/sh60_signatures.toml");
+        let out = run(&[
+            "run",
+            c.to_str().unwrap(),
+            "--out",
+            dir.path().to_str().unwrap(),
+            "--progress",
+            "none",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let p = dir.path().join("sh60_signatures");
+        (dir, p)
+    })
+    .1
+}
+
+/// A reduced record of a simulated case: 1/rev at the two seats, track of every blade.
+fn record_of(faults: &[(&str, usize)], speed_kt: f64) -> Value {
+    let r = run_case(&CaseSpec {
+        rotor: presets::load("sh60").unwrap().unwrap(),
+        condition: Condition::propulsive(Speed::Knots(speed_kt), 19_000.0 * N_PER_LBF),
+        faults: faults
+            .iter()
+            .map(|(f, k)| (f.parse().unwrap(), *k))
+            .collect(),
+        options: ModelOptions {
+            inflow: rotorfault::aero::inflow::InflowKind::Linear,
+            ..ModelOptions::default()
+        },
+        fuselage: Some(Arc::new(airframes::load("sh60").unwrap().unwrap())),
+    })
+    .unwrap();
+    let vibration: Vec<Value> = r
+        .stations
+        .iter()
+        .filter(|s| s.name == "copilot_vertical" || s.name == "pilot_vertical")
+        .map(|s| {
+            let h = s.velocity_m_s[0].scaled(1.0 / M_PER_IN);
+            json!({"sensor": s.name, "harmonic": 1, "magnitude_in_s": h.magnitude(), "phase_deg": h.phase_deg()})
+        })
+        .collect();
+    let track: Vec<Value> = r
+        .track
+        .iter()
+        .map(|t| json!({"blade": t.blade, "flap_in": t.flap_m / M_PER_IN, "lag_in": t.lag_m / M_PER_IN}))
+        .collect();
+    json!({"regimes": [{"speed_kt": speed_kt, "vibration": vibration, "track": track}]})
+}
+
+fn diagnose(record: &Value) -> (Option<i32>, Value, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("r.json");
+    std::fs::write(&f, record.to_string()).unwrap();
+    let out = run(&[
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        db().to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
+    (
+        out.status.code(),
+        v,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn expect(record: &Value, name: &str, blades: &[u32], severity: f64) {
+    let (code, v, err) = diagnose(record);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["verdict"], "fault", "{v}");
+    let top = &v["hypotheses"][0];
+    assert_eq!(top["fault_name"], name, "{v}");
+    let got: Vec<u32> = top["blades"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b.as_u64().unwrap() as u32)
+        .collect();
+    assert_eq!(got, blades, "{v}");
+    let s = top["severity"].as_f64().unwrap();
+    // Severity within 15 % (the bound for the round trip).
+    assert!(
+        (s - severity).abs() <= 0.15 * severity.abs(),
+        "severity {s} vs {severity}: {v}"
+    );
+}
+
+#[test]
+fn a_misadjusted_pitch_link_on_blade_3_between_grid_points() {
+    // -10 clicks (the grid has -8 and -16) on blade 3 (the database stores blade 1), 80 kt.
+    expect(
+        &record_of(&[("pitch_link:-10clicks", 3)], 80.0),
+        "pitch_link",
+        &[3],
+        -10.0,
+    );
+}
+
+#[test]
+fn a_balance_weight_on_blade_2_and_a_tab_on_blade_4() {
+    expect(
+        &record_of(&[("mass_imbalance:4.5lb", 2)], 40.0),
+        "mass_imbalance",
+        &[2],
+        4.5,
+    );
+    expect(&record_of(&[("tab:-0.02in", 4)], 120.0), "tab", &[4], -0.02);
+    // The advice undoes the fault: 4.5 lb too much on blade 2 -> remove 4.5 lb there.
+    let (_, v, _) = diagnose(&record_of(&[("mass_imbalance:4.5lb", 2)], 40.0));
+    let advice = v["hypotheses"][0]["advice"].as_str().unwrap();
+    assert!(
+        advice.starts_with("balance: remove 4.") && advice.ends_with("blade 2"),
+        "{advice}"
+    );
+}
+
+#[test]
+fn an_ideal_rotor_is_no_fault() {
+    let (code, v, err) = diagnose(&record_of(&[], 80.0));
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["verdict"], "no fault", "{v}");
+}
+
+#[test]
+fn bad_records_get_clear_errors() {
+    // A regime the database does not have.
+    let mut r = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    r["regimes"][0]["speed_kt"] = json!(200.0);
+    let (code, _, err) = diagnose(&r);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("200 kt") && err.contains("no condition within 10 kt"),
+        "{err}"
+    );
+    // A malformed CSV, NaN, an unknown type: file and line named, exit 2.
+    let dir = tempfile::tempdir().unwrap();
+    let header =
+        "speed_kt,type,sensor,harmonic,magnitude_in_s,phase_deg,phase_clock,blade,flap_in,lag_in\n";
+    for (body, why) in [
+        (
+            "80,vibration,copilot_vertical,1,NaN,10,,,,\n",
+            "r.csv:2: magnitude_in_s",
+        ),
+        (
+            "80,shake,copilot_vertical,1,0.3,10,,,,\n",
+            "neither vibration nor track",
+        ),
+        (
+            "80,vibration,copilot_vertical,1,0.3,,,,,\n",
+            "give phase_deg or phase_clock",
+        ),
+    ] {
+        let f = dir.path().join("r.csv");
+        std::fs::write(&f, format!("{header}{body}")).unwrap();
+        let out = run(&[
+            "diagnose",
+            f.to_str().unwrap(),
+            "--db",
+            db().to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(why), "{why}: {err}");
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+    /// Arbitrary bytes as a CSV or JSON record: an error or a record, never a panic.
+    #[test]
+    fn arbitrary_record_bytes_never_panic(bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..400), prefix in 0usize..3) {
+        let head: &[u8] = match prefix {
+            0 => b"",
+            1 => b"speed_kt,type,sensor,harmonic,magnitude_in_s,phase_deg,phase_clock,blade,flap_in,lag_in\n",
+            _ => b"{\"regimes\":[",
+        };
+        let mut all = head.to_vec();
+        all.extend_from_slice(&bytes);
+        let _ = rotorfault::diagnose::record::parse_csv(Path::new("p.csv"), &all);
+        let _ = rotorfault::diagnose::record::parse_json(Path::new("p.json"), &all);
+    }
+}
