@@ -206,3 +206,105 @@ proptest::proptest! {
         let _ = rotorfault::diagnose::record::parse_json(Path::new("p.json"), &all);
     }
 }
+
+/// A raw record of a simulated case: the seats' acceleration (every harmonic 1..8) in g at
+/// 1024 Hz over `revs` revolutions, the rotor speed varying by +/-0.5 % from one revolution to
+/// the next, white noise of 0.002 g, and a tach pulse as blade 1 passes over the tail.
+fn raw_record_of(faults: &[(&str, usize)], speed_kt: f64, revs: usize) -> String {
+    let r = run_case(&CaseSpec {
+        rotor: presets::load("sh60").unwrap().unwrap(),
+        condition: Condition::propulsive(Speed::Knots(speed_kt), 19_000.0 * N_PER_LBF),
+        faults: faults
+            .iter()
+            .map(|(f, k)| (f.parse().unwrap(), *k))
+            .collect(),
+        options: ModelOptions {
+            inflow: rotorfault::aero::inflow::InflowKind::Linear,
+            ..ModelOptions::default()
+        },
+        fuselage: Some(Arc::new(airframes::load("sh60").unwrap().unwrap())),
+    })
+    .unwrap();
+    let seats: Vec<_> = ["copilot_vertical", "pilot_vertical"]
+        .iter()
+        .map(|n| r.stations.iter().find(|s| s.name == *n).unwrap())
+        .collect();
+    let omega0 = presets::load("sh60").unwrap().unwrap().omega_rad_s;
+    let mut edges = vec![0.0];
+    for k in 0..revs {
+        let jitter = 1.0 + 0.005 * (1.7 * k as f64).sin();
+        edges.push(edges[k] + 2.0 * std::f64::consts::PI / (omega0 * jitter));
+    }
+    let mut rng = rotorfault::hash::SplitMix64::new(42);
+    let mut s = String::from("time_s,copilot_vertical_g,pilot_vertical_g,tach\n");
+    let (mut t, mut k) = (0.0, 0);
+    while t < edges[revs] {
+        while t >= edges[k + 1] {
+            k += 1;
+        }
+        let psi = 2.0 * std::f64::consts::PI * (t - edges[k]) / (edges[k + 1] - edges[k]);
+        let g: Vec<f64> = seats
+            .iter()
+            .map(|st| {
+                rotorfault::harmonics::synthesize(&st.acceleration_m_s2, psi)
+                    / rotorfault::units::G_M_PER_S2
+                    + 0.002 * rng.normal()
+            })
+            .collect();
+        let tach = if psi < 0.2 { 5.0 } else { 0.0 };
+        s.push_str(&format!("{t:.6},{:.6},{:.6},{tach}\n", g[0], g[1]));
+        t += 1.0 / 1024.0;
+    }
+    s
+}
+
+#[test]
+fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("raw.csv");
+    std::fs::write(&f, raw_record_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 24)).unwrap();
+    let out = run(&[
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        db().to_str().unwrap(),
+        "--speed-kt",
+        "40",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let top = &v["hypotheses"][0];
+    assert_eq!(top["fault_name"], "mass_imbalance", "{v}");
+    assert_eq!(top["blades"], json!([2]), "{v}");
+    let s = top["severity"].as_f64().unwrap();
+    assert!((s - 4.5).abs() <= 0.15 * 4.5, "{s}: {v}");
+    // Too short a record, and no tach: clear errors, exit 2.
+    std::fs::write(&f, raw_record_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 3)).unwrap();
+    let out = run(&[
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        db().to_str().unwrap(),
+        "--speed-kt",
+        "40",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 4"));
+    std::fs::write(&f, "time_s,copilot_vertical_g\n0,0\n0.001,0\n").unwrap();
+    let out = run(&[
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        db().to_str().unwrap(),
+        "--speed-kt",
+        "40",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no tach column"));
+}

@@ -20,7 +20,10 @@ pub enum Format {
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
-RECORD is a reduced record (.json, or CSV with the header
+RECORD is a raw record (CSV: time_s, SENSOR_g accelerometer columns in g, a once-per-rev tach
+pulse column `tach`; reduced by tach-synchronous averaging; give --speed-kt and, when the tach
+does not fire with blade 1 over the tail, --tach-azimuth-deg) or a reduced record (.json, or
+CSV with the header
 speed_kt,type,sensor,harmonic,magnitude_in_s,phase_deg,phase_clock,blade,flap_in,lag_in):
 per regime, the vibration at each sensor and harmonic (in/s, phase in the simulation's
 convention: atan2(sin, cos) in the azimuth of blade 1, or a clock angle) and each blade's track
@@ -45,6 +48,12 @@ pub struct DiagnoseArgs {
     /// Thresholds file (default: the shipped seed 000 Table 4).
     #[arg(long)]
     pub thresholds: Option<PathBuf>,
+    /// Flight speed of a raw record, kt (a raw record is one regime).
+    #[arg(long)]
+    pub speed_kt: Option<f64>,
+    /// Azimuth of blade 1 when the tach fires, deg (0: blade 1 over the tail), raw records.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub tach_azimuth_deg: f64,
     /// How many hypotheses to print.
     #[arg(long, default_value_t = 5)]
     pub top: usize,
@@ -58,10 +67,33 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         Some(p) => Thresholds::load(p).map_err(CliError::config)?,
         None => *Thresholds::table4(),
     };
-    let rec = record::load(&args.record).map_err(|e| match e {
+    let classify = |e: record::RecordError| match e {
         record::RecordError::Io { .. } => CliError::io(e),
         other => CliError::config(other),
+    };
+    let bytes = std::fs::read(&args.record).map_err(|error| {
+        classify(record::RecordError::Io {
+            file: args.record.clone(),
+            error,
+        })
     })?;
+    let rec = if crate::diagnose::raw::is_raw(&bytes) {
+        let speed = args.speed_kt.ok_or_else(|| {
+            CliError::config(anyhow::anyhow!(
+                "{}: a raw record needs --speed-kt (its flight regime)",
+                args.record.display()
+            ))
+        })?;
+        let raw = crate::diagnose::raw::parse_csv(&args.record, &bytes).map_err(classify)?;
+        let regime =
+            crate::diagnose::raw::reduce(&args.record, &raw, speed, args.tach_azimuth_deg, 8)
+                .map_err(classify)?;
+        record::Record {
+            regimes: vec![regime],
+        }
+    } else {
+        record::load(&args.record).map_err(classify)?
+    };
     let cases = read::cases(&args.db).map_err(CliError::config)?;
     let harm = read::harmonics(&args.db).map_err(CliError::config)?;
     let nb = harm

@@ -5,6 +5,7 @@
 
 pub mod classifier;
 pub mod featuremap;
+pub mod raw;
 pub mod record;
 pub mod signatures;
 pub mod thresholds;
