@@ -308,3 +308,62 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no tach column"));
 }
+
+#[test]
+fn evaluation_on_the_hold_out_set() {
+    use rotorfault::diagnose::evaluate::{EvalOptions, evaluate, score};
+    use rotorfault::diagnose::thresholds::Thresholds;
+    let t = Thresholds::table4();
+    let cases = rotorfault::dataset::read::cases(db()).unwrap();
+    let harm = rotorfault::dataset::read::harmonics(db()).unwrap();
+    let sigs = rotorfault::diagnose::signatures::signatures(&cases, &harm, t);
+    let holdout = rotorfault::campaign::load(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/sh60_holdout.toml"),
+    )
+    .unwrap();
+    let (outcomes, notes) = evaluate(&holdout, &sigs, 4, t, &EvalOptions::default());
+    assert!(notes.is_empty(), "{notes:?}");
+    // 2 draws x 17 faults x 3 blades.
+    assert_eq!(outcomes.len(), 102);
+    let s = score(&outcomes);
+    assert_eq!(s.confusion.values().sum::<usize>(), s.moderate);
+    // Faults with a distinct signature are found every time, on the right blade: pitch link,
+    // tab and free play (track pattern and its growth with speed), moisture and trim-mass loss.
+    for kind in [
+        "pitch_link",
+        "tab",
+        "freeplay",
+        "moisture",
+        "trim_mass_loss",
+    ] {
+        let mine: Vec<_> = outcomes
+            .iter()
+            .filter(|o| o.moderate && o.fault_kind == kind)
+            .collect();
+        assert!(!mine.is_empty());
+        for o in &mine {
+            assert_eq!(o.predicted_kind, kind, "{o:?}");
+            assert_eq!(o.predicted_blades, o.blades, "{o:?}");
+        }
+    }
+    // The centrifugal-imbalance family (point mass, moisture, trim-mass loss) shares one
+    // signature up to the radial distribution of the mass change: a balance weight taken off
+    // blade k looks like one added to blade k + 2. Counted as a family, fault type is right in
+    // at least 90 % of the moderate records (92.8 % measured; 84.5 % kind for kind, README).
+    let fam = |k: &str| match k {
+        "mass_imbalance" | "moisture" | "trim_mass_loss" => "imbalance".to_string(),
+        other => other.to_string(),
+    };
+    let m: Vec<_> = outcomes.iter().filter(|o| o.moderate).collect();
+    let ok = m
+        .iter()
+        .filter(|o| fam(&o.fault_kind) == fam(&o.predicted_kind))
+        .count();
+    assert!(ok as f64 >= 0.9 * m.len() as f64, "{ok} of {}", m.len());
+    // Severity: where the kind is right, the median error is small (3.8 % measured).
+    assert!(
+        s.median_severity_error < 0.15,
+        "{}",
+        s.median_severity_error
+    );
+}

@@ -169,3 +169,100 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         }
     })
 }
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Runs the hold-out campaign (its own severities, speeds, blades and dissimilarity draws), turns
+each (draw, fault) into a measured record over the campaign's speeds (seat 1/rev at the copilot
+and pilot stations and every blade's track, with normal sensor noise), diagnoses it against the
+database and reports fault-type and blade accuracy, severity error and the confusion matrix
+over the records with a moderate or larger reading.
+
+Example:
+  rotorfault run campaigns/sh60_signatures.toml
+  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_holdout.toml")]
+pub struct EvaluateArgs {
+    /// The signature database: a run directory OUT/NAME.
+    #[arg(long)]
+    pub db: PathBuf,
+    /// The hold-out campaign file.
+    #[arg(long)]
+    pub holdout: PathBuf,
+    /// Noise on each vibration component (cos, sin), in/s (standard deviation).
+    #[arg(long, default_value_t = 0.02)]
+    pub noise_in_s: f64,
+    /// Noise on each track reading, in (standard deviation).
+    #[arg(long, default_value_t = 0.03)]
+    pub noise_track_in: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Thresholds file (default: the shipped seed 000 Table 4).
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
+    use crate::diagnose::evaluate::{EvalOptions, evaluate, score, to_markdown};
+    let t = match &args.thresholds {
+        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
+        None => *Thresholds::table4(),
+    };
+    for (name, v) in [
+        ("--noise-in-s", args.noise_in_s),
+        ("--noise-track-in", args.noise_track_in),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(CliError::config(anyhow::anyhow!(
+                "{name} {v}: must be a non-negative number"
+            )));
+        }
+    }
+    let holdout = crate::campaign::load(&args.holdout).map_err(CliError::config)?;
+    let cases = read::cases(&args.db).map_err(CliError::config)?;
+    let harm = read::harmonics(&args.db).map_err(CliError::config)?;
+    let nb = harm
+        .iter()
+        .filter(|h| h.source == "track")
+        .filter_map(|h| h.blade)
+        .max()
+        .unwrap_or(0);
+    let sigs = signatures(&cases, &harm, &t);
+    let opts = EvalOptions {
+        noise_in_s: args.noise_in_s,
+        noise_track_in: args.noise_track_in,
+        seed: args.seed,
+        ..EvalOptions::default()
+    };
+    let (outcomes, notes) = evaluate(&holdout, &sigs, nb, &t, &opts);
+    let s = score(&outcomes);
+    Ok(match args.format {
+        Format::Table => to_markdown(&s, &notes),
+        Format::Json => format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json!({
+                "records": s.records,
+                "moderate_records": s.moderate,
+                "kind_accuracy": s.kind_accuracy,
+                "blade_accuracy": s.blade_accuracy,
+                "median_severity_error": s.median_severity_error,
+                "confusion": s.confusion.iter().map(|((a, b), n)| json!({"true": a, "predicted": b, "count": n})).collect::<Vec<_>>(),
+                "outcomes": outcomes.iter().map(|o| json!({
+                    "fault_name": o.fault_name,
+                    "fault_kind": o.fault_kind,
+                    "blades": o.blades,
+                    "severity": o.severity,
+                    "moderate": o.moderate,
+                    "predicted_kind": o.predicted_kind,
+                    "predicted_blades": o.predicted_blades,
+                    "predicted_severity": o.predicted_severity,
+                })).collect::<Vec<_>>(),
+                "notes": notes,
+            }))
+            .map_err(CliError::io)?
+        ),
+    })
+}

@@ -52,6 +52,8 @@ pub enum Command {
     Featuremap(featuremap::FeaturemapArgs),
     /// Diagnose a measured record (seat vibration and track) against a signature database.
     Diagnose(diagnose::DiagnoseArgs),
+    /// Score the classifier on records built from a hold-out campaign.
+    Evaluate(diagnose::EvaluateArgs),
 }
 
 /// How a command failed, which decides the exit code.
@@ -128,6 +130,7 @@ where
         Command::Finalize(a) => campaign::finalize_cmd(a),
         Command::Featuremap(a) => featuremap::run(a),
         Command::Diagnose(a) => diagnose::run(a),
+        Command::Evaluate(a) => diagnose::evaluate(a),
     });
     match result {
         Ok(out) => match write_stdout(&out) {

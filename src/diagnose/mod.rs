@@ -4,6 +4,7 @@
 //! classifier ([`classifier`]). Reading the dataset's files is [`crate::dataset::read`]'s.
 
 pub mod classifier;
+pub mod evaluate;
 pub mod featuremap;
 pub mod raw;
 pub mod record;

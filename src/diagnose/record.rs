@@ -54,6 +54,42 @@ pub struct Record {
     pub regimes: Vec<Regime>,
 }
 
+impl Regime {
+    /// The regime a simulated case would report: 1/rev seat velocity at `sensors` and every
+    /// blade's track (what an RT&B system measures), without noise.
+    pub fn from_case(r: &crate::case::CaseResult, speed_kt: f64, sensors: &[&str]) -> Regime {
+        use crate::units::M_PER_IN;
+        let vibration = r
+            .stations
+            .iter()
+            .filter(|s| sensors.contains(&s.name.as_str()))
+            .map(|s| {
+                let h = s.velocity_m_s[0].scaled(1.0 / M_PER_IN);
+                Vibration {
+                    sensor: s.name.clone(),
+                    harmonic: 1,
+                    magnitude_in_s: h.magnitude(),
+                    phase_deg: h.phase_deg(),
+                }
+            })
+            .collect();
+        let track = r
+            .track
+            .iter()
+            .map(|t| Track {
+                blade: t.blade as u32,
+                flap_in: t.flap_m / M_PER_IN,
+                lag_in: t.lag_m / M_PER_IN,
+            })
+            .collect();
+        Regime {
+            speed_kt,
+            vibration,
+            track,
+        }
+    }
+}
+
 /// Why a record could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {

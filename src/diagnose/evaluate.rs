@@ -1,0 +1,268 @@
+//! Evaluation of the classifier on a hold-out campaign: every faulted case of every draw becomes
+//! a measured record over the campaign's conditions (seat 1/rev and track, with sensor noise),
+//! is diagnosed against a database, and the answer is scored against the truth.
+//!
+//! A record is what a test flight over the campaign's speeds would give for one rotor instance
+//! (dissimilarity draw) and one fault: the absolute seat vibration and track, so the draw's
+//! inherent blade differences are part of it, as on a real aircraft. Noise: normal, with the
+//! given standard deviations on each vibration component (cos and sin, in/s) and each track
+//! reading (in), seeded by (seed, case id).
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+
+use super::classifier::{Verdict, diagnose};
+use super::record::{Record, Regime};
+use super::signatures::Signature;
+use super::thresholds::Thresholds;
+use crate::campaign::Campaign;
+use crate::case::run_case;
+use crate::hash::{Fnv64, SplitMix64};
+
+/// Noise and sensors of the synthetic records.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalOptions {
+    pub noise_in_s: f64,
+    pub noise_track_in: f64,
+    pub seed: u64,
+    pub sensors: Vec<String>,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        EvalOptions {
+            noise_in_s: 0.02,
+            noise_track_in: 0.03,
+            seed: 1,
+            sensors: vec!["copilot_vertical".into(), "pilot_vertical".into()],
+        }
+    }
+}
+
+/// One scored record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    pub fault_name: String,
+    pub fault_kind: String,
+    pub blades: Vec<u32>,
+    pub severity: f64,
+    /// Some noise-free reading is at least moderate.
+    pub moderate: bool,
+    /// "no fault", "unlike anything", or the predicted fault kind.
+    pub predicted_kind: String,
+    pub predicted_blades: Vec<u32>,
+    pub predicted_severity: f64,
+}
+
+/// Scores of an evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scores {
+    pub records: usize,
+    pub moderate: usize,
+    pub kind_accuracy: f64,
+    pub blade_accuracy: f64,
+    /// Median of |predicted - true| / |true| where the kind is right, moderate records.
+    pub median_severity_error: f64,
+    /// (true kind, predicted kind) -> count, moderate records.
+    pub confusion: BTreeMap<(String, String), usize>,
+}
+
+fn noisy(mut g: Regime, rng: &mut SplitMix64, o: &EvalOptions) -> Regime {
+    for v in &mut g.vibration {
+        let p = v.phase_deg.to_radians();
+        let c = v.magnitude_in_s * p.cos() + o.noise_in_s * rng.normal();
+        let s = v.magnitude_in_s * p.sin() + o.noise_in_s * rng.normal();
+        v.magnitude_in_s = c.hypot(s);
+        v.phase_deg = s.atan2(c).to_degrees();
+    }
+    for t in &mut g.track {
+        t.flap_in += o.noise_track_in * rng.normal();
+        t.lag_in += o.noise_track_in * rng.normal();
+    }
+    g
+}
+
+/// Runs the hold-out campaign and scores the classifier on it. Cases that fail to converge are
+/// left out of their record (said in the returned notes).
+pub fn evaluate(
+    holdout: &Campaign,
+    db: &[Signature],
+    nb: u32,
+    t: &Thresholds,
+    o: &EvalOptions,
+) -> (Vec<Outcome>, Vec<String>) {
+    let plan = holdout.plan();
+    let sensors: Vec<&str> = o.sensors.iter().map(String::as_str).collect();
+    let results: Vec<Option<(Regime, Regime)>> = plan
+        .par_iter()
+        .map(|p| {
+            let r = run_case(&p.spec(holdout)).ok()?;
+            let kt = p.condition.speed_kt().unwrap_or(0.0);
+            let clean = Regime::from_case(&r, kt, &sensors);
+            let mut rng = SplitMix64::new(
+                Fnv64::new()
+                    .field(&o.seed.to_string())
+                    .field(&p.id)
+                    .finish(),
+            );
+            let noisy = noisy(clean.clone(), &mut rng, o);
+            Some((clean, noisy))
+        })
+        .collect();
+    let mut notes = Vec::new();
+    // Group the faulted cases by (draw, fault set): one record over the conditions.
+    let mut groups: BTreeMap<(Option<usize>, usize), Vec<usize>> = BTreeMap::new();
+    let sets = 1 + holdout.faults.len();
+    for p in &plan {
+        if !p.is_baseline() {
+            groups
+                .entry((p.draw, p.index % sets))
+                .or_default()
+                .push(p.index);
+        }
+    }
+    let sv = t.pair(crate::classify::Measure::StationVelocityInS).0;
+    let st = t.pair(crate::classify::Measure::TipDisplacementIn).0;
+    let outcomes: Vec<Outcome> = groups
+        .into_par_iter()
+        .filter_map(|(_, idx)| {
+            let p0 = &plan[idx[0]];
+            let regimes: Vec<(Regime, Regime)> =
+                idx.iter().filter_map(|&i| results[i].clone()).collect();
+            if regimes.is_empty() {
+                return None;
+            }
+            let moderate = regimes.iter().any(|(c, _)| {
+                c.vibration.iter().any(|v| v.magnitude_in_s >= sv)
+                    || c.track
+                        .iter()
+                        .any(|x| x.flap_in.abs() >= st || x.lag_in.abs() >= st)
+            });
+            let record = Record {
+                regimes: regimes.into_iter().map(|(_, n)| n).collect(),
+            };
+            let (kind, blades, sev) = match diagnose(&record, db, nb, t) {
+                Ok(d) => match (d.verdict, d.hypotheses.first()) {
+                    (Verdict::Fault, Some(h)) => {
+                        (h.fault_kind.clone(), h.blades.clone(), h.severity)
+                    }
+                    (Verdict::NoFault, _) => ("no fault".into(), vec![], 0.0),
+                    _ => ("unlike anything".into(), vec![], 0.0),
+                },
+                Err(e) => (format!("error: {e}"), vec![], 0.0),
+            };
+            Some(Outcome {
+                fault_name: p0.fault_name.clone(),
+                fault_kind: p0
+                    .faults
+                    .first()
+                    .map(|f| f.0.kind.id().to_string())
+                    .unwrap_or_default(),
+                blades: p0.faults.iter().map(|f| f.1 as u32).collect(),
+                severity: p0.faults.first().map_or(0.0, |f| f.0.severity.value),
+                moderate,
+                predicted_kind: kind,
+                predicted_blades: blades,
+                predicted_severity: sev,
+            })
+        })
+        .collect();
+    let failed = results.iter().filter(|r| r.is_none()).count();
+    if failed > 0 {
+        notes.push(format!(
+            "{failed} hold-out case(s) did not converge and were left out"
+        ));
+    }
+    (outcomes, notes)
+}
+
+/// Accuracy, severity error and confusion over the moderate records.
+pub fn score(outcomes: &[Outcome]) -> Scores {
+    let m: Vec<&Outcome> = outcomes.iter().filter(|o| o.moderate).collect();
+    let n = m.len().max(1) as f64;
+    let kind_ok = m
+        .iter()
+        .filter(|o| o.predicted_kind == o.fault_kind)
+        .count();
+    let blade_ok = m.iter().filter(|o| o.predicted_blades == o.blades).count();
+    let mut err: Vec<f64> = m
+        .iter()
+        .filter(|o| o.predicted_kind == o.fault_kind && o.severity != 0.0)
+        .map(|o| ((o.predicted_severity - o.severity) / o.severity).abs())
+        .collect();
+    err.sort_by(f64::total_cmp);
+    let median = if err.is_empty() {
+        f64::NAN
+    } else {
+        err[err.len() / 2]
+    };
+    let mut confusion = BTreeMap::new();
+    for o in &m {
+        *confusion
+            .entry((o.fault_kind.clone(), o.predicted_kind.clone()))
+            .or_insert(0) += 1;
+    }
+    Scores {
+        records: outcomes.len(),
+        moderate: m.len(),
+        kind_accuracy: kind_ok as f64 / n,
+        blade_accuracy: blade_ok as f64 / n,
+        median_severity_error: median,
+        confusion,
+    }
+}
+
+/// The scores as Markdown: summary and confusion matrix (rows true, columns predicted).
+pub fn to_markdown(s: &Scores, notes: &[String]) -> String {
+    let mut out = format!(
+        "records: {} ({} with a moderate or larger reading)\n\nfault-type accuracy {:.1} %, blade accuracy {:.1} %, median severity error {:.1} % (moderate records)\n\n",
+        s.records,
+        s.moderate,
+        100.0 * s.kind_accuracy,
+        100.0 * s.blade_accuracy,
+        100.0 * s.median_severity_error
+    );
+    let rows: Vec<&String> = {
+        let mut v: Vec<&String> = s.confusion.keys().map(|k| &k.0).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    let cols: Vec<&String> = {
+        let mut v: Vec<&String> = s.confusion.keys().map(|k| &k.1).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    out.push_str("| true \\ predicted |");
+    for c in &cols {
+        out.push_str(&format!(" {c} |"));
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---:|".repeat(cols.len()));
+    out.push('\n');
+    for r in &rows {
+        out.push_str(&format!("| {r} |"));
+        for c in &cols {
+            let k = s
+                .confusion
+                .get(&((*r).clone(), (*c).clone()))
+                .copied()
+                .unwrap_or(0);
+            out.push_str(&format!(
+                " {} |",
+                if k == 0 {
+                    String::from(".")
+                } else {
+                    k.to_string()
+                }
+            ));
+        }
+        out.push('\n');
+    }
+    for n in notes {
+        out.push_str(&format!("\nnote: {n}\n"));
+    }
+    out
+}
