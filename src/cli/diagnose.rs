@@ -95,7 +95,11 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         record::load(&args.record).map_err(classify)?
     };
     let cases = read::cases(&args.db).map_err(CliError::config)?;
-    let harm = read::harmonics(&args.db).map_err(CliError::config)?;
+    // The classifier reads seat velocity and track only.
+    let harm = read::harmonics_where(&args.db, |source, _, unit| {
+        source == "track" || (source == "station" && unit == "in/s")
+    })
+    .map_err(CliError::config)?;
     let nb = harm
         .iter()
         .filter(|h| h.source == "track")
@@ -223,7 +227,11 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
     }
     let holdout = crate::campaign::load(&args.holdout).map_err(CliError::config)?;
     let cases = read::cases(&args.db).map_err(CliError::config)?;
-    let harm = read::harmonics(&args.db).map_err(CliError::config)?;
+    // The classifier reads seat velocity and track only.
+    let harm = read::harmonics_where(&args.db, |source, _, unit| {
+        source == "track" || (source == "station" && unit == "in/s")
+    })
+    .map_err(CliError::config)?;
     let nb = harm
         .iter()
         .filter(|h| h.source == "track")

@@ -109,6 +109,15 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
 
 /// Every harmonic row of the dataset at `dir`.
 pub fn harmonics(dir: &Path) -> Result<Vec<HarmonicRecord>, DatasetError> {
+    harmonics_where(dir, |_, _, _| true)
+}
+
+/// The harmonic rows for which `keep(source, harmonic, unit)` holds; the others are skipped
+/// before anything is allocated for them (a diagnosis needs a few rows of each case).
+pub fn harmonics_where(
+    dir: &Path,
+    keep: impl Fn(&str, u32, &str) -> bool,
+) -> Result<Vec<HarmonicRecord>, DatasetError> {
     let mut out = Vec::new();
     for p in files(dir, Table::Harmonics)? {
         for b in io::read(&p, Table::Harmonics)? {
@@ -120,6 +129,9 @@ pub fn harmonics(dir: &Path) -> Result<Vec<HarmonicRecord>, DatasetError> {
             let n = col::<UInt32Array>(&b, "harmonic", &p)?;
             let (c, sn) = (f("cos")?, f("sin")?);
             for i in 0..b.num_rows() {
+                if !keep(source.value(i), n.value(i), unit.value(i)) {
+                    continue;
+                }
                 out.push(HarmonicRecord {
                     case_id: id.value(i).to_string(),
                     source: source.value(i).to_string(),
