@@ -7,39 +7,29 @@ use std::sync::{Arc, OnceLock};
 use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
 use rotorfault::fuselage::presets as airframes;
 use rotorfault::rotor::presets;
-use rotorfault::units::{M_PER_IN, N_PER_LBF};
+use rotorfault::units::N_PER_LBF;
 use serde_json::{Value, json};
 
-use crate::util::run;
+use crate::util::{run, run_campaign_ok, shipped_campaign};
 
 /// The shipped signature database, run once for all tests of this module.
 fn db() -> &'static Path {
     static DB: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     &DB.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
-        let c = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/sh60_signatures.toml");
-        let out = run(&[
-            "run",
-            c.to_str().unwrap(),
-            "--out",
-            dir.path().to_str().unwrap(),
-            "--progress",
-            "none",
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let p = run_campaign_ok(
+            &shipped_campaign("sh60_signatures.toml"),
+            dir.path(),
+            "sh60_signatures",
         );
-        let p = dir.path().join("sh60_signatures");
         (dir, p)
     })
     .1
 }
 
-/// A reduced record of a simulated case: 1/rev at the two seats, track of every blade.
-fn record_of(faults: &[(&str, usize)], speed_kt: f64) -> Value {
-    let r = run_case(&CaseSpec {
+/// A simulated case at W = 19,000 lb with the sh60 airframe (linear inflow, as the database).
+fn simulate(faults: &[(&str, usize)], speed_kt: f64) -> rotorfault::case::CaseResult {
+    run_case(&CaseSpec {
         rotor: presets::load("sh60").unwrap().unwrap(),
         condition: Condition::propulsive(Speed::Knots(speed_kt), 19_000.0 * N_PER_LBF),
         faults: faults
@@ -52,20 +42,25 @@ fn record_of(faults: &[(&str, usize)], speed_kt: f64) -> Value {
         },
         fuselage: Some(Arc::new(airframes::load("sh60").unwrap().unwrap())),
     })
-    .unwrap();
-    let vibration: Vec<Value> = r
-        .stations
+    .unwrap()
+}
+
+/// A reduced record of a simulated case: 1/rev at the two seats, track of every blade.
+fn record_of(faults: &[(&str, usize)], speed_kt: f64) -> Value {
+    let g = rotorfault::diagnose::record::Regime::from_case(
+        &simulate(faults, speed_kt),
+        speed_kt,
+        &["copilot_vertical", "pilot_vertical"],
+    );
+    let vibration: Vec<Value> = g
+        .vibration
         .iter()
-        .filter(|s| s.name == "copilot_vertical" || s.name == "pilot_vertical")
-        .map(|s| {
-            let h = s.velocity_m_s[0].scaled(1.0 / M_PER_IN);
-            json!({"sensor": s.name, "harmonic": 1, "magnitude_in_s": h.magnitude(), "phase_deg": h.phase_deg()})
-        })
+        .map(|v| json!({"sensor": v.sensor, "harmonic": v.harmonic, "magnitude_in_s": v.magnitude_in_s, "phase_deg": v.phase_deg}))
         .collect();
-    let track: Vec<Value> = r
+    let track: Vec<Value> = g
         .track
         .iter()
-        .map(|t| json!({"blade": t.blade, "flap_in": t.flap_m / M_PER_IN, "lag_in": t.lag_m / M_PER_IN}))
+        .map(|t| json!({"blade": t.blade, "flap_in": t.flap_in, "lag_in": t.lag_in}))
         .collect();
     json!({"regimes": [{"speed_kt": speed_kt, "vibration": vibration, "track": track}]})
 }
@@ -211,20 +206,7 @@ proptest::proptest! {
 /// 1024 Hz over `revs` revolutions, the rotor speed varying by +/-0.5 % from one revolution to
 /// the next, white noise of 0.002 g, and a tach pulse as blade 1 passes over the tail.
 fn raw_record_of(faults: &[(&str, usize)], speed_kt: f64, revs: usize) -> String {
-    let r = run_case(&CaseSpec {
-        rotor: presets::load("sh60").unwrap().unwrap(),
-        condition: Condition::propulsive(Speed::Knots(speed_kt), 19_000.0 * N_PER_LBF),
-        faults: faults
-            .iter()
-            .map(|(f, k)| (f.parse().unwrap(), *k))
-            .collect(),
-        options: ModelOptions {
-            inflow: rotorfault::aero::inflow::InflowKind::Linear,
-            ..ModelOptions::default()
-        },
-        fuselage: Some(Arc::new(airframes::load("sh60").unwrap().unwrap())),
-    })
-    .unwrap();
+    let r = simulate(faults, speed_kt);
     let seats: Vec<_> = ["copilot_vertical", "pilot_vertical"]
         .iter()
         .map(|n| r.stations.iter().find(|s| s.name == *n).unwrap())
@@ -285,28 +267,28 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
     let s = top["severity"].as_f64().unwrap();
     assert!((s - 4.5).abs() <= 0.15 * 4.5, "{s}: {v}");
     // Too short a record, and no tach: clear errors, exit 2.
-    std::fs::write(&f, raw_record_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 3)).unwrap();
-    let out = run(&[
-        "diagnose",
-        f.to_str().unwrap(),
-        "--db",
-        db().to_str().unwrap(),
-        "--speed-kt",
-        "40",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 4"));
-    std::fs::write(&f, "time_s,copilot_vertical_g\n0,0\n0.001,0\n").unwrap();
-    let out = run(&[
-        "diagnose",
-        f.to_str().unwrap(),
-        "--db",
-        db().to_str().unwrap(),
-        "--speed-kt",
-        "40",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no tach column"));
+    for (text, why) in [
+        (
+            raw_record_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 3),
+            "at least 4",
+        ),
+        (
+            "time_s,copilot_vertical_g\n0,0\n0.001,0\n".to_string(),
+            "no tach column",
+        ),
+    ] {
+        std::fs::write(&f, text).unwrap();
+        let out = run(&[
+            "diagnose",
+            f.to_str().unwrap(),
+            "--db",
+            db().to_str().unwrap(),
+            "--speed-kt",
+            "40",
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(why), "{why}");
+    }
 }
 
 #[test]

@@ -4,26 +4,15 @@
 
 use std::path::PathBuf;
 
-use crate::util::run;
+use crate::util::{run, run_campaign_ok, shipped_campaign};
 
 fn hover_dataset() -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
-    let campaign =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/ganguli1995_hover.toml");
-    let out = run(&[
-        "run",
-        campaign.to_str().unwrap(),
-        "--out",
-        dir.path().to_str().unwrap(),
-        "--progress",
-        "none",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let ds = run_campaign_ok(
+        &shipped_campaign("ganguli1995_hover.toml"),
+        dir.path(),
+        "ganguli1995_hover",
     );
-    let ds = dir.path().join("ganguli1995_hover");
     (dir, ds)
 }
 

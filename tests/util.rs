@@ -48,3 +48,23 @@ pub fn tempdir() -> tempfile::TempDir {
 pub fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
 }
+
+/// Runs `rotorfault run CAMPAIGN --out OUT --progress none` with the real binary and panics
+/// with its stderr if it fails; returns OUT/NAME.
+pub fn run_campaign_ok(campaign: &std::path::Path, out: &std::path::Path, name: &str) -> PathBuf {
+    let o = run(&[
+        "run",
+        campaign.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "none",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out.join(name)
+}
+
+/// A shipped campaign file.
+pub fn shipped_campaign(file: &str) -> PathBuf {
+    repo(&format!("campaigns/{file}"))
+}

@@ -62,11 +62,36 @@ pub struct DiagnoseArgs {
     pub format: Format,
 }
 
+/// The thresholds file, or the shipped Table 4.
+fn thresholds(path: Option<&std::path::Path>) -> Result<Thresholds, CliError> {
+    match path {
+        Some(p) => Thresholds::load(p).map_err(CliError::config),
+        None => Ok(*Thresholds::table4()),
+    }
+}
+
+/// The signatures of a database and its blade count; the classifier reads seat velocity and
+/// track only, so only those rows are kept.
+fn load_db(
+    db: &std::path::Path,
+    t: &Thresholds,
+) -> Result<(Vec<crate::diagnose::signatures::Signature>, u32), CliError> {
+    let cases = read::cases(db).map_err(CliError::config)?;
+    let harm = read::harmonics_where(db, |source, _, unit| {
+        source == "track" || (source == "station" && unit == "in/s")
+    })
+    .map_err(CliError::config)?;
+    let nb = harm
+        .iter()
+        .filter(|h| h.source == "track")
+        .filter_map(|h| h.blade)
+        .max()
+        .unwrap_or(0);
+    Ok((signatures(&cases, &harm, t), nb))
+}
+
 pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
-    let t = match &args.thresholds {
-        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
-        None => *Thresholds::table4(),
-    };
+    let t = thresholds(args.thresholds.as_deref())?;
     let classify = |e: record::RecordError| match e {
         record::RecordError::Io { .. } => CliError::io(e),
         other => CliError::config(other),
@@ -94,19 +119,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
     } else {
         record::load(&args.record).map_err(classify)?
     };
-    let cases = read::cases(&args.db).map_err(CliError::config)?;
-    // The classifier reads seat velocity and track only.
-    let harm = read::harmonics_where(&args.db, |source, _, unit| {
-        source == "track" || (source == "station" && unit == "in/s")
-    })
-    .map_err(CliError::config)?;
-    let nb = harm
-        .iter()
-        .filter(|h| h.source == "track")
-        .filter_map(|h| h.blade)
-        .max()
-        .unwrap_or(0);
-    let sigs = signatures(&cases, &harm, &t);
+    let (sigs, nb) = load_db(&args.db, &t)?;
     let d = diagnose(&rec, &sigs, nb, &t).map_err(CliError::config)?;
     let verdict = match d.verdict {
         Verdict::NoFault => "no fault",
@@ -211,10 +224,7 @@ pub struct EvaluateArgs {
 
 pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
     use crate::diagnose::evaluate::{EvalOptions, evaluate, score, to_markdown};
-    let t = match &args.thresholds {
-        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
-        None => *Thresholds::table4(),
-    };
+    let t = thresholds(args.thresholds.as_deref())?;
     for (name, v) in [
         ("--noise-in-s", args.noise_in_s),
         ("--noise-track-in", args.noise_track_in),
@@ -226,19 +236,7 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
         }
     }
     let holdout = crate::campaign::load(&args.holdout).map_err(CliError::config)?;
-    let cases = read::cases(&args.db).map_err(CliError::config)?;
-    // The classifier reads seat velocity and track only.
-    let harm = read::harmonics_where(&args.db, |source, _, unit| {
-        source == "track" || (source == "station" && unit == "in/s")
-    })
-    .map_err(CliError::config)?;
-    let nb = harm
-        .iter()
-        .filter(|h| h.source == "track")
-        .filter_map(|h| h.blade)
-        .max()
-        .unwrap_or(0);
-    let sigs = signatures(&cases, &harm, &t);
+    let (sigs, nb) = load_db(&args.db, &t)?;
     let opts = EvalOptions {
         noise_in_s: args.noise_in_s,
         noise_track_in: args.noise_track_in,
