@@ -349,3 +349,41 @@ fn evaluation_on_the_hold_out_set() {
         s.median_severity_error
     );
 }
+
+#[test]
+fn without_db_the_embedded_database_is_built_once_and_cached() {
+    let cache = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("r.json");
+    std::fs::write(
+        &f,
+        record_of(&[("pitch_link:-10clicks", 3)], 80.0).to_string(),
+    )
+    .unwrap();
+    let go = || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_rotorfault"))
+            .args(["diagnose", f.to_str().unwrap(), "--format", "json"])
+            .env("XDG_CACHE_HOME", cache.path())
+            .output()
+            .unwrap()
+    };
+    let first = go();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&first.stderr).contains("building the default signature database")
+    );
+    let second = go();
+    assert!(second.status.success());
+    assert!(
+        second.stderr.is_empty(),
+        "cached: {}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    let v: Value = serde_json::from_slice(&second.stdout).unwrap();
+    assert_eq!(v["hypotheses"][0]["fault_name"], "pitch_link", "{v}");
+    assert_eq!(v["hypotheses"][0]["blades"], json!([3]), "{v}");
+}

@@ -36,15 +36,18 @@ relative likelihood, estimated severity and blade, and what to adjust or inspect
 when every reading is below its moderate threshold; \"unlike anything in the database\" when the
 nearest hypothesis is far. Exit 0 with an answer, 2 for a bad record or database.
 
-Example:
+Examples:
+  rotorfault diagnose record.csv            # the embedded SH-60 database (built once, cached)
   rotorfault run campaigns/yang_sh60_speed_sweep.toml
   rotorfault diagnose record.csv --db out/yang_sh60_speed_sweep")]
 pub struct DiagnoseArgs {
     /// The measured record (reduced: JSON or CSV).
     pub record: PathBuf,
-    /// The signature database: a run directory OUT/NAME.
+    /// The signature database: a run directory OUT/NAME (default: the embedded SH-60 database
+    /// of campaigns/sh60_signatures.toml, built on first use and cached under
+    /// $XDG_CACHE_HOME/rotorfault or ~/.cache/rotorfault, keyed by the code version).
     #[arg(long)]
-    pub db: PathBuf,
+    pub db: Option<PathBuf>,
     /// Thresholds file (default: the shipped seed 000 Table 4).
     #[arg(long)]
     pub thresholds: Option<PathBuf>,
@@ -60,6 +63,56 @@ pub struct DiagnoseArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+}
+
+/// The embedded default database's campaign.
+const DEFAULT_DB_CAMPAIGN: &str = include_str!("../../campaigns/sh60_signatures.toml");
+
+/// The default signature database: built from the embedded campaign on first use into the
+/// cache directory, keyed by the crate version and git commit; reused once finalized.
+fn default_db() -> Result<PathBuf, CliError> {
+    use std::io::Write as _;
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .ok_or_else(|| {
+            CliError::config(anyhow::anyhow!(
+                "no --db and no cache directory (set XDG_CACHE_HOME or HOME)"
+            ))
+        })?;
+    let (version, commit) = crate::dataset::code_version();
+    let key = format!(
+        "{version}-{}",
+        commit.map_or("unknown", |c| &c[..c.len().min(12)])
+    );
+    let out = base.join("rotorfault").join(key);
+    let c = crate::campaign::parse_str(
+        std::path::Path::new("<embedded sh60_signatures.toml>"),
+        DEFAULT_DB_CAMPAIGN,
+    )
+    .map_err(CliError::config)?;
+    let layout = crate::dataset::Layout::new(&out, &c.name);
+    if !layout.success().exists() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "building the default signature database ({} cases, once) in {}",
+            c.case_count(),
+            layout.root.display()
+        );
+        let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+        crate::runner::run_shard(
+            &c,
+            &layout,
+            crate::runner::Shard::WHOLE,
+            jobs,
+            crate::runner::Existing::Force,
+            &|_| {},
+        )
+        .map_err(|e| CliError::io(anyhow::anyhow!("{e}")))?;
+        crate::dataset::finalize::finalize(&layout.root)
+            .map_err(|e| CliError::io(anyhow::anyhow!("{e}")))?;
+    }
+    Ok(layout.root)
 }
 
 /// The thresholds file, or the shipped Table 4.
@@ -119,7 +172,11 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
     } else {
         record::load(&args.record).map_err(classify)?
     };
-    let (sigs, nb) = load_db(&args.db, &t)?;
+    let db = match &args.db {
+        Some(p) => p.clone(),
+        None => default_db()?,
+    };
+    let (sigs, nb) = load_db(&db, &t)?;
     let d = diagnose(&rec, &sigs, nb, &t).map_err(CliError::config)?;
     let verdict = match d.verdict {
         Verdict::NoFault => "no fault",
