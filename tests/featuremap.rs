@@ -100,6 +100,19 @@ fn map_formats_and_thresholds() {
         1 + 6,
         "header and six severities: {text}"
     );
+    let html = run(&[
+        "featuremap",
+        ds.to_str().unwrap(),
+        "--severity",
+        "2.74",
+        "--format",
+        "html",
+    ]);
+    let text = String::from_utf8_lossy(&html.stdout);
+    assert!(
+        text.starts_with("<!DOCTYPE html>") && text.contains("<td class=\"s\">0-●</td>"),
+        "{text}"
+    );
     // Thresholds are configuration: raising the force threshold drops moisture's 1/rev Fx
     // (2,084 lb) from significant to negligible.
     let t = dir.path().join("t.toml");

@@ -15,6 +15,7 @@ pub enum Format {
     Md,
     Csv,
     Json,
+    Html,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -34,7 +35,8 @@ phase change only, `-` none.
 Examples:
   rotorfault run campaigns/ganguli1995_hover.toml
   rotorfault featuremap out/ganguli1995_hover --compare seed000
-  rotorfault featuremap out/yang_sh60_speed_sweep --speed-kt 80 --format csv")]
+  rotorfault featuremap out/yang_sh60_speed_sweep --speed-kt 80 --format csv
+  rotorfault featuremap out/ganguli1995_hover --format html > table6.html")]
 pub struct FeaturemapArgs {
     /// A run directory OUT/NAME (or its data/ directory).
     pub dataset: PathBuf,
@@ -110,7 +112,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
                 }))
                 .map_err(CliError::io)?
             ),
-            Format::Md | Format::Csv => {
+            Format::Md | Format::Csv | Format::Html => {
                 let mut s = String::from(
                     "| fault | quantity | ours | seed 000 Table 6 | agrees |\n|---|---|---|---|---|\n",
                 );
@@ -135,6 +137,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
     Ok(match args.format {
         Format::Md => featuremap::to_markdown(&rows),
         Format::Csv => featuremap::to_csv(&rows),
+        Format::Html => featuremap::to_html(&rows),
         Format::Json => format!(
             "{}\n",
             serde_json::to_string_pretty(&featuremap::to_json(&rows)).map_err(CliError::io)?

@@ -439,6 +439,24 @@ pub fn diagnose(
         h.likelihood = w(h.distance * h.distance) / total;
     }
     let no_fault_likelihood = w(no_fault_d2) / total;
+    if let Some(h) = hyps.first()
+        && matches!(
+            h.fault_kind.as_str(),
+            "mass_imbalance" | "moisture" | "trim_mass_loss"
+        )
+    {
+        let opposite = if nb.is_multiple_of(2) {
+            format!(
+                "; a mass removed from blade k looks like one added on blade k + {}",
+                nb / 2
+            )
+        } else {
+            String::new()
+        };
+        notes.push(format!(
+            "point mass, moisture and trim-mass loss all change a blade's first mass moment and share one 1/rev signature up to its radial distribution{opposite}: confirm with the track or a trial weight"
+        ));
+    }
     let verdict = if record_size < 1.0 {
         Verdict::NoFault
     } else if hyps

@@ -191,6 +191,50 @@ pub fn to_markdown(rows: &[Row]) -> String {
     s
 }
 
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A self-contained HTML page: the table, with cells shaded by their strongest class.
+pub fn to_html(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>rotorfault feature map</title>\n\
+         <style>body{font-family:sans-serif}table{border-collapse:collapse}\
+         td,th{border:1px solid #999;padding:3px 6px;font-size:13px}\
+         .o{background:#fff2b3}.s{background:#f4a582}</style></head><body>\n\
+         <table>\n<tr><th>fault</th>",
+    );
+    for (t, ..) in COLUMNS {
+        s.push_str(&format!("<th>{}</th>", html_escape(t)));
+    }
+    s.push_str("</tr>\n");
+    for r in rows {
+        s.push_str(&format!("<tr><td>{}</td>", html_escape(&label(r))));
+        for c in &r.cells {
+            let top = c
+                .iter()
+                .map(|e| e.class.max(e.phase_class))
+                .max()
+                .unwrap_or(Class::Negligible);
+            let class = match top {
+                Class::Significant => " class=\"s\"",
+                Class::Moderate => " class=\"o\"",
+                Class::Negligible => "",
+            };
+            s.push_str(&format!("<td{class}>{}</td>", html_escape(&cell_text(c))));
+        }
+        s.push_str("</tr>\n");
+    }
+    s.push_str(
+        "</table>\n<p>n-o: moderate change of the n/rev harmonic; n-&#9679;: significant; \
+         n&phi;-&#9679;: significant phase change only; -: nothing above negligible.</p>\n</body></html>\n",
+    );
+    s
+}
+
 fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
