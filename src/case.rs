@@ -632,11 +632,15 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             lag_m,
         })
         .collect();
-    // Station vibration from the hub harmonics 1..=2 Nb.
+    // Hub harmonics once, as many as the report and the stations (1..=2 Nb) need.
+    let mut hub = e.hub.harmonics(opts.hub_harmonics.max(2 * nb));
     let stations = match &spec.fuselage {
-        Some(f) => f.response(&e.hub.harmonics(2 * nb), omega, 2 * nb),
+        Some(f) => f.response(&hub, omega, 2 * nb),
         None => Vec::new(),
     };
+    for h in &mut hub {
+        h.truncate(opts.hub_harmonics + 1);
+    }
     let blades = e
         .histories
         .iter()
@@ -650,7 +654,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         .collect();
     Ok(CaseResult {
         trim,
-        hub: e.hub.harmonics(opts.hub_harmonics),
+        hub,
         hub_history: e.hub,
         blades,
         stations,

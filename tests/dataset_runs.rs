@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use arrow::array::{Array, RecordBatch};
 use arrow::util::display::array_value_to_string;
 
-use crate::util::run;
+use crate::util::{rf, run_campaign};
 use rotorfault::dataset::io::{self, keys};
 use rotorfault::dataset::{Table, tables};
 
@@ -21,29 +21,6 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
-}
-
-/// `rotorfault run CAMPAIGN --out OUT --progress none EXTRA...`.
-fn run_campaign(campaign: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, String, String) {
-    let mut args = vec![
-        "run",
-        campaign.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--progress",
-        "none",
-    ];
-    args.extend_from_slice(extra);
-    rf(&args)
-}
-
-fn rf(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = run(args);
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 /// Every row of a table as column -> value strings, keyed by (case_id, row within case).

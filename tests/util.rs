@@ -49,18 +49,38 @@ pub fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
-/// Runs `rotorfault run CAMPAIGN --out OUT --progress none` with the real binary and panics
-/// with its stderr if it fails; returns OUT/NAME.
-pub fn run_campaign_ok(campaign: &std::path::Path, out: &std::path::Path, name: &str) -> PathBuf {
-    let o = run(&[
+/// The real binary's exit code, stdout and stderr.
+pub fn rf(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = run(args);
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// `rotorfault run CAMPAIGN --out OUT --progress none EXTRA...`.
+pub fn run_campaign(
+    campaign: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> (Option<i32>, String, String) {
+    let mut args = vec![
         "run",
         campaign.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--progress",
         "none",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ];
+    args.extend_from_slice(extra);
+    rf(&args)
+}
+
+/// [`run_campaign`] that must succeed; returns OUT/NAME.
+pub fn run_campaign_ok(campaign: &std::path::Path, out: &std::path::Path, name: &str) -> PathBuf {
+    let (code, _, err) = run_campaign(campaign, out, &[]);
+    assert_eq!(code, Some(0), "{err}");
     out.join(name)
 }
 

@@ -170,7 +170,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
             regimes: vec![regime],
         }
     } else {
-        record::load(&args.record).map_err(classify)?
+        record::parse(&args.record, &bytes).map_err(classify)?
     };
     let db = match &args.db {
         Some(p) => p.clone(),

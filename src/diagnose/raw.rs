@@ -52,10 +52,7 @@ pub fn is_raw(bytes: &[u8]) -> bool {
 
 /// Parses a raw CSV record.
 pub fn parse_csv(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(bytes);
+    let mut rdr = super::record::csv_reader(bytes);
     let header = rdr
         .headers()
         .map_err(|e| bad(file, Some(1), e.to_string()))?

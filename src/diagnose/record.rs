@@ -120,13 +120,18 @@ pub fn load(path: &Path) -> Result<Record, RecordError> {
         file: path.to_path_buf(),
         error,
     })?;
+    parse(path, &bytes)
+}
+
+/// A record already read: JSON when `path` ends in `.json`, CSV otherwise.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Record, RecordError> {
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"))
     {
-        parse_json(path, &bytes)
+        parse_json(path, bytes)
     } else {
-        parse_csv(path, &bytes)
+        parse_csv(path, bytes)
     }
 }
 
@@ -266,12 +271,17 @@ const CSV_HEADER: [&str; 10] = [
     "lag_in",
 ];
 
-/// Parses a CSV record.
-pub fn parse_csv(file: &Path, bytes: &[u8]) -> Result<Record, RecordError> {
-    let mut rdr = csv::ReaderBuilder::new()
+/// The CSV reader of records: fields trimmed, `#` lines comments.
+pub(crate) fn csv_reader(bytes: &[u8]) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
-        .from_reader(bytes);
+        .from_reader(bytes)
+}
+
+/// Parses a CSV record.
+pub fn parse_csv(file: &Path, bytes: &[u8]) -> Result<Record, RecordError> {
+    let mut rdr = csv_reader(bytes);
     let header = rdr
         .headers()
         .map_err(|e| invalid(file, Some(1), e.to_string()))?
