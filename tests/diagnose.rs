@@ -296,14 +296,12 @@ fn evaluation_on_the_hold_out_set() {
     use rotorfault::diagnose::evaluate::{EvalOptions, evaluate, score};
     use rotorfault::diagnose::thresholds::Thresholds;
     let t = Thresholds::table4();
-    let cases = rotorfault::dataset::read::cases(db()).unwrap();
-    let harm = rotorfault::dataset::read::harmonics(db()).unwrap();
-    let sigs = rotorfault::diagnose::signatures::signatures(&cases, &harm, t);
+    let ix = rotorfault::diagnose::store::build(db()).unwrap();
     let holdout = rotorfault::campaign::load(
         &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/sh60_holdout.toml"),
     )
     .unwrap();
-    let (outcomes, notes) = evaluate(&holdout, &sigs, 4, t, &EvalOptions::default());
+    let (outcomes, notes) = evaluate(&holdout, &ix, t, &EvalOptions::default());
     assert!(notes.is_empty(), "{notes:?}");
     // 2 draws x 17 faults x 3 blades.
     assert_eq!(outcomes.len(), 102);
@@ -386,4 +384,77 @@ fn without_db_the_embedded_database_is_built_once_and_cached() {
     let v: Value = serde_json::from_slice(&second.stdout).unwrap();
     assert_eq!(v["hypotheses"][0]["fault_name"], "pitch_link", "{v}");
     assert_eq!(v["hypotheses"][0]["blades"], json!([3]), "{v}");
+}
+
+/// Copies a run directory (data files keep their bytes; modification times are new).
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let t = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_tree(&e.path(), &t);
+        } else {
+            std::fs::copy(e.path(), t).unwrap();
+        }
+    }
+}
+
+#[test]
+fn the_signature_index_is_cached_checked_and_rebuilt_when_stale() {
+    use rotorfault::diagnose::store::{INDEX_FILE, Provenance, build, load_index};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("db");
+    copy_tree(db(), &dir);
+    let _ = std::fs::remove_file(dir.join(INDEX_FILE));
+    let fresh = build(&dir).unwrap();
+    assert!(fresh.entries.len() >= 90, "{}", fresh.entries.len());
+    assert_eq!(fresh.nb, 4);
+
+    let (a, how) = load_index(&dir).unwrap();
+    assert!(matches!(how, Provenance::Built(_)), "{how:?}");
+    assert_eq!(a, fresh);
+    let (b, how) = load_index(&dir).unwrap();
+    assert!(matches!(how, Provenance::Cached(_)), "{how:?}");
+    assert_eq!(b, fresh);
+
+    // A damaged index file is not trusted: rebuilt, same answer.
+    let f = dir.join(INDEX_FILE);
+    let mut bytes = std::fs::read(&f).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x55;
+    std::fs::write(&f, &bytes).unwrap();
+    let (c, how) = load_index(&dir).unwrap();
+    assert!(matches!(how, Provenance::Built(_)), "{how:?}");
+    assert_eq!(c, fresh);
+
+    // A changed data file (here: rewritten, so its modification time moves) makes it stale.
+    let cases = dir.join("data/cases");
+    let part = std::fs::read_dir(&cases)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    std::fs::write(&part, std::fs::read(&part).unwrap()).unwrap();
+    let (_, how) = load_index(&dir).unwrap();
+    assert!(matches!(how, Provenance::Built(_)), "{how:?}");
+
+    // A directory that cannot be written to still gives an answer, uncached.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::remove_file(&f).unwrap();
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o555)).unwrap();
+        let probe = dir.join("probe");
+        let writable = std::fs::write(&probe, b"").is_ok(); // root ignores permissions
+        let _ = std::fs::remove_file(&probe);
+        let (d, how) = load_index(&dir).unwrap();
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+        assert_eq!(d, fresh);
+        if !writable {
+            assert!(matches!(how, Provenance::NotCached(_)), "{how:?}");
+        }
+    }
 }

@@ -6,10 +6,8 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use super::CliError;
-use crate::dataset::read;
 use crate::diagnose::classifier::{Verdict, diagnose};
 use crate::diagnose::record;
-use crate::diagnose::signatures::signatures;
 use crate::diagnose::thresholds::Thresholds;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -123,24 +121,19 @@ fn thresholds(path: Option<&std::path::Path>) -> Result<Thresholds, CliError> {
     }
 }
 
-/// The signatures of a database and its blade count; the classifier reads seat velocity and
-/// track only, so only those rows are kept.
-fn load_db(
-    db: &std::path::Path,
-    t: &Thresholds,
-) -> Result<(Vec<crate::diagnose::signatures::Signature>, u32), CliError> {
-    let cases = read::cases(db).map_err(CliError::config)?;
-    let harm = read::harmonics_where(db, |source, _, unit| {
-        source == "track" || (source == "station" && unit == "in/s")
-    })
-    .map_err(CliError::config)?;
-    let nb = harm
-        .iter()
-        .filter(|h| h.source == "track")
-        .filter_map(|h| h.blade)
-        .max()
-        .unwrap_or(0);
-    Ok((signatures(&cases, &harm, t), nb))
+/// The signature index of a database (built once from its Parquet files and cached beside
+/// them as `signatures.rfidx`); a cache that cannot be written is said on stderr.
+fn load_db(db: &std::path::Path) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
+    use crate::diagnose::store::{Provenance, load_index};
+    use std::io::Write as _;
+    let (ix, how) = load_index(db).map_err(CliError::config)?;
+    if let Provenance::NotCached(why) = how {
+        let _ = writeln!(
+            std::io::stderr(),
+            "note: signature index not cached ({why}); the next run reads the dataset again"
+        );
+    }
+    Ok(ix)
 }
 
 pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
@@ -176,8 +169,8 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         Some(p) => p.clone(),
         None => default_db()?,
     };
-    let (sigs, nb) = load_db(&db, &t)?;
-    let d = diagnose(&rec, &sigs, nb, &t).map_err(CliError::config)?;
+    let ix = load_db(&db)?;
+    let d = diagnose(&rec, &ix, &t).map_err(CliError::config)?;
     let verdict = match d.verdict {
         Verdict::NoFault => "no fault",
         Verdict::Fault => "fault",
@@ -293,14 +286,14 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
         }
     }
     let holdout = crate::campaign::load(&args.holdout).map_err(CliError::config)?;
-    let (sigs, nb) = load_db(&args.db, &t)?;
+    let ix = load_db(&args.db)?;
     let opts = EvalOptions {
         noise_in_s: args.noise_in_s,
         noise_track_in: args.noise_track_in,
         seed: args.seed,
         ..EvalOptions::default()
     };
-    let (outcomes, notes) = evaluate(&holdout, &sigs, nb, &t, &opts);
+    let (outcomes, notes) = evaluate(&holdout, &ix, &t, &opts);
     let s = score(&outcomes);
     Ok(match args.format {
         Format::Table => to_markdown(&s, &notes),

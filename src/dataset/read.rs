@@ -20,6 +20,8 @@ pub struct CaseRecord {
     pub severity_unit: Option<String>,
     pub speed_kt: Option<f64>,
     pub mu_input: Option<f64>,
+    /// Dissimilarity draw (rotor instance), None without dissimilarity.
+    pub draw: Option<u32>,
     pub status: String,
 }
 
@@ -71,6 +73,28 @@ fn files(dir: &Path, t: Table) -> Result<Vec<PathBuf>, DatasetError> {
     Ok(l.parts.into_iter().map(|(_, p)| p).collect())
 }
 
+/// A fingerprint of the dataset at `dir`: the names, sizes and modification times of its
+/// `cases` and `harmonics` files, so that anything derived from them (a signature index) can
+/// tell whether it is still current. Reads no file contents.
+pub fn fingerprint(dir: &Path) -> Result<u64, DatasetError> {
+    let mut h = crate::hash::Fnv64::new();
+    for t in [Table::Cases, Table::Harmonics] {
+        for p in files(dir, t)? {
+            let m = std::fs::metadata(&p).map_err(|e| DatasetError::io(&p, e))?;
+            let mtime = m
+                .modified()
+                .ok()
+                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+                .map_or(0, |d| d.as_nanos());
+            h.field(t.name())
+                .field(&p.file_name().unwrap_or_default().to_string_lossy())
+                .field(&m.len().to_string())
+                .field(&mtime.to_string());
+        }
+    }
+    Ok(h.finish())
+}
+
 /// Every case of the dataset at `dir`.
 pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
     let mut out = Vec::new();
@@ -88,6 +112,7 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                 s("status")?,
             );
             let (sev, kt, mu) = (f("severity")?, f("speed_kt")?, f("mu_input")?);
+            let draw = col::<UInt32Array>(&b, "draw", &p)?;
             for i in 0..b.num_rows() {
                 out.push(CaseRecord {
                     case_id: id.value(i).to_string(),
@@ -99,6 +124,7 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                     severity_unit: opt_str(unit, i),
                     speed_kt: opt_f64(kt, i),
                     mu_input: opt_f64(mu, i),
+                    draw: (!draw.is_null(i)).then(|| draw.value(i)),
                     status: status.value(i).to_string(),
                 });
             }

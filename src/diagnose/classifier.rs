@@ -19,8 +19,8 @@
 
 use std::collections::BTreeMap;
 
+use super::index::{IndexEntry, SignatureIndex};
 use super::record::{Record, Regime};
-use super::signatures::Signature;
 use super::thresholds::Thresholds;
 use crate::classify::Measure;
 use crate::fault::DEG_PER_CLICK;
@@ -72,149 +72,170 @@ pub enum DiagnoseError {
     Unusable(String),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Z {
-    re: f64,
-    im: f64,
+/// The scaled feature space of an index: per vibration key (re, im) = (cos, -sin) / the
+/// station threshold, then per blade (flap, lag) / the tip threshold. A vector over one regime.
+/// Only the components some regime of the record has (`active`) are ever computed.
+struct Space<'a> {
+    ix: &'a SignatureIndex,
+    sv: f64,
+    st: f64,
+    /// Per shift, per vibration key: (cos, sin) of n 2 pi shift / Nb.
+    rot: Vec<Vec<(f64, f64)>>,
+    active_vib: Vec<usize>,
+    active_blades: Vec<usize>,
+    active: Vec<usize>,
 }
 
-/// A signature's features at one regime: (sensor, n) -> complex scaled change; blade -> (flap,
-/// lag) scaled deviation.
-#[derive(Clone, Debug, Default)]
-struct Features {
-    vib: BTreeMap<(String, u32), Z>,
-    track: BTreeMap<u32, (f64, f64)>,
-}
-
-fn features(s: &Signature, t: &Thresholds) -> Features {
-    let sv = t.pair(Measure::StationVelocityInS).0;
-    let st = t.pair(Measure::TipDisplacementIn).0;
-    let mut f = Features::default();
-    let mut flap = BTreeMap::new();
-    let mut lag = BTreeMap::new();
-    for d in &s.deltas {
-        match (d.key.source.as_str(), d.key.unit.as_str()) {
-            ("station", "in/s") => {
-                f.vib.insert(
-                    (d.key.component.clone(), d.key.harmonic),
-                    Z {
-                        re: d.change.cos / sv,
-                        im: -d.change.sin / sv,
-                    },
-                );
-            }
-            ("track", _) => {
-                let b = d.key.blade.unwrap_or(0);
-                let v = d.change.cos / st;
-                if d.key.component == "flap" {
-                    flap.insert(b, v);
-                } else {
-                    lag.insert(b, v);
-                }
-            }
-            _ => {}
-        }
-    }
-    for (b, fl) in flap {
-        f.track.insert(b, (fl, lag.get(&b).copied().unwrap_or(0.0)));
-    }
-    f
-}
-
-impl Features {
-    /// The features of the same fault moved by `shift` blades on an `nb`-bladed rotor.
-    fn shifted(&self, shift: u32, nb: u32) -> Features {
-        let d = 2.0 * std::f64::consts::PI * shift as f64 / nb as f64;
-        let vib = self
-            .vib
-            .iter()
-            .map(|(k, z)| {
-                let a = k.1 as f64 * d;
-                let (c, s) = (a.cos(), a.sin());
-                (
-                    k.clone(),
-                    Z {
-                        re: z.re * c - z.im * s,
-                        im: z.re * s + z.im * c,
-                    },
-                )
+impl<'a> Space<'a> {
+    fn new(ix: &'a SignatureIndex, t: &Thresholds) -> Space<'a> {
+        let nb = ix.nb.max(1);
+        let rot = (0..nb)
+            .map(|shift| {
+                let d = 2.0 * std::f64::consts::PI * shift as f64 / nb as f64;
+                ix.vib_keys
+                    .iter()
+                    .map(|(_, n)| {
+                        let (s, c) = (*n as f64 * d).sin_cos();
+                        (c, s)
+                    })
+                    .collect()
             })
             .collect();
-        let track = self
-            .track
-            .iter()
-            .map(|(&b, &v)| (((b - 1 + shift) % nb) + 1, v))
+        Space {
+            ix,
+            sv: t.pair(Measure::StationVelocityInS).0,
+            st: t.pair(Measure::TipDisplacementIn).0,
+            rot,
+            active_vib: Vec::new(),
+            active_blades: Vec::new(),
+            active: Vec::new(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        2 * (self.ix.vib_keys.len() + self.ix.nb as usize)
+    }
+
+    /// Restricts the space to the components some mask has.
+    fn activate(&mut self, masks: &[Vec<bool>]) {
+        let nv = self.ix.vib_keys.len();
+        self.active = (0..self.len())
+            .filter(|&j| masks.iter().any(|m| m[j]))
             .collect();
-        Features { vib, track }
+        self.active_vib = (0..nv)
+            .filter(|&i| self.active.contains(&(2 * i)))
+            .collect();
+        self.active_blades = (0..self.ix.nb as usize)
+            .filter(|&b| self.active.contains(&(2 * nv + 2 * b)))
+            .collect();
     }
-    fn lerp(a: &Features, b: &Features, x: f64) -> Features {
-        let mut out = Features::default();
-        for (k, za) in &a.vib {
-            let zb = b.vib.get(k).copied().unwrap_or(Z { re: 0.0, im: 0.0 });
-            out.vib.insert(
-                k.clone(),
-                Z {
-                    re: za.re + x * (zb.re - za.re),
-                    im: za.im + x * (zb.im - za.im),
-                },
+
+    /// An entry's scaled vector on the active components, its fault moved by `shift` blades
+    /// (n/rev phases turned by n 2 pi shift / Nb, track permuted); readings the case lacks
+    /// are zero.
+    fn entry(&self, e: &IndexEntry, shift: u32, out: &mut [f64]) {
+        let nb = self.ix.nb as usize;
+        for &i in &self.active_vib {
+            let v = e.vib[i];
+            let (re, im) = (zero_nan(v[0]) / self.sv, -zero_nan(v[1]) / self.sv);
+            let (c, s) = self.rot[shift as usize][i];
+            out[2 * i] = re * c - im * s;
+            out[2 * i + 1] = re * s + im * c;
+        }
+        let o = 2 * self.ix.vib_keys.len();
+        for &to in &self.active_blades {
+            let from = (to + nb - shift as usize) % nb;
+            out[o + 2 * to] = zero_nan(e.track[from][0]) / self.st;
+            out[o + 2 * to + 1] = zero_nan(e.track[from][1]) / self.st;
+        }
+    }
+
+    /// A regime's readings as a vector and a mask of the components it has; readings outside
+    /// the index go to `extra` (their squared size) and `unknown` (names).
+    fn record(
+        &self,
+        g: &Regime,
+        extra: &mut f64,
+        unknown: &mut Vec<String>,
+    ) -> (Vec<f64>, Vec<bool>) {
+        let mut r = vec![0.0; self.len()];
+        let mut m = vec![false; self.len()];
+        for v in &g.vibration {
+            let p = v.phase_deg.to_radians();
+            // v(psi) = A cos(n psi - phase): cos = A cos(phase), sin = A sin(phase).
+            let (re, im) = (
+                v.magnitude_in_s * p.cos() / self.sv,
+                -v.magnitude_in_s * p.sin() / self.sv,
             );
+            match self
+                .ix
+                .vib_keys
+                .iter()
+                .position(|k| k.0 == v.sensor && k.1 == v.harmonic)
+            {
+                Some(i) => {
+                    r[2 * i] = re;
+                    r[2 * i + 1] = im;
+                    m[2 * i] = true;
+                    m[2 * i + 1] = true;
+                }
+                None => {
+                    *extra += re * re + im * im;
+                    unknown.push(format!(
+                        "sensor {} at {}/rev: not in the database (compared with zero)",
+                        v.sensor, v.harmonic
+                    ));
+                }
+            }
         }
-        for (k, zb) in &b.vib {
-            out.vib.entry(k.clone()).or_insert(Z {
-                re: x * zb.re,
-                im: x * zb.im,
-            });
+        let o = 2 * self.ix.vib_keys.len();
+        for t in &g.track {
+            let (fl, lg) = (t.flap_in / self.st, t.lag_in / self.st);
+            if (1..=self.ix.nb).contains(&t.blade) {
+                let j = o + 2 * (t.blade as usize - 1);
+                r[j] = fl;
+                r[j + 1] = lg;
+                m[j] = true;
+                m[j + 1] = true;
+            } else {
+                *extra += fl * fl + lg * lg;
+                unknown.push(format!(
+                    "track of blade {}: the database's rotor has {} blades (compared with zero)",
+                    t.blade, self.ix.nb
+                ));
+            }
         }
-        for (k, ta) in &a.track {
-            let tb = b.track.get(k).copied().unwrap_or((0.0, 0.0));
-            out.track
-                .insert(*k, (ta.0 + x * (tb.0 - ta.0), ta.1 + x * (tb.1 - ta.1)));
-        }
-        for (k, tb) in &b.track {
-            out.track.entry(*k).or_insert((x * tb.0, x * tb.1));
-        }
-        out
+        (r, m)
     }
 }
 
-/// A regime's readings as features.
-fn record_features(g: &Regime, t: &Thresholds) -> Features {
-    let sv = t.pair(Measure::StationVelocityInS).0;
-    let st = t.pair(Measure::TipDisplacementIn).0;
-    let mut f = Features::default();
-    for v in &g.vibration {
-        let p = v.phase_deg.to_radians();
-        // v(psi) = A cos(n psi - phase): cos = A cos(phase), sin = A sin(phase); Z = cos - i sin.
-        f.vib.insert(
-            (v.sensor.clone(), v.harmonic),
-            Z {
-                re: v.magnitude_in_s * p.cos() / sv,
-                im: -v.magnitude_in_s * p.sin() / sv,
-            },
-        );
-    }
-    for tr in &g.track {
-        f.track.insert(tr.blade, (tr.flap_in / st, tr.lag_in / st));
-    }
-    f
+fn zero_nan(x: f64) -> f64 {
+    if x.is_nan() { 0.0 } else { x }
 }
 
-/// Squared distance between a record's features and a model's, over the record's readings.
-fn dist2(r: &Features, m: &Features) -> f64 {
-    let mut d = 0.0;
-    for (k, z) in &r.vib {
-        let w = m.vib.get(k).copied().unwrap_or(Z { re: 0.0, im: 0.0 });
-        d += (z.re - w.re).powi(2) + (z.im - w.im).powi(2);
-    }
-    for (k, v) in &r.track {
-        let w = m.track.get(k).copied().unwrap_or((0.0, 0.0));
-        d += (v.0 - w.0).powi(2) + (v.1 - w.1).powi(2);
-    }
-    d
+/// The record's masked vectors, one per regime, against models (one vector per regime).
+struct Masked {
+    r: Vec<Vec<f64>>,
+    m: Vec<Vec<bool>>,
 }
 
-fn size2(r: &Features) -> f64 {
-    dist2(r, &Features::default())
+impl Masked {
+    /// Sums over the masked components of (r - a) . (r - a), (r - a) . (b - a), (b - a) . (b - a).
+    fn segment(&self, active: &[usize], a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, f64, f64) {
+        let (mut uu, mut uv, mut vv) = (0.0, 0.0, 0.0);
+        for g in 0..self.r.len() {
+            for &j in active {
+                if self.m[g][j] {
+                    let u = self.r[g][j] - a[g][j];
+                    let v = b[g][j] - a[g][j];
+                    uu += u * u;
+                    uv += u * v;
+                    vv += v * v;
+                }
+            }
+        }
+        (uu, uv, vv)
+    }
 }
 
 fn advice(kind: &str, unit: &str, severity: f64, blades: &[u32]) -> String {
@@ -250,29 +271,23 @@ fn advice(kind: &str, unit: &str, severity: f64, blades: &[u32]) -> String {
     }
 }
 
-/// Diagnoses `record` against `signatures` (one fault entry per fault name; any stored blade)
-/// on an `nb`-bladed rotor.
+/// Diagnoses `record` against the signature index `db` (any stored blade; every
+/// dissimilarity draw of a fault entry is a grid of its own).
 pub fn diagnose(
     record: &Record,
-    signatures: &[Signature],
-    nb: u32,
+    db: &SignatureIndex,
     t: &Thresholds,
 ) -> Result<Diagnosis, DiagnoseError> {
-    let usable: Vec<&Signature> = signatures
-        .iter()
-        .filter(|s| {
-            s.deltas
-                .iter()
-                .any(|d| d.key.source == "station" || d.key.source == "track")
-        })
-        .collect();
-    if usable.is_empty() {
+    if db.entries.is_empty() {
         return Err(DiagnoseError::EmptyDatabase);
     }
+    let nb = db.nb;
     if nb == 0 {
-        return Err(DiagnoseError::Unusable("no blades".into()));
+        return Err(DiagnoseError::Unusable(
+            "the database has no blade track (no blades)".into(),
+        ));
     }
-    let mut speeds: Vec<f64> = usable.iter().filter_map(|s| s.case.speed_kt).collect();
+    let mut speeds: Vec<f64> = db.entries.iter().map(|e| e.speed_kt).collect();
     speeds.sort_by(f64::total_cmp);
     speeds.dedup();
     let mut notes = Vec::new();
@@ -305,105 +320,91 @@ pub fn diagnose(
             }
         }
     }
-    let rec: Vec<Features> = record
+    let mut space = Space::new(db, t);
+    let mut extra = 0.0;
+    let mut unknown = Vec::new();
+    let (r, m): (Vec<_>, Vec<_>) = record
         .regimes
         .iter()
-        .map(|g| record_features(g, t))
-        .collect();
-    // Readings the database cannot explain.
-    if let Some(s) = usable.first() {
-        let f = features(s, t);
-        for r in &rec {
-            for k in r.vib.keys() {
-                if !f.vib.contains_key(k) {
-                    notes.push(format!(
-                        "sensor {} at {}/rev: not in the database (compared with zero)",
-                        k.0, k.1
-                    ));
-                }
-            }
-        }
-    }
+        .map(|g| space.record(g, &mut extra, &mut unknown))
+        .unzip();
+    space.activate(&m);
+    let rec = Masked { r, m };
+    notes.extend(unknown);
     notes.sort();
     notes.dedup();
-    let record_size = rec.iter().map(size2).sum::<f64>().sqrt();
+    let zero = vec![vec![0.0; space.len()]; matched.len()];
+    let record_size = (rec.segment(&space.active, &zero, &zero).0 + extra).sqrt();
 
-    // Grids: (fault name, blades) -> severity -> features per matched speed.
-    type Grid = BTreeMap<(String, String), Vec<(f64, String, String, Vec<Features>)>>;
+    // Grids: (fault name, blades, draw) -> severity -> entry per matched regime.
+    type Grid<'a> =
+        BTreeMap<(&'a str, &'a [u32], Option<u32>), Vec<(f64, Vec<Option<&'a IndexEntry>>)>>;
     let mut grids: Grid = BTreeMap::new();
-    for s in &usable {
-        let (Some(sev), Some(kt)) = (s.case.severity, s.case.speed_kt) else {
-            continue;
-        };
-        if !matched.contains(&kt) {
+    for e in &db.entries {
+        if e.blades.is_empty() || !matched.contains(&e.speed_kt) {
             continue;
         }
-        let key = (s.case.fault_name.clone(), s.case.fault_blades.clone());
-        let entry = grids.entry(key).or_default();
-        let pos = match entry.iter().position(|e| e.0 == sev) {
+        let grid = grids
+            .entry((e.fault_name.as_str(), e.blades.as_slice(), e.draw))
+            .or_default();
+        let pos = match grid.iter().position(|p| p.0 == e.severity) {
             Some(p) => p,
             None => {
-                entry.push((
-                    sev,
-                    s.case.fault_kind.clone(),
-                    s.case.severity_unit.clone().unwrap_or_default(),
-                    vec![Features::default(); matched.len()],
-                ));
-                entry.len() - 1
+                grid.push((e.severity, vec![None; matched.len()]));
+                grid.len() - 1
             }
         };
-        for (i, &m) in matched.iter().enumerate() {
-            if m == kt {
-                entry[pos].3[i] = features(s, t);
+        for (i, &kt) in matched.iter().enumerate() {
+            if kt == e.speed_kt {
+                grid[pos].1[i] = Some(e);
             }
         }
     }
 
-    let mut hyps = Vec::new();
-    for ((name, blades), mut grid) in grids {
+    let mut hyps: Vec<Hypothesis> = Vec::new();
+    for ((name, stored, _), mut grid) in grids {
         grid.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let stored: Vec<u32> = blades
-            .split(',')
-            .filter_map(|b| b.trim().parse().ok())
-            .collect();
-        let Some(first) = stored.first().copied() else {
+        let Some(e0) = grid.iter().flat_map(|p| p.1.iter().flatten()).next() else {
             continue;
         };
-        let (kind, unit) = (grid[0].1.clone(), grid[0].2.clone());
-        // Grid points including zero (the baseline).
-        let mut pts: Vec<(f64, Vec<Features>)> = grid.iter().map(|g| (g.0, g.3.clone())).collect();
-        if !pts.iter().any(|p| p.0 == 0.0) {
-            pts.push((0.0, vec![Features::default(); matched.len()]));
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        }
+        let (kind, unit) = (e0.fault_kind.clone(), e0.unit.clone());
+        let first = stored[0];
+        let has_zero = grid.iter().any(|p| p.0 == 0.0);
         for target in 1..=nb {
             let shift = (target + nb - first) % nb;
-            let moved: Vec<(f64, Vec<Features>)> = pts
+            // Grid points including zero (the baseline), as vectors per regime.
+            let mut pts: Vec<(f64, Vec<Vec<f64>>)> = grid
                 .iter()
-                .map(|(s, f)| (*s, f.iter().map(|x| x.shifted(shift, nb)).collect()))
+                .map(|(sev, es)| {
+                    let v = es
+                        .iter()
+                        .map(|e| {
+                            let mut out = vec![0.0; space.len()];
+                            if let Some(e) = e {
+                                space.entry(e, shift, &mut out);
+                            }
+                            out
+                        })
+                        .collect();
+                    (*sev, v)
+                })
                 .collect();
-            // Best point on any segment between neighbouring severities.
+            if !has_zero {
+                pts.push((0.0, zero.clone()));
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            }
+            // Best point on any segment between neighbouring severities: along a segment the
+            // squared distance is |u|^2 - 2 x u.v + x^2 |v|^2, least at x = u.v / |v|^2.
             let mut best: Option<(f64, f64)> = None;
-            for w in moved.windows(2) {
+            for w in pts.windows(2) {
                 let ((sa, fa), (sb, fb)) = (&w[0], &w[1]);
-                // The squared distance is quadratic in x, d = A x^2 + B x + C: three samples fix
-                // it, and its minimum on [0, 1] is the projection.
-                let at = |x: f64| -> f64 {
-                    (0..matched.len())
-                        .map(|i| dist2(&rec[i], &Features::lerp(&fa[i], &fb[i], x)))
-                        .sum()
-                };
-                let (d0, d1, dh) = (at(0.0), at(1.0), at(0.5));
-                let a = 2.0 * (d0 + d1 - 2.0 * dh);
-                let b = d1 - d0 - a;
-                let x = if a > 1e-300 {
-                    (-b / (2.0 * a)).clamp(0.0, 1.0)
-                } else if d1 < d0 {
-                    1.0
+                let (uu, uv, vv) = rec.segment(&space.active, fa, fb);
+                let x = if vv > 1e-300 {
+                    (uv / vv).clamp(0.0, 1.0)
                 } else {
                     0.0
                 };
-                let d = at(x);
+                let d = (uu - 2.0 * x * uv + x * x * vv).max(0.0) + extra;
                 if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, sa + x * (sb - sa)));
                 }
@@ -415,9 +416,21 @@ pub fn diagnose(
                 continue; // the baseline itself is the no-fault hypothesis
             }
             let blades: Vec<u32> = stored.iter().map(|b| ((b - 1 + shift) % nb) + 1).collect();
+            // One hypothesis per (fault, blades): the nearest dissimilarity draw.
+            if let Some(h) = hyps
+                .iter_mut()
+                .find(|h| h.fault_name == name && h.blades == blades)
+            {
+                if d2.sqrt() < h.distance {
+                    h.distance = d2.sqrt();
+                    h.severity = sev;
+                    h.advice = advice(&kind, &unit, sev, &blades);
+                }
+                continue;
+            }
             hyps.push(Hypothesis {
                 advice: advice(&kind, &unit, sev, &blades),
-                fault_name: name.clone(),
+                fault_name: name.to_string(),
                 fault_kind: kind.clone(),
                 blades,
                 severity: sev,

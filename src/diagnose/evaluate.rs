@@ -13,8 +13,8 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 
 use super::classifier::{Verdict, diagnose};
+use super::index::SignatureIndex;
 use super::record::{Record, Regime};
-use super::signatures::Signature;
 use super::thresholds::Thresholds;
 use crate::campaign::Campaign;
 use crate::case::run_case;
@@ -87,8 +87,7 @@ fn noisy(mut g: Regime, rng: &mut SplitMix64, o: &EvalOptions) -> Regime {
 /// left out of their record (said in the returned notes).
 pub fn evaluate(
     holdout: &Campaign,
-    db: &[Signature],
-    nb: u32,
+    db: &SignatureIndex,
     t: &Thresholds,
     o: &EvalOptions,
 ) -> (Vec<Outcome>, Vec<String>) {
@@ -142,7 +141,7 @@ pub fn evaluate(
             let record = Record {
                 regimes: regimes.into_iter().map(|(_, n)| n).collect(),
             };
-            let (kind, blades, sev) = match diagnose(&record, db, nb, t) {
+            let (kind, blades, sev) = match diagnose(&record, db, t) {
                 Ok(d) => match (d.verdict, d.hypotheses.first()) {
                     (Verdict::Fault, Some(h)) => {
                         (h.fault_kind.clone(), h.blades.clone(), h.severity)

@@ -6,7 +6,9 @@
 pub mod classifier;
 pub mod evaluate;
 pub mod featuremap;
+pub mod index;
 pub mod raw;
 pub mod record;
 pub mod signatures;
+pub mod store;
 pub mod thresholds;
