@@ -303,10 +303,23 @@ fn evaluation_on_the_hold_out_set() {
     .unwrap();
     let (outcomes, notes) = evaluate(&holdout, &ix, t, &EvalOptions::default());
     assert!(notes.is_empty(), "{notes:?}");
-    // 2 draws x 17 faults x 3 blades.
-    assert_eq!(outcomes.len(), 102);
-    let s = score(&outcomes);
+    // 2 draws x (17 faults x 3 blades + 3 combined).
+    assert_eq!(outcomes.len(), 108);
+    let s = score(&outcomes, 4);
     assert_eq!(s.confusion.values().sum::<usize>(), s.moderate);
+    // No single-fault record is answered as combined faults: the inherent dissimilarity that
+    // a combination could also fit stays below the significant level.
+    assert!(
+        !s.confusion.keys().any(|k| k.1 == "combined"),
+        "{:?}",
+        s.confusion
+    );
+    // Every combined record (two adjustable faults) is answered with both, each on its blade
+    // (a weight possibly as the opposite one on the opposite blade).
+    assert_eq!(s.combined, 6);
+    for o in outcomes.iter().filter(|o| o.is_combined()) {
+        assert!(o.combination_found(4), "{o:?}");
+    }
     // Faults with a distinct signature are found every time, on the right blade: pitch link,
     // tab and free play (track pattern and its growth with speed), moisture and trim-mass loss.
     for kind in [
@@ -318,7 +331,7 @@ fn evaluation_on_the_hold_out_set() {
     ] {
         let mine: Vec<_> = outcomes
             .iter()
-            .filter(|o| o.moderate && o.fault_kind == kind)
+            .filter(|o| o.moderate && !o.is_combined() && o.fault_kind == kind)
             .collect();
         assert!(!mine.is_empty());
         for o in &mine {
@@ -329,17 +342,11 @@ fn evaluation_on_the_hold_out_set() {
     // The centrifugal-imbalance family (point mass, moisture, trim-mass loss) shares one
     // signature up to the radial distribution of the mass change: a balance weight taken off
     // blade k looks like one added to blade k + 2. Counted as a family, fault type is right in
-    // at least 90 % of the moderate records (92.8 % measured; 84.5 % kind for kind, README).
-    let fam = |k: &str| match k {
-        "mass_imbalance" | "moisture" | "trim_mass_loss" => "imbalance".to_string(),
-        other => other.to_string(),
-    };
-    let m: Vec<_> = outcomes.iter().filter(|o| o.moderate).collect();
-    let ok = m
-        .iter()
-        .filter(|o| fam(&o.fault_kind) == fam(&o.predicted_kind))
-        .count();
-    assert!(ok as f64 >= 0.9 * m.len() as f64, "{ok} of {}", m.len());
+    // at least 90 % of the moderate records (92.8 % measured; 84.5 % kind for kind, README),
+    // and the answer points at the right correction (kind and blade up to that equivalence)
+    // as often.
+    assert!(s.family_accuracy >= 0.9, "{}", s.family_accuracy);
+    assert!(s.equivalent_accuracy >= 0.9, "{}", s.equivalent_accuracy);
     // Severity: where the kind is right, the median error is small (3.8 % measured).
     assert!(
         s.median_severity_error < 0.15,
@@ -457,4 +464,98 @@ fn the_signature_index_is_cached_checked_and_rebuilt_when_stale() {
             assert!(matches!(how, Provenance::NotCached(_)), "{how:?}");
         }
     }
+}
+
+/// A record over several speeds (each regime simulated with the same faults).
+fn record_over(faults: &[(&str, usize)], speeds: &[f64]) -> Value {
+    let regimes: Vec<Value> = speeds
+        .iter()
+        .map(|&kt| record_of(faults, kt)["regimes"][0].clone())
+        .collect();
+    json!({ "regimes": regimes })
+}
+
+#[test]
+fn two_faults_at_once_are_found_by_nnls_over_the_signatures() {
+    // A pitch link 10 clicks down on blade 2 and 4 lb too much on blade 3, flown at 40 and
+    // 80 kt: no single stored fault explains both the track split and the 1/rev.
+    let (code, v, err) = diagnose(&record_over(
+        &[("pitch_link:-10clicks", 2), ("mass_imbalance:4lb", 3)],
+        &[40.0, 80.0],
+    ));
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["verdict"], "combined faults", "{v}");
+    let parts = v["combination"]["parts"].as_array().unwrap();
+    let find = |kind: &str| {
+        parts
+            .iter()
+            .find(|p| p["fault_kind"] == kind)
+            .unwrap_or_else(|| panic!("no {kind} in {v}"))
+    };
+    let pl = find("pitch_link");
+    assert_eq!(pl["blades"], json!([2]), "{v}");
+    let s = pl["severity"].as_f64().unwrap();
+    // Within 10 %: the influence columns are secants of the stored grids and both faults are in
+    // their linear range; the record is noise-free (the answer is -10.0 clicks, 4.0 lb).
+    assert!((s + 10.0).abs() <= 1.0, "pitch link {s} clicks: {v}");
+    // A balance weight on blade 3, or its equivalent, one removed from blade 1.
+    let m = find("mass_imbalance");
+    let (b, w) = (m["blades"].clone(), m["severity"].as_f64().unwrap());
+    assert!(
+        (b == json!([3]) && (w - 4.0).abs() <= 0.4) || (b == json!([1]) && (w + 4.0).abs() <= 0.4),
+        "mass {w} lb on {b}: {v}"
+    );
+}
+
+#[test]
+fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let holdout = dir.path().join("mini_holdout.toml");
+    std::fs::write(
+        &holdout,
+        "name = \"mini_holdout\"\nrotor = \"sh60\"\nfuselage = \"sh60\"\n\
+         [conditions]\nspeed_kt = [85]\nweight_lb = [19000]\n\
+         [model]\naero = \"quasi-steady\"\ninflow = \"linear\"\n\
+         [[fault]]\nkind = \"pitch_link\"\nunit = \"clicks\"\nseverity = [-12]\nblades = [2]\n\
+         [[fault]]\nkind = \"tab\"\nunit = \"in\"\nseverity = [0.025]\nblades = [3]\n",
+    )
+    .unwrap();
+    let svg = dir.path().join("confusion.svg");
+    let out = run(&[
+        "evaluate",
+        "--db",
+        db().to_str().unwrap(),
+        "--holdout",
+        holdout.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["records"], 2, "{v}");
+    assert_eq!(v["kind_accuracy"], 1.0, "{v}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg") && text.contains(">pitch_link</text>"),
+        "{text}"
+    );
+    // An unwritable picture path is an I/O error (exit 3), never a panic.
+    let out = run(&[
+        "evaluate",
+        "--db",
+        db().to_str().unwrap(),
+        "--holdout",
+        holdout.to_str().unwrap(),
+        "--svg",
+        dir.path().join("no/such/dir/c.svg").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(3), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("c.svg"));
 }

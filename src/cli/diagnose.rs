@@ -32,7 +32,9 @@ The database is a dataset written by `rotorfault run` (its faulted cases against
 baselines). Answers: hypotheses ranked by distance (in units of the moderate thresholds) with a
 relative likelihood, estimated severity and blade, and what to adjust or inspect; \"no fault\"
 when every reading is below its moderate threshold; \"unlike anything in the database\" when the
-nearest hypothesis is far. Exit 0 with an answer, 2 for a bad record or database.
+nearest hypothesis is far; \"combined faults\" when no single fault comes within one threshold
+and a non-negative combination of signatures (at most three faults, each making some reading
+significant) explains the record. Exit 0 with an answer, 2 for a bad record or database.
 
 Examples:
   rotorfault diagnose record.csv            # the embedded SH-60 database (built once, cached)
@@ -174,6 +176,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
     let verdict = match d.verdict {
         Verdict::NoFault => "no fault",
         Verdict::Fault => "fault",
+        Verdict::Combined => "combined faults",
         Verdict::UnlikeAnything => "unlike anything in the database",
     };
     let top: Vec<_> = d.hypotheses.iter().take(args.top).collect();
@@ -194,6 +197,18 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                     "likelihood": h.likelihood,
                     "advice": h.advice,
                 })).collect::<Vec<_>>(),
+                "combination": d.combination.as_ref().map(|c| json!({
+                    "distance": c.distance,
+                    "parts": c.parts.iter().map(|p| json!({
+                        "fault_name": p.fault_name,
+                        "fault_kind": p.fault_kind,
+                        "blades": p.blades,
+                        "severity": p.severity,
+                        "unit": p.unit,
+                        "size": p.size,
+                        "advice": p.advice,
+                    })).collect::<Vec<_>>(),
+                })),
                 "notes": d.notes,
             }))
             .map_err(CliError::io)?
@@ -229,6 +244,26 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                     h.advice
                 );
             }
+            if let Some(c) = &d.combination {
+                let _ = writeln!(
+                    s,
+                    "\ncombined faults (distance {:.3}; no single fault above comes within one threshold):",
+                    c.distance
+                );
+                for p in &c.parts {
+                    let blades = p
+                        .blades
+                        .iter()
+                        .map(|b| b.to_string())
+                        .collect::<Vec<_>>()
+                        .join(",");
+                    let _ = writeln!(
+                        s,
+                        "       {:<20}  {:<8}  {:>8.3} {:<6} {:>8.3}  {:>10}  {}",
+                        p.fault_name, blades, p.severity, p.unit, p.size, "", p.advice
+                    );
+                }
+            }
             for n in &d.notes {
                 let _ = writeln!(s, "note: {n}");
             }
@@ -247,7 +282,8 @@ over the records with a moderate or larger reading.
 
 Example:
   rotorfault run campaigns/sh60_signatures.toml
-  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_holdout.toml")]
+  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_holdout.toml \\
+      --svg confusion.svg")]
 pub struct EvaluateArgs {
     /// The signature database: a run directory OUT/NAME.
     #[arg(long)]
@@ -270,6 +306,9 @@ pub struct EvaluateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Also write the confusion matrix as an SVG picture to this file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
@@ -294,7 +333,11 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
         ..EvalOptions::default()
     };
     let (outcomes, notes) = evaluate(&holdout, &ix, &t, &opts);
-    let s = score(&outcomes);
+    let s = score(&outcomes, ix.nb);
+    if let Some(p) = &args.svg {
+        crate::atomic::write_atomic(p, crate::diagnose::evaluate::to_svg(&s).as_bytes())
+            .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
+    }
     Ok(match args.format {
         Format::Table => to_markdown(&s, &notes),
         Format::Json => format!(
@@ -303,6 +346,10 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
                 "records": s.records,
                 "moderate_records": s.moderate,
                 "kind_accuracy": s.kind_accuracy,
+                "family_accuracy": s.family_accuracy,
+                "equivalent_accuracy": s.equivalent_accuracy,
+                "combined_records": s.combined,
+                "combined_found": s.combined_found,
                 "blade_accuracy": s.blade_accuracy,
                 "median_severity_error": s.median_severity_error,
                 "confusion": s.confusion.iter().map(|((a, b), n)| json!({"true": a, "predicted": b, "count": n})).collect::<Vec<_>>(),
@@ -315,6 +362,8 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
                     "predicted_kind": o.predicted_kind,
                     "predicted_blades": o.predicted_blades,
                     "predicted_severity": o.predicted_severity,
+                    "truth": o.truth.iter().map(|t| json!({"kind": t.0, "blade": t.1, "severity": t.2})).collect::<Vec<_>>(),
+                    "predicted_parts": o.predicted_parts.iter().map(|t| json!({"kind": t.0, "blade": t.1, "severity": t.2})).collect::<Vec<_>>(),
                 })).collect::<Vec<_>>(),
                 "notes": notes,
             }))

@@ -15,7 +15,9 @@
 //! over all readings and regimes) with a relative likelihood exp(-d^2/2), normalised over the
 //! hypotheses and "no fault" (not calibrated on flight data); "no fault" when every reading is
 //! below its moderate threshold; "unlike anything in the database" when the nearest hypothesis
-//! is farther than the larger of 1 and half the record's own size.
+//! is farther than the larger of 1 and half the record's own size; "combined faults" when no
+//! single hypothesis comes within one threshold and a non-negative combination of unit
+//! signatures does at most half as far (forward selection over NNLS fits, `combine`).
 
 use std::collections::BTreeMap;
 
@@ -45,8 +47,33 @@ pub struct Hypothesis {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Verdict {
     NoFault,
+    /// One fault explains the record: the first hypothesis.
     Fault,
+    /// Several faults together explain it and no single one does: the combination.
+    Combined,
     UnlikeAnything,
+}
+
+/// One fault of a combination.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    pub fault_name: String,
+    pub fault_kind: String,
+    pub blades: Vec<u32>,
+    pub severity: f64,
+    pub unit: String,
+    /// Its share of the record: the scaled size of its contribution (thresholds).
+    pub size: f64,
+    pub advice: String,
+}
+
+/// Combined faults: the record as a non-negative combination of unit signatures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Combination {
+    /// Largest contribution first.
+    pub parts: Vec<Part>,
+    /// Scaled distance of the combination from the record.
+    pub distance: f64,
 }
 
 /// A diagnosis.
@@ -57,6 +84,8 @@ pub struct Diagnosis {
     pub record_size: f64,
     pub no_fault_likelihood: f64,
     pub hypotheses: Vec<Hypothesis>,
+    /// Combined faults, when they explain the record and no single fault does.
+    pub combination: Option<Combination>,
     /// Readings the database has no counterpart for (ignored), and other notes.
     pub notes: Vec<String>,
 }
@@ -238,6 +267,180 @@ impl Masked {
     }
 }
 
+impl Masked {
+    /// The masked components of model vectors (one per regime), times `scale`, in the order
+    /// of [`Masked::rhs`].
+    fn flatten(&self, active: &[usize], v: &[Vec<f64>], scale: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        for g in 0..self.r.len() {
+            for &j in active {
+                if self.m[g][j] {
+                    out.push(v[g][j] * scale);
+                }
+            }
+        }
+        out
+    }
+    fn rhs(&self, active: &[usize]) -> Vec<f64> {
+        self.flatten(active, &self.r, 1.0)
+    }
+
+    /// Per flattened component: which reading it belongs to (a vibration harmonic's cos and
+    /// sin are one reading, a blade's flap and its lag two) and that reading's significant
+    /// level in moderate units (Table 4: significant / moderate).
+    fn readings(&self, space: &Space, t: &Thresholds) -> Vec<(usize, f64)> {
+        let ratio = |m: Measure| {
+            let (moderate, significant) = t.pair(m);
+            significant / moderate
+        };
+        let (vib, tip) = (
+            ratio(Measure::StationVelocityInS),
+            ratio(Measure::TipDisplacementIn),
+        );
+        let nv = 2 * space.ix.vib_keys.len();
+        let mut out = Vec::new();
+        for g in 0..self.r.len() {
+            for &j in &space.active {
+                if self.m[g][j] {
+                    let (reading, level) = if j < nv { (j / 2, vib) } else { (j, tip) };
+                    out.push((g * space.len() + reading, level));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A unit signature: one fault kind, on given blades, per unit severity of one sign.
+struct Column {
+    fault_name: String,
+    fault_kind: String,
+    unit: String,
+    blades: Vec<u32>,
+    sign: f64,
+    /// Masked, flattened components per unit |severity|.
+    values: Vec<f64>,
+}
+
+/// Most faults a combination reports.
+const MAX_PARTS: usize = 3;
+
+/// Combined faults by non-negative least squares over the unit signatures, chosen greedily
+/// (forward selection): NNLS over all of them at once overfits, because nearly opposite
+/// signatures (a mass effect on blade k and on blade k + Nb/2) cancel in the 1/rev and leave
+/// their track. So: start from nothing; at each step add the signature whose NNLS refit with
+/// those chosen leaves the least residual, while that halves the squared residual and removes
+/// at least one threshold squared, up to [`MAX_PARTS`]; then swap chosen parts for others
+/// while the residual falls. A part counts as a fault only if it
+/// makes at least one reading significant (Table 4): a rotor's inherent dissimilarity looks
+/// like small faults (a click of pitch link, a few tenths of a pound) that make the fit better
+/// but are not what is wrong with it. None unless two or more parts count.
+fn combine(
+    rec: &Masked,
+    active: &[usize],
+    readings: &[(usize, f64)],
+    columns: &[Column],
+    extra: f64,
+) -> Option<Combination> {
+    use nalgebra::{DMatrix, DVector};
+    let b = DVector::from_vec(rec.rhs(active));
+    let m = b.len();
+    if m == 0 || columns.is_empty() {
+        return None;
+    }
+    let matrix =
+        |cols: &[usize]| DMatrix::from_fn(m, cols.len(), |i, j| columns[cols[j]].values[i]);
+    let mut chosen: Vec<usize> = Vec::new();
+    let mut x = DVector::zeros(0);
+    let mut r2 = b.norm_squared();
+    while chosen.len() < MAX_PARTS {
+        let step = (0..columns.len())
+            .filter(|j| {
+                // One part per fault and blade set.
+                !chosen.iter().any(|&c| {
+                    columns[c].fault_name == columns[*j].fault_name
+                        && columns[c].blades == columns[*j].blades
+                })
+            })
+            .map(|j| {
+                let mut cols = chosen.clone();
+                cols.push(j);
+                let (x, r) = super::nnls::nnls(&matrix(&cols), &b);
+                (cols, x, r)
+            })
+            .min_by(|p, q| p.2.total_cmp(&q.2));
+        let Some((cols, xs, r)) = step else { break };
+        if !(r <= 0.5 * r2 && r2 - r >= 1.0) || xs.iter().any(|&v| v <= 0.0) {
+            break;
+        }
+        (chosen, x, r2) = (cols, xs, r);
+    }
+    // Swaps: a greedy first pick can be a stand-in for two faults at once (a pitch link for a
+    // tab and part of a weight); replace any chosen part by any other signature while that
+    // lowers the residual.
+    let mut improved = chosen.len() >= 2;
+    let mut rounds = 0;
+    while improved && rounds < 4 {
+        improved = false;
+        rounds += 1;
+        for k in 0..chosen.len() {
+            for j in 0..columns.len() {
+                let clash = chosen.iter().enumerate().any(|(i, &c)| {
+                    i != k
+                        && columns[c].fault_name == columns[j].fault_name
+                        && columns[c].blades == columns[j].blades
+                });
+                if clash || chosen[k] == j {
+                    continue;
+                }
+                let mut cols = chosen.clone();
+                cols[k] = j;
+                let (xs, r) = super::nnls::nnls(&matrix(&cols), &b);
+                if r < r2 * (1.0 - 1e-9) && xs.iter().all(|&v| v > 0.0) {
+                    (chosen, x, r2) = (cols, xs, r);
+                    improved = true;
+                }
+            }
+        }
+    }
+    // Does part k make some reading significant?
+    let significant = |k: usize| {
+        let c = &columns[chosen[k]];
+        let mut sq: std::collections::BTreeMap<usize, (f64, f64)> = Default::default();
+        for (v, &(reading, level)) in c.values.iter().zip(readings) {
+            let e = sq.entry(reading).or_insert((0.0, level));
+            e.0 += (x[k] * v).powi(2);
+        }
+        sq.values().any(|(s2, level)| s2.sqrt() >= *level)
+    };
+    if (0..chosen.len()).filter(|&k| significant(k)).count() < 2 {
+        return None;
+    }
+    let mut parts: Vec<Part> = chosen
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| significant(k))
+        .map(|(k, &j)| {
+            let c = &columns[j];
+            let severity = c.sign * x[k];
+            Part {
+                advice: advice(&c.fault_kind, &c.unit, severity, &c.blades),
+                fault_name: c.fault_name.clone(),
+                fault_kind: c.fault_kind.clone(),
+                blades: c.blades.clone(),
+                severity,
+                unit: c.unit.clone(),
+                size: x[k] * c.values.iter().map(|v| v * v).sum::<f64>().sqrt(),
+            }
+        })
+        .collect();
+    parts.sort_by(|a, b| b.size.total_cmp(&a.size));
+    Some(Combination {
+        parts,
+        distance: (r2 + extra).sqrt(),
+    })
+}
+
 fn advice(kind: &str, unit: &str, severity: f64, blades: &[u32]) -> String {
     let on = blades
         .iter()
@@ -362,6 +565,8 @@ pub fn diagnose(
     }
 
     let mut hyps: Vec<Hypothesis> = Vec::new();
+    let mut columns: Vec<Column> = Vec::new();
+    let has_weights = db.entries.iter().any(|e| e.fault_kind == "mass_imbalance");
     for ((name, stored, _), mut grid) in grids {
         grid.sort_by(|a, b| a.0.total_cmp(&b.0));
         let Some(e0) = grid.iter().flat_map(|p| p.1.iter().flatten()).next() else {
@@ -409,13 +614,44 @@ pub fn diagnose(
                     best = Some((d, sa + x * (sb - sa)));
                 }
             }
+            let blades: Vec<u32> = stored.iter().map(|b| ((b - 1 + shift) % nb) + 1).collect();
+            // Influence columns for combined faults: per sign, the secant from zero to the
+            // grid's largest severity of that sign, per unit severity (first draw only). The
+            // centrifugal-imbalance family enters as balance weights only: moisture and a
+            // trim-mass loss are first-moment changes a weight corrects (and the single
+            // hypotheses still name them).
+            let weight_stands_in =
+                matches!(kind.as_str(), "moisture" | "trim_mass_loss") && has_weights;
+            for sign in [1.0, -1.0] {
+                if weight_stands_in {
+                    break;
+                }
+                let far = pts
+                    .iter()
+                    .filter(|p| p.0 * sign > 0.0)
+                    .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+                let Some((sev, v)) = far else { continue };
+                if columns
+                    .iter()
+                    .any(|c: &Column| c.fault_name == name && c.blades == blades && c.sign == sign)
+                {
+                    continue;
+                }
+                columns.push(Column {
+                    fault_name: name.to_string(),
+                    fault_kind: kind.clone(),
+                    unit: unit.clone(),
+                    blades: blades.clone(),
+                    sign,
+                    values: rec.flatten(&space.active, v, 1.0 / sev.abs()),
+                });
+            }
             let Some((d2, sev)) = best else {
                 continue;
             };
             if sev == 0.0 {
                 continue; // the baseline itself is the no-fault hypothesis
             }
-            let blades: Vec<u32> = stored.iter().map(|b| ((b - 1 + shift) % nb) + 1).collect();
             // One hypothesis per (fault, blades): the nearest dissimilarity draw.
             if let Some(h) = hyps
                 .iter_mut()
@@ -470,12 +706,22 @@ pub fn diagnose(
             "point mass, moisture and trim-mass loss all change a blade's first mass moment and share one 1/rev signature up to its radial distribution{opposite}: confirm with the track or a trial weight"
         ));
     }
+    // Near enough to be an answer: within one threshold, or within half the record's size.
+    let near = 1.0f64.max(0.5 * record_size);
+    let single = hyps.first().map_or(f64::INFINITY, |h| h.distance);
+    // Combined faults, when no single fault explains the record to within one threshold.
+    let combination = if record_size >= 1.0 && single > 1.0 {
+        let readings = rec.readings(&space, t);
+        combine(&rec, &space.active, &readings, &columns, extra)
+            .filter(|c| c.distance <= near && c.distance < 0.5 * single)
+    } else {
+        None
+    };
     let verdict = if record_size < 1.0 {
         Verdict::NoFault
-    } else if hyps
-        .first()
-        .is_none_or(|h| h.distance > 1.0f64.max(0.5 * record_size))
-    {
+    } else if combination.is_some() {
+        Verdict::Combined
+    } else if single > near {
         Verdict::UnlikeAnything
     } else {
         Verdict::Fault
@@ -485,6 +731,7 @@ pub fn diagnose(
         record_size,
         no_fault_likelihood,
         hypotheses: hyps,
+        combination,
         notes,
     })
 }

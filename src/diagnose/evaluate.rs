@@ -53,6 +53,65 @@ pub struct Outcome {
     pub predicted_kind: String,
     pub predicted_blades: Vec<u32>,
     pub predicted_severity: f64,
+    /// Every seeded fault: (kind, blade, severity); more than one for a `[[combined]]` entry.
+    pub truth: Vec<(String, u32, f64)>,
+    /// The parts of a combined-faults answer: (kind, blade, severity).
+    pub predicted_parts: Vec<(String, u32, f64)>,
+}
+
+impl Outcome {
+    /// Several seeded faults.
+    pub fn is_combined(&self) -> bool {
+        self.truth.len() > 1
+    }
+
+    /// A combined answer that names every seeded fault on its blade with the right sign. A
+    /// mass effect on blade k may be named as the opposite one on blade k + Nb/2 (the same
+    /// first-moment change; both are valid balance corrections).
+    pub fn combination_found(&self, nb: u32) -> bool {
+        self.predicted_kind == "combined"
+            && self.truth.iter().all(|t| {
+                self.predicted_parts
+                    .iter()
+                    .any(|p| equivalent((&t.0, t.1, t.2), (&p.0, p.1, p.2), nb))
+            })
+    }
+
+    /// A single-fault answer that is right up to the imbalance equivalence (see
+    /// [`equivalent`]).
+    pub fn equivalent_found(&self, nb: u32) -> bool {
+        match (self.blades.as_slice(), self.predicted_blades.as_slice()) {
+            ([b], [p]) => equivalent(
+                (&self.fault_kind, *b, self.severity),
+                (&self.predicted_kind, *p, self.predicted_severity),
+                nb,
+            ),
+            _ => self.fault_kind == self.predicted_kind && self.blades == self.predicted_blades,
+        }
+    }
+}
+
+/// The sign of a fault's first-moment change when it is one of the centrifugal-imbalance
+/// family (a point mass, moisture taken up, trim mass lost), None otherwise.
+fn imbalance_sign(kind: &str, severity: f64) -> Option<f64> {
+    match kind {
+        "mass_imbalance" => Some(severity.signum()),
+        "moisture" => Some(1.0),
+        "trim_mass_loss" => Some(-1.0),
+        _ => None,
+    }
+}
+
+/// Whether answer `p` (kind, blade, severity) corrects truth `t`: the same kind on the same
+/// blade with the same sign, or, within the imbalance family, a first-moment change of the
+/// same sign on the same blade or of the opposite sign on the opposite blade (blade
+/// k + Nb/2, even Nb): all are corrected by the same balance weight.
+pub fn equivalent(t: (&str, u32, f64), p: (&str, u32, f64), nb: u32) -> bool {
+    if let (Some(st), Some(sp)) = (imbalance_sign(t.0, t.2), imbalance_sign(p.0, p.2)) {
+        let opposite = nb.is_multiple_of(2) && (t.1 - 1 + nb / 2) % nb + 1 == p.1;
+        return (t.1 == p.1 && st == sp) || (opposite && st == -sp);
+    }
+    t.0 == p.0 && t.1 == p.1 && t.2 * p.2 > 0.0
 }
 
 /// Scores of an evaluation.
@@ -61,11 +120,21 @@ pub struct Scores {
     pub records: usize,
     pub moderate: usize,
     pub kind_accuracy: f64,
+    /// Fault-type accuracy counting point mass, moisture and trim-mass loss as one kind (the
+    /// centrifugal-imbalance family, one 1/rev signature up to its radial distribution).
+    pub family_accuracy: f64,
+    /// Answers that point at the right correction: kind and blade right, up to the imbalance
+    /// equivalence ([`equivalent`]).
+    pub equivalent_accuracy: f64,
     pub blade_accuracy: f64,
     /// Median of |predicted - true| / |true| where the kind is right, moderate records.
     pub median_severity_error: f64,
-    /// (true kind, predicted kind) -> count, moderate records.
+    /// (true kind, predicted kind) -> count, moderate single-fault records.
     pub confusion: BTreeMap<(String, String), usize>,
+    /// Records with several seeded faults (moderate), and the share whose combined answer
+    /// names every one of them on its blade.
+    pub combined: usize,
+    pub combined_found: f64,
 }
 
 fn noisy(mut g: Regime, rng: &mut SplitMix64, o: &EvalOptions) -> Regime {
@@ -141,12 +210,21 @@ pub fn evaluate(
             let record = Record {
                 regimes: regimes.into_iter().map(|(_, n)| n).collect(),
             };
+            let mut parts = Vec::new();
             let (kind, blades, sev) = match diagnose(&record, db, t) {
                 Ok(d) => match (d.verdict, d.hypotheses.first()) {
                     (Verdict::Fault, Some(h)) => {
                         (h.fault_kind.clone(), h.blades.clone(), h.severity)
                     }
                     (Verdict::NoFault, _) => ("no fault".into(), vec![], 0.0),
+                    (Verdict::Combined, _) => {
+                        for p in d.combination.iter().flat_map(|c| &c.parts) {
+                            for &b in &p.blades {
+                                parts.push((p.fault_kind.clone(), b, p.severity));
+                            }
+                        }
+                        ("combined".into(), vec![], 0.0)
+                    }
                     _ => ("unlike anything".into(), vec![], 0.0),
                 },
                 Err(e) => (format!("error: {e}"), vec![], 0.0),
@@ -164,6 +242,12 @@ pub fn evaluate(
                 predicted_kind: kind,
                 predicted_blades: blades,
                 predicted_severity: sev,
+                truth: p0
+                    .faults
+                    .iter()
+                    .map(|f| (f.0.kind.id().to_string(), f.1 as u32, f.0.severity.value))
+                    .collect(),
+                predicted_parts: parts,
             })
         })
         .collect();
@@ -176,13 +260,33 @@ pub fn evaluate(
     (outcomes, notes)
 }
 
-/// Accuracy, severity error and confusion over the moderate records.
-pub fn score(outcomes: &[Outcome]) -> Scores {
-    let m: Vec<&Outcome> = outcomes.iter().filter(|o| o.moderate).collect();
+/// Accuracy, severity error and confusion over the moderate single-fault records, and the
+/// share of moderate combined records found (on an `nb`-bladed rotor).
+pub fn score(outcomes: &[Outcome], nb: u32) -> Scores {
+    let both: Vec<&Outcome> = outcomes
+        .iter()
+        .filter(|o| o.moderate && o.is_combined())
+        .collect();
+    let combined_found =
+        both.iter().filter(|o| o.combination_found(nb)).count() as f64 / both.len().max(1) as f64;
+    let m: Vec<&Outcome> = outcomes
+        .iter()
+        .filter(|o| o.moderate && !o.is_combined())
+        .collect();
     let n = m.len().max(1) as f64;
     let kind_ok = m
         .iter()
         .filter(|o| o.predicted_kind == o.fault_kind)
+        .count();
+    fn family(k: &str) -> &str {
+        match k {
+            "mass_imbalance" | "moisture" | "trim_mass_loss" => "imbalance",
+            other => other,
+        }
+    }
+    let family_ok = m
+        .iter()
+        .filter(|o| family(&o.predicted_kind) == family(&o.fault_kind))
         .count();
     let blade_ok = m.iter().filter(|o| o.predicted_blades == o.blades).count();
     let mut err: Vec<f64> = m
@@ -206,34 +310,84 @@ pub fn score(outcomes: &[Outcome]) -> Scores {
         records: outcomes.len(),
         moderate: m.len(),
         kind_accuracy: kind_ok as f64 / n,
+        family_accuracy: family_ok as f64 / n,
+        equivalent_accuracy: m.iter().filter(|o| o.equivalent_found(nb)).count() as f64 / n,
         blade_accuracy: blade_ok as f64 / n,
         median_severity_error: median,
         confusion,
+        combined: both.len(),
+        combined_found,
     }
+}
+
+/// The confusion matrix as SVG (rows true, columns predicted, shaded by row share).
+pub fn to_svg(s: &Scores) -> String {
+    let (rows, cols) = labels(s);
+    crate::plot::CountMatrix {
+        title: format!(
+            "fault type: {:.1} % right, blade {:.1} % ({} records)",
+            100.0 * s.kind_accuracy,
+            100.0 * s.blade_accuracy,
+            s.moderate
+        ),
+        row_title: "true fault".into(),
+        col_title: "diagnosed".into(),
+        counts: rows
+            .iter()
+            .map(|r| {
+                cols.iter()
+                    .map(|c| {
+                        s.confusion
+                            .get(&(r.clone(), c.clone()))
+                            .copied()
+                            .unwrap_or(0)
+                    })
+                    .collect()
+            })
+            .collect(),
+        rows,
+        cols,
+    }
+    .to_svg()
+}
+
+/// Row (true) and column (predicted) labels of the confusion matrix, sorted; every true kind
+/// is also a column, so the diagonal is complete.
+fn labels(s: &Scores) -> (Vec<String>, Vec<String>) {
+    let mut rows: Vec<String> = s.confusion.keys().map(|k| k.0.clone()).collect();
+    rows.sort();
+    rows.dedup();
+    let mut cols: Vec<String> = s
+        .confusion
+        .keys()
+        .map(|k| k.1.clone())
+        .chain(rows.iter().cloned())
+        .collect();
+    cols.sort();
+    cols.dedup();
+    (rows, cols)
 }
 
 /// The scores as Markdown: summary and confusion matrix (rows true, columns predicted).
 pub fn to_markdown(s: &Scores, notes: &[String]) -> String {
     let mut out = format!(
-        "records: {} ({} with a moderate or larger reading)\n\nfault-type accuracy {:.1} %, blade accuracy {:.1} %, median severity error {:.1} % (moderate records)\n\n",
+        "records: {} ({} single-fault records with a moderate or larger reading)\n\nfault-type accuracy {:.1} % ({:.1} % with the imbalance family as one), blade accuracy {:.1} %, right correction (kind and blade up to the imbalance equivalence) {:.1} %, median severity error {:.1} % (moderate single-fault records)\n\n",
         s.records,
         s.moderate,
         100.0 * s.kind_accuracy,
+        100.0 * s.family_accuracy,
         100.0 * s.blade_accuracy,
+        100.0 * s.equivalent_accuracy,
         100.0 * s.median_severity_error
     );
-    let rows: Vec<&String> = {
-        let mut v: Vec<&String> = s.confusion.keys().map(|k| &k.0).collect();
-        v.sort();
-        v.dedup();
-        v
-    };
-    let cols: Vec<&String> = {
-        let mut v: Vec<&String> = s.confusion.keys().map(|k| &k.1).collect();
-        v.sort();
-        v.dedup();
-        v
-    };
+    if s.combined > 0 {
+        out.push_str(&format!(
+            "combined faults: {} moderate records, {:.1} % answered with every seeded fault on its blade\n\n",
+            s.combined,
+            100.0 * s.combined_found
+        ));
+    }
+    let (rows, cols) = labels(s);
     out.push_str("| true \\ predicted |");
     for c in &cols {
         out.push_str(&format!(" {c} |"));

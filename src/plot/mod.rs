@@ -228,6 +228,116 @@ impl LinePlot {
     }
 }
 
+/// A matrix of counts drawn as shaded cells (a confusion matrix: rows true, columns predicted),
+/// with the count in each non-empty cell and the diagonal (row label equal to column label)
+/// outlined.
+#[derive(Clone, Debug)]
+pub struct CountMatrix {
+    pub title: String,
+    pub row_title: String,
+    pub col_title: String,
+    pub rows: Vec<String>,
+    pub cols: Vec<String>,
+    /// `counts[r][c]`: row r, column c.
+    pub counts: Vec<Vec<usize>>,
+}
+
+impl CountMatrix {
+    /// The SVG text. Shading is the count relative to its row's total (what share of a true
+    /// class went where).
+    pub fn to_svg(&self) -> String {
+        let cell = 44.0;
+        let label_w = 8.0 * self.rows.iter().map(|r| r.len()).max().unwrap_or(4) as f64 + 24.0;
+        let label_h = 7.0 * self.cols.iter().map(|c| c.len()).max().unwrap_or(4) as f64 + 24.0;
+        let (x0, y0) = (label_w + 30.0, label_h + 50.0);
+        // Column labels run up and to the right at 60 deg: room for the last one.
+        let w = x0 + cell * self.cols.len() as f64 + 0.5 * label_h;
+        let h = y0 + cell * self.rows.len() as f64 + 20.0;
+        let mut s = String::new();
+        let _ = write!(
+            s,
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{:.1}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+            w / 2.0,
+            esc(&self.title)
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#444\">{}</text>",
+            x0 + cell * self.cols.len() as f64 / 2.0,
+            38.0,
+            esc(&self.col_title)
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"14\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#444\" transform=\"rotate(-90 14 {:.1})\">{}</text>",
+            y0 + cell * self.rows.len() as f64 / 2.0,
+            y0 + cell * self.rows.len() as f64 / 2.0,
+            esc(&self.row_title)
+        );
+        for (c, name) in self.cols.iter().enumerate() {
+            let x = x0 + cell * (c as f64 + 0.5);
+            let _ = writeln!(
+                s,
+                "<text x=\"{x:.1}\" y=\"{:.1}\" transform=\"rotate(-60 {x:.1} {:.1})\">{}</text>",
+                y0 - 6.0,
+                y0 - 6.0,
+                esc(name)
+            );
+        }
+        for (r, name) in self.rows.iter().enumerate() {
+            let y = y0 + cell * r as f64;
+            let _ = writeln!(
+                s,
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+                x0 - 6.0,
+                y + cell / 2.0 + 4.0,
+                esc(name)
+            );
+            let total: usize = self.counts.get(r).map_or(0, |row| row.iter().sum());
+            for c in 0..self.cols.len() {
+                let k = self
+                    .counts
+                    .get(r)
+                    .and_then(|row| row.get(c))
+                    .copied()
+                    .unwrap_or(0);
+                let share = if total == 0 {
+                    0.0
+                } else {
+                    k as f64 / total as f64
+                };
+                // White to a dark blue by share.
+                let shade = |a: f64, b: f64| (a + (b - a) * share).round() as u8;
+                let fill = format!(
+                    "#{:02x}{:02x}{:02x}",
+                    shade(255.0, 33.0),
+                    shade(255.0, 102.0),
+                    shade(255.0, 172.0)
+                );
+                let x = x0 + cell * c as f64;
+                let diagonal = self.cols[c] == *name;
+                let _ = writeln!(
+                    s,
+                    "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"{fill}\" stroke=\"{}\" stroke-width=\"{}\"/>",
+                    if diagonal { "#222" } else { "#ccc" },
+                    if diagonal { 2 } else { 1 }
+                );
+                if k > 0 {
+                    let _ = writeln!(
+                        s,
+                        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"{}\">{k}</text>",
+                        x + cell / 2.0,
+                        y + cell / 2.0 + 4.0,
+                        if share > 0.5 { "white" } else { "black" }
+                    );
+                }
+            }
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,5 +377,24 @@ mod tests {
         assert_eq!(tick_step(0.0, 8.0, 8.0), 1.0);
         assert_eq!(tick_step(0.0, 2.0, 8.0), 0.2);
         assert_eq!(tick_step(0.0, 100.0, 8.0), 10.0);
+    }
+
+    #[test]
+    fn count_matrix_has_one_cell_per_entry_and_labels_escaped() {
+        let m = CountMatrix {
+            title: "a <b>".into(),
+            row_title: "true".into(),
+            col_title: "predicted".into(),
+            rows: vec!["x".into(), "y".into()],
+            cols: vec!["x".into(), "y".into(), "z & w".into()],
+            counts: vec![vec![3, 0, 1], vec![0, 0, 0]],
+        };
+        let svg = m.to_svg();
+        assert_eq!(svg.matches("<rect x=").count(), 6);
+        assert!(svg.contains("a &lt;b&gt;") && svg.contains("z &amp; w"));
+        // Counts shown where non-zero; the diagonal outlined (x/x and y/y).
+        assert!(svg.contains(">3</text>") && svg.contains(">1</text>"));
+        assert_eq!(svg.matches("stroke-width=\"2\"").count(), 2);
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     }
 }
