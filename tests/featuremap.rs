@@ -1,6 +1,7 @@
 //! Feature maps from a real dataset: the hover map of ganguli1995_hover against seed 000
-//! Table 6 (the agreement share and the cells that disagree, each explained in
-//! docs/validation.md section 6), formats, and thresholds as configuration.
+//! Table 6 and the mu = 0.3 map of ganguli1995_forward against Tables 7-9 (the agreement
+//! shares and which cells agree, explained in docs/validation.md sections 6 and 7), formats,
+//! and thresholds as configuration.
 
 use std::path::PathBuf;
 
@@ -138,4 +139,68 @@ fn map_formats_and_thresholds() {
     // Not a dataset: exit 2.
     let bad = run(&["featuremap", dir.path().join("nothing").to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn forward_map_against_seed000_tables_7_to_9() {
+    let dir = tempfile::tempdir().unwrap();
+    let ds = run_campaign_ok(
+        &shipped_campaign("ganguli1995_forward.toml"),
+        dir.path(),
+        "ganguli1995_forward",
+    );
+    let out = run(&[
+        "featuremap",
+        ds.to_str().unwrap(),
+        "--compare",
+        "seed000",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cells = v["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 51, "every cell the seed's prose names");
+    assert!(cells.iter().all(|c| c["table"] == "Tables 7-9"));
+    // 11 of 51 agree; the 40 that do not are explained by group in docs/validation.md
+    // section 7. A change in which cells agree must update that text.
+    let agree: Vec<(String, String)> = cells
+        .iter()
+        .filter(|c| c["agrees"] == true)
+        .map(|c| {
+            (
+                c["fault_name"].as_str().unwrap().to_string(),
+                c["quantity"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want: Vec<(String, String)> = [
+        ("moisture", "steady tip lag"),
+        ("moisture", "1/rev Fx"),
+        ("moisture", "1/rev Fy"),
+        ("trim_mass_loss", "steady tip lag"),
+        ("trim_mass_loss", "steady tip flap"),
+        ("trim_mass_loss", "1/rev Fx"),
+        ("trim_mass_loss", "1/rev Fy"),
+        ("trim_mass_loss", "1/rev Mx"),
+        ("pitch_link", "steady tip flap"),
+        ("damaged_flap", "1/rev tip flap"),
+        ("damaged_flap", "1/rev Fz"),
+    ]
+    .map(|(a, b)| (a.to_string(), b.to_string()))
+    .to_vec();
+    assert_eq!(agree, want);
+    // The centrifugal 1/rev in-plane forces agree in class for the right reason: they are the
+    // blade's first-moment change times Omega^2 in both codes.
+    for f in ["moisture", "trim_mass_loss"] {
+        let fx = cells
+            .iter()
+            .find(|c| c["fault_name"] == f && c["quantity"] == "1/rev Fx")
+            .unwrap();
+        assert_eq!(fx["ours"], "significant", "{fx}");
+    }
 }

@@ -20,7 +20,8 @@ pub enum Format {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Compare {
-    /// Seed 000 Table 6 (hover), as read back in SEED_RESULTS.md.
+    /// Seed 000 Table 6 (hover rows) and Tables 7-9 (mu = 0.3 rows), as read back in
+    /// SEED_RESULTS.md.
     Seed000,
 }
 
@@ -35,6 +36,7 @@ phase change only, `-` none.
 Examples:
   rotorfault run campaigns/ganguli1995_hover.toml
   rotorfault featuremap out/ganguli1995_hover --compare seed000
+  rotorfault featuremap out/ganguli1995_forward --compare seed000
   rotorfault featuremap out/yang_sh60_speed_sweep --speed-kt 80 --format csv
   rotorfault featuremap out/ganguli1995_hover --format html > table6.html")]
 pub struct FeaturemapArgs {
@@ -92,7 +94,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         let (cells, pct) = featuremap::compare_seed000(&rows);
         if cells.is_empty() {
             return Err(CliError::config(anyhow::anyhow!(
-                "none of the seed 000 hover cases (the ganguli1995_hover fault names at the seed severities) is in {}",
+                "none of the seed 000 cases (the ganguli1995_hover or ganguli1995_forward fault names at the seed severities, in hover or at mu = 0.3) is in {}",
                 args.dataset.display()
             )));
         }
@@ -103,6 +105,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
                 serde_json::to_string_pretty(&json!({
                     "agreement_percent": pct,
                     "cells": cells.iter().map(|c| json!({
+                        "table": c.table,
                         "fault_name": c.fault_name,
                         "quantity": c.quantity,
                         "ours": c.ours.as_str(),
@@ -114,11 +117,12 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
             ),
             Format::Md | Format::Csv | Format::Html => {
                 let mut s = String::from(
-                    "| fault | quantity | ours | seed 000 Table 6 | agrees |\n|---|---|---|---|---|\n",
+                    "| seed 000 | fault | quantity | ours | seed | agrees |\n|---|---|---|---|---|---|\n",
                 );
                 for c in &cells {
                     s.push_str(&format!(
-                        "| {} | {} | {} | {} | {} |\n",
+                        "| {} | {} | {} | {} | {} | {} |\n",
+                        c.table,
                         c.fault_name,
                         c.quantity,
                         c.ours.symbol(),

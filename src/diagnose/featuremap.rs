@@ -323,9 +323,105 @@ pub const TABLE6_QUANTITIES: [(&str, usize, u32); 5] = [
     ("1/rev Mx", 6, 1),
 ];
 
+/// Seed 000 Tables 7-9 (mu = 0.3) as SEED_RESULTS.md reads them back from the seed's prose:
+/// per fault (the `ganguli1995_forward` names at the seed severities), every cell the prose
+/// names with a class: (quantity, column index, harmonic, phase change?, class). Cells the
+/// prose calls negligible are "-"; a phase change counts the phase class.
+pub const SEED000_FORWARD: [(&str, f64, &[(&str, usize, u32, bool, &str)]); 6] = [
+    (
+        "moisture",
+        2.74,
+        &[
+            ("steady tip lag", 0, 0, false, "●"),
+            ("steady tip flap", 1, 0, false, "●"),
+            ("1/rev tip flap", 1, 1, false, "o"),
+            ("1/rev Fx", 3, 1, false, "●"),
+            ("1/rev Fy", 4, 1, false, "●"),
+            ("1/rev Fz", 5, 1, false, "o"),
+            ("5/rev Mz", 8, 5, false, "o"),
+            ("10/rev Mz", 8, 10, false, "o"),
+        ],
+    ),
+    (
+        "trim_mass_loss",
+        25.0,
+        &[
+            ("steady tip lag", 0, 0, false, "-"),
+            ("steady tip flap", 1, 0, false, "-"),
+            ("1/rev Fx", 3, 1, false, "●"),
+            ("1/rev Fy", 4, 1, false, "●"),
+            ("1/rev Mx", 6, 1, false, "-"),
+        ],
+    ),
+    (
+        "pitch_link",
+        -1.0,
+        &[
+            ("steady tip lag", 0, 0, false, "o"),
+            ("steady tip flap", 1, 0, false, "●"),
+            ("1/rev tip flap", 1, 1, false, "o"),
+            ("4/rev Fx", 3, 4, false, "o"),
+            ("4/rev Fx phase", 3, 4, true, "●"),
+            ("1/rev Mx", 6, 1, false, "o"),
+            ("1/rev My", 7, 1, false, "o"),
+            ("4/rev My", 7, 4, false, "●"),
+            ("4/rev Mz", 8, 4, false, "●"),
+        ],
+    ),
+    (
+        "damaged_flap",
+        5.0,
+        &[
+            ("steady tip flap", 1, 0, false, "●"),
+            ("1/rev tip flap", 1, 1, false, "●"),
+            ("4/rev Fx phase", 3, 4, true, "●"),
+            ("1/rev Fz", 5, 1, false, "o"),
+            ("4/rev Mx phase", 6, 4, true, "●"),
+            ("4/rev My", 7, 4, false, "●"),
+            ("4/rev Mz", 8, 4, false, "●"),
+        ],
+    ),
+    (
+        "pitch_control",
+        38.0,
+        &[
+            ("steady tip lag", 0, 0, false, "o"),
+            ("steady tip flap", 1, 0, false, "●"),
+            ("1/rev tip flap", 1, 1, false, "o"),
+            ("3/rev tip flap", 1, 3, false, "o"),
+            ("3/rev tip torsion", 2, 3, false, "o"),
+            ("1/rev Fx", 3, 1, false, "●"),
+            ("1/rev Fy", 4, 1, false, "●"),
+            ("1/rev Fz", 5, 1, false, "●"),
+            ("1/rev Mx", 6, 1, false, "●"),
+            ("1/rev My", 7, 1, false, "●"),
+            ("5/rev Mz", 8, 5, false, "●"),
+            ("10/rev Mz", 8, 10, false, "●"),
+        ],
+    ),
+    (
+        "lag_damper",
+        100.0,
+        &[
+            ("steady tip flap", 1, 0, false, "o"),
+            ("1/rev tip flap", 1, 1, false, "o"),
+            ("3/rev tip flap", 1, 3, false, "o"),
+            ("3/rev tip torsion", 2, 3, false, "o"),
+            ("1/rev Fx", 3, 1, false, "●"),
+            ("1/rev Fy", 4, 1, false, "●"),
+            ("1/rev Fz", 5, 1, false, "o"),
+            ("4/rev Mx", 6, 4, false, "o"),
+            ("5/rev Mz", 8, 5, false, "●"),
+            ("10/rev Mz", 8, 10, false, "●"),
+        ],
+    ),
+];
+
 /// One compared cell.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Compared {
+    /// "Table 6" (hover) or "Tables 7-9" (mu = 0.3).
+    pub table: &'static str,
     pub fault_name: String,
     pub quantity: &'static str,
     pub ours: Class,
@@ -333,30 +429,57 @@ pub struct Compared {
     pub agrees: bool,
 }
 
-/// Our hover map beside seed 000 Table 6: every cell, and the share that agree. Rows of the
-/// seed severities only; a fault missing from `rows` is skipped.
+/// The row of `name` at severity `sev` among `rows` that `regime` accepts.
+fn seed_row<'a>(
+    rows: &'a [Row],
+    name: &str,
+    sev: f64,
+    regime: impl Fn(&Row) -> bool,
+) -> Option<&'a Row> {
+    rows.iter().find(|r| {
+        r.fault_name == name && r.severity.is_some_and(|s| (s - sev).abs() < 1e-9) && regime(r)
+    })
+}
+
+/// Our class of the cell (column, harmonic), of the magnitude change or of the phase change.
+fn our_class(r: &Row, col: usize, n: u32, phase: bool) -> Class {
+    r.cells[col]
+        .iter()
+        .find(|e| e.harmonic == n)
+        .map_or(Class::Negligible, |e| {
+            if phase { e.phase_class } else { e.class }
+        })
+}
+
+/// Our maps beside seed 000: hover rows (speed 0 or mu 0) against Table 6, mu = 0.3 rows
+/// against the cells of Tables 7-9 the seed's prose names; every cell and the share that agree.
+/// Rows of the seed severities only; a fault missing from `rows` is skipped.
 pub fn compare_seed000(rows: &[Row]) -> (Vec<Compared>, f64) {
+    let hover = |r: &Row| r.speed_kt == Some(0.0) || r.mu == Some(0.0);
+    let forward = |r: &Row| r.mu.is_some_and(|m| (m - 0.3).abs() < 1e-6);
     let mut out = Vec::new();
+    let mut push = |table, name: &str, q, ours: Class, want: &'static str| {
+        out.push(Compared {
+            table,
+            fault_name: name.to_string(),
+            quantity: q,
+            ours,
+            seed: want,
+            agrees: want.split('|').any(|w| w == ours.symbol()),
+        });
+    };
     for (name, sev, seed) in SEED000_TABLE6 {
-        let Some(r) = rows
-            .iter()
-            .find(|r| r.fault_name == name && r.severity.is_some_and(|s| (s - sev).abs() < 1e-9))
-        else {
-            continue;
-        };
-        for ((q, col, n), want) in TABLE6_QUANTITIES.iter().zip(seed) {
-            let ours = r.cells[*col]
-                .iter()
-                .find(|e| e.harmonic == *n)
-                .map_or(Class::Negligible, |e| e.class);
-            let agrees = want.split('|').any(|w| w == ours.symbol());
-            out.push(Compared {
-                fault_name: name.to_string(),
-                quantity: q,
-                ours,
-                seed: want,
-                agrees,
-            });
+        if let Some(r) = seed_row(rows, name, sev, hover) {
+            for ((q, col, n), want) in TABLE6_QUANTITIES.iter().zip(seed) {
+                push("Table 6", name, *q, our_class(r, *col, *n, false), want);
+            }
+        }
+    }
+    for (name, sev, cells) in SEED000_FORWARD {
+        if let Some(r) = seed_row(rows, name, sev, forward) {
+            for &(q, col, n, phase, want) in cells {
+                push("Tables 7-9", name, q, our_class(r, col, n, phase), want);
+            }
         }
     }
     let pct = if out.is_empty() {
