@@ -323,11 +323,14 @@ pub const TABLE6_QUANTITIES: [(&str, usize, u32); 5] = [
     ("1/rev Mx", 6, 1),
 ];
 
+/// One seed cell: (quantity, column index, harmonic, phase change?, class symbol).
+pub type SeedCell = (&'static str, usize, u32, bool, &'static str);
+
 /// Seed 000 Tables 7-9 (mu = 0.3) as SEED_RESULTS.md reads them back from the seed's prose:
 /// per fault (the `ganguli1995_forward` names at the seed severities), every cell the prose
 /// names with a class: (quantity, column index, harmonic, phase change?, class). Cells the
 /// prose calls negligible are "-"; a phase change counts the phase class.
-pub const SEED000_FORWARD: [(&str, f64, &[(&str, usize, u32, bool, &str)]); 6] = [
+pub const SEED000_FORWARD: [(&str, f64, &[SeedCell]); 6] = [
     (
         "moisture",
         2.74,
