@@ -203,41 +203,46 @@ proptest::proptest! {
 }
 
 /// A raw record of a simulated case: the seats' acceleration (every harmonic 1..8) in g at
-/// 1024 Hz over `revs` revolutions, the rotor speed varying by +/-0.5 % from one revolution to
-/// the next, white noise of 0.002 g, and a tach pulse as blade 1 passes over the tail.
+/// 1024 Hz over `revs` revolutions, the rotor speed varying by up to +/-0.5 % from one
+/// revolution to the next, white noise of 0.002 g, and a tach pulse as blade 1 passes over the
+/// tail (the library's synthesizer, the one `evaluate --raw` uses).
 fn raw_record_of(faults: &[(&str, usize)], speed_kt: f64, revs: usize) -> String {
+    raw_of(faults, speed_kt, revs, false).to_csv()
+}
+
+/// The raw record of a simulated case, with a tach or an azimuth channel.
+fn raw_of(
+    faults: &[(&str, usize)],
+    speed_kt: f64,
+    revs: usize,
+    azimuth: bool,
+) -> rotorfault::diagnose::raw::Raw {
+    use rotorfault::diagnose::raw::{Synthesis, synthesize};
     let r = simulate(faults, speed_kt);
-    let seats: Vec<_> = ["copilot_vertical", "pilot_vertical"]
+    let channels: Vec<_> = ["copilot_vertical", "pilot_vertical"]
         .iter()
-        .map(|n| r.stations.iter().find(|s| s.name == *n).unwrap())
+        .map(|n| {
+            let st = r.stations.iter().find(|s| s.name == *n).unwrap();
+            let g: Vec<_> = st
+                .acceleration_m_s2
+                .iter()
+                .map(|h| h.scaled(1.0 / rotorfault::units::G_M_PER_S2))
+                .collect();
+            (n.to_string(), g)
+        })
         .collect();
     let omega0 = presets::load("sh60").unwrap().unwrap().omega_rad_s;
-    let mut edges = vec![0.0];
-    for k in 0..revs {
-        let jitter = 1.0 + 0.005 * (1.7 * k as f64).sin();
-        edges.push(edges[k] + 2.0 * std::f64::consts::PI / (omega0 * jitter));
-    }
-    let mut rng = rotorfault::hash::SplitMix64::new(42);
-    let mut s = String::from("time_s,copilot_vertical_g,pilot_vertical_g,tach\n");
-    let (mut t, mut k) = (0.0, 0);
-    while t < edges[revs] {
-        while t >= edges[k + 1] {
-            k += 1;
-        }
-        let psi = 2.0 * std::f64::consts::PI * (t - edges[k]) / (edges[k + 1] - edges[k]);
-        let g: Vec<f64> = seats
-            .iter()
-            .map(|st| {
-                rotorfault::harmonics::synthesize(&st.acceleration_m_s2, psi)
-                    / rotorfault::units::G_M_PER_S2
-                    + 0.002 * rng.normal()
-            })
-            .collect();
-        let tach = if psi < 0.2 { 5.0 } else { 0.0 };
-        s.push_str(&format!("{t:.6},{:.6},{:.6},{tach}\n", g[0], g[1]));
-        t += 1.0 / 1024.0;
-    }
-    s
+    let s = Synthesis {
+        revolutions: revs,
+        azimuth,
+        ..Synthesis::default()
+    };
+    synthesize(
+        &channels,
+        omega0,
+        &s,
+        &mut rotorfault::hash::SplitMix64::new(42),
+    )
 }
 
 #[test]
@@ -266,6 +271,36 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
     assert_eq!(top["blades"], json!([2]), "{v}");
     let s = top["severity"].as_f64().unwrap();
     assert!((s - 4.5).abs() <= 0.15 * 4.5, "{s}: {v}");
+    // The same flight with an azimuth channel instead of the tach: the same answer; a tach
+    // azimuth makes no sense for it and is refused.
+    std::fs::write(
+        &f,
+        raw_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 24, true).to_csv(),
+    )
+    .unwrap();
+    let args = [
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        db().to_str().unwrap(),
+        "--speed-kt",
+        "40",
+        "--format",
+        "json",
+    ];
+    let out = run(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let w: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(w["hypotheses"][0]["blades"], json!([2]), "{w}");
+    let s2 = w["hypotheses"][0]["severity"].as_f64().unwrap();
+    assert!((s2 - s).abs() <= 0.02 * s.abs(), "{s2} against {s}");
+    let out = run(&[&args[..], &["--tach-azimuth-deg", "90"]].concat());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("azimuth channel"));
     // Too short a record, and no tach: clear errors, exit 2.
     for (text, why) in [
         (
@@ -520,25 +555,21 @@ fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
          [[fault]]\nkind = \"tab\"\nunit = \"in\"\nseverity = [0.025]\nblades = [3]\n",
     )
     .unwrap();
+    let (db, holdout) = (db().to_str().unwrap(), holdout.to_str().unwrap());
+    // `evaluate` on the mini hold-out with `extra` arguments: exit code, JSON (if any), stderr.
+    let evaluate = |extra: &[&str]| {
+        let base = ["evaluate", "--db", db, "--holdout", holdout];
+        let out = run(&[&base[..], extra].concat());
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
+        (
+            out.status.code(),
+            v,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
     let svg = dir.path().join("confusion.svg");
-    let out = run(&[
-        "evaluate",
-        "--db",
-        db().to_str().unwrap(),
-        "--holdout",
-        holdout.to_str().unwrap(),
-        "--svg",
-        svg.to_str().unwrap(),
-        "--format",
-        "json",
-    ]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (code, v, err) = evaluate(&["--svg", svg.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(code, Some(0), "{err}");
     assert_eq!(v["records"], 2, "{v}");
     assert_eq!(v["kind_accuracy"], 1.0, "{v}");
     let text = std::fs::read_to_string(&svg).unwrap();
@@ -546,16 +577,14 @@ fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
         text.starts_with("<svg") && text.contains(">pitch_link</text>"),
         "{text}"
     );
+    // Through the raw path (time series with tach jitter, synchronous averaging): the same.
+    let (code, v, err) = evaluate(&["--raw", "--format", "json"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["kind_accuracy"], 1.0, "{v}");
+    assert_eq!(v["blade_accuracy"], 1.0, "{v}");
     // An unwritable picture path is an I/O error (exit 3), never a panic.
-    let out = run(&[
-        "evaluate",
-        "--db",
-        db().to_str().unwrap(),
-        "--holdout",
-        holdout.to_str().unwrap(),
-        "--svg",
-        dir.path().join("no/such/dir/c.svg").to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(3), "{out:?}");
-    assert!(String::from_utf8_lossy(&out.stderr).contains("c.svg"));
+    let bad = dir.path().join("no/such/dir/c.svg");
+    let (code, _, err) = evaluate(&["--svg", bad.to_str().unwrap()]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("c.svg"), "{err}");
 }

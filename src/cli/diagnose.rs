@@ -18,9 +18,10 @@ pub enum Format {
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
-RECORD is a raw record (CSV: time_s, SENSOR_g accelerometer columns in g, a once-per-rev tach
-pulse column `tach`; reduced by tach-synchronous averaging; give --speed-kt and, when the tach
-does not fire with blade 1 over the tail, --tach-azimuth-deg) or a reduced record (.json, or
+RECORD is a raw record (CSV or Parquet: time_s, accelerometer columns SENSOR_g in g or
+SENSOR_m_s2 in m/s^2, and a once-per-rev tach pulse column `tach` or blade 1's azimuth
+`azimuth_deg`; reduced by synchronous averaging; give --speed-kt and, when the tach does not
+fire with blade 1 over the tail, --tach-azimuth-deg) or a reduced record (.json, or
 CSV with the header
 speed_kt,type,sensor,harmonic,magnitude_in_s,phase_deg,phase_clock,blade,flap_in,lag_in):
 per regime, the vibration at each sensor and harmonic (in/s, phase in the simulation's
@@ -41,7 +42,7 @@ Examples:
   rotorfault run campaigns/yang_sh60_speed_sweep.toml
   rotorfault diagnose record.csv --db out/yang_sh60_speed_sweep")]
 pub struct DiagnoseArgs {
-    /// The measured record (reduced: JSON or CSV).
+    /// The measured record (reduced: JSON or CSV; raw: CSV or Parquet).
     pub record: PathBuf,
     /// The signature database: a run directory OUT/NAME (default: the embedded SH-60 database
     /// of campaigns/sh60_signatures.toml, built on first use and cached under
@@ -157,7 +158,17 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                 args.record.display()
             ))
         })?;
-        let raw = crate::diagnose::raw::parse_csv(&args.record, &bytes).map_err(classify)?;
+        let raw = crate::diagnose::raw::parse(&args.record, &bytes).map_err(classify)?;
+        if matches!(
+            raw.reference,
+            crate::diagnose::raw::Reference::AzimuthDeg(_)
+        ) && args.tach_azimuth_deg != 0.0
+        {
+            return Err(CliError::config(anyhow::anyhow!(
+                "{}: the record has an azimuth channel (blade 1's azimuth); --tach-azimuth-deg applies to tach records only",
+                args.record.display()
+            )));
+        }
         let regime =
             crate::diagnose::raw::reduce(&args.record, &raw, speed, args.tach_azimuth_deg, 8)
                 .map_err(classify)?;
@@ -309,6 +320,16 @@ pub struct EvaluateArgs {
     /// Also write the confusion matrix as an SVG picture to this file.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Build the seat readings through the raw path: acceleration time series at 1,024 Hz over
+    /// 24 revolutions with tach jitter and noise, reduced by synchronous averaging.
+    #[arg(long)]
+    pub raw: bool,
+    /// With --raw: each revolution's rotor speed varies by up to this fraction.
+    #[arg(long, default_value_t = 0.005, requires = "raw")]
+    pub tach_jitter: f64,
+    /// With --raw: white noise on every accelerometer sample, g (standard deviation).
+    #[arg(long, default_value_t = 0.002, requires = "raw")]
+    pub noise_g: f64,
 }
 
 pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
@@ -317,6 +338,8 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
     for (name, v) in [
         ("--noise-in-s", args.noise_in_s),
         ("--noise-track-in", args.noise_track_in),
+        ("--tach-jitter", args.tach_jitter),
+        ("--noise-g", args.noise_g),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(CliError::config(anyhow::anyhow!(
@@ -330,6 +353,11 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
         noise_in_s: args.noise_in_s,
         noise_track_in: args.noise_track_in,
         seed: args.seed,
+        raw: args.raw.then(|| crate::diagnose::raw::Synthesis {
+            speed_jitter: args.tach_jitter,
+            noise_g: args.noise_g,
+            ..Default::default()
+        }),
         ..EvalOptions::default()
     };
     let (outcomes, notes) = evaluate(&holdout, &ix, &t, &opts);

@@ -12,13 +12,18 @@ use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 
+use std::path::Path;
+
 use super::classifier::{Verdict, diagnose};
 use super::index::SignatureIndex;
+use super::raw::{reduce, synthesize};
 use super::record::{Record, Regime};
 use super::thresholds::Thresholds;
 use crate::campaign::Campaign;
 use crate::case::run_case;
+use crate::harmonics::Harmonic;
 use crate::hash::{Fnv64, SplitMix64};
+use crate::units::G_M_PER_S2;
 
 /// Noise and sensors of the synthetic records.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +32,10 @@ pub struct EvalOptions {
     pub noise_track_in: f64,
     pub seed: u64,
     pub sensors: Vec<String>,
+    /// Records through the raw path: the seats' acceleration (harmonics 1..8) synthesized as
+    /// time series with tach jitter and noise (this noise replaces `noise_in_s`), then reduced
+    /// by synchronous averaging as a measured raw record would be.
+    pub raw: Option<super::raw::Synthesis>,
 }
 
 impl Default for EvalOptions {
@@ -36,6 +45,7 @@ impl Default for EvalOptions {
             noise_track_in: 0.03,
             seed: 1,
             sensors: vec!["copilot_vertical".into(), "pilot_vertical".into()],
+            raw: None,
         }
     }
 }
@@ -165,7 +175,8 @@ pub fn evaluate(
     let results: Vec<Option<(Regime, Regime)>> = plan
         .par_iter()
         .map(|p| {
-            let r = run_case(&p.spec(holdout)).ok()?;
+            let spec = p.spec(holdout);
+            let r = run_case(&spec).ok()?;
             let kt = p.condition.speed_kt().unwrap_or(0.0);
             let clean = Regime::from_case(&r, kt, &sensors);
             let mut rng = SplitMix64::new(
@@ -174,7 +185,25 @@ pub fn evaluate(
                     .field(&p.id)
                     .finish(),
             );
-            let noisy = noisy(clean.clone(), &mut rng, o);
+            let mut noisy = noisy(clean.clone(), &mut rng, o);
+            if let Some(syn) = &o.raw {
+                let channels: Vec<(String, Vec<Harmonic>)> = r
+                    .stations
+                    .iter()
+                    .filter(|s| sensors.contains(&s.name.as_str()))
+                    .map(|s| {
+                        let g = s
+                            .acceleration_m_s2
+                            .iter()
+                            .map(|h| h.scaled(1.0 / G_M_PER_S2));
+                        (s.name.clone(), g.collect())
+                    })
+                    .collect();
+                let raw = synthesize(&channels, spec.rotor.omega_rad_s, syn, &mut rng);
+                noisy.vibration = reduce(Path::new("<synthetic>"), &raw, kt, 0.0, 8)
+                    .ok()?
+                    .vibration;
+            }
             Some((clean, noisy))
         })
         .collect();

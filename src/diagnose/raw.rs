@@ -1,11 +1,14 @@
-//! Raw vibration records: accelerometer time series with a once-per-rev tach pulse, reduced to
-//! harmonics by tach-synchronous averaging.
+//! Raw vibration records: accelerometer time series with a once-per-rev tach pulse or a rotor
+//! azimuth channel, reduced to harmonics by synchronous averaging.
 //!
-//! CSV with a header: `time_s`, then one column per accelerometer named `SENSOR_g` (vertical
-//! acceleration in g, e.g. `copilot_vertical_g`), then `tach` (a pulse channel: a rising edge
-//! through half its range marks each revolution). Steps:
+//! CSV with a header, or Parquet (Float64 or Float32 columns, any order): `time_s`; one column
+//! per accelerometer named `SENSOR_g` (acceleration in g) or `SENSOR_m_s2` (in m/s^2), e.g.
+//! `copilot_vertical_g`; and the reference, either `tach` (a pulse channel: a rising edge
+//! through half its range marks each revolution) or `azimuth_deg` (the azimuth of blade 1, deg,
+//! wrapping at 360). Steps:
 //!
-//! 1. Rising edges of the tach, interpolated between samples: revolution k spans
+//! 1. Revolution edges: rising edges of the tach, or the times blade 1's unwrapped azimuth
+//!    passes a multiple of 360 deg, interpolated between samples; revolution k spans
 //!    [t_k, t_{k+1}); at least 4 whole revolutions are required.
 //! 2. Shaft angle within revolution k: theta = 2 pi (t - t_k) / (t_{k+1} - t_k), so a rotor speed
 //!    that varies from one revolution to the next (tach jitter) is followed.
@@ -16,7 +19,8 @@
 //!    + b sin n theta gives c_n = a - i b: cos = Re c_n, sin = -Im c_n (the crate's convention).
 //! 5. Phase reference: theta = 0 at the tach pulse; with the tach firing when blade 1 is at
 //!    azimuth psi_t (`tach_azimuth_deg`; 0: blade 1 over the tail), psi = theta + psi_t and a
-//!    harmonic's phase in psi is its phase in theta plus n psi_t.
+//!    harmonic's phase in psi is its phase in theta plus n psi_t. With an azimuth channel
+//!    theta is psi itself (psi_t = 0).
 //! 6. Velocity from acceleration at n Omega (Omega from the mean revolution time):
 //!    v^ = a^ / (i n Omega), reported in in/s.
 
@@ -29,12 +33,22 @@ use crate::units::{G_M_PER_S2, M_PER_IN};
 /// Equal-angle samples per revolution for the synchronous average.
 pub const SAMPLES_PER_REV: usize = 128;
 
-/// A raw record: sample times, channels (name without `_g`, values in g), tach.
+/// What marks the revolutions.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Reference {
+    /// A once-per-rev pulse channel (any units).
+    Tach(Vec<f64>),
+    /// The azimuth of blade 1, deg (0 over the tail, wrapping at 360).
+    AzimuthDeg(Vec<f64>),
+}
+
+/// A raw record: sample times, channels (name without the unit suffix, values in g), and the
+/// revolution reference.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Raw {
     pub time_s: Vec<f64>,
     pub channels: Vec<(String, Vec<f64>)>,
-    pub tach: Vec<f64>,
+    pub reference: Reference,
 }
 
 fn bad(file: &Path, line: Option<u64>, m: impl Into<String>) -> RecordError {
@@ -45,9 +59,143 @@ fn bad(file: &Path, line: Option<u64>, m: impl Into<String>) -> RecordError {
     }
 }
 
-/// Whether a CSV header is a raw record's (it starts with `time_s`).
+/// Whether a record's bytes are a raw record: a CSV whose header starts with `time_s`, or a
+/// Parquet file.
 pub fn is_raw(bytes: &[u8]) -> bool {
-    bytes.starts_with(b"time_s")
+    bytes.starts_with(b"time_s") || is_parquet(bytes)
+}
+
+fn is_parquet(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"PAR1")
+}
+
+/// Parses a raw record, CSV or Parquet.
+pub fn parse(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
+    if is_parquet(bytes) {
+        parse_parquet(file, bytes)
+    } else {
+        parse_csv(file, bytes)
+    }
+}
+
+/// The roles of a raw record's columns, from their names.
+struct Layout {
+    time: usize,
+    reference: (usize, bool),
+    /// (column, channel name, factor to g).
+    channels: Vec<(usize, String, f64)>,
+}
+
+fn layout(file: &Path, line: Option<u64>, cols: &[String]) -> Result<Layout, RecordError> {
+    let find = |n: &str| cols.iter().position(|c| c == n);
+    let time = find("time_s").ok_or_else(|| bad(file, line, "no time_s column"))?;
+    let reference = match (find("tach"), find("azimuth_deg")) {
+        (Some(t), None) => (t, true),
+        (None, Some(a)) => (a, false),
+        (Some(_), Some(_)) => {
+            return Err(bad(
+                file,
+                line,
+                "both tach and azimuth_deg: give one revolution reference",
+            ));
+        }
+        (None, None) => {
+            return Err(bad(
+                file,
+                line,
+                "no tach column: a once-per-rev pulse channel `tach` (or a blade 1 azimuth channel `azimuth_deg`) is required",
+            ));
+        }
+    };
+    let mut channels = Vec::new();
+    for (j, c) in cols.iter().enumerate() {
+        if j == time || j == reference.0 {
+            continue;
+        }
+        let (name, factor) = if let Some(n) = c.strip_suffix("_m_s2") {
+            (n, 1.0 / G_M_PER_S2)
+        } else if let Some(n) = c.strip_suffix("_g") {
+            (n, 1.0)
+        } else {
+            return Err(bad(
+                file,
+                line,
+                format!(
+                    "column {c:?}: accelerometer columns are SENSOR_g (g) or SENSOR_m_s2 (m/s^2); other units are not accepted"
+                ),
+            ));
+        };
+        if name.is_empty() {
+            return Err(bad(file, line, format!("column {c:?}: no sensor name")));
+        }
+        channels.push((j, name.to_string(), factor));
+    }
+    if channels.is_empty() {
+        return Err(bad(
+            file,
+            line,
+            "no accelerometer column (SENSOR_g or SENSOR_m_s2)",
+        ));
+    }
+    Ok(Layout {
+        time,
+        reference,
+        channels,
+    })
+}
+
+/// Where a row is: a CSV line, or a Parquet row index (from 1).
+#[derive(Clone, Copy)]
+enum Place {
+    Line(Option<u64>),
+    Row(u64),
+}
+
+fn bad_at(file: &Path, at: Place, m: impl Into<String>) -> RecordError {
+    match at {
+        Place::Line(line) => bad(file, line, m),
+        Place::Row(r) => bad(file, None, format!("row {r}: {}", m.into())),
+    }
+}
+
+/// Builds the record from rows of numbers, checking each.
+fn assemble(
+    file: &Path,
+    l: &Layout,
+    cols: &[String],
+    rows: impl Iterator<Item = Result<(Place, Vec<f64>), RecordError>>,
+) -> Result<Raw, RecordError> {
+    let mut time_s = Vec::new();
+    let mut refv = Vec::new();
+    let mut ch: Vec<Vec<f64>> = vec![Vec::new(); l.channels.len()];
+    for row in rows {
+        let (at, v) = row?;
+        if let Some(j) = (0..v.len()).find(|&j| !v[j].is_finite()) {
+            return Err(bad_at(
+                file,
+                at,
+                format!("{}: {} is not a finite number", cols[j], v[j]),
+            ));
+        }
+        let t = v[l.time];
+        if time_s.last().is_some_and(|&p| t <= p) {
+            return Err(bad_at(file, at, "time_s must increase"));
+        }
+        time_s.push(t);
+        refv.push(v[l.reference.0]);
+        for (k, (j, _, f)) in l.channels.iter().enumerate() {
+            ch[k].push(v[*j] * f);
+        }
+    }
+    Ok(Raw {
+        time_s,
+        channels: l.channels.iter().map(|c| c.1.clone()).zip(ch).collect(),
+        reference: if l.reference.1 {
+            Reference::Tach(refv)
+        } else {
+            Reference::AzimuthDeg(refv)
+        },
+    })
 }
 
 /// Parses a raw CSV record.
@@ -58,67 +206,81 @@ pub fn parse_csv(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
         .map_err(|e| bad(file, Some(1), e.to_string()))?
         .clone();
     let cols: Vec<String> = header.iter().map(String::from).collect();
-    if cols.first().map(String::as_str) != Some("time_s") {
-        return Err(bad(file, Some(1), "the first column must be time_s"));
-    }
-    let tach_col = cols.iter().position(|c| c == "tach").ok_or_else(|| {
-        bad(
-            file,
-            Some(1),
-            "no tach column: a once-per-rev pulse channel `tach` is required",
-        )
-    })?;
-    let mut channel_cols = Vec::new();
-    for (j, c) in cols.iter().enumerate().skip(1) {
-        if j == tach_col {
-            continue;
-        }
-        let name = c.strip_suffix("_g").ok_or_else(|| {
-            bad(
-                file,
-                Some(1),
-                format!("column {c:?}: accelerometer columns are SENSOR_g (acceleration in g)"),
-            )
-        })?;
-        channel_cols.push((j, name.to_string()));
-    }
-    if channel_cols.is_empty() {
-        return Err(bad(file, Some(1), "no accelerometer column (SENSOR_g)"));
-    }
-    let mut raw = Raw {
-        time_s: Vec::new(),
-        channels: channel_cols
-            .iter()
-            .map(|(_, n)| (n.clone(), Vec::new()))
-            .collect(),
-        tach: Vec::new(),
-    };
-    for rec in rdr.records() {
+    let l = layout(file, Some(1), &cols)?;
+    let rows = rdr.records().map(|rec| {
         let rec = rec.map_err(|e| bad(file, e.position().map(|p| p.line()), e.to_string()))?;
         let line = rec.position().map(|p| p.line());
-        let num = |j: usize| -> Result<f64, RecordError> {
-            let s = rec.get(j).unwrap_or("");
-            match s.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(bad(
+        let v = (0..cols.len())
+            .map(|j| {
+                let s = rec.get(j).unwrap_or("");
+                s.trim()
+                    .parse::<f64>()
+                    .map_err(|_| bad(file, line, format!("{}: {s:?} is not a number", cols[j])))
+            })
+            .collect::<Result<Vec<f64>, _>>()?;
+        Ok((Place::Line(line), v))
+    });
+    assemble(file, &l, &cols, rows)
+}
+
+/// Parses a raw Parquet record (rows are named by their index, from 1, in errors).
+pub fn parse_parquet(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
+    use arrow::array::{Array, Float32Array, Float64Array};
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let pq =
+        |e: &dyn std::fmt::Display| bad(file, None, format!("not a readable Parquet file: {e}"));
+    let builder = ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::copy_from_slice(bytes))
+        .map_err(|e| pq(&e))?;
+    let cols: Vec<String> = builder
+        .schema()
+        .fields()
+        .iter()
+        .map(|f| f.name().clone())
+        .collect();
+    let l = layout(file, None, &cols)?;
+    let reader = builder.build().map_err(|e| pq(&e))?;
+    let mut rows = Vec::new();
+    let mut n = 0u64;
+    for batch in reader {
+        let batch = batch.map_err(|e| pq(&e))?;
+        let mut columns = Vec::with_capacity(cols.len());
+        for (j, c) in batch.columns().iter().enumerate() {
+            let v: Vec<Option<f64>> = if let Some(a) = c.as_any().downcast_ref::<Float64Array>() {
+                (0..a.len())
+                    .map(|i| a.is_valid(i).then(|| a.value(i)))
+                    .collect()
+            } else if let Some(a) = c.as_any().downcast_ref::<Float32Array>() {
+                (0..a.len())
+                    .map(|i| a.is_valid(i).then(|| f64::from(a.value(i))))
+                    .collect()
+            } else {
+                return Err(bad(
                     file,
-                    line,
-                    format!("{}: {s:?} is not a finite number", cols[j]),
-                )),
-            }
-        };
-        let t = num(0)?;
-        if raw.time_s.last().is_some_and(|&p| t <= p) {
-            return Err(bad(file, line, "time_s must increase"));
+                    None,
+                    format!(
+                        "column {}: type {} (Float64 or Float32 expected)",
+                        cols[j],
+                        c.data_type()
+                    ),
+                ));
+            };
+            columns.push(v);
         }
-        raw.time_s.push(t);
-        raw.tach.push(num(tach_col)?);
-        for (k, (j, _)) in channel_cols.iter().enumerate() {
-            let v = num(*j)?;
-            raw.channels[k].1.push(v);
+        for i in 0..batch.num_rows() {
+            n += 1;
+            let mut v = Vec::with_capacity(cols.len());
+            for (j, c) in columns.iter().enumerate() {
+                match c[i] {
+                    Some(x) => v.push(x),
+                    None => {
+                        return Err(bad(file, None, format!("row {n}: {} is null", cols[j])));
+                    }
+                }
+            }
+            rows.push(Ok((Place::Row(n), v)));
         }
     }
-    Ok(raw)
+    assemble(file, &l, &cols, rows.into_iter())
 }
 
 /// Rising edges of the tach through half its range, interpolated in time.
@@ -142,6 +304,35 @@ pub fn tach_edges(time_s: &[f64], tach: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The times blade 1's azimuth passes 0 (mod 360), interpolated on the unwrapped azimuth.
+pub fn azimuth_edges(time_s: &[f64], azimuth_deg: &[f64]) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut prev = match azimuth_deg.first() {
+        Some(&a) => a,
+        None => return out,
+    };
+    for i in 1..azimuth_deg.len() {
+        let step = (azimuth_deg[i] - azimuth_deg[i - 1] + 180.0).rem_euclid(360.0) - 180.0;
+        let next = prev + step;
+        let (k0, k1) = ((prev / 360.0).floor(), (next / 360.0).floor());
+        if k1 > k0 && step > 0.0 {
+            let at = 360.0 * k1;
+            let f = (at - prev) / step;
+            out.push(time_s[i - 1] + f * (time_s[i] - time_s[i - 1]));
+        }
+        prev = next;
+    }
+    out
+}
+
+/// The revolution edges of a record.
+pub fn edges(raw: &Raw) -> Vec<f64> {
+    match &raw.reference {
+        Reference::Tach(p) => tach_edges(&raw.time_s, p),
+        Reference::AzimuthDeg(a) => azimuth_edges(&raw.time_s, a),
+    }
+}
+
 fn interp(time_s: &[f64], x: &[f64], t: f64, hint: &mut usize) -> f64 {
     while *hint + 1 < time_s.len() && time_s[*hint + 1] < t {
         *hint += 1;
@@ -158,10 +349,14 @@ pub type ChannelHarmonics = Vec<(String, Vec<Harmonic>)>;
 /// Harmonics 1..=`n_max` of each channel by tach-synchronous averaging, in the shaft angle
 /// theta (0 at the tach), and the mean rotor speed (rad/s).
 pub fn synchronous_harmonics(raw: &Raw, n_max: usize) -> Result<(ChannelHarmonics, f64), String> {
-    let edges = tach_edges(&raw.time_s, &raw.tach);
+    let edges = edges(raw);
     if edges.len() < 5 {
         return Err(format!(
-            "the tach shows {} whole revolution(s); at least 4 are needed",
+            "the {} shows {} whole revolution(s); at least 4 are needed",
+            match raw.reference {
+                Reference::Tach(_) => "tach",
+                Reference::AzimuthDeg(_) => "azimuth channel",
+            },
             edges.len().saturating_sub(1)
         ));
     }
@@ -192,7 +387,7 @@ pub fn synchronous_harmonics(raw: &Raw, n_max: usize) -> Result<(ChannelHarmonic
 }
 
 /// A raw record reduced to a regime: velocity harmonics 1..=`n_max` per channel in the
-/// simulation's phase convention.
+/// simulation's phase convention (`tach_azimuth_deg` applies to a tach reference only).
 pub fn reduce(
     file: &Path,
     raw: &Raw,
@@ -201,6 +396,11 @@ pub fn reduce(
     n_max: usize,
 ) -> Result<Regime, RecordError> {
     let (h, omega) = synchronous_harmonics(raw, n_max).map_err(|m| bad(file, None, m))?;
+    // An azimuth channel is the azimuth of blade 1 itself.
+    let tach_azimuth_deg = match raw.reference {
+        Reference::Tach(_) => tach_azimuth_deg,
+        Reference::AzimuthDeg(_) => 0.0,
+    };
     let mut vibration = Vec::new();
     for (name, hs) in h {
         for a in hs {
@@ -229,58 +429,213 @@ pub fn reduce(
     })
 }
 
+/// How to synthesize a raw record (for evaluation and tests).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Synthesis {
+    pub sample_hz: f64,
+    pub revolutions: usize,
+    /// Each revolution's speed is Omega (1 + jitter u), u uniform in [-1, 1].
+    pub speed_jitter: f64,
+    /// White noise on every sample, g (standard deviation).
+    pub noise_g: f64,
+    /// An azimuth channel rather than a tach pulse.
+    pub azimuth: bool,
+}
+
+impl Default for Synthesis {
+    fn default() -> Self {
+        Synthesis {
+            sample_hz: 1024.0,
+            revolutions: 24,
+            speed_jitter: 0.005,
+            noise_g: 0.002,
+            azimuth: false,
+        }
+    }
+}
+
+/// A raw record of channels given as acceleration harmonics (g, in the azimuth of blade 1) at a
+/// mean rotor speed `omega_rad_s`; the tach fires (5 V for 0.2 rad) as blade 1 passes over the
+/// tail, so `tach_azimuth_deg` = 0 reduces it.
+pub fn synthesize(
+    channels: &[(String, Vec<Harmonic>)],
+    omega_rad_s: f64,
+    s: &Synthesis,
+    rng: &mut crate::hash::SplitMix64,
+) -> Raw {
+    use std::f64::consts::TAU;
+    let mut edges = vec![0.0];
+    for k in 0..s.revolutions {
+        let u = 2.0 * rng.next_f64() - 1.0;
+        edges.push(edges[k] + TAU / (omega_rad_s * (1.0 + s.speed_jitter * u)));
+    }
+    let mut raw = Raw {
+        time_s: Vec::new(),
+        channels: channels.iter().map(|c| (c.0.clone(), Vec::new())).collect(),
+        reference: Reference::Tach(Vec::new()),
+    };
+    let mut refv = Vec::new();
+    let (mut i, mut k) = (0u64, 0);
+    loop {
+        let t = i as f64 / s.sample_hz;
+        if t >= edges[s.revolutions] {
+            break;
+        }
+        while t >= edges[k + 1] {
+            k += 1;
+        }
+        let psi = TAU * (t - edges[k]) / (edges[k + 1] - edges[k]);
+        raw.time_s.push(t);
+        for (c, (_, h)) in raw.channels.iter_mut().zip(channels) {
+            c.1.push(crate::harmonics::synthesize(h, psi) + s.noise_g * rng.normal());
+        }
+        refv.push(if s.azimuth {
+            psi.to_degrees()
+        } else if psi < 0.2 {
+            5.0
+        } else {
+            0.0
+        });
+        i += 1;
+    }
+    raw.reference = if s.azimuth {
+        Reference::AzimuthDeg(refv)
+    } else {
+        Reference::Tach(refv)
+    };
+    raw
+}
+
+impl Raw {
+    /// The record as CSV in the format [`parse_csv`] reads (channels in g).
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let (name, r) = match &self.reference {
+            Reference::Tach(v) => ("tach", v),
+            Reference::AzimuthDeg(v) => ("azimuth_deg", v),
+        };
+        let mut s = String::from("time_s");
+        for (c, _) in &self.channels {
+            let _ = write!(s, ",{c}_g");
+        }
+        let _ = writeln!(s, ",{name}");
+        for (i, t) in self.time_s.iter().enumerate() {
+            let _ = write!(s, "{t:.6}");
+            for (_, v) in &self.channels {
+                let _ = write!(s, ",{:.7}", v[i]);
+            }
+            let _ = writeln!(s, ",{:.4}", r[i]);
+        }
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// A synthetic record: a cos(n theta - phi) in g on one channel, rotor speed varying by
-    /// +/-0.5 % from one revolution to the next, sampled at 1024 Hz.
-    fn synthetic(amp: f64, phase_deg: f64, n: f64, revs: usize) -> Raw {
-        let omega0 = 27.0;
-        let mut edges = vec![0.0];
-        for k in 0..revs + 1 {
-            let jitter = 1.0 + 0.005 * ((k as f64 * 2.3).sin());
-            edges.push(edges[k] + 2.0 * std::f64::consts::PI / (omega0 * jitter));
-        }
-        let fs = 1024.0;
-        let mut raw = Raw {
-            time_s: vec![],
-            channels: vec![("s".into(), vec![])],
-            tach: vec![],
+    /// up to +/-0.5 % from one revolution to the next, sampled at 1024 Hz, no noise.
+    fn synthetic(amp: f64, phase_deg: f64, n: usize, revs: usize, azimuth: bool) -> Raw {
+        let p = phase_deg.to_radians();
+        let h = Harmonic {
+            n,
+            cos: amp * p.cos(),
+            sin: amp * p.sin(),
         };
-        let mut t = 0.0;
-        let mut k = 0;
-        while t < edges[revs + 1] {
-            while t >= edges[k + 1] {
-                k += 1;
-            }
-            let theta = 2.0 * std::f64::consts::PI * (t - edges[k]) / (edges[k + 1] - edges[k]);
-            raw.time_s.push(t);
-            raw.channels[0]
-                .1
-                .push(amp * (n * theta - phase_deg.to_radians()).cos());
-            raw.tach.push(if theta < 0.3 { 5.0 } else { 0.0 });
-            t += 1.0 / fs;
-        }
-        raw
+        let s = Synthesis {
+            revolutions: revs,
+            noise_g: 0.0,
+            azimuth,
+            ..Synthesis::default()
+        };
+        synthesize(
+            &[("s".into(), vec![h])],
+            27.0,
+            &s,
+            &mut crate::hash::SplitMix64::new(7),
+        )
     }
 
     #[test]
     fn a_known_harmonic_round_trips_through_the_tach_average() {
-        let raw = synthetic(0.05, 40.0, 1.0, 20);
-        let (h, omega) = synchronous_harmonics(&raw, 4).unwrap();
-        let a = h[0].1[0];
-        // Magnitude and phase to 0.5 % and 0.5 deg (linear interpolation at 1024 Hz, 38 samples
-        // per revolution, and the edge interpolation of a pulse).
-        assert!((a.magnitude() - 0.05).abs() < 0.005 * 0.05, "{a:?}");
-        assert!((a.phase_deg() - 40.0).abs() < 0.5, "{a:?}");
-        assert!(h[0].1[1].magnitude() < 1e-3 * 0.05);
-        assert!((omega - 27.0).abs() < 0.1, "{omega}");
+        for azimuth in [false, true] {
+            let raw = synthetic(0.05, 40.0, 1, 20, azimuth);
+            let (h, omega) = synchronous_harmonics(&raw, 4).unwrap();
+            let a = h[0].1[0];
+            // Magnitude and phase to 0.5 % and 0.5 deg (linear interpolation at 1024 Hz, 38
+            // samples per revolution, and the edge interpolation of a pulse or an azimuth wrap).
+            assert!((a.magnitude() - 0.05).abs() < 0.005 * 0.05, "{a:?}");
+            assert!((a.phase_deg() - 40.0).abs() < 0.5, "{a:?}");
+            assert!(h[0].1[1].magnitude() < 1e-3 * 0.05);
+            assert!((omega - 27.0).abs() < 0.1, "{omega}");
+        }
+    }
+
+    #[test]
+    fn csv_and_parquet_read_the_same_record_and_units_convert() {
+        let raw = synthetic(0.05, 40.0, 2, 6, true);
+        let csv = raw.to_csv();
+        let back = parse_csv(Path::new("r.csv"), csv.as_bytes()).unwrap();
+        assert_eq!(back.time_s.len(), raw.time_s.len());
+        assert!(matches!(back.reference, Reference::AzimuthDeg(_)));
+        // The same record as Parquet, the channel in m/s^2 and Float32 time.
+        use arrow::array::{Float32Array, Float64Array};
+        use arrow::datatypes::{DataType, Field, Schema};
+        let schema = std::sync::Arc::new(Schema::new(vec![
+            Field::new("s_m_s2", DataType::Float64, false),
+            Field::new("time_s", DataType::Float64, false),
+            Field::new("azimuth_deg", DataType::Float32, false),
+        ]));
+        let Reference::AzimuthDeg(az) = &raw.reference else {
+            unreachable!()
+        };
+        let batch = arrow::array::RecordBatch::try_new(
+            schema.clone(),
+            vec![
+                std::sync::Arc::new(Float64Array::from(
+                    raw.channels[0]
+                        .1
+                        .iter()
+                        .map(|g| g * G_M_PER_S2)
+                        .collect::<Vec<_>>(),
+                )),
+                std::sync::Arc::new(Float64Array::from(raw.time_s.clone())),
+                std::sync::Arc::new(Float32Array::from(
+                    az.iter().map(|&a| a as f32).collect::<Vec<_>>(),
+                )),
+            ],
+        )
+        .unwrap();
+        let mut bytes = Vec::new();
+        let mut w = parquet::arrow::ArrowWriter::try_new(&mut bytes, schema, None).unwrap();
+        w.write(&batch).unwrap();
+        w.close().unwrap();
+        assert!(is_raw(&bytes));
+        let pq = parse(Path::new("r.parquet"), &bytes).unwrap();
+        let (a, _) = synchronous_harmonics(&pq, 3).unwrap();
+        let (b, _) = synchronous_harmonics(&back, 3).unwrap();
+        assert_eq!(a[0].0, "s");
+        // Float32 azimuth: 1e-7 relative of 360 deg; the harmonic agrees to 1e-4 of itself.
+        assert!((a[0].1[1].cos - b[0].1[1].cos).abs() < 1e-4 * 0.05);
+        assert!((a[0].1[1].magnitude() - 0.05).abs() < 0.005 * 0.05);
+        // Bad columns: a unit we do not know, two references, none.
+        for (header, why) in [
+            ("time_s,s_mV,tach", "other units are not accepted"),
+            ("time_s,s_g,tach,azimuth_deg", "both tach and azimuth_deg"),
+            ("time_s,s_g", "no tach column"),
+        ] {
+            let text = format!("{header}\n0,0,0,0\n");
+            let e = parse(Path::new("r.csv"), text.as_bytes()).unwrap_err();
+            assert!(e.to_string().contains(why), "{e}");
+        }
+        let e = parse(Path::new("r.parquet"), b"PAR1 not really").unwrap_err();
+        assert!(e.to_string().contains("Parquet"), "{e}");
     }
 
     #[test]
     fn too_few_revolutions_is_an_error() {
-        let raw = synthetic(0.05, 0.0, 1.0, 3);
+        let raw = synthetic(0.05, 0.0, 1, 3, false);
         assert!(
             synchronous_harmonics(&raw, 2)
                 .unwrap_err()
