@@ -374,14 +374,23 @@ fn evaluation_on_the_hold_out_set() {
             assert_eq!(o.predicted_blades, o.blades, "{o:?}");
         }
     }
-    // The centrifugal-imbalance family (point mass, moisture, trim-mass loss) shares one
-    // signature up to the radial distribution of the mass change: a balance weight taken off
-    // blade k looks like one added to blade k + 2. Counted as a family, fault type is right in
-    // at least 90 % of the moderate records (92.8 % measured; 84.5 % kind for kind, README),
-    // and the answer points at the right correction (kind and blade up to that equivalence)
-    // as often.
-    assert!(s.family_accuracy >= 0.9, "{}", s.family_accuracy);
-    assert!(s.equivalent_accuracy >= 0.9, "{}", s.equivalent_accuracy);
+    // Scored: faults of moderate or larger severity (their own change at least moderate).
+    // The 75 % damper reduction and the 30 % softer pitch control are below that in seat 1/rev
+    // and track (their signatures are negligible by Table 4) and are not scored.
+    assert_eq!(s.moderate, 90, "{:?}", s.confusion);
+    assert!(
+        !s.confusion
+            .keys()
+            .any(|k| k.0 == "lag_damper" || k.0 == "pitch_control")
+    );
+    // Fault type at least 90 % (the target; 90.0 % measured). The misses are the
+    // centrifugal-imbalance family (point mass, moisture, trim-mass loss share one signature up
+    // to the radial distribution of the mass change, and a weight taken off blade k looks like
+    // one added to blade k + 2): counted as a family, and as the right correction (kind and
+    // blade up to that equivalence), 98.9 % measured.
+    assert!(s.kind_accuracy >= 0.9, "{}", s.kind_accuracy);
+    assert!(s.family_accuracy >= 0.95, "{}", s.family_accuracy);
+    assert!(s.equivalent_accuracy >= 0.95, "{}", s.equivalent_accuracy);
     // Severity: where the kind is right, the median error is small (3.8 % measured).
     assert!(
         s.median_severity_error < 0.15,

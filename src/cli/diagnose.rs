@@ -289,7 +289,9 @@ Runs the hold-out campaign (its own severities, speeds, blades and dissimilarity
 each (draw, fault) into a measured record over the campaign's speeds (seat 1/rev at the copilot
 and pilot stations and every blade's track, with normal sensor noise), diagnoses it against the
 database and reports fault-type and blade accuracy, severity error and the confusion matrix
-over the records with a moderate or larger reading.
+over the records whose fault is of moderate or larger severity (its change from the same
+rotor's baseline is at least moderate, Table 4, at some reading; weaker faults are counted but
+not scored).
 
 Example:
   rotorfault run campaigns/sh60_signatures.toml

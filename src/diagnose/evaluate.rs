@@ -57,7 +57,8 @@ pub struct Outcome {
     pub fault_kind: String,
     pub blades: Vec<u32>,
     pub severity: f64,
-    /// Some noise-free reading is at least moderate.
+    /// The fault is of moderate or larger severity: its change from the same rotor's baseline
+    /// (noise-free) is at least moderate at some reading.
     pub moderate: bool,
     /// "no fault", "unlike anything", or the predicted fault kind.
     pub predicted_kind: String,
@@ -230,11 +231,29 @@ pub fn evaluate(
             if regimes.is_empty() {
                 return None;
             }
-            let moderate = regimes.iter().any(|(c, _)| {
-                c.vibration.iter().any(|v| v.magnitude_in_s >= sv)
-                    || c.track
+            // The fault's own size: its change from the same rotor's baseline (same draw and
+            // condition, noise-free) at some reading at least moderate (Table 4). The absolute
+            // readings would count the rotor's inherent dissimilarity as the fault's.
+            let moderate = idx.iter().any(|&i| {
+                let base = i - i % sets;
+                let (Some((c, _)), Some((b, _))) = (&results[i], &results[base]) else {
+                    return false;
+                };
+                let vib = c.vibration.iter().any(|v| {
+                    b.vibration
                         .iter()
-                        .any(|x| x.flap_in.abs() >= st || x.lag_in.abs() >= st)
+                        .find(|w| w.sensor == v.sensor && w.harmonic == v.harmonic)
+                        .is_some_and(|w| {
+                            let (p, q) = (v.phase_deg.to_radians(), w.phase_deg.to_radians());
+                            let dc = v.magnitude_in_s * p.cos() - w.magnitude_in_s * q.cos();
+                            let ds = v.magnitude_in_s * p.sin() - w.magnitude_in_s * q.sin();
+                            dc.hypot(ds) >= sv
+                        })
+                });
+                let track = c.track.iter().zip(&b.track).any(|(x, y)| {
+                    (x.flap_in - y.flap_in).abs() >= st || (x.lag_in - y.lag_in).abs() >= st
+                });
+                vib || track
             });
             let record = Record {
                 regimes: regimes.into_iter().map(|(_, n)| n).collect(),
@@ -400,7 +419,7 @@ fn labels(s: &Scores) -> (Vec<String>, Vec<String>) {
 /// The scores as Markdown: summary and confusion matrix (rows true, columns predicted).
 pub fn to_markdown(s: &Scores, notes: &[String]) -> String {
     let mut out = format!(
-        "records: {} ({} single-fault records with a moderate or larger reading)\n\nfault-type accuracy {:.1} % ({:.1} % with the imbalance family as one), blade accuracy {:.1} %, right correction (kind and blade up to the imbalance equivalence) {:.1} %, median severity error {:.1} % (moderate single-fault records)\n\n",
+        "records: {} ({} single-fault records whose fault is of moderate or larger severity: its change from the rotor's own baseline is at least moderate at some reading)\n\nfault-type accuracy {:.1} % ({:.1} % with the imbalance family as one), blade accuracy {:.1} %, right correction (kind and blade up to the imbalance equivalence) {:.1} %, median severity error {:.1} % (those records)\n\n",
         s.records,
         s.moderate,
         100.0 * s.kind_accuracy,
