@@ -15,7 +15,7 @@ use crate::harmonics::{Harmonic, analyze};
 use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
 use crate::rotor::{RootKind, Rotor};
 use crate::structure::{ModeOptions, StructureError, blade_modes};
-use crate::trim::{Accuracy, TrimMode, newton};
+use crate::trim::{TrimMode, newton};
 use crate::units::M_PER_S_PER_KT;
 
 /// Flight speed.
@@ -415,18 +415,12 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         ..trim_periodic
     };
     let evaluate =
-        |x: &[f64], groups: &mut Vec<Group>, accuracy: Accuracy| -> Result<Evaluation, CaseError> {
-            let column = accuracy == Accuracy::Column;
+        |x: &[f64], groups: &mut Vec<Group>, column: bool| -> Result<Evaluation, CaseError> {
             let op = operating(x);
-            // Inexact Newton: a trial point's response to 1e-2 of the outer residual (between
-            // the column tolerance and the full one); the point reported converged in full.
-            let popts = match accuracy {
-                Accuracy::Column | Accuracy::Base => column_periodic,
-                Accuracy::Trial(r) => PeriodicOptions {
-                    tol: (1e-2 * r).clamp(trim_periodic.tol, column_periodic.tol),
-                    ..trim_periodic
-                },
-                Accuracy::Full => trim_periodic,
+            let popts = if column {
+                column_periodic
+            } else {
+                trim_periodic
             };
             // A column starts from the current solution and must not replace it.
             let saved: Vec<Option<PeriodicSolution>> = if column {
@@ -566,9 +560,9 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         &ysteps,
         opts.trim_tol,
         opts.trim_max_iterations,
-        |y, accuracy| {
+        |y, column| {
             let x = expand(y, &full);
-            let e = evaluate(&x, &mut groups, accuracy)?;
+            let e = evaluate(&x, &mut groups, column)?;
             let r_all = residuals(&x, &e);
             Ok::<_, CaseError>(rows.iter().map(|&i| r_all[i]).collect())
         },
@@ -581,7 +575,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
     }
     let x = expand(&outcome.x, &full);
     full.clone_from(&x);
-    let mut e = evaluate(&x, &mut groups, Accuracy::Full)?;
+    let mut e = evaluate(&x, &mut groups, false)?;
     if axisymmetric {
         // Expand the constant responses to the full azimuth grid for the outputs.
         let n = opts.periodic.n_azimuth;

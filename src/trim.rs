@@ -37,48 +37,28 @@ fn norm(r: &[f64]) -> f64 {
     r.iter().fold(0.0f64, |a, b| a.max(b.abs()))
 }
 
-/// How accurately the caller's residual is wanted (the inner solve's tolerance is the
-/// caller's business; this says what the outer iteration needs).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Accuracy {
-    /// A finite-difference column: a perturbed point whose change from the base point is
-    /// wanted to about 1e-3 of itself (the caller's state must not move to it).
-    Column,
-    /// The base point of a Jacobian (and the first point): as accurate as its columns, so
-    /// that their differences are consistent.
-    Base,
-    /// A trial point while the outer residual is `0` (max-norm): an inner error well below
-    /// it is enough (inexact Newton), so far from trim a looser inner solve will do.
-    Trial(f64),
-    /// Full accuracy: the point that is reported as converged.
-    Full,
-}
-
 /// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`) and Broyden
 /// updates; a fresh Jacobian is taken when a step fails to reduce the residual or reduces it
-/// by less than half; a trial point where `f` fails counts as a failed trial. `f(x, accuracy)`
-/// is told how accurate the residual must be ([`Accuracy`]): base points of Jacobians and the
-/// first point at column accuracy, trial points as loose as the outer residual allows, and a
-/// point that meets `tol` is evaluated again at full accuracy before it is accepted.
+/// by less than half; a trial point where `f` fails counts as a failed trial. `f(x, column)`
+/// is told whether it is evaluating a finite-difference column (where a less tight inner
+/// solve is enough: the column needs the change to about 1e-3, not the value to 1e-8).
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
     max_iterations: usize,
-    mut f: impl FnMut(&[f64], Accuracy) -> Result<Vec<f64>, E>,
+    mut f: impl FnMut(&[f64], bool) -> Result<Vec<f64>, E>,
 ) -> Result<TrimOutcome, E> {
     let n = x0.len();
     let mut x = x0.to_vec();
-    let mut r = f(&x, Accuracy::Base)?;
-    // Whether r is a full-accuracy residual.
-    let mut full = false;
-    type Residual<'a, E> = dyn FnMut(&[f64], Accuracy) -> Result<Vec<f64>, E> + 'a;
+    let mut r = f(&x, false)?;
+    type Residual<'a, E> = dyn FnMut(&[f64], bool) -> Result<Vec<f64>, E> + 'a;
     let jac = |x: &[f64], r: &[f64], f: &mut Residual<E>| {
         let mut j = vec![0.0; n * n];
         for c in 0..n {
             let mut xp = x.to_vec();
             xp[c] += h[c];
-            let rp = f(&xp, Accuracy::Column)?;
+            let rp = f(&xp, true)?;
             for i in 0..n {
                 j[i * n + c] = (rp[i] - r[i]) / h[c];
             }
@@ -88,10 +68,6 @@ pub fn newton<E>(
     let mut j = jac(&x, &r, &mut f)?;
     let mut it = 0;
     while it < max_iterations {
-        if norm(&r) < tol && !full {
-            r = f(&x, Accuracy::Full)?;
-            full = true;
-        }
         if norm(&r) < tol {
             return Ok(TrimOutcome {
                 norm: norm(&r),
@@ -114,7 +90,7 @@ pub fn newton<E>(
             let xt: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + lam * b).collect();
             // A trial point where the residual cannot be evaluated (the periodic response
             // does not converge that far from trim) is a failed trial: shorten the step.
-            if let Ok(rt) = f(&xt, Accuracy::Trial(norm(&r)))
+            if let Ok(rt) = f(&xt, false)
                 && (norm(&rt) < norm(&r) || norm(&rt) < tol)
             {
                 accepted = Some((xt, rt));
@@ -142,23 +118,15 @@ pub fn newton<E>(
                 let stale = norm(&rt) > 0.5 * norm(&r) && norm(&rt) >= tol;
                 x = xt;
                 r = rt;
-                full = false;
                 if stale {
-                    r = f(&x, Accuracy::Base)?;
                     j = jac(&x, &r, &mut f)?;
                 }
             }
             None => {
                 // No descent: refresh the Jacobian at the current point and retry.
-                if !full {
-                    r = f(&x, Accuracy::Base)?;
-                }
                 j = jac(&x, &r, &mut f)?;
             }
         }
-    }
-    if !full {
-        r = f(&x, Accuracy::Full)?;
     }
     Ok(TrimOutcome {
         norm: norm(&r),
