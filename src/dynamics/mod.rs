@@ -1,9 +1,11 @@
 //! Blade response: the modal blade model ([`model`]), the periodic harmonic-balance solver
-//! ([`periodic`]) and the time-marching reference ([`march`]). Pure numerics.
+//! ([`periodic`]), the time-marching reference ([`march`]) and the FFT interpolation of the
+//! indicial option ([`upsample`]). Pure numerics.
 
 pub mod march;
 pub mod model;
 pub mod periodic;
+pub mod upsample;
 
 /// Errors of the response solvers, with the numbers that explain them.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

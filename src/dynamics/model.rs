@@ -27,36 +27,6 @@ use crate::structure::modes::{BladeModes, ShapeAt};
 /// reference's substeps).
 pub const UNSTEADY_SUBSTEPS: usize = 4;
 
-/// The linear map (nf x n, row-major) of trigonometric interpolation with harmonics 0..=n/2-1
-/// from n samples onto a grid `sub` times finer. Entry (j, i) is the Dirichlet-type kernel
-/// w(t_j - t_i), which takes only nf distinct values: they are tabulated once.
-fn upsample_matrix(n: usize, sub: usize) -> Vec<f64> {
-    let h = n / 2 - 1;
-    let nf = n * sub;
-    let kernel: Vec<f64> = (0..nf)
-        .map(|d| {
-            let t = 2.0 * std::f64::consts::PI * d as f64 / nf as f64;
-            (1..=h).fold(1.0 / n as f64, |w, k| {
-                w + 2.0 / n as f64 * (k as f64 * t).cos()
-            })
-        })
-        .collect();
-    let mut u = vec![0.0; nf * n];
-    for j in 0..nf {
-        for i in 0..n {
-            u[j * n + i] = kernel[(j + nf - i * sub) % nf];
-        }
-    }
-    u
-}
-
-fn apply_upsample(u: &[f64], x: &[f64]) -> Vec<f64> {
-    let n = x.len();
-    u.chunks_exact(n)
-        .map(|row| crate::linalg::dot(row, x))
-        .collect()
-}
-
 /// Linear interpolation of a periodic series onto a grid `sub` times finer.
 fn linear_upsample(x: &[f64], sub: usize) -> Vec<f64> {
     let n = x.len();
@@ -139,8 +109,8 @@ pub struct ModalBlade {
     pub root: RootRecovery,
     /// Mode shapes at the tip.
     pub tip: StationShapes,
-    /// Cached interpolation matrix of the indicial substeps, for one sample count.
-    upsample: std::sync::OnceLock<(usize, Vec<f64>)>,
+    /// Cached FFT interpolator of the indicial substeps, for one sample count.
+    upsample: std::sync::OnceLock<super::upsample::Upsampler>,
 }
 
 /// Force-summation coefficients for the root shears (rotating frame, at the hinges).
@@ -463,10 +433,10 @@ impl ModalBlade {
             let dpsi = 2.0 * std::f64::consts::PI / nf as f64;
             let cached;
             let u = match self.upsample.get() {
-                Some((nn, m)) if *nn == n => m,
+                Some(u) if u.samples() == n => u,
                 _ => {
-                    cached = upsample_matrix(n, sub);
-                    let _ = self.upsample.set((n, cached.clone()));
+                    cached = super::upsample::Upsampler::new(n, sub);
+                    let _ = self.upsample.set(cached.clone());
                     &cached
                 }
             };
@@ -480,7 +450,7 @@ impl ModalBlade {
                     series[k] = cl[k * ns + i];
                     speed[k] = f.u_t.hypot(f.u_p);
                 }
-                let fine_cl = apply_upsample(u, &series);
+                let fine_cl = u.apply(&series);
                 // The flow speed is smooth: linear interpolation is enough for the steps.
                 let fine_u = linear_upsample(&speed, sub);
                 let chord = self.stations[i].chord_m;
