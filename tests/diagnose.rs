@@ -435,6 +435,72 @@ fn without_db_the_embedded_database_is_built_once_and_cached() {
     let v: Value = serde_json::from_slice(&second.stdout).unwrap();
     assert_eq!(v["hypotheses"][0]["fault_name"], "pitch_link", "{v}");
     assert_eq!(v["hypotheses"][0]["blades"], json!([3]), "{v}");
+    // Its likelihoods are calibrated on the embedded hold-out campaign (built once, too).
+    assert!(String::from_utf8_lossy(&first.stderr).contains("calibrating"));
+    let t = v["calibration_temperature"].as_f64().unwrap();
+    assert!(t > 0.1 && t < 10.0, "{t}");
+}
+
+#[test]
+fn evaluate_calibrates_the_likelihoods_that_diagnose_then_uses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dbc = tmp.path().join("db");
+    copy_tree(db(), &dbc);
+    let rec = tmp.path().join("r.json");
+    std::fs::write(
+        &rec,
+        record_of(&[("pitch_link:-10clicks", 3)], 80.0).to_string(),
+    )
+    .unwrap();
+    let diag = || {
+        let out = run(&[
+            "diagnose",
+            rec.to_str().unwrap(),
+            "--db",
+            dbc.to_str().unwrap(),
+            "--format",
+            "json",
+        ]);
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
+        (
+            out.status.code(),
+            v,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (_, before, _) = diag();
+    assert_eq!(before["calibration_temperature"], Value::Null, "{before}");
+    let out = run(&[
+        "evaluate",
+        "--db",
+        dbc.to_str().unwrap(),
+        "--holdout",
+        shipped_campaign("sh60_holdout.toml").to_str().unwrap(),
+        "--calibrate",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("calibration: temperature"), "{text}");
+    let (code, after, err) = diag();
+    assert_eq!(code, Some(0), "{err}");
+    let t = after["calibration_temperature"].as_f64().unwrap();
+    // 0.70 measured: the moderate threshold is worth 1 / 0.7 standard deviations of the
+    // hold-out's noise and dissimilarity.
+    assert!(t > 0.3 && t < 2.0, "{t}");
+    assert_eq!(after["hypotheses"][0]["fault_name"], "pitch_link");
+    // A damaged calibration file is a clear error naming it, exit 2.
+    std::fs::write(dbc.join("calibration.toml"), "temperature = -1\n").unwrap();
+    let (code, _, err) = diag();
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("calibration.toml") && err.contains("positive"),
+        "{err}"
+    );
 }
 
 /// Copies a run directory (data files keep their bytes; modification times are new).

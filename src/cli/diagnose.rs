@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use super::CliError;
-use crate::diagnose::classifier::{Verdict, diagnose};
+use crate::diagnose::classifier::Verdict;
 use crate::diagnose::record;
 use crate::diagnose::thresholds::Thresholds;
 
@@ -45,8 +45,10 @@ pub struct DiagnoseArgs {
     /// The measured record (reduced: JSON or CSV; raw: CSV or Parquet).
     pub record: PathBuf,
     /// The signature database: a run directory OUT/NAME (default: the embedded SH-60 database
-    /// of campaigns/sh60_signatures.toml, built on first use and cached under
-    /// $XDG_CACHE_HOME/rotorfault or ~/.cache/rotorfault, keyed by the code version).
+    /// of campaigns/sh60_signatures.toml, built on first use, its likelihoods calibrated on
+    /// campaigns/sh60_holdout.toml, and cached under $XDG_CACHE_HOME/rotorfault or
+    /// ~/.cache/rotorfault, keyed by the code version). A DB/calibration.toml written by
+    /// `evaluate --calibrate` sets the likelihood temperature.
     #[arg(long)]
     pub db: Option<PathBuf>,
     /// Thresholds file (default: the shipped seed 000 Table 4).
@@ -68,6 +70,8 @@ pub struct DiagnoseArgs {
 
 /// The embedded default database's campaign.
 const DEFAULT_DB_CAMPAIGN: &str = include_str!("../../campaigns/sh60_signatures.toml");
+/// The hold-out campaign its likelihoods are calibrated on.
+const DEFAULT_HOLDOUT_CAMPAIGN: &str = include_str!("../../campaigns/sh60_holdout.toml");
 
 /// The default signature database: built from the embedded campaign on first use into the
 /// cache directory, keyed by the crate version and git commit; reused once finalized.
@@ -113,6 +117,31 @@ fn default_db() -> Result<PathBuf, CliError> {
         crate::dataset::finalize::finalize(&layout.root)
             .map_err(|e| CliError::io(anyhow::anyhow!("{e}")))?;
     }
+    if !layout.root.join(CALIBRATION_FILE).exists() {
+        // Calibrate its likelihoods on the embedded hold-out campaign, once.
+        let h = crate::campaign::parse_str(
+            std::path::Path::new("<embedded sh60_holdout.toml>"),
+            DEFAULT_HOLDOUT_CAMPAIGN,
+        )
+        .map_err(CliError::config)?;
+        let _ = writeln!(
+            std::io::stderr(),
+            "calibrating its likelihoods on the hold-out campaign ({} cases, once)",
+            h.case_count()
+        );
+        let ix = load_db(&layout.root)?;
+        let (outcomes, _) = crate::diagnose::evaluate::evaluate(
+            &h,
+            &ix,
+            Thresholds::table4(),
+            &crate::diagnose::evaluate::EvalOptions::default(),
+        );
+        if let Some(c) = crate::diagnose::evaluate::calibrate(&outcomes) {
+            let p = layout.root.join(CALIBRATION_FILE);
+            crate::atomic::write_atomic(&p, c.to_toml(&h.name).as_bytes())
+                .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
+        }
+    }
     Ok(layout.root)
 }
 
@@ -137,6 +166,36 @@ fn load_db(db: &std::path::Path) -> Result<crate::diagnose::index::SignatureInde
         );
     }
     Ok(ix)
+}
+
+/// The likelihood calibration file in a database directory.
+pub const CALIBRATION_FILE: &str = "calibration.toml";
+
+/// The database's calibration temperature, if it has been calibrated.
+fn calibration(db: &std::path::Path) -> Result<Option<f64>, CliError> {
+    #[derive(serde::Deserialize)]
+    #[allow(dead_code)]
+    struct File {
+        temperature: f64,
+        holdout: Option<String>,
+        records: Option<usize>,
+    }
+    let p = db.join(CALIBRATION_FILE);
+    let text = match std::fs::read_to_string(&p) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(CliError::io(anyhow::anyhow!("{}: {e}", p.display()))),
+    };
+    let f: File = toml::from_str(&text)
+        .map_err(|e| CliError::config(anyhow::anyhow!("{}: {e}", p.display())))?;
+    if !(f.temperature.is_finite() && f.temperature > 0.0) {
+        return Err(CliError::config(anyhow::anyhow!(
+            "{}: temperature {} must be a positive number",
+            p.display(),
+            f.temperature
+        )));
+    }
+    Ok(Some(f.temperature))
 }
 
 pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
@@ -183,7 +242,10 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         None => default_db()?,
     };
     let ix = load_db(&db)?;
-    let d = diagnose(&rec, &ix, &t).map_err(CliError::config)?;
+    let temperature = calibration(&db)?;
+    let d =
+        crate::diagnose::classifier::diagnose_calibrated(&rec, &ix, &t, temperature.unwrap_or(1.0))
+            .map_err(CliError::config)?;
     let verdict = match d.verdict {
         Verdict::NoFault => "no fault",
         Verdict::Fault => "fault",
@@ -198,6 +260,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                 "verdict": verdict,
                 "record_size": d.record_size,
                 "no_fault_likelihood": d.no_fault_likelihood,
+                "calibration_temperature": temperature,
                 "hypotheses": top.iter().map(|h| json!({
                     "fault_name": h.fault_name,
                     "fault_kind": h.fault_kind,
@@ -228,8 +291,13 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
             let mut s = String::new();
             let _ = writeln!(
                 s,
-                "verdict: {verdict} (record size {:.2} thresholds; no-fault likelihood {:.2})",
-                d.record_size, d.no_fault_likelihood
+                "verdict: {verdict} (record size {:.2} thresholds; no-fault likelihood {:.2}; {})",
+                d.record_size,
+                d.no_fault_likelihood,
+                match temperature {
+                    Some(t) => format!("likelihoods calibrated, T = {t:.3}"),
+                    None => "likelihoods uncalibrated: run evaluate --calibrate".into(),
+                }
             );
             let _ = writeln!(
                 s,
@@ -332,6 +400,9 @@ pub struct EvaluateArgs {
     /// With --raw: white noise on every accelerometer sample, g (standard deviation).
     #[arg(long, default_value_t = 0.002, requires = "raw")]
     pub noise_g: f64,
+    /// Write the fitted likelihood calibration to DB/calibration.toml, which diagnose then uses.
+    #[arg(long)]
+    pub calibrate: bool,
 }
 
 pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
@@ -364,12 +435,30 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
     };
     let (outcomes, notes) = evaluate(&holdout, &ix, &t, &opts);
     let s = score(&outcomes, ix.nb);
+    let cal = crate::diagnose::evaluate::calibrate(&outcomes);
+    if args.calibrate {
+        let c = cal.as_ref().ok_or_else(|| {
+            CliError::config(anyhow::anyhow!(
+                "--calibrate: no scored record to calibrate on"
+            ))
+        })?;
+        let p = args.db.join(CALIBRATION_FILE);
+        crate::atomic::write_atomic(&p, c.to_toml(&holdout.name).as_bytes())
+            .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
+    }
     if let Some(p) = &args.svg {
         crate::atomic::write_atomic(p, crate::diagnose::evaluate::to_svg(&s).as_bytes())
             .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
     }
     Ok(match args.format {
-        Format::Table => to_markdown(&s, &notes),
+        Format::Table => {
+            let mut out = to_markdown(&s, &notes);
+            if let Some(c) = &cal {
+                out.push('\n');
+                out.push_str(&c.to_markdown());
+            }
+            out
+        }
         Format::Json => format!(
             "{}\n",
             serde_json::to_string_pretty(&json!({
@@ -380,6 +469,13 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
                 "equivalent_accuracy": s.equivalent_accuracy,
                 "combined_records": s.combined,
                 "combined_found": s.combined_found,
+                "calibration": cal.as_ref().map(|c| json!({
+                    "temperature": c.temperature,
+                    "records": c.records,
+                    "reliability": c.reliability.iter().map(|(lo, hi, n, acc)| json!({
+                        "from": lo, "to": hi, "records": n, "top_right": if acc.is_nan() { None } else { Some(acc) },
+                    })).collect::<Vec<_>>(),
+                })),
                 "blade_accuracy": s.blade_accuracy,
                 "median_severity_error": s.median_severity_error,
                 "confusion": s.confusion.iter().map(|((a, b), n)| json!({"true": a, "predicted": b, "count": n})).collect::<Vec<_>>(),

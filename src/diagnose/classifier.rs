@@ -481,6 +481,31 @@ pub fn diagnose(
     db: &SignatureIndex,
     t: &Thresholds,
 ) -> Result<Diagnosis, DiagnoseError> {
+    diagnose_calibrated(record, db, t, 1.0)
+}
+
+/// Relative likelihoods of hypotheses at scaled `distances` and of "no fault" at
+/// `no_fault_distance`: exp(-d^2 / (2 T^2)) normalised over all of them, T the calibration
+/// `temperature` (1: the moderate threshold as one standard deviation, uncalibrated).
+pub fn likelihoods(distances: &[f64], no_fault_distance: f64, temperature: f64) -> (Vec<f64>, f64) {
+    let t2 = temperature * temperature;
+    let nf2 = no_fault_distance * no_fault_distance;
+    let dmin2 = distances.iter().map(|d| d * d).fold(nf2, f64::min);
+    let w = |d2: f64| (-0.5 * (d2 - dmin2) / t2).exp();
+    let total = distances.iter().map(|d| w(d * d)).sum::<f64>() + w(nf2);
+    (
+        distances.iter().map(|d| w(d * d) / total).collect(),
+        w(nf2) / total,
+    )
+}
+
+/// [`diagnose`] with likelihoods at a calibration temperature (see [`likelihoods`]).
+pub fn diagnose_calibrated(
+    record: &Record,
+    db: &SignatureIndex,
+    t: &Thresholds,
+    temperature: f64,
+) -> Result<Diagnosis, DiagnoseError> {
     if db.entries.is_empty() {
         return Err(DiagnoseError::EmptyDatabase);
     }
@@ -677,17 +702,12 @@ pub fn diagnose(
         }
     }
     hyps.sort_by(|a, b| a.distance.total_cmp(&b.distance));
-    let no_fault_d2 = record_size * record_size;
     // Likelihoods relative to the best, with "no fault" as a hypothesis at distance |record|.
-    let dmin2 = hyps
-        .first()
-        .map_or(no_fault_d2, |h| (h.distance * h.distance).min(no_fault_d2));
-    let w = |d2: f64| (-0.5 * (d2 - dmin2)).exp();
-    let total = hyps.iter().map(|h| w(h.distance * h.distance)).sum::<f64>() + w(no_fault_d2);
-    for h in &mut hyps {
-        h.likelihood = w(h.distance * h.distance) / total;
+    let distances: Vec<f64> = hyps.iter().map(|h| h.distance).collect();
+    let (l, no_fault_likelihood) = likelihoods(&distances, record_size, temperature);
+    for (h, l) in hyps.iter_mut().zip(l) {
+        h.likelihood = l;
     }
-    let no_fault_likelihood = w(no_fault_d2) / total;
     if let Some(h) = hyps.first()
         && matches!(
             h.fault_kind.as_str(),

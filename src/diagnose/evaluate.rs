@@ -68,6 +68,11 @@ pub struct Outcome {
     pub truth: Vec<(String, u32, f64)>,
     /// The parts of a combined-faults answer: (kind, blade, severity).
     pub predicted_parts: Vec<(String, u32, f64)>,
+    /// Every single-fault hypothesis: (scaled distance, whether it is the seeded fault on its
+    /// blade).
+    pub ranked: Vec<(f64, bool)>,
+    /// The record's size (the distance of "no fault").
+    pub no_fault_distance: f64,
 }
 
 impl Outcome {
@@ -259,7 +264,31 @@ pub fn evaluate(
                 regimes: regimes.into_iter().map(|(_, n)| n).collect(),
             };
             let mut parts = Vec::new();
-            let (kind, blades, sev) = match diagnose(&record, db, t) {
+            let (mut ranked, mut no_fault_distance) = (Vec::new(), f64::NAN);
+            let truth0 = p0
+                .faults
+                .first()
+                .map(|f| (f.0.kind.id().to_string(), f.1 as u32, f.0.severity.value));
+            let answer = diagnose(&record, db, t);
+            if let Ok(d) = &answer {
+                no_fault_distance = d.record_size;
+                ranked = d
+                    .hypotheses
+                    .iter()
+                    .map(|h| {
+                        // The exact fault on its blade: the confidence is to say how sure the
+                        // answer is of this fault, not only of its correction.
+                        let right = match (&truth0, h.blades.as_slice()) {
+                            (Some(t), [b]) if p0.faults.len() == 1 => {
+                                t.0 == h.fault_kind && t.1 == *b
+                            }
+                            _ => false,
+                        };
+                        (h.distance, right)
+                    })
+                    .collect();
+            }
+            let (kind, blades, sev) = match answer {
                 Ok(d) => match (d.verdict, d.hypotheses.first()) {
                     (Verdict::Fault, Some(h)) => {
                         (h.fault_kind.clone(), h.blades.clone(), h.severity)
@@ -296,6 +325,8 @@ pub fn evaluate(
                     .map(|f| (f.0.kind.id().to_string(), f.1 as u32, f.0.severity.value))
                     .collect(),
                 predicted_parts: parts,
+                ranked,
+                no_fault_distance,
             })
         })
         .collect();
@@ -466,4 +497,153 @@ pub fn to_markdown(s: &Scores, notes: &[String]) -> String {
         out.push_str(&format!("\nnote: {n}\n"));
     }
     out
+}
+
+/// A calibration of the classifier's likelihoods on a hold-out evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Calibration {
+    /// The temperature T of exp(-d^2 / (2 T^2)) that makes the seeded faults most probable
+    /// over the records (maximum likelihood).
+    pub temperature: f64,
+    /// Records it was fitted on.
+    pub records: usize,
+    /// Reliability at that temperature: (lower, upper) bound of the top hypothesis' likelihood,
+    /// records in the bin, share of them whose top hypothesis is right.
+    pub reliability: Vec<(f64, f64, usize, f64)>,
+}
+
+/// Fits the likelihood temperature on the scored single-fault records (`moderate`, with
+/// hypotheses): the T in [0.02, 50] maximizing the sum of log(likelihood of the seeded fault
+/// on its blade), by golden-section search on log T. None without records.
+pub fn calibrate(outcomes: &[Outcome]) -> Option<Calibration> {
+    use super::classifier::likelihoods;
+    let m: Vec<&Outcome> = outcomes
+        .iter()
+        .filter(|o| o.moderate && !o.is_combined() && !o.ranked.is_empty())
+        .collect();
+    if m.is_empty() {
+        return None;
+    }
+    let nll = |t: f64| -> f64 {
+        m.iter()
+            .map(|o| {
+                let d: Vec<f64> = o.ranked.iter().map(|r| r.0).collect();
+                let (l, _) = likelihoods(&d, o.no_fault_distance, t);
+                let right: f64 = l.iter().zip(&o.ranked).filter(|p| p.1.1).map(|p| p.0).sum();
+                -right.max(1e-300).ln()
+            })
+            .sum()
+    };
+    let (mut a, mut b) = (0.02f64.ln(), 50f64.ln());
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..60 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if nll(c.exp()) < nll(d.exp()) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    let temperature = (0.5 * (a + b)).exp();
+    let bins = [(0.0, 0.5), (0.5, 0.8), (0.8, 0.95), (0.95, 1.0 + 1e-12)];
+    let mut counts = vec![(0usize, 0usize); bins.len()];
+    for o in &m {
+        let d: Vec<f64> = o.ranked.iter().map(|r| r.0).collect();
+        let (l, _) = likelihoods(&d, o.no_fault_distance, temperature);
+        let top = l[0];
+        if let Some(i) = bins.iter().position(|&(lo, hi)| top >= lo && top < hi) {
+            counts[i].0 += 1;
+            counts[i].1 += usize::from(o.ranked[0].1);
+        }
+    }
+    Some(Calibration {
+        temperature,
+        records: m.len(),
+        reliability: bins
+            .iter()
+            .zip(counts)
+            .map(|(&(lo, hi), (n, ok))| {
+                (
+                    lo,
+                    hi.min(1.0),
+                    n,
+                    if n == 0 {
+                        f64::NAN
+                    } else {
+                        ok as f64 / n as f64
+                    },
+                )
+            })
+            .collect(),
+    })
+}
+
+impl Calibration {
+    /// As Markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!(
+            "calibration: temperature {:.3} (likelihood exp(-d^2 / (2 T^2)), fitted on {} records)\n\n| top likelihood | records | top hypothesis right |\n|---|---:|---:|\n",
+            self.temperature, self.records
+        );
+        for (lo, hi, n, acc) in &self.reliability {
+            let acc = if n == &0 {
+                "-".to_string()
+            } else {
+                format!("{:.0} %", 100.0 * acc)
+            };
+            s.push_str(&format!("| {lo:.2}-{hi:.2} | {n} | {acc} |\n"));
+        }
+        s
+    }
+
+    /// The calibration file diagnose reads (`DB/calibration.toml`).
+    pub fn to_toml(&self, holdout: &str) -> String {
+        format!(
+            "# Likelihood calibration of this signature database, written by `rotorfault evaluate --calibrate`.\n# diagnose reads it: likelihoods exp(-d^2 / (2 T^2)) with T = temperature.\ntemperature = {}\nholdout = {:?}\nrecords = {}\n",
+            self.temperature, holdout, self.records
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(right_first: bool) -> Outcome {
+        // Two hypotheses at distances 0 and 1: the nearer is the seeded fault or not.
+        Outcome {
+            fault_name: "f".into(),
+            fault_kind: "tab".into(),
+            blades: vec![1],
+            severity: 1.0,
+            moderate: true,
+            predicted_kind: "tab".into(),
+            predicted_blades: vec![1],
+            predicted_severity: 1.0,
+            truth: vec![("tab".into(), 1, 1.0)],
+            predicted_parts: vec![],
+            ranked: vec![(0.0, right_first), (1.0, !right_first)],
+            no_fault_distance: 100.0,
+        }
+    }
+
+    /// With the seeded fault nearest in a share 1 - f of the records, the likelihood of the
+    /// nearer of two hypotheses 1 apart is sigma(1 / (2 T^2)); maximum likelihood sets it to
+    /// 1 - f, so T = (2 logit(1 - f))^-1/2: 0.6746 for f = 0.25.
+    #[test]
+    fn the_temperature_is_the_maximum_likelihood_one() {
+        let outs: Vec<Outcome> = (0..8).map(|i| outcome(i >= 2)).collect();
+        let c = calibrate(&outs).unwrap();
+        let want = (1.0 / (2.0 * 3f64.ln())).sqrt();
+        assert!((c.temperature - want).abs() < 1e-4, "{}", c.temperature);
+        assert_eq!(c.records, 8);
+        // Reliability: all eight have a top likelihood of 0.75 (bin 0.50-0.80), 6 right:
+        // calibrated, the stated confidence is the observed accuracy.
+        let bin = c.reliability.iter().find(|b| b.2 > 0).unwrap();
+        assert_eq!((bin.0, bin.2), (0.5, 8));
+        assert!((bin.3 - 0.75).abs() < 1e-12);
+        assert!(c.to_toml("h").contains("temperature = 0.674"));
+        // Nothing to fit on: None.
+        assert!(calibrate(&[]).is_none());
+    }
 }
