@@ -250,7 +250,7 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("raw.csv");
     std::fs::write(&f, raw_record_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 24)).unwrap();
-    let out = run(&[
+    let args = [
         "diagnose",
         f.to_str().unwrap(),
         "--db",
@@ -259,7 +259,8 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
         "40",
         "--format",
         "json",
-    ]);
+    ];
+    let out = run(&args);
     assert!(
         out.status.success(),
         "{}",
@@ -278,16 +279,6 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
         raw_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 24, true).to_csv(),
     )
     .unwrap();
-    let args = [
-        "diagnose",
-        f.to_str().unwrap(),
-        "--db",
-        db().to_str().unwrap(),
-        "--speed-kt",
-        "40",
-        "--format",
-        "json",
-    ];
     let out = run(&args);
     assert!(
         out.status.success(),
@@ -313,14 +304,7 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
         ),
     ] {
         std::fs::write(&f, text).unwrap();
-        let out = run(&[
-            "diagnose",
-            f.to_str().unwrap(),
-            "--db",
-            db().to_str().unwrap(),
-            "--speed-kt",
-            "40",
-        ]);
+        let out = run(&args);
         assert_eq!(out.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&out.stderr).contains(why), "{why}");
     }

@@ -17,9 +17,8 @@ fn hover_dataset() -> (tempfile::TempDir, PathBuf) {
     (dir, ds)
 }
 
-#[test]
-fn hover_map_against_seed000_table6() {
-    let (_dir, ds) = hover_dataset();
+/// `featuremap DS --compare seed000 --format json`, which must succeed.
+fn compare_seed000(ds: &std::path::Path) -> serde_json::Value {
     let out = run(&[
         "featuremap",
         ds.to_str().unwrap(),
@@ -33,7 +32,13 @@ fn hover_map_against_seed000_table6() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn hover_map_against_seed000_table6() {
+    let (_dir, ds) = hover_dataset();
+    let v = compare_seed000(&ds);
     let cells = v["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 30, "six faults x five Table 6 quantities");
     // 20 of 30 agree. The ten that do not, each explained by physics in docs/validation.md
@@ -149,20 +154,7 @@ fn forward_map_against_seed000_tables_7_to_9() {
         dir.path(),
         "ganguli1995_forward",
     );
-    let out = run(&[
-        "featuremap",
-        ds.to_str().unwrap(),
-        "--compare",
-        "seed000",
-        "--format",
-        "json",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = compare_seed000(&ds);
     let cells = v["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 51, "every cell the seed's prose names");
     assert!(cells.iter().all(|c| c["table"] == "Tables 7-9"));

@@ -168,6 +168,15 @@ fn load_db(db: &std::path::Path) -> Result<crate::diagnose::index::SignatureInde
     Ok(ix)
 }
 
+/// Blades as "1,3".
+fn blade_list(blades: &[u32]) -> String {
+    blades
+        .iter()
+        .map(|b| b.to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 /// The likelihood calibration file in a database directory.
 pub const CALIBRATION_FILE: &str = "calibration.toml";
 
@@ -304,12 +313,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                 "\n rank  fault                 blade(s)  severity        distance  likelihood  advice"
             );
             for (i, h) in top.iter().enumerate() {
-                let blades = h
-                    .blades
-                    .iter()
-                    .map(|b| b.to_string())
-                    .collect::<Vec<_>>()
-                    .join(",");
+                let blades = blade_list(&h.blades);
                 let _ = writeln!(
                     s,
                     " {:>4}  {:<20}  {:<8}  {:>8.3} {:<6} {:>8.3}  {:>10.3}  {}",
@@ -330,12 +334,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                     c.distance
                 );
                 for p in &c.parts {
-                    let blades = p
-                        .blades
-                        .iter()
-                        .map(|b| b.to_string())
-                        .collect::<Vec<_>>()
-                        .join(",");
+                    let blades = blade_list(&p.blades);
                     let _ = writeln!(
                         s,
                         "       {:<20}  {:<8}  {:>8.3} {:<6} {:>8.3}  {:>10}  {}",

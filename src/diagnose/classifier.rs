@@ -404,22 +404,22 @@ fn combine(
         }
     }
     // Does part k make some reading significant?
-    let significant = |k: usize| {
-        let c = &columns[chosen[k]];
-        let mut sq: std::collections::BTreeMap<usize, (f64, f64)> = Default::default();
-        for (v, &(reading, level)) in c.values.iter().zip(readings) {
-            let e = sq.entry(reading).or_insert((0.0, level));
-            e.0 += (x[k] * v).powi(2);
-        }
-        sq.values().any(|(s2, level)| s2.sqrt() >= *level)
-    };
-    if (0..chosen.len()).filter(|&k| significant(k)).count() < 2 {
+    let significant: Vec<bool> = (0..chosen.len())
+        .map(|k| {
+            let mut sq: std::collections::BTreeMap<usize, (f64, f64)> = Default::default();
+            for (v, &(reading, level)) in columns[chosen[k]].values.iter().zip(readings) {
+                sq.entry(reading).or_insert((0.0, level)).0 += (x[k] * v).powi(2);
+            }
+            sq.values().any(|(s2, level)| s2.sqrt() >= *level)
+        })
+        .collect();
+    if significant.iter().filter(|&&s| s).count() < 2 {
         return None;
     }
     let mut parts: Vec<Part> = chosen
         .iter()
         .enumerate()
-        .filter(|&(k, _)| significant(k))
+        .filter(|&(k, _)| significant[k])
         .map(|(k, &j)| {
             let c = &columns[j];
             let severity = c.sign * x[k];
@@ -646,7 +646,7 @@ pub fn diagnose_calibrated(
             // trim-mass loss are first-moment changes a weight corrects (and the single
             // hypotheses still name them).
             let weight_stands_in =
-                matches!(kind.as_str(), "moisture" | "trim_mass_loss") && has_weights;
+                super::is_imbalance(&kind) && kind != "mass_imbalance" && has_weights;
             for sign in [1.0, -1.0] {
                 if weight_stands_in {
                     break;
@@ -709,10 +709,7 @@ pub fn diagnose_calibrated(
         h.likelihood = l;
     }
     if let Some(h) = hyps.first()
-        && matches!(
-            h.fault_kind.as_str(),
-            "mass_imbalance" | "moisture" | "trim_mass_loss"
-        )
+        && super::is_imbalance(&h.fault_kind)
     {
         let opposite = if nb.is_multiple_of(2) {
             format!(

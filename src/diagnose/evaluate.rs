@@ -107,23 +107,15 @@ impl Outcome {
     }
 }
 
-/// The sign of a fault's first-moment change when it is one of the centrifugal-imbalance
-/// family (a point mass, moisture taken up, trim mass lost), None otherwise.
-fn imbalance_sign(kind: &str, severity: f64) -> Option<f64> {
-    match kind {
-        "mass_imbalance" => Some(severity.signum()),
-        "moisture" => Some(1.0),
-        "trim_mass_loss" => Some(-1.0),
-        _ => None,
-    }
-}
-
 /// Whether answer `p` (kind, blade, severity) corrects truth `t`: the same kind on the same
 /// blade with the same sign, or, within the imbalance family, a first-moment change of the
 /// same sign on the same blade or of the opposite sign on the opposite blade (blade
 /// k + Nb/2, even Nb): all are corrected by the same balance weight.
 pub fn equivalent(t: (&str, u32, f64), p: (&str, u32, f64), nb: u32) -> bool {
-    if let (Some(st), Some(sp)) = (imbalance_sign(t.0, t.2), imbalance_sign(p.0, p.2)) {
+    if let (Some(st), Some(sp)) = (
+        super::imbalance_sign(t.0, t.2),
+        super::imbalance_sign(p.0, p.2),
+    ) {
         let opposite = nb.is_multiple_of(2) && (t.1 - 1 + nb / 2) % nb + 1 == p.1;
         return (t.1 == p.1 && st == sp) || (opposite && st == -sp);
     }
@@ -357,12 +349,13 @@ pub fn score(outcomes: &[Outcome], nb: u32) -> Scores {
         .iter()
         .filter(|o| o.predicted_kind == o.fault_kind)
         .count();
-    fn family(k: &str) -> &str {
-        match k {
-            "mass_imbalance" | "moisture" | "trim_mass_loss" => "imbalance",
-            other => other,
+    let family = |k: &str| {
+        if super::is_imbalance(k) {
+            "imbalance".to_string()
+        } else {
+            k.to_string()
         }
-    }
+    };
     let family_ok = m
         .iter()
         .filter(|o| family(&o.predicted_kind) == family(&o.fault_kind))

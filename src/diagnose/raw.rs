@@ -469,11 +469,8 @@ pub fn synthesize(
         let u = 2.0 * rng.next_f64() - 1.0;
         edges.push(edges[k] + TAU / (omega_rad_s * (1.0 + s.speed_jitter * u)));
     }
-    let mut raw = Raw {
-        time_s: Vec::new(),
-        channels: channels.iter().map(|c| (c.0.clone(), Vec::new())).collect(),
-        reference: Reference::Tach(Vec::new()),
-    };
+    let mut time_s = Vec::new();
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); channels.len()];
     let mut refv = Vec::new();
     let (mut i, mut k) = (0u64, 0);
     loop {
@@ -485,9 +482,9 @@ pub fn synthesize(
             k += 1;
         }
         let psi = TAU * (t - edges[k]) / (edges[k + 1] - edges[k]);
-        raw.time_s.push(t);
-        for (c, (_, h)) in raw.channels.iter_mut().zip(channels) {
-            c.1.push(crate::harmonics::synthesize(h, psi) + s.noise_g * rng.normal());
+        time_s.push(t);
+        for (v, (_, h)) in values.iter_mut().zip(channels) {
+            v.push(crate::harmonics::synthesize(h, psi) + s.noise_g * rng.normal());
         }
         refv.push(if s.azimuth {
             psi.to_degrees()
@@ -498,12 +495,15 @@ pub fn synthesize(
         });
         i += 1;
     }
-    raw.reference = if s.azimuth {
-        Reference::AzimuthDeg(refv)
-    } else {
-        Reference::Tach(refv)
-    };
-    raw
+    Raw {
+        time_s,
+        channels: channels.iter().map(|c| c.0.clone()).zip(values).collect(),
+        reference: if s.azimuth {
+            Reference::AzimuthDeg(refv)
+        } else {
+            Reference::Tach(refv)
+        },
+    }
 }
 
 impl Raw {
