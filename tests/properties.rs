@@ -132,15 +132,21 @@ proptest! {
         collective in -0.1f64..0.3,
     ) {
         // The fast path (banded shift-invert Lanczos + Sturm check) against faer's dense
-        // Cholesky-reduced self-adjoint solver: eigenvalues to 1e-8 relative (both carry
-        // round-off of order eps * cond, about 1e-9 here).
+        // Cholesky-reduced self-adjoint solver: eigenvalues to 1e-8 relative, or to the dense
+        // reference's own precision where that is coarser. A backward-stable dense solver of
+        // the reduced pencil is accurate to about n eps lambda_max in absolute terms (Weyl),
+        // so a low mode of a stiff blade carries that much error in the reference (a lag mode
+        // at 6.0 rad^2/s^2 differed by 6e-8 in a drawn case, kept in the regressions file).
         let m = assemble(&blade, &opts(omega, collective).beam);
         let n = m.n();
         let (fast, _) = lowest_eigenpairs(&m.stiffness, &m.mass, n, 10).unwrap();
         let (dense, _) = generalized_eigen(&m.stiffness, &m.mass, n).unwrap();
+        let lambda_max = dense.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let reference = n as f64 * f64::EPSILON * lambda_max;
         for i in 0..10 {
-            prop_assert!((fast[i] - dense[i]).abs() <= 1e-8 * dense[i].abs().max(1.0),
-                "mode {i}: {} vs {}", fast[i], dense[i]);
+            let tol = (1e-8 * dense[i].abs().max(1.0)).max(reference);
+            prop_assert!((fast[i] - dense[i]).abs() <= tol,
+                "mode {i}: {} vs {} (tolerance {tol:e})", fast[i], dense[i]);
         }
     }
 }
