@@ -1,5 +1,5 @@
 //! The seed 000 study (six faults on blade 1 of the SH-60 preset, hover and mu = 0.3,
-//! W = 16,000 lb, propulsive trim) beside the cells of SEED_RESULTS.md, as Markdown for
+//! W = 16,000 lb, propulsive trim) beside the cells of docs/seed_results.md, as Markdown for
 //! docs/validation.md: `cargo run --release --example seed000 >> docs/validation.md`.
 
 use rotorfault::aero::AeroKind;
@@ -176,7 +176,7 @@ fn short(c: &str) -> &str {
     }
 }
 
-/// SEED_RESULTS.md forward-flight cells: (tip, forces, moments) per fault.
+/// docs/seed_results.md forward-flight cells: (tip, forces, moments) per fault.
 const SEED_FWD: [(&str, &str, &str); 6] = [
     (
         "steady lag +0.7 in (sig); steady flap -0.6 in (sig); 1/rev flap 0.3 in (mod)",
@@ -246,7 +246,7 @@ fn main() {
          run --release --example seed000`. Hover: quasi-steady aerodynamics, uniform inflow. \
          Each cell: damaged minus baseline (vector difference for harmonics; signed change for \
          steady values) in in, deg, lb, lb-in, with the Table 4 class. Seed values from \
-         SEED_RESULTS.md (UMARC with free wake and Leishman-Beddoes aerodynamics).\n"
+         docs/seed_results.md (UMARC with free wake and Leishman-Beddoes aerodynamics).\n"
     );
     println!(
         "Baseline hover: collective {:.2} deg, CT/sigma {:.4}; steady tip lag {:.1} in, flap \

@@ -39,7 +39,7 @@ fn main() {
     s.push_str("\n## 1. Beam finite elements against independent references\n\n");
     s.push_str(
         "Uniform beams of unit length, mass and stiffness (frequencies non-dimensional), 20 \
-         elements unless stated. Sources: `shared/reference/REFERENCES.md` section 1.\n\n",
+         elements unless stated. Sources: `docs/references.md` section 1.\n\n",
     );
     s.push_str("| case | reference | ours | error | source |\n|---|---:|---:|---:|---|\n");
     let cant = uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, 50.0, 1e4);

@@ -266,7 +266,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         });
     }
 
-    // Initial guess from rigid-blade theory (REFERENCES.md section 3).
+    // Initial guess from rigid-blade theory (docs/references.md section 3).
     let (v_ms, mu_guess) = match cond.speed {
         Speed::Knots(kt) => (kt * M_PER_S_PER_KT, kt * M_PER_S_PER_KT / vtip),
         Speed::AdvanceRatio(mu) => (mu * vtip, mu),
@@ -485,16 +485,26 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             let r = [-cg[0], -cg[1], -cg[2]];
             let (fx, fy) = (mean(&e.hub.loads[0]), mean(&e.hub.loads[1]));
             let (mx, my) = (mean(&e.hub.loads[3]), mean(&e.hub.loads[4]));
-            // Weight and drag in the shaft frame (alpha forward tilt, phi starboard down).
+            // Weight and drag in the shaft frame, which is the earth frame (x aft, y
+            // starboard, z up) pitched nose down by alpha about y, then rolled starboard down
+            // by phi about the new x: shaft = R_x(phi) R_y(alpha) earth. Weight is -W times
+            // earth z, the drag D times earth x (the free stream, aft), both through that
+            // rotation (the drag's lateral share D sin(phi) sin(alpha) was missing before: a
+            // lateral imbalance of 2e-4 W at mu = 0.3, found by the earth-frame equilibrium
+            // test in tests/seed000.rs).
             let gx = -w * al.sin();
             let gy = w * ph.sin() * al.cos();
             let gz = -w * al.cos() * ph.cos();
-            let (dx, dz) = (drag * al.cos(), -drag * al.sin());
+            let (dx, dy, dz) = (
+                drag * al.cos(),
+                drag * ph.sin() * al.sin(),
+                -drag * ph.cos() * al.sin(),
+            );
             let rxf = [r[1] * fz - r[2] * fy, r[2] * fx - r[0] * fz];
             let ct = fz / norm_force;
             vec![
                 (fx + gx + dx) / w,
-                (fy + gy) / w,
+                (fy + gy + dy) / w,
                 (fz + gz + dz) / w,
                 (mx + rxf[0]) / (w * radius),
                 (my + rxf[1]) / (w * radius),

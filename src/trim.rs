@@ -7,7 +7,8 @@
 //! - propulsive (free-flight) trim (seeds 000/001): theta0, theta1c, theta1s, shaft pitch
 //!   alpha_s (positive forward tilt), shaft roll phi_s (positive starboard down) and the inflow
 //!   ratio, from force equilibrium of hub force, weight and fuselage drag (equivalent
-//!   flat-plate area) in the shaft frame, zero pitching and rolling moment about the CG, and
+//!   flat-plate area) in the shaft frame (the earth frame pitched nose down by alpha_s, then
+//!   rolled by phi_s), zero pitching and rolling moment about the CG, and
 //!   Glauert's momentum inflow for the rotor's own thrust. No tail rotor, no fuselage lift.
 //!
 //! The residual function is supplied by the caller; this module only knows unknowns,

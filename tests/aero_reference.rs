@@ -1,16 +1,21 @@
-//! Unsteady aerodynamics against Theodorsen (REFERENCES.md section 2).
+//! Unsteady aerodynamics against Theodorsen (docs/references.md section 2).
 
-use rotorfault::aero::indicial::{JONES, LEISHMAN};
+use rotorfault::aero::indicial::{Indicial, JONES, LEISHMAN};
 
 /// Circulatory lift of the discrete indicial recursion for harmonic input cl_qs = cos(k s),
 /// as a complex ratio to the input, from one periodic cycle sampled at n points.
 fn recursion_response(k: f64, n: usize) -> (f64, f64) {
+    response_of(&JONES, k, n, 1.0)
+}
+
+/// The same for coefficients `ind` at beta^2 = 1 - M^2 = `beta2`.
+fn response_of(ind: &Indicial, k: f64, n: usize, beta2: f64) -> (f64, f64) {
     let period = 2.0 * std::f64::consts::PI / k;
     let ds = vec![period / n as f64; n];
     let cl: Vec<f64> = (0..n)
         .map(|i| (2.0 * std::f64::consts::PI * i as f64 / n as f64).cos())
         .collect();
-    let x = JONES.periodic_deficiency(&cl, &ds, &vec![1.0; n]);
+    let x = ind.periodic_deficiency(&cl, &ds, &vec![beta2; n]);
     // First harmonic of C_Lc = cl - x: C_Lc = Re[C e^{iks}] = C_re cos - C_im sin.
     let (mut a, mut b) = (0.0, 0.0);
     for i in 0..n {
@@ -42,20 +47,40 @@ fn indicial_lift_matches_the_jones_approximation_of_theodorsen() {
     }
 }
 
+/// The frequency response of a two-term indicial function phi(s) = 1 - A1 exp(-b1 s) - A2
+/// exp(-b2 s) (Duhamel: C(k) = 1 - sum A_i i k / (i k + b_i)), written out here.
+fn two_term_c(ind: &Indicial, k: f64) -> (f64, f64) {
+    let mut re = 1.0;
+    let mut im = 0.0;
+    for (a, b) in [(ind.a1, ind.b1), (ind.a2, ind.b2)] {
+        // a i k / (i k + b) = a (k^2 + i k b) / (b^2 + k^2)
+        let d = b * b + k * k;
+        re -= a * k * k / d;
+        im -= a * k * b / d;
+    }
+    (re, im)
+}
+
 #[test]
-fn compressible_coefficients_slow_the_deficiency_with_beta_squared() {
-    // The exponents scale with beta^2 = 1 - M^2: at higher Mach number the circulation builds
-    // up more slowly (in semichords), so the same input leaves a larger lift deficiency.
-    let n = 200;
-    let ds = vec![0.2; n];
-    let cl: Vec<f64> = (0..n)
-        .map(|i| (2.0 * std::f64::consts::PI * i as f64 / n as f64).sin())
-        .collect();
-    let amp = |b2: f64| {
-        LEISHMAN
-            .periodic_deficiency(&cl, &ds, &vec![b2; n])
-            .iter()
-            .fold(0.0f64, |a, x| a.max(x.abs()))
-    };
-    assert!(amp(0.5) > amp(1.0), "{} vs {}", amp(0.5), amp(1.0));
+fn compressible_coefficients_scale_the_reduced_frequency_by_beta_squared() {
+    // Leishman's compressible indicial function phi(s) = 1 - A1 exp(-b1 beta^2 s) - A2
+    // exp(-b2 beta^2 s) is the incompressible one at the scaled distance beta^2 s, so its
+    // frequency response at reduced frequency k is the two-term closed form C(k / beta^2)
+    // (exactly; Leishman 2006, ch. 8). The recursion must reproduce that at every Mach number
+    // to its discretization error (0.5 % at 360 steps per cycle, as for Jones above), and
+    // differ from the unscaled C(k) by far more, so the check tells the scaling apart.
+    for (mach, k) in [(0.0f64, 0.1), (0.5, 0.1), (0.7, 0.2), (0.8, 0.05)] {
+        let beta2 = 1.0 - mach * mach;
+        let (re, im) = response_of(&LEISHMAN, k, 360, beta2);
+        let (cr, ci) = two_term_c(&LEISHMAN, k / beta2);
+        let err = (re - cr).hypot(im - ci) / cr.hypot(ci);
+        assert!(
+            err < 0.005,
+            "M {mach} k {k}: recursion {re:.5}{im:+.5}i vs C(k/beta^2) {cr:.5}{ci:+.5}i"
+        );
+        if mach > 0.0 {
+            let (ur, ui) = two_term_c(&LEISHMAN, k);
+            assert!((re - ur).hypot(im - ui) / ur.hypot(ui) > 0.02, "M {mach}");
+        }
+    }
 }

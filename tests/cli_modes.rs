@@ -282,9 +282,10 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
         assert_eq!(v[part]["status"], "converged");
         assert!(v[part]["iterations"].as_u64().is_some());
     }
-    // Loss of trim mass in hover: a 1/rev in-plane hub force of 230-450 lb. The centrifugal
-    // estimate, 25 % of the 1 %R element's mass at 0.94 R (1.37 kg) times Omega^2 r, is 432 lb
-    // with this preset's tip mass; the seed reports about 300 lb for its lighter tip.
+    // Loss of trim mass in hover: a 1/rev in-plane hub force within 1 % of the centrifugal
+    // estimate (tests/seed000.rs says why), 25 % of the first mass moment of the 1 %R element at 0.94 R times Omega^2
+    // (about 430 lb with this preset's tip mass; the seed reports about 300 lb for its
+    // lighter tip).
     let fx1 = v["delta"]["hub"]
         .as_array()
         .unwrap()
@@ -292,7 +293,10 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
         .find(|e| e["component"] == "fx" && e["harmonic"] == 1)
         .unwrap();
     let m = fx1["magnitude"].as_f64().unwrap();
-    assert!((230.0..=450.0).contains(&m), "{m}");
+    let rotor = rotorfault::rotor::presets::load("sh60").unwrap().unwrap();
+    let r = rotor.radius_m;
+    let want = crate::util::centrifugal_lb(&rotor, 0.25, 0.935 * r, 0.945 * r);
+    assert!((m / want - 1.0).abs() < 0.01, "{m:.1} lb vs {want:.1}");
     assert_eq!(fx1["unit"], "lb");
     // The class follows Table 4 (170 / 340 lb).
     let want = if m > 340.0 { "significant" } else { "moderate" };

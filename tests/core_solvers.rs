@@ -1,4 +1,11 @@
 //! The fast periodic solver against the time-marching reference, and rotor symmetry.
+//!
+//! What the marching comparison verifies: the harmonic-balance solver (collocation, its
+//! preconditioner and Newton-GMRES iteration, the closed-form periodic indicial states)
+//! against an independent integrator of the same equations. Both share the force model
+//! (section aerodynamics, pitch-link dead band, inflow), so it says nothing about those:
+//! they are verified against closed forms and the full flap equation elsewhere
+//! (rigid_flapping.rs, aero_reference.rs).
 
 use rotorfault::aero::inflow::{InflowField, InflowKind};
 use rotorfault::aero::{AeroKind, AeroOptions};
@@ -21,6 +28,21 @@ fn rel_diff(a: &[Harmonic], b: &[Harmonic]) -> f64 {
         / big
 }
 
+/// The SH-60 operating point at mu = 0.3 of these tests (controls near its trim, linear
+/// inflow) and the mode options at its collective.
+fn mu03_point(rotor: &rotorfault::rotor::Rotor) -> (Operating, ModeOptions) {
+    let op = Operating {
+        mu: 0.3,
+        theta0_rad: 10f64.to_radians(),
+        theta1c_rad: (-0.3f64).to_radians(),
+        theta1s_rad: (-6.6f64).to_radians(),
+        inflow: InflowField::momentum(InflowKind::Linear, 0.0057, 0.3, 8f64.to_radians()),
+    };
+    let mut mo = ModeOptions::at(rotor.omega_rad_s).count(8);
+    mo.beam.collective_rad = op.theta0_rad;
+    (op, mo)
+}
+
 /// `n` azimuth samples: 48 (the default) for quasi-steady, 72 for unsteady, where the
 /// indicial recursion needs the finer sampling to keep aliasing of the quasi-steady lift out of
 /// the deficiency (with 48, hub moments differ by 0.9 %).
@@ -38,15 +60,7 @@ fn compare_solvers_with(kind: AeroKind, n: usize, fault: &str) -> (Vec<f64>, f64
         kind,
         ..AeroOptions::default()
     };
-    let op = Operating {
-        mu: 0.3,
-        theta0_rad: 10f64.to_radians(),
-        theta1c_rad: (-0.3f64).to_radians(),
-        theta1s_rad: (-6.6f64).to_radians(),
-        inflow: InflowField::momentum(InflowKind::Linear, 0.0057, 0.3, 8f64.to_radians()),
-    };
-    let mut mo = ModeOptions::at(rotor.omega_rad_s).count(8);
-    mo.beam.collective_rad = op.theta0_rad;
+    let (op, mo) = mu03_point(&rotor);
     let modes = blade_modes(&rotor.blades[0], &mo).unwrap();
     let damaged_modes = blade_modes(&damaged, &mo).unwrap();
     let build = |blade, modes, inc| {
@@ -153,4 +167,99 @@ fn periodic_solver_with_pitch_link_free_play_agrees_with_time_marching() {
 #[test]
 fn periodic_solver_agrees_with_time_marching_unsteady() {
     compare_solvers(AeroKind::Unsteady, 72);
+}
+
+#[test]
+fn identical_blades_solved_separately_transmit_only_nb_per_rev() {
+    // Four identical SH-60 blades at mu = 0.3, each solved on its own from a different
+    // starting state (rest, and the converged response scaled by 0.5, 1.5 and turned by a
+    // quarter revolution), so the blades share nothing but the equations. The solver stops
+    // when a step changes no modal coordinate by more than 1e-8 of the largest, so the four
+    // solutions agree to 2e-8 of it (measured 4.5e-9), and their hub sum holds only
+    // multiples of Nb = 4: every other harmonic below 1e-7 of the largest hub harmonic
+    // (measured 1.5e-8; the blade root loads, dominated by the centrifugal force, are a few
+    // times the hub's). A pitch offset of 1e-4 rad on one blade gives 5e-4, so the check can
+    // tell a real dissimilarity from the solver's tolerance.
+    let rotor = presets::load("sh60").unwrap().unwrap();
+    let (op, mo) = mu03_point(&rotor);
+    let modes = blade_modes(&rotor.blades[0], &mo).unwrap();
+    let build = |inc: rotorfault::aero::AeroIncrements| {
+        ModalBlade::new(
+            &rotor.blades[0],
+            &modes,
+            rotor.radius_m,
+            &rotor.airfoils,
+            &AeroOptions::default(),
+            &inc,
+            16,
+        )
+        .unwrap()
+    };
+    let blade = build(Default::default());
+    let popts = PeriodicOptions::default();
+    let (first, _) = solve(&blade, &op, &popts, None, None).unwrap();
+    let (n, m) = (first.n_azimuth, first.modes);
+    let scaled = |s: f64| PeriodicSolution {
+        q: first.q.iter().map(|x| x * s).collect(),
+        qp: first.qp.iter().map(|x| x * s).collect(),
+        ..first.clone()
+    };
+    let turned = {
+        let shift = |v: &[f64]| -> Vec<f64> {
+            (0..n * m)
+                .map(|i| v[((i / m + n / 4) % n) * m + i % m])
+                .collect()
+        };
+        PeriodicSolution {
+            q: shift(&first.q),
+            qp: shift(&first.qp),
+            ..first.clone()
+        }
+    };
+    let starts = [None, Some(scaled(0.5)), Some(scaled(1.5)), Some(turned)];
+    let mut solutions = Vec::new();
+    for s in &starts {
+        let (sol, _) = solve(&blade, &op, &popts, s.as_ref(), None).unwrap();
+        solutions.push(sol);
+    }
+    let qmax = first.q.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    for s in &solutions[1..] {
+        let d =
+            s.q.iter()
+                .zip(&solutions[0].q)
+                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+        assert!(d < 2e-8 * qmax, "solutions differ by {d:.3e} of {qmax:.3e}");
+    }
+    let histories: Vec<BladeHistory> = solutions
+        .iter()
+        .map(|s| blade_history(&blade, s, &op))
+        .collect();
+    let hinges = [(
+        rotor.blades[0].root.flap_hinge_m,
+        rotor.blades[0].root.lag_hinge_m,
+    ); 4];
+    let off_nb = |hs: &[&BladeHistory]| -> f64 {
+        let hub = hub_history(hs, &hinges).harmonics(8);
+        let scale = hub
+            .iter()
+            .flat_map(|c| c.iter().map(|h| h.magnitude()))
+            .fold(0.0f64, f64::max);
+        hub.iter()
+            .flat_map(|c| c.iter().filter(|h| h.n % 4 != 0).map(|h| h.magnitude()))
+            .fold(0.0f64, f64::max)
+            / scale
+    };
+    let separate = off_nb(&histories.iter().collect::<Vec<_>>());
+    assert!(
+        separate < 1e-7,
+        "non-Nb hub harmonics {separate:.3e} of the largest"
+    );
+    let nudged = build(rotorfault::aero::AeroIncrements {
+        pitch_offset_rad: 1e-4,
+        ..Default::default()
+    });
+    let (ns, _) = solve(&nudged, &op, &popts, Some(&first), None).unwrap();
+    let nh = blade_history(&nudged, &ns, &op);
+    let dissimilar = off_nb(&[&nh, &histories[1], &histories[2], &histories[3]]);
+    assert!(dissimilar > 100.0 * separate.max(1e-9), "{dissimilar:.3e}");
 }

@@ -69,6 +69,20 @@ fn hover_map_against_seed000_table6() {
     .to_vec();
     assert_eq!(disagree, want);
     assert!((v["agreement_percent"].as_f64().unwrap() - 200.0 / 3.0).abs() < 1e-9);
+    // Class agreements that are only "negligible = negligible": 14 of the 20. Signs, where the
+    // seed gives one to a steady change: tip flap agrees (3), tip lag is opposite (3; section
+    // 6 of docs/validation.md explains why ours is the physical one).
+    let a = &v["agreement"];
+    assert_eq!(a["class"], 20);
+    assert_eq!(a["negligible_both"], 14);
+    assert_eq!(
+        (a["signed"].as_u64(), a["sign"].as_u64()),
+        (Some(6), Some(3))
+    );
+    for c in cells.iter().filter(|c| c["sign_agrees"].is_boolean()) {
+        let lag = c["quantity"] == "steady tip lag";
+        assert_eq!(c["sign_agrees"] == false, lag, "{c}");
+    }
     // The lag damper is invisible in hover by construction (no lag velocity): every cell "-".
     assert!(
         cells
@@ -186,6 +200,17 @@ fn forward_map_against_seed000_tables_7_to_9() {
     .map(|(a, b)| (a.to_string(), b.to_string()))
     .to_vec();
     assert_eq!(agree, want);
+    // Of the 11, 3 are "negligible = negligible"; every sign the seed gives a steady change
+    // (5 cells where ours is not negligible) agrees.
+    let a = &v["agreement"];
+    assert_eq!(
+        (a["class"].as_u64(), a["negligible_both"].as_u64()),
+        (Some(11), Some(3))
+    );
+    assert_eq!(
+        (a["signed"].as_u64(), a["sign"].as_u64()),
+        (Some(5), Some(5))
+    );
     // The centrifugal 1/rev in-plane forces agree in class for the right reason: they are the
     // blade's first-moment change times Omega^2 in both codes.
     for f in ["moisture", "trim_mass_loss"] {

@@ -242,7 +242,7 @@ fn forward_with(faults: &[(&str, usize)], fuselage: bool) -> rotorfault::case::C
 }
 
 #[test]
-fn track_deviations_sum_to_zero_and_follow_the_faulty_blade() {
+fn track_deviations_follow_the_faulty_blade() {
     let flap_of = |r: &rotorfault::case::CaseResult| -> Vec<f64> {
         r.track.iter().map(|t| t.flap_m).collect()
     };
@@ -252,6 +252,8 @@ fn track_deviations_sum_to_zero_and_follow_the_faulty_blade() {
         let r = forward_with(&[("pitch_link:-11clicks", k)], false);
         let flap = flap_of(&r);
         let lag: Vec<f64> = r.track.iter().map(|t| t.lag_m).collect();
+        // Deviations from the blade mean sum to zero by definition (a consistency pin of the
+        // track table, not a verification).
         assert!(flap.iter().sum::<f64>().abs() < 1e-12);
         assert!(lag.iter().sum::<f64>().abs() < 1e-12);
         // The faulty blade deviates most, low (less pitch) and leading (less drag).
@@ -282,7 +284,9 @@ fn track_deviations_sum_to_zero_and_follow_the_faulty_blade() {
             .all(|t| t.flap_m.abs() < 1e-9 && t.lag_m.abs() < 1e-9)
     );
     assert_eq!(none.stations.len(), 4);
-    // Identical blades transmit only Nb/rev: 1/rev seat vibration vanishes.
+    // Identical blades share one solution, so the hub has no 1/rev and neither have the seats:
+    // a consistency pin of the fuselage path (zero in, zero out). That identical blades solved
+    // separately transmit only Nb/rev is verified in core_solvers.rs.
     assert!(
         none.stations
             .iter()

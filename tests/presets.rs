@@ -1,7 +1,11 @@
-//! The shipped presets against the seeds' frequency tables.
+//! The shipped presets: calibrated to the seeds' frequency tables (the tests below hold each
+//! fit at the precision it reaches, which is a check of the fit, not a verification), and one
+//! independent check of the published blade data the SH-60 preset starts from.
+
+use std::path::Path;
 
 use rotorfault::rotor::calibrate::{S76_TARGETS, SH60_TARGETS, frequency_of};
-use rotorfault::rotor::presets;
+use rotorfault::rotor::{file, presets};
 use rotorfault::structure::{ModeKind, ModeOptions, blade_modes};
 
 fn opts(omega: f64, count: usize) -> ModeOptions {
@@ -9,21 +13,24 @@ fn opts(omega: f64, count: usize) -> ModeOptions {
 }
 
 #[test]
-fn sh60_meets_seed000_table3_in_order() {
+fn sh60_is_calibrated_to_seed000_table3() {
+    // Calibrated, not verified: four scale factors (flap EI, lag EI, inboard mass, pitch-link
+    // stiffness) were fitted to these nine frequencies (examples/calibrate.rs). Held at the
+    // precision the fit reaches: Table 3's seven within 1 % (largest residual 0.83 %, third
+    // flap), Table 5's fifth flap within 1.5 % (-1.43 %: the UH-60A mass distribution places it
+    // lower whatever the stiffness factors) and third lag within 1 %; kinds in Table 3's order.
     let r = presets::load("sh60").unwrap().unwrap();
     let m = blade_modes(&r.blades[0], &opts(r.omega_rad_s, 9)).unwrap();
-    // Table 3: lag .271, flap 1.036, flap 2.75, torsion 4.29, lag 4.51, flap 5.08, flap 7.84,
-    // each within 3 % and in that order of kinds; Table 5 adds flap 11.61 and lag 12.04 (5 %).
     let want = [
-        (ModeKind::Lag, 0.271, 0.03),
-        (ModeKind::Flap, 1.036, 0.03),
-        (ModeKind::Flap, 2.75, 0.03),
-        (ModeKind::Torsion, 4.29, 0.03),
-        (ModeKind::Lag, 4.51, 0.03),
-        (ModeKind::Flap, 5.08, 0.03),
-        (ModeKind::Flap, 7.84, 0.03),
-        (ModeKind::Flap, 11.61, 0.05),
-        (ModeKind::Lag, 12.04, 0.05),
+        (ModeKind::Lag, 0.271, 0.01),
+        (ModeKind::Flap, 1.036, 0.01),
+        (ModeKind::Flap, 2.75, 0.01),
+        (ModeKind::Torsion, 4.29, 0.01),
+        (ModeKind::Lag, 4.51, 0.01),
+        (ModeKind::Flap, 5.08, 0.01),
+        (ModeKind::Flap, 7.84, 0.01),
+        (ModeKind::Flap, 11.61, 0.015),
+        (ModeKind::Lag, 12.04, 0.01),
     ];
     for (i, (kind, per_rev, tol)) in want.iter().enumerate() {
         let got = m.per_rev(i);
@@ -34,9 +41,43 @@ fn sh60_meets_seed000_table3_in_order() {
             i + 1
         );
     }
-    // The calibration targets agree with the table used here.
+    // The targets the calibration fits are this table, mode for mode.
+    assert_eq!(SH60_TARGETS.len(), want.len());
     for t in SH60_TARGETS {
-        assert!(frequency_of(&m, t.kind, t.nth).is_some());
+        let got = frequency_of(&m, t.kind, t.nth).expect("target mode present");
+        let (_, per_rev, tol) = want
+            .iter()
+            .filter(|w| w.0 == t.kind)
+            .nth(t.nth)
+            .expect("target in the table");
+        assert_eq!(t.per_rev, *per_rev, "{:?} {}", t.kind, t.nth + 1);
+        assert!((got / per_rev - 1.0).abs() < *tol);
+    }
+}
+
+#[test]
+fn the_published_uh60a_blade_data_reproduce_an_independent_finite_element_solution() {
+    // Independent of the calibration: the UH-60A property set (Yeo) the SH-60 preset starts
+    // from, without the fitted factors, with coupling removed (no twist, no chordwise CG
+    // offset), against an independent uncoupled finite-element solution of the same data
+    // (docs/references.md section 4: flap 1.035, 2.839, 5.035, 7.892 /rev at 27 rad/s, three
+    // decimals). Held to 0.0006 /rev: the reference's rounding (0.0005) plus our mesh error
+    // (1e-5); measured within 0.0004 (second flap 2.8393).
+    let text = presets::text("sh60").unwrap();
+    let mut rotor = file::parse_str_unscaled(Path::new("sh60"), text).unwrap();
+    let b = &mut rotor.blades[0];
+    for s in &mut b.sections {
+        s.twist_rad = 0.0;
+        s.cg_offset_m = 0.0;
+    }
+    let m = blade_modes(b, &opts(27.0, 12)).unwrap();
+    for (i, want) in [1.035, 2.839, 5.035, 7.892].iter().enumerate() {
+        let got = frequency_of(&m, ModeKind::Flap, i).unwrap();
+        assert!(
+            (got - want).abs() < 6e-4,
+            "flap {}: {got:.5} vs {want}",
+            i + 1
+        );
     }
 }
 
@@ -60,13 +101,23 @@ fn sh60_lock_number_and_geometry() {
 }
 
 #[test]
-fn s76_meets_seed002_table1() {
+fn s76_is_calibrated_to_seed002_table1() {
+    // Calibrated: flap EI, lag EI and the pitch-link stiffness of a uniform blade fitted to
+    // these six. Held at the precision the fit reaches: 1.6 %, except the second flap at 3.5 %
+    // (-3.45 %): a uniform blade with this hinge offset cannot place both the second and third
+    // flap modes (their ratio is 1.70 in the table, at least 1.79 for any uniform stiffness),
+    // so the fit splits the difference between them.
     let r = presets::load("s76").unwrap().unwrap();
     let m = blade_modes(&r.blades[0], &opts(r.omega_rad_s, 10)).unwrap();
     for t in S76_TARGETS {
         let got = frequency_of(&m, t.kind, t.nth).expect("mode present");
+        let tol = if t.kind == ModeKind::Flap && t.nth == 1 {
+            0.035
+        } else {
+            0.016
+        };
         assert!(
-            (got / t.per_rev - 1.0).abs() < 0.05,
+            (got / t.per_rev - 1.0).abs() < tol,
             "{:?} {}: {got:.4} vs {}",
             t.kind,
             t.nth + 1,

@@ -36,9 +36,44 @@ fn fx1_lb(d: &CaseResult, b: &CaseResult) -> f64 {
     d.hub[0][1].minus(&b.hub[0][1]).magnitude() / N_PER_LBF
 }
 
+/// The rotor's mean force and moment at the hub (shaft frame, N and N m), summed here from
+/// each blade's rotating-frame root loads by their harmonics, independently of the hub
+/// summation the trim uses: a blade at azimuth psi_k puts F_r e_r + F_t e_t + F_z e_z on the
+/// hub, so its mean fixed-frame force is ((F_r,1c - F_t,1s) / 2, (F_r,1s + F_t,1c) / 2,
+/// F_z,0) in its own azimuth, whatever its phase; the flap moment m_t = -(e F_z + M_flap)
+/// about e_t gives mean (-m_t,1s / 2, m_t,1c / 2).
+fn mean_hub_loads(c: &CaseResult, rotor: &rotorfault::rotor::Rotor) -> ([f64; 3], [f64; 2]) {
+    use rotorfault::harmonics::analyze;
+    let (mut f, mut m) = ([0.0; 3], [0.0; 2]);
+    for (b, blade) in c.blades.iter().zip(&rotor.blades) {
+        let h = &b.history;
+        let (fr, ft, fz) = (
+            analyze(&h.f_r_n, 1),
+            analyze(&h.f_t_n, 1),
+            analyze(&h.f_z_n, 1),
+        );
+        let e = blade.root.flap_hinge_m;
+        let mt: Vec<f64> = h
+            .f_z_n
+            .iter()
+            .zip(&h.m_flap_n_m)
+            .map(|(z, mf)| -(e * z + mf))
+            .collect();
+        let mt = analyze(&mt, 1);
+        f[0] += (fr[1].cos - ft[1].sin) / 2.0;
+        f[1] += (fr[1].sin + ft[1].cos) / 2.0;
+        f[2] += fz[0].cos;
+        m[0] += -mt[1].sin / 2.0;
+        m[1] += mt[1].cos / 2.0;
+    }
+    (f, m)
+}
+
 #[test]
-fn every_seed000_case_trims_with_thrust_balancing_weight() {
+fn every_seed000_case_trims_in_equilibrium() {
     let w = 16_000.0 * N_PER_LBF;
+    let rotor = presets::load("sh60").unwrap().unwrap();
+    let heli = rotor.helicopter.clone().unwrap();
     for mu in [0.0, 0.3] {
         let base = case(mu, None);
         for f in std::iter::once(None).chain(seed000_faults().iter().map(|s| Some(s.as_str()))) {
@@ -47,27 +82,49 @@ fn every_seed000_case_trims_with_thrust_balancing_weight() {
             } else {
                 case(mu, f)
             };
-            // Trim residual (forces / W, moments / (W R)) below the stated 1e-7; thrust equals
-            // weight within 0.1 % in hover, and the vertical force does in forward flight.
+            // Trim residual (forces / W, moments / (W R)) below the stated 1e-7.
             assert!(c.convergence.trim_residual < 1e-7, "{f:?} mu {mu}");
-            if mu == 0.0 {
-                assert!(
-                    (c.trim.thrust_n / w - 1.0).abs() < 1e-3,
-                    "{f:?}: T/W {}",
-                    c.trim.thrust_n / w
-                );
-            } else {
-                let a = c.trim.alpha_s_deg.to_radians();
-                let fx = c.hub[0][0].cos;
-                let vertical = c.trim.thrust_n * a.cos() + fx * a.sin();
-                // No fuselage lift in this model: the rotor carries the weight (and the drag's
-                // vertical share, which is zero for level flight).
-                assert!(
-                    (vertical / w - 1.0).abs() < 1e-3,
-                    "{f:?}: vertical force / W {}",
-                    vertical / w
-                );
-            }
+            // Equilibrium, checked in the earth frame with this test's own kinematics: the
+            // shaft frame is the earth frame (x aft, y starboard, z up) pitched nose down by
+            // alpha_s about y, then rolled starboard down by phi_s about the new x. Weight
+            // (0, 0, -W) and the fuselage drag D = rho V^2 f / 2 along the free stream (earth
+            // +x) act at the CG; the rotor's force at the hub. Everything sums to zero to the
+            // trim tolerance (1e-7 of W, of W R for moments) plus the summation's round-off:
+            // held to 1e-6.
+            let (fs, ms) = mean_hub_loads(&c, &rotor);
+            let (al, ph) = (
+                c.trim.alpha_s_deg.to_radians(),
+                c.trim.phi_s_deg.to_radians(),
+            );
+            // Shaft-frame axes in earth coordinates: rows of R^T with R = R_x(phi) R_y(alpha).
+            let ex = [al.cos(), 0.0, al.sin()];
+            let ey = [al.sin() * ph.sin(), ph.cos(), -ph.sin() * al.cos()];
+            let ez = [-ph.cos() * al.sin(), ph.sin(), ph.cos() * al.cos()];
+            let earth: Vec<f64> = (0..3)
+                .map(|i| fs[0] * ex[i] + fs[1] * ey[i] + fs[2] * ez[i])
+                .collect();
+            let v = c.trim.mu * rotor.omega_rad_s * rotor.radius_m;
+            let drag =
+                0.5 * rotorfault::units::RHO_SEA_LEVEL_KG_PER_M3 * v * v * heli.flat_plate_area_m2;
+            let balance = [earth[0] + drag, earth[1], earth[2] - w];
+            assert!(
+                balance.iter().all(|b| b.abs() < 1e-6 * w),
+                "{f:?} mu {mu}: force balance / W {:?}",
+                balance.map(|b| b / w)
+            );
+            // Moments about the CG: the hub's plus (hub - CG) x F, shaft frame.
+            let r = heli.cg_m.map(|x| -x);
+            let mcg = [
+                ms[0] + r[1] * fs[2] - r[2] * fs[1],
+                ms[1] + r[2] * fs[0] - r[0] * fs[2],
+            ];
+            assert!(
+                mcg.iter().all(|m| m.abs() < 1e-6 * w * rotor.radius_m),
+                "{f:?} mu {mu}: moments about the CG / (W R) {:?}",
+                mcg.map(|m| m / (w * rotor.radius_m))
+            );
+            // The summation above agrees with the hub sum's own mean thrust.
+            assert!((fs[2] / c.trim.thrust_n - 1.0).abs() < 1e-9);
             // Controls of damaged and baseline rotors differ little (seed 000: "very negligible").
             assert!(
                 (c.trim.theta0_deg - base.trim.theta0_deg).abs() < 0.5,
@@ -80,38 +137,44 @@ fn every_seed000_case_trims_with_thrust_balancing_weight() {
 #[test]
 fn hover_signatures_follow_physics() {
     let base = case(0.0, None);
-    // Moisture: 1/rev in-plane force 1,600-3,000 lb (centrifugal estimate about 2,000 lb:
-    // 2.74 % of the blade's first mass moment times Omega^2).
+    let rotor = presets::load("sh60").unwrap().unwrap();
+    let (root, tip, r) = (
+        rotor.blades[0].sections[0].r_m,
+        rotor.blades[0].tip_m(),
+        rotor.radius_m,
+    );
+    // The centrifugal estimates (tests/util.rs): a mass change's first moment times Omega^2,
+    // a radial force turning with the blade. In hover nothing else makes a 1/rev in-plane hub
+    // force, so the model must reproduce them up to the blade's lag and flap response to the
+    // changed load, which the estimate leaves out (measured: moisture 2084.2 lb against
+    // 2084.1, trim-mass loss 433.6 against 433.3, 0.07 %): held to 1 %.
+    // Moisture: 2.74 % of the distributed mass (2,000-odd lb; seed 000: about 2,400 lb).
     let m = fx1_lb(&case(0.0, Some("moisture:2.74%")), &base);
-    assert!((1600.0..=3000.0).contains(&m), "moisture Fx1 {m}");
-    // Loss of trim mass: 230-450 lb.
+    let want = crate::util::centrifugal_lb(&rotor, 0.0274, root, tip);
+    assert!(
+        (m / want - 1.0).abs() < 0.01,
+        "moisture Fx1 {m:.1} lb vs {want:.1}"
+    );
+    // Loss of trim mass: 25 % of the 1 %R element at 0.94 R (seed 000: about 300 lb, for its
+    // lighter tip).
     let t = fx1_lb(&case(0.0, Some("trim_mass_loss:25%")), &base);
-    assert!((230.0..=450.0).contains(&t), "trim mass Fx1 {t}");
+    let want = crate::util::centrifugal_lb(&rotor, 0.25, 0.935 * r, 0.945 * r);
+    assert!(
+        (t / want - 1.0).abs() < 0.01,
+        "trim mass Fx1 {t:.1} lb vs {want:.1}"
+    );
     // Lag damper: no lag velocity in hover, so nothing changes (to solver round-off).
     let d = case(0.0, Some("lag_damper:100%"));
     assert!(fx1_lb(&d, &base) < 1e-6);
     let dl = d.blades[0].tip_lag[0].cos - base.blades[0].tip_lag[0].cos;
     assert!(dl.abs() < 1e-9, "{dl}");
-    assert_only_multiples_of_nb(&base);
-}
-
-/// Identical blades transmit only multiples of Nb/rev: every other hub harmonic is zero to
-/// round-off (each blade's history is the same function of its own azimuth, and the sum
-/// cancels exactly on an azimuth grid that is a multiple of Nb), 1e-9 of the largest.
-fn assert_only_multiples_of_nb(c: &CaseResult) {
-    for (k, hs) in c.hub.iter().enumerate() {
-        let scale = hs.iter().map(|h| h.magnitude()).fold(1.0f64, f64::max);
-        for h in hs.iter().filter(|h| h.n % 4 != 0) {
-            assert!(h.magnitude() < 1e-9 * scale, "hub {k} harmonic {}", h.n);
-        }
-    }
 }
 
 #[test]
-fn forward_flight_baseline_transmits_only_4_and_8_per_rev() {
+fn a_dissimilar_rotor_transmits_1_per_rev() {
+    // Identical blades transmit only multiples of Nb/rev (checked with blades solved
+    // separately in core_solvers.rs); a pitch-link fault on one blade gives a 1/rev hub force.
     let base = case(0.3, None);
-    assert_only_multiples_of_nb(&base);
-    // ... and a dissimilar rotor does not: the pitch-link fault gives a 1/rev hub force.
     let d = case(0.3, Some("pitch_link:-1deg"));
     assert!(fx1_lb(&d, &base) > 100.0);
 }

@@ -1,4 +1,4 @@
-//! Seed 001 trends (SEED_RESULTS.md) from the shipped campaign, at hover, 80 and 145 kt: what
+//! Seed 001 trends (docs/seed_results.md) from the shipped campaign, at hover, 80 and 145 kt: what
 //! docs/validation.md section 5 shows over the whole sweep.
 
 use std::path::Path;
@@ -94,12 +94,22 @@ fn seed001_trends() {
     let tab: Vec<(f64, f64)> = (0..3).map(|i| s.track("trim_tab", 4, i)).collect();
     assert!(tab.iter().all(|(f, l)| *f > 0.0 && *l < 0.0), "{tab:?}");
     assert!(tab[0].0 < tab[1].0 && tab[1].0 < tab[2].0, "{tab:?}");
-    assert!((1.4..2.4).contains(&tab[2].0), "{tab:?}");
-    // Pitch link 11 clicks down on blade 1: low and leading at every speed; hover flap
-    // deviation from the mean 1.57 in (seed 2.1 in: see docs/validation.md section 5).
+    // A seed comparison, not a verification: at 145 kt the seed's prose reads "about 1.9 in",
+    // two digits, so +/- 0.1 in (ours 1.91 in).
+    assert!((tab[2].0 - 1.9).abs() < 0.1, "{tab:?}");
+    // Pitch link 11 clicks down on blade 1: low and leading at every speed (seed 001).
     let pl: Vec<(f64, f64)> = (0..3).map(|i| s.track("pitch_link", 1, i)).collect();
     assert!(pl.iter().all(|(f, l)| *f < 0.0 && *l > 0.0), "{pl:?}");
-    assert!((1.3..2.2).contains(&-pl[0].0), "{pl:?}");
+    // In hover the flap deviation has a rigid-blade estimate, 1.515 in (the seed's 2.1 in
+    // differs: see docs/validation.md section 5). Ours is 1.572 in, 3.8 % more: with the flap
+    // stiffness 100 times larger it is 1.550 in (+2.3 %), so bending is part of it and the
+    // rest the elastic twist and inflow-angle terms the estimate leaves out. Held to 5 %.
+    let want = hover_pitch_link_track_in(-0.43);
+    assert!(
+        (-pl[0].0 / want - 1.0).abs() < 0.05,
+        "hover flap deviation {:.3} in vs rigid-blade estimate {want:.3}",
+        -pl[0].0
+    );
     // Lead: 2 in in hover, a minimum near 80-100 kt, back up at 145 kt (seed 2 / 1.1 / 1.85 in).
     assert!(pl[1].1 < pl[0].1 && pl[1].1 < pl[2].1, "{pl:?}");
     // Free play: much smaller changes than the pitch link (a third or less).
@@ -110,4 +120,34 @@ fn seed001_trends() {
             assert!(s.seat("freeplay", st, i) < s.seat("pitch_link", st, i) / 2.0);
         }
     }
+}
+
+/// The rigid-blade estimate of the hover flap deviation from the blade mean, in (magnitude),
+/// for a pitch offset of `dtheta_deg` on one blade of the SH-60 preset. The coning change
+/// is d beta0 = dM / (I nu^2 Omega^2): the aerodynamic flap moment about the hinge of the
+/// pitch change, dM = int (rho / 2) c a_PG (Omega r)^2 dtheta (r - e) dr over the lifting span
+/// (root cutout 0.15 R to the tip-loss radius 0.97 R, Prandtl-Glauert lift slope
+/// a / sqrt(1 - M^2)), over the centrifugal stiffness I nu^2 Omega^2 with I nu^2 = I + e S
+/// about the hinge. The tip moves d beta0 (R - e); the other three blades share the
+/// re-trim, so the deviation from the four-blade mean is 3/4 of it. What it leaves out: the
+/// blade's elastic flap bending and twist, the small drag and inflow-angle terms.
+fn hover_pitch_link_track_in(dtheta_deg: f64) -> f64 {
+    let rotor = rotorfault::rotor::presets::load("sh60").unwrap().unwrap();
+    let b = &rotor.blades[0];
+    let (r, om, e) = (rotor.radius_m, rotor.omega_rad_s, b.root.flap_hinge_m);
+    let rho = rotorfault::units::RHO_SEA_LEVEL_KG_PER_M3;
+    let a = rotor.airfoils[0].lift_slope_per_rad;
+    let (x0, x1, n) = (0.15 * r, 0.97 * r, 4000);
+    let h = (x1 - x0) / n as f64;
+    let dm: f64 = (0..n)
+        .map(|i| {
+            let x = x0 + h * (i as f64 + 0.5);
+            let mach = (om * x / 340.29).min(0.9);
+            let a_pg = a / (1.0 - mach * mach).sqrt();
+            0.5 * rho * b.at(x).chord_m * a_pg * (om * x).powi(2) * (x - e) * h
+        })
+        .sum::<f64>()
+        * dtheta_deg.to_radians();
+    let stiffness = (b.flap_inertia_kg_m2() + e * b.flap_first_moment_kg_m()) * om * om;
+    0.75 * (dm / stiffness).abs() * (b.tip_m() - e) / M_PER_IN
 }

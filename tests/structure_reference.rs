@@ -1,4 +1,4 @@
-//! The beam finite elements against independent references (REFERENCES.md section 1, held as
+//! The beam finite elements against independent references (docs/references.md section 1, held as
 //! data in `rotorfault::structure::reference`).
 //!
 //! Tolerances: the tabulated references are given to 5-6 significant figures, so 0.01 %
@@ -72,7 +72,7 @@ fn spinning_cable_limit() {
 
 #[test]
 fn rigid_articulated_blade_sh60_offset() {
-    // e/R = 0.0466 gives 1.0360 and 0.2708 (REFERENCES.md), to 0.1 %; a stiff blade (S = 10)
+    // e/R = 0.0466 gives 1.0360 and 0.2708 (docs/references.md), to 0.1 %; a stiff blade (S = 10)
     // meets the exact closed forms to 1e-5, from below (the rigid shape is admissible).
     let e = 0.0466;
     let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 10.0, 10.0, 1e3);

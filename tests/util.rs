@@ -88,3 +88,26 @@ pub fn run_campaign_ok(campaign: &std::path::Path, out: &std::path::Path, name: 
 pub fn shipped_campaign(file: &str) -> PathBuf {
     repo(&format!("campaigns/{file}"))
 }
+
+/// First mass moment int m r dr (kg m) of `blade`'s distributed mass between radii r1 and r2
+/// (m), by the trapezoidal rule on its own interpolation of the section table (10,000 panels:
+/// exact to 1e-8 for the piecewise-linear table).
+pub fn first_mass_moment(blade: &Blade, r1: f64, r2: f64) -> f64 {
+    let n = 10_000;
+    let h = (r2 - r1) / n as f64;
+    (0..=n)
+        .map(|i| {
+            let r = r1 + h * i as f64;
+            let w = if i == 0 || i == n { 0.5 } else { 1.0 };
+            w * blade.at(r).mass_kg_per_m * r
+        })
+        .sum::<f64>()
+        * h
+}
+
+/// The centrifugal estimate of a mass fault's 1/rev in-plane hub force, lb: the change of
+/// the blade's first mass moment times Omega^2 (a radial force turning with the blade).
+pub fn centrifugal_lb(rotor: &rotorfault::rotor::Rotor, fraction: f64, r1: f64, r2: f64) -> f64 {
+    fraction * first_mass_moment(&rotor.blades[0], r1, r2) * rotor.omega_rad_s.powi(2)
+        / rotorfault::units::N_PER_LBF
+}

@@ -119,7 +119,7 @@ mod tests {
 
     #[test]
     fn jones_frequency_response_matches_references() {
-        // REFERENCES.md section 2: C(0.1) = 0.8298 - 0.1627i, C(0.5) = 0.5900 - 0.1627i.
+        // docs/references.md section 2: C(0.1) = 0.8298 - 0.1627i, C(0.5) = 0.5900 - 0.1627i.
         let (re, im) = JONES.c_of_k(0.1);
         assert!(
             (re - 0.8298).abs() < 5e-5 && (im + 0.1627).abs() < 5e-5,

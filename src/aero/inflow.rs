@@ -156,7 +156,7 @@ mod tests {
     fn momentum_references() {
         // Hover: sqrt(CT/2).
         assert!((glauert(0.006, 0.0, 0.0) - (0.003f64).sqrt()).abs() < 1e-12);
-        // Edgewise, lambda_i/lambda_h at mu/lambda_h = 0.5, 1, 2, 3 (REFERENCES.md section 3).
+        // Edgewise, lambda_i/lambda_h at mu/lambda_h = 0.5, 1, 2, 3 (docs/references.md section 3).
         let ct = 0.008;
         let lh = (ct / 2.0f64).sqrt();
         for (x, want) in [
@@ -173,6 +173,10 @@ mod tests {
         assert!((glauert(0.006, 0.3, 6f64.to_radians()) - 0.04144).abs() < 1e-5);
     }
 
+    /// A definition pin, not a verification: it holds which of the two Drees forms of the
+    /// literature (docs/references.md section 3) the code uses, Leishman's, and that the field
+    /// keeps the momentum mean. How the solver applies a linear field is verified against the
+    /// full flap equation in tests/rigid_flapping.rs.
     #[test]
     fn drees_reduces_to_uniform_in_hover_and_has_the_stated_gradients() {
         let d = Drees::momentum(0.006, 0.0, 0.0);

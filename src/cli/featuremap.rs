@@ -21,7 +21,7 @@ pub enum Format {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Compare {
     /// Seed 000 Table 6 (hover rows) and Tables 7-9 (mu = 0.3 rows), as read back in
-    /// SEED_RESULTS.md.
+    /// docs/seed_results.md.
     Seed000,
 }
 
@@ -91,48 +91,95 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         )));
     }
     if let Some(Compare::Seed000) = args.compare {
-        let (cells, pct) = featuremap::compare_seed000(&rows);
+        let cells = featuremap::compare_seed000(&rows);
         if cells.is_empty() {
             return Err(CliError::config(anyhow::anyhow!(
                 "none of the seed 000 cases (the ganguli1995_hover or ganguli1995_forward fault names at the seed severities, in hover or at mu = 0.3) is in {}",
                 args.dataset.display()
             )));
         }
-        let agree = cells.iter().filter(|c| c.agrees).count();
+        let a = featuremap::Agreement::of(&cells);
+        let pct = |k: usize, n: usize| {
+            if n == 0 {
+                0.0
+            } else {
+                100.0 * k as f64 / n as f64
+            }
+        };
+        let sign = |s: Option<i8>| match s {
+            Some(1) => "+",
+            Some(_) => "-",
+            None => "",
+        };
         return Ok(match args.format {
             Format::Json => format!(
                 "{}\n",
                 serde_json::to_string_pretty(&json!({
-                    "agreement_percent": pct,
+                    "agreement_percent": pct(a.class, a.cells),
+                    "agreement": {
+                        "cells": a.cells,
+                        "class": a.class,
+                        "negligible_both": a.negligible_both,
+                        "signed": a.signed,
+                        "sign": a.sign,
+                        "class_and_sign": a.class_and_sign,
+                    },
                     "cells": cells.iter().map(|c| json!({
                         "table": c.table,
                         "fault_name": c.fault_name,
                         "quantity": c.quantity,
                         "ours": c.ours.as_str(),
+                        "ours_change": c.ours_change,
                         "seed": c.seed,
+                        "seed_sign": c.seed_sign,
                         "agrees": c.agrees,
+                        "sign_agrees": c.sign_agrees,
                     })).collect::<Vec<_>>(),
                 }))
                 .map_err(CliError::io)?
             ),
             Format::Md | Format::Csv | Format::Html => {
                 let mut s = String::from(
-                    "| seed 000 | fault | quantity | ours | seed | agrees |\n|---|---|---|---|---|---|\n",
+                    "| seed 000 | fault | quantity | ours | seed | class agrees | sign (ours / seed) |\n|---|---|---|---|---|---|---|\n",
                 );
                 for c in &cells {
+                    let signs = match (c.ours_change, c.seed_sign) {
+                        (Some(x), Some(_)) => format!(
+                            "{} / {} ({})",
+                            if x >= 0.0 { "+" } else { "-" },
+                            sign(c.seed_sign),
+                            if c.sign_agrees == Some(true) {
+                                "agrees"
+                            } else {
+                                "opposite"
+                            }
+                        ),
+                        _ => String::new(),
+                    };
                     s.push_str(&format!(
-                        "| {} | {} | {} | {} | {} | {} |\n",
+                        "| {} | {} | {} | {} | {}{} | {} | {signs} |\n",
                         c.table,
                         c.fault_name,
                         c.quantity,
                         c.ours.symbol(),
+                        sign(c.seed_sign),
                         c.seed,
                         if c.agrees { "yes" } else { "no" }
                     ));
                 }
                 s.push_str(&format!(
-                    "\nclass agreement: {agree} of {} cells ({pct:.0} %)\n",
-                    cells.len()
+                    "\nclass agreement: {} of {} cells ({:.0} %), {} of them negligible in both\n\
+                     sign agreement: {} of the {} cells where both give a sign\n\
+                     class and sign agree: {} of {} cells ({:.0} %)\n",
+                    a.class,
+                    a.cells,
+                    pct(a.class, a.cells),
+                    a.negligible_both,
+                    a.sign,
+                    a.signed,
+                    a.class_and_sign,
+                    a.cells,
+                    pct(a.class_and_sign, a.cells),
                 ));
                 s
             }

@@ -47,6 +47,9 @@ pub struct Entry {
     pub class: Class,
     pub phase_class: Class,
     pub magnitude: f64,
+    /// The signed change of a steady (harmonic 0) value; `None` for harmonics above 0, whose
+    /// change is a vector with a magnitude and no sign.
+    pub steady_change: Option<f64>,
     pub phase_change_deg: f64,
     pub unit: String,
 }
@@ -127,6 +130,7 @@ pub fn build(signatures: &[Signature], filter: &Filter) -> Vec<Row> {
                             class: d.class,
                             phase_class: d.phase_class,
                             magnitude: d.change.magnitude(),
+                            steady_change: (d.key.harmonic == 0).then_some(d.change.cos),
                             phase_change_deg: d.phase_change_deg,
                             unit: d.key.unit.clone(),
                         })
@@ -292,6 +296,7 @@ pub fn to_json(rows: &[Row]) -> Value {
                         "class": e.class.as_str(),
                         "phase_class": e.phase_class.as_str(),
                         "magnitude": e.magnitude,
+                        "steady_change": e.steady_change,
                         "phase_change_deg": e.phase_change_deg,
                         "unit": e.unit,
                     })).collect::<Vec<_>>(),
@@ -301,17 +306,38 @@ pub fn to_json(rows: &[Row]) -> Value {
     )
 }
 
-/// Seed 000 Table 6 (hover), as SEED_RESULTS.md reads it back from the seed's prose: per fault
-/// (the `ganguli1995_hover` fault names and the seed severities), the classes of the change in
-/// steady tip lag, steady tip flap, steady tip torsion, 1/rev Fx and 1/rev Mx. "o|●" where the
-/// seed says "mod/sig".
-pub const SEED000_TABLE6: [(&str, f64, [&str; 5]); 6] = [
-    ("moisture", 2.74, ["●", "●", "-", "●", "-"]),
-    ("trim_mass_loss", 25.0, ["o", "o", "-", "o", "-"]),
-    ("pitch_link", -1.0, ["●", "●", "-", "o", "o"]),
-    ("damaged_flap", 5.0, ["o", "o|●", "-", "-", "-"]),
-    ("pitch_control", 38.0, ["●", "●", "-", "●", "o"]),
-    ("lag_damper", 100.0, ["-", "-", "-", "-", "-"]),
+/// Seed 000 Table 6 (hover), as docs/seed_results.md reads it back from the seed's prose: per
+/// fault (the `ganguli1995_hover` fault names and the seed severities), the classes of the
+/// change in steady tip lag, steady tip flap, steady tip torsion, 1/rev Fx and 1/rev Mx ("o|●"
+/// where the seed says "mod/sig"), and the sign the prose gives each steady change (-1, +1; 0
+/// where it gives none or the change is negligible). Harmonic changes are vectors: no sign.
+pub const SEED000_TABLE6: [(&str, f64, [&str; 5], [i8; 5]); 6] = [
+    (
+        "moisture",
+        2.74,
+        ["●", "●", "-", "●", "-"],
+        [-1, -1, 0, 0, 0],
+    ),
+    ("trim_mass_loss", 25.0, ["o", "o", "-", "o", "-"], [0; 5]),
+    (
+        "pitch_link",
+        -1.0,
+        ["●", "●", "-", "o", "o"],
+        [-1, -1, 0, 0, 0],
+    ),
+    (
+        "damaged_flap",
+        5.0,
+        ["o", "o|●", "-", "-", "-"],
+        [-1, -1, 0, 0, 0],
+    ),
+    (
+        "pitch_control",
+        38.0,
+        ["●", "●", "-", "●", "o"],
+        [-1, -1, 0, 0, 0],
+    ),
+    ("lag_damper", 100.0, ["-", "-", "-", "-", "-"], [0; 5]),
 ];
 
 /// The quantities of Table 6: (title, column index, harmonic).
@@ -323,99 +349,101 @@ pub const TABLE6_QUANTITIES: [(&str, usize, u32); 5] = [
     ("1/rev Mx", 6, 1),
 ];
 
-/// One seed cell: (quantity, column index, harmonic, phase change?, class symbol).
-pub type SeedCell = (&'static str, usize, u32, bool, &'static str);
+/// One seed cell: (quantity, column index, harmonic, phase change?, class symbol, the sign the
+/// prose gives a steady change: -1, +1, or 0 for none).
+pub type SeedCell = (&'static str, usize, u32, bool, &'static str, i8);
 
-/// Seed 000 Tables 7-9 (mu = 0.3) as SEED_RESULTS.md reads them back from the seed's prose:
+/// Seed 000 Tables 7-9 (mu = 0.3) as docs/seed_results.md reads them back from the seed's prose:
 /// per fault (the `ganguli1995_forward` names at the seed severities), every cell the prose
-/// names with a class: (quantity, column index, harmonic, phase change?, class). Cells the
-/// prose calls negligible are "-"; a phase change counts the phase class.
+/// names with a class: (quantity, column index, harmonic, phase change?, class, sign of a
+/// steady change). Cells the prose calls negligible are "-"; a phase change counts the phase
+/// class.
 pub const SEED000_FORWARD: [(&str, f64, &[SeedCell]); 6] = [
     (
         "moisture",
         2.74,
         &[
-            ("steady tip lag", 0, 0, false, "●"),
-            ("steady tip flap", 1, 0, false, "●"),
-            ("1/rev tip flap", 1, 1, false, "o"),
-            ("1/rev Fx", 3, 1, false, "●"),
-            ("1/rev Fy", 4, 1, false, "●"),
-            ("1/rev Fz", 5, 1, false, "o"),
-            ("5/rev Mz", 8, 5, false, "o"),
-            ("10/rev Mz", 8, 10, false, "o"),
+            ("steady tip lag", 0, 0, false, "●", 1),
+            ("steady tip flap", 1, 0, false, "●", -1),
+            ("1/rev tip flap", 1, 1, false, "o", 0),
+            ("1/rev Fx", 3, 1, false, "●", 0),
+            ("1/rev Fy", 4, 1, false, "●", 0),
+            ("1/rev Fz", 5, 1, false, "o", 0),
+            ("5/rev Mz", 8, 5, false, "o", 0),
+            ("10/rev Mz", 8, 10, false, "o", 0),
         ],
     ),
     (
         "trim_mass_loss",
         25.0,
         &[
-            ("steady tip lag", 0, 0, false, "-"),
-            ("steady tip flap", 1, 0, false, "-"),
-            ("1/rev Fx", 3, 1, false, "●"),
-            ("1/rev Fy", 4, 1, false, "●"),
-            ("1/rev Mx", 6, 1, false, "-"),
+            ("steady tip lag", 0, 0, false, "-", 0),
+            ("steady tip flap", 1, 0, false, "-", 0),
+            ("1/rev Fx", 3, 1, false, "●", 0),
+            ("1/rev Fy", 4, 1, false, "●", 0),
+            ("1/rev Mx", 6, 1, false, "-", 0),
         ],
     ),
     (
         "pitch_link",
         -1.0,
         &[
-            ("steady tip lag", 0, 0, false, "o"),
-            ("steady tip flap", 1, 0, false, "●"),
-            ("1/rev tip flap", 1, 1, false, "o"),
-            ("4/rev Fx", 3, 4, false, "o"),
-            ("4/rev Fx phase", 3, 4, true, "●"),
-            ("1/rev Mx", 6, 1, false, "o"),
-            ("1/rev My", 7, 1, false, "o"),
-            ("4/rev My", 7, 4, false, "●"),
-            ("4/rev Mz", 8, 4, false, "●"),
+            ("steady tip lag", 0, 0, false, "o", 1),
+            ("steady tip flap", 1, 0, false, "●", -1),
+            ("1/rev tip flap", 1, 1, false, "o", 0),
+            ("4/rev Fx", 3, 4, false, "o", 0),
+            ("4/rev Fx phase", 3, 4, true, "●", 0),
+            ("1/rev Mx", 6, 1, false, "o", 0),
+            ("1/rev My", 7, 1, false, "o", 0),
+            ("4/rev My", 7, 4, false, "●", 0),
+            ("4/rev Mz", 8, 4, false, "●", 0),
         ],
     ),
     (
         "damaged_flap",
         5.0,
         &[
-            ("steady tip flap", 1, 0, false, "●"),
-            ("1/rev tip flap", 1, 1, false, "●"),
-            ("4/rev Fx phase", 3, 4, true, "●"),
-            ("1/rev Fz", 5, 1, false, "o"),
-            ("4/rev Mx phase", 6, 4, true, "●"),
-            ("4/rev My", 7, 4, false, "●"),
-            ("4/rev Mz", 8, 4, false, "●"),
+            ("steady tip flap", 1, 0, false, "●", -1),
+            ("1/rev tip flap", 1, 1, false, "●", 0),
+            ("4/rev Fx phase", 3, 4, true, "●", 0),
+            ("1/rev Fz", 5, 1, false, "o", 0),
+            ("4/rev Mx phase", 6, 4, true, "●", 0),
+            ("4/rev My", 7, 4, false, "●", 0),
+            ("4/rev Mz", 8, 4, false, "●", 0),
         ],
     ),
     (
         "pitch_control",
         38.0,
         &[
-            ("steady tip lag", 0, 0, false, "o"),
-            ("steady tip flap", 1, 0, false, "●"),
-            ("1/rev tip flap", 1, 1, false, "o"),
-            ("3/rev tip flap", 1, 3, false, "o"),
-            ("3/rev tip torsion", 2, 3, false, "o"),
-            ("1/rev Fx", 3, 1, false, "●"),
-            ("1/rev Fy", 4, 1, false, "●"),
-            ("1/rev Fz", 5, 1, false, "●"),
-            ("1/rev Mx", 6, 1, false, "●"),
-            ("1/rev My", 7, 1, false, "●"),
-            ("5/rev Mz", 8, 5, false, "●"),
-            ("10/rev Mz", 8, 10, false, "●"),
+            ("steady tip lag", 0, 0, false, "o", 1),
+            ("steady tip flap", 1, 0, false, "●", -1),
+            ("1/rev tip flap", 1, 1, false, "o", 0),
+            ("3/rev tip flap", 1, 3, false, "o", 0),
+            ("3/rev tip torsion", 2, 3, false, "o", 0),
+            ("1/rev Fx", 3, 1, false, "●", 0),
+            ("1/rev Fy", 4, 1, false, "●", 0),
+            ("1/rev Fz", 5, 1, false, "●", 0),
+            ("1/rev Mx", 6, 1, false, "●", 0),
+            ("1/rev My", 7, 1, false, "●", 0),
+            ("5/rev Mz", 8, 5, false, "●", 0),
+            ("10/rev Mz", 8, 10, false, "●", 0),
         ],
     ),
     (
         "lag_damper",
         100.0,
         &[
-            ("steady tip flap", 1, 0, false, "o"),
-            ("1/rev tip flap", 1, 1, false, "o"),
-            ("3/rev tip flap", 1, 3, false, "o"),
-            ("3/rev tip torsion", 2, 3, false, "o"),
-            ("1/rev Fx", 3, 1, false, "●"),
-            ("1/rev Fy", 4, 1, false, "●"),
-            ("1/rev Fz", 5, 1, false, "o"),
-            ("4/rev Mx", 6, 4, false, "o"),
-            ("5/rev Mz", 8, 5, false, "●"),
-            ("10/rev Mz", 8, 10, false, "●"),
+            ("steady tip flap", 1, 0, false, "o", -1),
+            ("1/rev tip flap", 1, 1, false, "o", 0),
+            ("3/rev tip flap", 1, 3, false, "o", 0),
+            ("3/rev tip torsion", 2, 3, false, "o", 0),
+            ("1/rev Fx", 3, 1, false, "●", 0),
+            ("1/rev Fy", 4, 1, false, "●", 0),
+            ("1/rev Fz", 5, 1, false, "o", 0),
+            ("4/rev Mx", 6, 4, false, "o", 0),
+            ("5/rev Mz", 8, 5, false, "●", 0),
+            ("10/rev Mz", 8, 10, false, "●", 0),
         ],
     ),
 ];
@@ -429,7 +457,49 @@ pub struct Compared {
     pub quantity: &'static str,
     pub ours: Class,
     pub seed: &'static str,
+    /// The classes agree.
     pub agrees: bool,
+    /// Our signed steady change where the quantity is steady and not negligible.
+    pub ours_change: Option<f64>,
+    /// The sign the seed's prose gives (-1, +1), if any.
+    pub seed_sign: Option<i8>,
+    /// Whether the signs agree, where both exist.
+    pub sign_agrees: Option<bool>,
+}
+
+impl Compared {
+    /// A class agreement that is only "negligible = negligible".
+    pub fn negligible_both(&self) -> bool {
+        self.agrees && self.ours == Class::Negligible
+    }
+}
+
+/// The counts of a comparison.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Agreement {
+    pub cells: usize,
+    /// Cells whose classes agree, and of those the ones where both are negligible.
+    pub class: usize,
+    pub negligible_both: usize,
+    /// Cells where both give a sign, and of those the ones that agree.
+    pub signed: usize,
+    pub sign: usize,
+    /// Cells that agree in class and, where both give one, in sign.
+    pub class_and_sign: usize,
+}
+
+impl Agreement {
+    pub fn of(cells: &[Compared]) -> Self {
+        let count = |f: &dyn Fn(&Compared) -> bool| cells.iter().filter(|c| f(c)).count();
+        Agreement {
+            cells: cells.len(),
+            class: count(&|c| c.agrees),
+            negligible_both: count(&|c| c.negligible_both()),
+            signed: count(&|c| c.sign_agrees.is_some()),
+            sign: count(&|c| c.sign_agrees == Some(true)),
+            class_and_sign: count(&|c| c.agrees && c.sign_agrees != Some(false)),
+        }
+    }
 }
 
 /// The row of `name` at severity `sev` among `rows` that `regime` accepts.
@@ -444,24 +514,39 @@ fn seed_row<'a>(
     })
 }
 
-/// Our class of the cell (column, harmonic), of the magnitude change or of the phase change.
-fn our_class(r: &Row, col: usize, n: u32, phase: bool) -> Class {
+/// Our class of the cell (column, harmonic), of the magnitude change or of the phase change,
+/// and the signed steady change where the cell is a steady value that is not negligible.
+fn our_cell(r: &Row, col: usize, n: u32, phase: bool) -> (Class, Option<f64>) {
     r.cells[col]
         .iter()
         .find(|e| e.harmonic == n)
-        .map_or(Class::Negligible, |e| {
-            if phase { e.phase_class } else { e.class }
+        .map_or((Class::Negligible, None), |e| {
+            if phase {
+                (e.phase_class, None)
+            } else {
+                (
+                    e.class,
+                    e.steady_change.filter(|_| e.class != Class::Negligible),
+                )
+            }
         })
 }
 
 /// Our maps beside seed 000: hover rows (speed 0 or mu 0) against Table 6, mu = 0.3 rows
-/// against the cells of Tables 7-9 the seed's prose names; every cell and the share that agree.
-/// Rows of the seed severities only; a fault missing from `rows` is skipped.
-pub fn compare_seed000(rows: &[Row]) -> (Vec<Compared>, f64) {
+/// against the cells of Tables 7-9 the seed's prose names; every cell, in class and, where
+/// the seed gives a sign to a steady change, in sign. Rows of the seed severities only; a
+/// fault missing from `rows` is skipped.
+pub fn compare_seed000(rows: &[Row]) -> Vec<Compared> {
     let hover = |r: &Row| r.speed_kt == Some(0.0) || r.mu == Some(0.0);
     let forward = |r: &Row| r.mu.is_some_and(|m| (m - 0.3).abs() < 1e-6);
     let mut out = Vec::new();
-    let mut push = |table, name: &str, q, ours: Class, want: &'static str| {
+    let mut push = |table,
+                    name: &str,
+                    q,
+                    (ours, change): (Class, Option<f64>),
+                    want: &'static str,
+                    sign: i8| {
+        let seed_sign = (sign != 0).then_some(sign);
         out.push(Compared {
             table,
             fault_name: name.to_string(),
@@ -469,26 +554,40 @@ pub fn compare_seed000(rows: &[Row]) -> (Vec<Compared>, f64) {
             ours,
             seed: want,
             agrees: want.split('|').any(|w| w == ours.symbol()),
+            ours_change: change,
+            seed_sign,
+            sign_agrees: change
+                .zip(seed_sign)
+                .map(|(c, s)| c.signum() == f64::from(s)),
         });
     };
-    for (name, sev, seed) in SEED000_TABLE6 {
+    for (name, sev, seed, signs) in SEED000_TABLE6 {
         if let Some(r) = seed_row(rows, name, sev, hover) {
-            for ((q, col, n), want) in TABLE6_QUANTITIES.iter().zip(seed) {
-                push("Table 6", name, *q, our_class(r, *col, *n, false), want);
+            for (((q, col, n), want), sign) in TABLE6_QUANTITIES.iter().zip(seed).zip(signs) {
+                push(
+                    "Table 6",
+                    name,
+                    *q,
+                    our_cell(r, *col, *n, false),
+                    want,
+                    sign,
+                );
             }
         }
     }
     for (name, sev, cells) in SEED000_FORWARD {
         if let Some(r) = seed_row(rows, name, sev, forward) {
-            for &(q, col, n, phase, want) in cells {
-                push("Tables 7-9", name, q, our_class(r, col, n, phase), want);
+            for &(q, col, n, phase, want, sign) in cells {
+                push(
+                    "Tables 7-9",
+                    name,
+                    q,
+                    our_cell(r, col, n, phase),
+                    want,
+                    sign,
+                );
             }
         }
     }
-    let pct = if out.is_empty() {
-        0.0
-    } else {
-        100.0 * out.iter().filter(|c| c.agrees).count() as f64 / out.len() as f64
-    };
-    (out, pct)
+    out
 }

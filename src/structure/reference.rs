@@ -1,5 +1,5 @@
 //! Independent reference cases for the beam model, as data with their sources
-//! (`shared/reference/REFERENCES.md` section 1), and the uniform blades they describe.
+//! (`docs/references.md` section 1), and the uniform blades they describe.
 //!
 //! Every case is a uniform beam of unit length, unit mass per length and unit (or stated)
 //! bending stiffness, so frequencies in rad/s are the non-dimensional omega sqrt(m L^4/EI) and
