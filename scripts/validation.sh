@@ -7,7 +7,9 @@
 #                                   docs/validation.md; exit 1 on any difference
 #
 # PROFILE=release (default) or PROFILE=test (reuses the build of `cargo test`; the numbers are
-# the same, Rust does not reorder floating-point arithmetic across optimization levels).
+# the same, Rust does not reorder floating-point arithmetic across optimization levels), and
+# ROTORFAULT_BIN=path to use an already built binary for the campaign runs (CI passes the one
+# `cargo test` built).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 profile="${PROFILE:-release}"
@@ -18,19 +20,22 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 page="$work/validation.md"
 run() { cargo run --quiet --locked --profile "$profile" "$@"; }
+bin() {
+  if [[ -n "${ROTORFAULT_BIN:-}" ]]; then "$ROTORFAULT_BIN" "$@"; else run -- "$@"; fi
+}
 
 run --example validation > "$page"
 run --example seed000 >> "$page"
 cat examples/seed000_notes.md >> "$page"
 run --example seed001 >> "$page"
 cat examples/seed001_notes.md >> "$page"
-run -- run campaigns/ganguli1995_hover.toml --out "$work/out" --progress none > /dev/null
+bin run campaigns/ganguli1995_hover.toml --out "$work/out" --progress none > /dev/null
 printf '\n## 6. Feature map against seed 000 Table 6 (hover)\n\n' >> "$page"
-run -- featuremap "$work/out/ganguli1995_hover" --compare seed000 >> "$page"
+bin featuremap "$work/out/ganguli1995_hover" --compare seed000 >> "$page"
 cat examples/featuremap_notes.md >> "$page"
-run -- run campaigns/ganguli1995_forward.toml --out "$work/out" --progress none > /dev/null
+bin run campaigns/ganguli1995_forward.toml --out "$work/out" --progress none > /dev/null
 printf '\n## 7. Feature map against seed 000 Tables 7-9 (mu = 0.3)\n\n' >> "$page"
-run -- featuremap "$work/out/ganguli1995_forward" --compare seed000 >> "$page"
+bin featuremap "$work/out/ganguli1995_forward" --compare seed000 >> "$page"
 cat examples/featuremap_forward_notes.md >> "$page"
 cat examples/verification_ladder.md >> "$page"
 

@@ -4,18 +4,19 @@
 //! the trimmed periodic response with hub and blade loads. `run_case` is pure (no I/O, no
 //! printing, no global state) and safe to call from many threads at once.
 
-use crate::aero::inflow::{InflowField, InflowKind, glauert};
+use crate::aero::inflow::InflowKind;
 use crate::aero::{AeroIncrements, AeroOptions};
 use crate::dynamics::DynamicsError;
-use crate::dynamics::model::{ModalBlade, Operating};
-use crate::dynamics::periodic::{self, ForceJacobian, PeriodicOptions, PeriodicSolution};
+use crate::dynamics::periodic::PeriodicOptions;
 use crate::fault::{Fault, FaultError};
 use crate::fuselage::{Fuselage, StationResponse};
 use crate::harmonics::{Harmonic, analyze};
-use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
+use crate::loads::{BladeHistory, HubHistory};
 use crate::rotor::{RootKind, Rotor};
-use crate::structure::{ModeOptions, StructureError, blade_modes};
-use crate::trim::{TrimMode, newton};
+use crate::structure::StructureError;
+use crate::trim::problem::{Propulsive, TrimProblem, TrimSetup, WindTunnel};
+use crate::trim::rotor::{Discretization, RotorModel, RotorModelError};
+use crate::trim::{self, SolveOptions, TrimMode};
 use crate::units::M_PER_S_PER_KT;
 
 /// Flight speed.
@@ -135,6 +136,19 @@ pub enum CaseError {
     TrimNotConverged { iterations: usize, residual: f64 },
 }
 
+impl From<RotorModelError> for CaseError {
+    fn from(e: RotorModelError) -> Self {
+        match e {
+            RotorModelError::Structure(e) => CaseError::Structure(e),
+            RotorModelError::Response(e) => CaseError::Response(e),
+            RotorModelError::MissingResponse => CaseError::Invalid {
+                field: "solution",
+                message: "missing response".into(),
+            },
+        }
+    }
+}
+
 /// Trimmed controls and rotor state.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TrimState {
@@ -202,20 +216,6 @@ pub struct TrackDeviation {
 /// Names of the hub components, in order.
 pub const HUB_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 
-struct Group {
-    blades: Vec<usize>,
-    modal: ModalBlade,
-    solution: Option<PeriodicSolution>,
-    jac: Option<ForceJacobian>,
-}
-
-struct Evaluation {
-    histories: Vec<BladeHistory>,
-    hub: HubHistory,
-    iterations: usize,
-    residual: f64,
-}
-
 /// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
 /// response and loads.
 pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
@@ -266,133 +266,65 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         });
     }
 
-    // Initial guess from rigid-blade theory (docs/references.md section 3).
-    let (v_ms, mu_guess) = match cond.speed {
-        Speed::Knots(kt) => (kt * M_PER_S_PER_KT, kt * M_PER_S_PER_KT / vtip),
-        Speed::AdvanceRatio(mu) => (mu * vtip, mu),
+    let setup = TrimSetup {
+        radius_m: radius,
+        tip_speed_m_s: vtip,
+        norm_force_n: norm_force,
+        solidity: sigma,
+        lift_slope: a,
+        lock_number: rotor.lock_number(0),
+        num_blades: nb,
+        ct_target,
+        density_kg_m3: cond.density_kg_m3,
+        speed_m_s: match cond.speed {
+            Speed::Knots(kt) => kt * M_PER_S_PER_KT,
+            Speed::AdvanceRatio(mu) => mu * vtip,
+        },
+        given_mu: match cond.speed {
+            Speed::Knots(_) => None,
+            Speed::AdvanceRatio(mu) => Some(mu),
+        },
+        inflow: opts.inflow,
     };
-    let (alpha0, phi0) = match cond.trim {
-        TrimMode::WindTunnel { shaft_rad } => (shaft_rad, 0.0),
+    let problem: Box<dyn TrimProblem> = match cond.trim {
+        TrimMode::WindTunnel { shaft_rad } => Box::new(WindTunnel {
+            setup,
+            shaft_rad,
+            hingeless: damaged.blades[0].root.kind == RootKind::Hingeless,
+        }),
         TrimMode::Propulsive => {
-            let f = rotor
-                .helicopter
-                .as_ref()
-                .map_or(0.0, |h| h.flat_plate_area_m2);
-            let drag = 0.5 * cond.density_kg_m3 * v_ms * v_ms * f;
-            ((drag / weight.unwrap_or(1.0)).atan(), 0.0)
+            let heli = rotor.helicopter.as_ref();
+            Box::new(Propulsive {
+                setup,
+                weight_n: weight.unwrap_or(0.0),
+                flat_plate_area_m2: heli.map_or(0.0, |h| h.flat_plate_area_m2),
+                cg_m: heli.map_or([0.0; 3], |h| h.cg_m),
+            })
         }
     };
-    let lambda0 = glauert(ct_target, mu_guess, alpha0);
-    let th75 = (6.0 * ct_sigma / a + 1.5 * lambda0) / (1.0 + 1.5 * mu_guess * mu_guess);
-    // Twist zero reference: report collective as the control pitch (twist defined in the file).
-    let theta1s0 =
-        -(8.0 / 3.0) * mu_guess * (th75 - 0.75 * lambda0) / (1.0 + 1.5 * mu_guess * mu_guess);
-    let gamma = rotor.lock_number(0);
-    let beta0 = gamma * (th75 / 8.0 - lambda0 / 6.0);
-    let theta1c0 = (4.0 / 3.0) * mu_guess * beta0 / (1.0 + 0.5 * mu_guess * mu_guess);
-
-    // Distinct blades: same structure and same aerodynamic increments share one solution.
-    let mut groups: Vec<Group> = Vec::new();
-    let mut group_of = vec![0usize; nb];
-    for k in 0..nb {
-        if let Some(g) = groups.iter().position(|g| {
-            let j = g.blades[0];
-            damaged.blades[j] == damaged.blades[k] && increments[j] == increments[k]
-        }) {
-            groups[g].blades.push(k);
-            group_of[k] = g;
-            continue;
-        }
-        let mo = ModeOptions::at(omega)
-            .elements(opts.elements)
-            .count(opts.modes);
-        let mut mo = mo;
-        mo.beam.collective_rad = th75;
-        let modes = blade_modes(&damaged.blades[k], &mo)?;
-        let modal = ModalBlade::new(
-            &damaged.blades[k],
-            &modes,
-            radius,
-            &rotor.airfoils,
-            &aero,
-            &increments[k],
-            opts.aero_stations,
-        )?;
-        group_of[k] = groups.len();
-        groups.push(Group {
-            blades: vec![k],
-            modal,
-            solution: None,
-            jac: None,
-        });
-    }
-    let hinges: Vec<(f64, f64)> = damaged
-        .blades
-        .iter()
-        .map(|b| (b.root.flap_hinge_m, b.root.lag_hinge_m))
-        .collect();
-    let hingeless = damaged.blades[0].root.kind == RootKind::Hingeless;
-
-    // Unknowns: [theta0, theta1c, theta1s] (+ [alpha_s, phi_s, lambda] for propulsive).
-    let propulsive = matches!(cond.trim, TrimMode::Propulsive);
-    // In-plane advance ratio at shaft angle alpha (a given mu stays as given).
-    let mu_at = |alpha: f64| match cond.speed {
-        Speed::Knots(_) => v_ms * alpha.cos() / vtip,
-        Speed::AdvanceRatio(m) => m,
-    };
-    // Blade histories of every blade from those of the distinct ones, and the hub sum.
-    let rotor_loads = |per_group: &[BladeHistory]| -> (Vec<BladeHistory>, HubHistory) {
-        let histories: Vec<BladeHistory> =
-            (0..nb).map(|k| per_group[group_of[k]].clone()).collect();
-        let refs: Vec<&BladeHistory> = histories.iter().collect();
-        let hub = hub_history(&refs, &hinges);
-        (histories, hub)
-    };
-    let operating = |x: &[f64]| -> Operating {
-        let (alpha, lam) = if propulsive {
-            (x[3], x[5])
-        } else {
-            (alpha0, 0.0)
-        };
-        let mu = mu_at(alpha);
-        let inflow = if propulsive {
-            // The unknown total inflow sets the induced part; gradients follow the model.
-            let lambda_c = mu * alpha.tan();
-            match opts.inflow {
-                InflowKind::Uniform => InflowField::Uniform(crate::aero::inflow::Uniform {
-                    lambda: lam,
-                    lambda_i: lam - lambda_c,
-                }),
-                InflowKind::Linear => {
-                    let (kx, ky) = crate::aero::inflow::drees_gradients(mu, lam);
-                    InflowField::Linear(crate::aero::inflow::Drees {
-                        lambda_c,
-                        lambda_i0: lam - lambda_c,
-                        kx,
-                        ky,
-                    })
-                }
-            }
-        } else {
-            InflowField::momentum(opts.inflow, ct_target, mu, alpha)
-        };
-        Operating {
-            mu,
-            theta0_rad: x[0],
-            theta1c_rad: x[1],
-            theta1s_rad: x[2],
-            inflow,
-        }
-    };
+    let x0 = problem.initial_guess();
+    // Modes at the initial collective (the pitch at 0.75 R).
+    let mut model = RotorModel::new(
+        &damaged,
+        &increments,
+        &aero,
+        Discretization {
+            modes: opts.modes,
+            elements: opts.elements,
+            aero_stations: opts.aero_stations,
+        },
+        x0[0],
+    )?;
 
     // Hover with the CG on the shaft (or any wind-tunnel hover) is axisymmetric: the trim has no
     // cyclic and no shaft tilt, every blade's response is constant in its own azimuth, and the
     // periodic solve needs only a few samples. The outputs are then expanded to the full grid.
+    let propulsive = matches!(cond.trim, TrimMode::Propulsive);
     let cg_on_axis = rotor
         .helicopter
         .as_ref()
         .is_none_or(|h| h.cg_m[0] == 0.0 && h.cg_m[1] == 0.0);
-    let axisymmetric = mu_guess == 0.0 && (!propulsive || cg_on_axis);
+    let axisymmetric = setup.mu_guess() == 0.0 && (!propulsive || cg_on_axis);
     let n_sym = {
         let mut n = nb;
         while n < 8 || !n.is_multiple_of(2) {
@@ -414,212 +346,39 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         tol: 1e-6,
         ..trim_periodic
     };
-    let evaluate =
-        |x: &[f64], groups: &mut Vec<Group>, column: bool| -> Result<Evaluation, CaseError> {
-            let op = operating(x);
-            let popts = if column {
-                column_periodic
-            } else {
-                trim_periodic
-            };
-            // A column starts from the current solution and must not replace it.
-            let saved: Vec<Option<PeriodicSolution>> = if column {
-                groups.iter().map(|g| g.solution.clone()).collect()
-            } else {
-                Vec::new()
-            };
-            let mut iterations = 0;
-            let mut residual = 0.0f64;
-            let mut per_group = Vec::with_capacity(groups.len());
-            for g in groups.iter_mut() {
-                let res =
-                    periodic::solve(&g.modal, &op, &popts, g.solution.as_ref(), g.jac.as_ref());
-                let (sol, jac) = match res {
-                    Ok(v) => v,
-                    // A stale Jacobian can stall the solve: retry with a fresh one.
-                    Err(_) if g.jac.is_some() => {
-                        periodic::solve(&g.modal, &op, &popts, g.solution.as_ref(), None)?
-                    }
-                    Err(e) => return Err(e.into()),
-                };
-                iterations += sol.iterations;
-                residual = residual.max(sol.residual);
-                per_group.push(blade_history(&g.modal, &sol, &op));
-                // The first Jacobian was taken about the undeflected blade; retake it about the
-                // periodic solution so that later solves (trim perturbations) precondition well.
-                let jac = if g.jac.is_none() {
-                    periodic::force_jacobian(&g.modal, &op, &sol.q, &sol.qp)
-                } else {
-                    jac
-                };
-                g.solution = Some(sol);
-                g.jac = Some(jac);
-            }
-            if column {
-                for (g, s) in groups.iter_mut().zip(saved) {
-                    g.solution = s;
-                }
-            }
-            let (histories, hub) = rotor_loads(&per_group);
-            Ok(Evaluation {
-                histories,
-                hub,
-                iterations,
-                residual,
-            })
-        };
-
-    let residuals = |x: &[f64], e: &Evaluation| -> Vec<f64> {
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        let fz = mean(&e.hub.loads[2]);
-        if propulsive {
-            let (al, ph, lam) = (x[3], x[4], x[5]);
-            let w = weight.unwrap_or(0.0);
-            let mu = mu_at(al);
-            let f = rotor
-                .helicopter
-                .as_ref()
-                .map_or(0.0, |h| h.flat_plate_area_m2);
-            let drag = 0.5 * cond.density_kg_m3 * v_ms * v_ms * f;
-            let cg = rotor.helicopter.as_ref().map_or([0.0; 3], |h| h.cg_m);
-            let r = [-cg[0], -cg[1], -cg[2]];
-            let (fx, fy) = (mean(&e.hub.loads[0]), mean(&e.hub.loads[1]));
-            let (mx, my) = (mean(&e.hub.loads[3]), mean(&e.hub.loads[4]));
-            // Weight and drag in the shaft frame, which is the earth frame (x aft, y
-            // starboard, z up) pitched nose down by alpha about y, then rolled starboard down
-            // by phi about the new x: shaft = R_x(phi) R_y(alpha) earth. Weight is -W times
-            // earth z, the drag D times earth x (the free stream, aft), both through that
-            // rotation (the drag's lateral share D sin(phi) sin(alpha) was missing before: a
-            // lateral imbalance of 2e-4 W at mu = 0.3, found by the earth-frame equilibrium
-            // test in tests/seed000.rs).
-            let gx = -w * al.sin();
-            let gy = w * ph.sin() * al.cos();
-            let gz = -w * al.cos() * ph.cos();
-            let (dx, dy, dz) = (
-                drag * al.cos(),
-                drag * ph.sin() * al.sin(),
-                -drag * ph.cos() * al.sin(),
-            );
-            let rxf = [r[1] * fz - r[2] * fy, r[2] * fx - r[0] * fz];
-            let ct = fz / norm_force;
-            vec![
-                (fx + gx + dx) / w,
-                (fy + gy + dy) / w,
-                (fz + gz + dz) / w,
-                (mx + rxf[0]) / (w * radius),
-                (my + rxf[1]) / (w * radius),
-                lam - glauert(ct, mu, al),
-            ]
-        } else {
-            // Blade-average 1/rev flapping (hinge angle; tip flap / R for hingeless).
-            let (mut b1c, mut b1s) = (0.0, 0.0);
-            for h in &e.histories {
-                let series: Vec<f64> = if hingeless {
-                    h.tip_flap_m.iter().map(|w| w / radius).collect()
-                } else {
-                    h.beta_rad.clone()
-                };
-                let hh = analyze(&series, 1);
-                b1c += hh[1].cos / nb as f64;
-                b1s += hh[1].sin / nb as f64;
-            }
-            vec![fz / (ct_target * norm_force) - 1.0, b1c, b1s]
-        }
-    };
-
-    let x0: Vec<f64> = if propulsive {
-        vec![th75, theta1c0, theta1s0, alpha0, phi0, lambda0]
-    } else {
-        vec![th75, theta1c0, theta1s0]
-    };
-    let steps: Vec<f64> = if propulsive {
-        vec![1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-5]
-    } else {
-        vec![1e-4, 1e-4, 1e-4]
-    };
-    // Unknowns actually iterated: all, or in the axisymmetric case collective (and inflow).
-    let free: Vec<usize> = match (axisymmetric, propulsive) {
-        (false, _) => (0..x0.len()).collect(),
-        (true, true) => vec![0, 5],
-        (true, false) => vec![0],
-    };
-    let rows: Vec<usize> = match (axisymmetric, propulsive) {
-        (false, _) => (0..x0.len()).collect(),
-        (true, true) => vec![2, 5],
-        (true, false) => vec![0],
-    };
-    let mut full = x0.clone();
-    if axisymmetric {
-        for (i, v) in full.iter_mut().enumerate() {
-            if !free.contains(&i) {
-                *v = 0.0;
-            }
-        }
-    }
-    let expand = |y: &[f64], base: &[f64]| -> Vec<f64> {
-        let mut x = base.to_vec();
-        for (k, &i) in free.iter().enumerate() {
-            x[i] = y[k];
-        }
-        x
-    };
-    let y0: Vec<f64> = free.iter().map(|&i| full[i]).collect();
-    let ysteps: Vec<f64> = free.iter().map(|&i| steps[i]).collect();
-    let outcome = newton(
-        &y0,
-        &ysteps,
-        opts.trim_tol,
-        opts.trim_max_iterations,
-        |y, column| {
-            let x = expand(y, &full);
-            let e = evaluate(&x, &mut groups, column)?;
-            let r_all = residuals(&x, &e);
-            Ok::<_, CaseError>(rows.iter().map(|&i| r_all[i]).collect())
+    let solved = trim::solve(
+        problem.as_ref(),
+        &mut model,
+        &SolveOptions {
+            tol: opts.trim_tol,
+            max_iterations: opts.trim_max_iterations,
+            periodic: trim_periodic,
+            column_periodic,
+            axisymmetric,
         },
     )?;
+    let outcome = solved.outcome;
     if !outcome.converged {
         return Err(CaseError::TrimNotConverged {
             iterations: outcome.iterations,
             residual: outcome.norm,
         });
     }
-    let x = expand(&outcome.x, &full);
-    full.clone_from(&x);
-    let mut e = evaluate(&x, &mut groups, false)?;
+    let x = solved.x;
+    let op = problem.operating(&x);
+    let mut e = model.evaluate(&op, &trim_periodic, false)?;
     if axisymmetric {
         // Expand the constant responses to the full azimuth grid for the outputs.
-        let n = opts.periodic.n_azimuth;
-        let op = operating(&x);
-        let mut per_group = Vec::with_capacity(groups.len());
-        for g in groups.iter() {
-            let s = g.solution.as_ref().ok_or(CaseError::Invalid {
-                field: "solution",
-                message: "missing response".into(),
-            })?;
-            let m = s.modes;
-            let rep = |v: &[f64]| -> Vec<f64> { (0..n).flat_map(|_| v[..m].to_vec()).collect() };
-            let sol = PeriodicSolution {
-                n_azimuth: n,
-                modes: m,
-                q: rep(&s.q),
-                qp: vec![0.0; n * m],
-                qpp: vec![0.0; n * m],
-                iterations: s.iterations,
-                residual: s.residual,
-                forces: None,
-            };
-            per_group.push(blade_history(&g.modal, &sol, &op));
-        }
-        (e.histories, e.hub) = rotor_loads(&per_group);
+        (e.histories, e.hub) = model.expand_axisymmetric(&op, opts.periodic.n_azimuth)?;
     }
-    let op = operating(&x);
+    let (alpha_s, phi_s) = problem.shaft_angles(&x);
     let fz = e.hub.loads[2].iter().sum::<f64>() / e.hub.loads[2].len() as f64;
     let trim = TrimState {
         theta0_deg: x[0].to_degrees(),
         theta1c_deg: x[1].to_degrees(),
         theta1s_deg: x[2].to_degrees(),
-        alpha_s_deg: if propulsive { x[3] } else { alpha0 }.to_degrees(),
-        phi_s_deg: if propulsive { x[4].to_degrees() } else { 0.0 },
+        alpha_s_deg: alpha_s.to_degrees(),
+        phi_s_deg: phi_s.to_degrees(),
         mu: op.mu,
         lambda: op.inflow_mean(),
         ct: fz / norm_force,

@@ -1,5 +1,7 @@
-//! Trim: Newton's method with a finite-difference Jacobian and Broyden updates, on either
-//! set of equations:
+//! Trim: the problem (unknowns, initial guess, operating point, residuals; [`problem`]), the
+//! rotor it evaluates ([`rotor::RotorModel`]: distinct blades, warm starts, Jacobians) and
+//! Newton's method with a finite-difference Jacobian and Broyden updates ([`newton`]), put
+//! together by [`solve`]. Two problems ship:
 //!
 //! - wind-tunnel trim (seed 002): theta0, theta1c, theta1s for a target CT/sigma and zero
 //!   first-harmonic flapping (the blade-average 1/rev hinge flapping, cosine and sine) at a
@@ -10,9 +12,13 @@
 //!   flat-plate area) in the shaft frame (the earth frame pitched nose down by alpha_s, then
 //!   rolled by phi_s), zero pitching and rolling moment about the CG, and
 //!   Glauert's momentum inflow for the rotor's own thrust. No tail rotor, no fuselage lift.
-//!
-//! The residual function is supplied by the caller; this module only knows unknowns,
-//! scalings and the iteration.
+
+pub mod problem;
+pub mod rotor;
+
+use crate::dynamics::periodic::PeriodicOptions;
+use problem::TrimProblem;
+use rotor::{Evaluation, RotorModel, RotorModelError};
 
 /// Which trim.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -136,6 +142,77 @@ pub fn newton<E>(
         residual: r,
         iterations: it,
     })
+}
+
+/// How [`solve`] iterates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Tolerance on the max-norm of the scaled residual.
+    pub tol: f64,
+    pub max_iterations: usize,
+    /// The periodic solves of trim points, and of finite-difference columns (which need the
+    /// change to about 1e-3, not the value to 1e-8).
+    pub periodic: PeriodicOptions,
+    pub column_periodic: PeriodicOptions,
+    /// Iterate only the unknowns of the problem's axisymmetric reduction (the others are
+    /// zero).
+    pub axisymmetric: bool,
+}
+
+/// A solved (or abandoned: see `outcome.converged`) trim: the Newton outcome over the iterated
+/// unknowns, and the full unknowns.
+pub struct Solved {
+    pub outcome: TrimOutcome,
+    pub x: Vec<f64>,
+}
+
+/// Trims `model` to `problem`: Newton on the problem's residuals, each evaluation one periodic
+/// solve per distinct blade at the problem's operating point. The coupling loop of any model
+/// whose state depends on the loads (a wake, a flap controller, a coupled fuselage) belongs in
+/// the problem's residual.
+pub fn solve(
+    problem: &dyn TrimProblem,
+    model: &mut RotorModel,
+    opts: &SolveOptions,
+) -> Result<Solved, RotorModelError> {
+    let x0 = problem.initial_guess();
+    let steps = problem.steps();
+    // Unknowns actually iterated: all, or in the axisymmetric case collective (and inflow).
+    let (free, rows) = if opts.axisymmetric {
+        problem.axisymmetric_reduction()
+    } else {
+        ((0..x0.len()).collect(), (0..x0.len()).collect())
+    };
+    let mut full = x0;
+    if opts.axisymmetric {
+        for (i, v) in full.iter_mut().enumerate() {
+            if !free.contains(&i) {
+                *v = 0.0;
+            }
+        }
+    }
+    let expand = |y: &[f64], base: &[f64]| -> Vec<f64> {
+        let mut x = base.to_vec();
+        for (k, &i) in free.iter().enumerate() {
+            x[i] = y[k];
+        }
+        x
+    };
+    let y0: Vec<f64> = free.iter().map(|&i| full[i]).collect();
+    let ysteps: Vec<f64> = free.iter().map(|&i| steps[i]).collect();
+    let outcome = newton(&y0, &ysteps, opts.tol, opts.max_iterations, |y, column| {
+        let x = expand(y, &full);
+        let popts = if column {
+            opts.column_periodic
+        } else {
+            opts.periodic
+        };
+        let e: Evaluation = model.evaluate(&problem.operating(&x), &popts, column)?;
+        let r_all = problem.residuals(&x, &e);
+        Ok::<_, RotorModelError>(rows.iter().map(|&i| r_all[i]).collect())
+    })?;
+    let x = expand(&outcome.x, &full);
+    Ok(Solved { outcome, x })
 }
 
 #[cfg(test)]

@@ -1,0 +1,249 @@
+//! Trim as a problem: its unknowns, the rigid-blade initial guess, the operating point the
+//! unknowns define, and the residuals of the rotor's loads there. A new trim (a coupled
+//! fuselage, a flap controller, a wake iteration) is one new implementation of
+//! [`TrimProblem`]; the Newton iteration ([`super::newton`]) and the rotor model
+//! ([`super::rotor::RotorModel`]) do not change.
+//!
+//! The two shipped problems:
+//! - [`WindTunnel`] (seed 002): theta0, theta1c, theta1s for a target CT and zero
+//!   first-harmonic flapping at a given shaft angle; the inflow follows from the target thrust.
+//! - [`Propulsive`] (seeds 000/001): theta0, theta1c, theta1s, shaft pitch alpha_s, shaft roll
+//!   phi_s and the total inflow ratio lambda, from force equilibrium with weight and drag,
+//!   zero pitching and rolling moment about the CG, and Glauert's momentum inflow for the
+//!   rotor's own thrust (the inflow is an unknown, so the coupling of the inflow to the loads
+//!   lives in the residual).
+
+use crate::aero::inflow::{Drees, InflowField, InflowKind, Uniform, drees_gradients, glauert};
+use crate::dynamics::model::Operating;
+use crate::harmonics::analyze;
+
+use super::rotor::Evaluation;
+
+/// A trim problem: unknowns x, the operating point at x, and residuals r(x) = 0 at trim.
+pub trait TrimProblem {
+    /// The unknowns' rigid-blade initial guess.
+    fn initial_guess(&self) -> Vec<f64>;
+    /// Finite-difference steps of the trim Jacobian, one per unknown.
+    fn steps(&self) -> Vec<f64>;
+    /// The operating point (advance ratio, controls, inflow) at unknowns `x`.
+    fn operating(&self, x: &[f64]) -> Operating;
+    /// The scaled residuals at `x`, given the rotor's loads `e` there.
+    fn residuals(&self, x: &[f64], e: &Evaluation) -> Vec<f64>;
+    /// The unknowns iterated and the residual rows kept when the case is axisymmetric (no
+    /// cyclic, no shaft tilt: only collective and inflow are free).
+    fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>);
+    /// Shaft pitch (forward tilt) and roll (starboard down) at `x`, rad.
+    fn shaft_angles(&self, x: &[f64]) -> (f64, f64);
+}
+
+/// What the trim knows of the rotor and the flight condition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrimSetup {
+    pub radius_m: f64,
+    /// Tip speed Omega R, m/s.
+    pub tip_speed_m_s: f64,
+    /// rho A (Omega R)^2, N: CT = T / norm_force.
+    pub norm_force_n: f64,
+    pub solidity: f64,
+    /// Lift slope at 0.75 R, 1/rad.
+    pub lift_slope: f64,
+    pub lock_number: f64,
+    pub num_blades: usize,
+    pub ct_target: f64,
+    pub density_kg_m3: f64,
+    /// Flight speed, m/s (a given advance ratio times the tip speed).
+    pub speed_m_s: f64,
+    /// The advance ratio when it is given rather than derived from the speed.
+    pub given_mu: Option<f64>,
+    pub inflow: InflowKind,
+}
+
+impl TrimSetup {
+    /// In-plane advance ratio at shaft angle `alpha` (a given mu stays as given).
+    pub fn mu_at(&self, alpha: f64) -> f64 {
+        self.given_mu
+            .unwrap_or(self.speed_m_s * alpha.cos() / self.tip_speed_m_s)
+    }
+
+    /// Advance ratio of the initial guess (untilted shaft).
+    pub fn mu_guess(&self) -> f64 {
+        self.given_mu.unwrap_or(self.speed_m_s / self.tip_speed_m_s)
+    }
+
+    /// Rigid-blade initial guess (docs/references.md section 3) of collective at 0.75 R,
+    /// theta1c and theta1s from the inflow `lambda0`.
+    pub fn rigid_blade_controls(&self, lambda0: f64) -> [f64; 3] {
+        let mu_guess = self.mu_guess();
+        let ct_sigma = self.ct_target / self.solidity;
+        let a = self.lift_slope;
+        let th75 = (6.0 * ct_sigma / a + 1.5 * lambda0) / (1.0 + 1.5 * mu_guess * mu_guess);
+        let theta1s0 =
+            -(8.0 / 3.0) * mu_guess * (th75 - 0.75 * lambda0) / (1.0 + 1.5 * mu_guess * mu_guess);
+        let gamma = self.lock_number;
+        let beta0 = gamma * (th75 / 8.0 - lambda0 / 6.0);
+        let theta1c0 = (4.0 / 3.0) * mu_guess * beta0 / (1.0 + 0.5 * mu_guess * mu_guess);
+        [th75, theta1c0, theta1s0]
+    }
+
+    fn controls(x: &[f64], mu: f64, inflow: InflowField) -> Operating {
+        Operating {
+            mu,
+            theta0_rad: x[0],
+            theta1c_rad: x[1],
+            theta1s_rad: x[2],
+            inflow,
+        }
+    }
+}
+
+/// Mean of a history.
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Wind-tunnel trim: a target thrust and zero first-harmonic flapping at a fixed shaft angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindTunnel {
+    pub setup: TrimSetup,
+    /// Shaft angle, rad, positive forward tilt.
+    pub shaft_rad: f64,
+    /// Cantilevered blades: first-harmonic flapping is tip flap over R.
+    pub hingeless: bool,
+}
+
+impl TrimProblem for WindTunnel {
+    fn initial_guess(&self) -> Vec<f64> {
+        let s = &self.setup;
+        let lambda0 = glauert(s.ct_target, s.mu_guess(), self.shaft_rad);
+        s.rigid_blade_controls(lambda0).to_vec()
+    }
+    fn steps(&self) -> Vec<f64> {
+        vec![1e-4, 1e-4, 1e-4]
+    }
+    fn operating(&self, x: &[f64]) -> Operating {
+        let s = &self.setup;
+        let mu = s.mu_at(self.shaft_rad);
+        let inflow = InflowField::momentum(s.inflow, s.ct_target, mu, self.shaft_rad);
+        TrimSetup::controls(x, mu, inflow)
+    }
+    fn residuals(&self, _x: &[f64], e: &Evaluation) -> Vec<f64> {
+        let s = &self.setup;
+        let fz = mean(&e.hub.loads[2]);
+        // Blade-average 1/rev flapping (hinge angle; tip flap / R for hingeless).
+        let (mut b1c, mut b1s) = (0.0, 0.0);
+        for h in &e.histories {
+            let series: Vec<f64> = if self.hingeless {
+                h.tip_flap_m.iter().map(|w| w / s.radius_m).collect()
+            } else {
+                h.beta_rad.clone()
+            };
+            let hh = analyze(&series, 1);
+            b1c += hh[1].cos / s.num_blades as f64;
+            b1s += hh[1].sin / s.num_blades as f64;
+        }
+        vec![fz / (s.ct_target * s.norm_force_n) - 1.0, b1c, b1s]
+    }
+    fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>) {
+        (vec![0], vec![0])
+    }
+    fn shaft_angles(&self, _x: &[f64]) -> (f64, f64) {
+        (self.shaft_rad, 0.0)
+    }
+}
+
+/// Propulsive (free-flight) trim.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Propulsive {
+    pub setup: TrimSetup,
+    pub weight_n: f64,
+    /// Fuselage equivalent flat-plate area, m^2.
+    pub flat_plate_area_m2: f64,
+    /// Centre of gravity relative to the hub, shaft frame, m.
+    pub cg_m: [f64; 3],
+}
+
+impl Propulsive {
+    /// Fuselage drag D = rho V^2 f / 2, N.
+    fn drag_n(&self) -> f64 {
+        let s = &self.setup;
+        0.5 * s.density_kg_m3 * s.speed_m_s * s.speed_m_s * self.flat_plate_area_m2
+    }
+}
+
+impl TrimProblem for Propulsive {
+    fn initial_guess(&self) -> Vec<f64> {
+        let s = &self.setup;
+        let alpha0 = (self.drag_n() / self.weight_n).atan();
+        let phi0 = 0.0;
+        let lambda0 = glauert(s.ct_target, s.mu_guess(), alpha0);
+        let [th75, theta1c0, theta1s0] = s.rigid_blade_controls(lambda0);
+        vec![th75, theta1c0, theta1s0, alpha0, phi0, lambda0]
+    }
+    fn steps(&self) -> Vec<f64> {
+        vec![1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-5]
+    }
+    fn operating(&self, x: &[f64]) -> Operating {
+        let s = &self.setup;
+        let (alpha, lam) = (x[3], x[5]);
+        let mu = s.mu_at(alpha);
+        // The unknown total inflow sets the induced part; gradients follow the model.
+        let lambda_c = mu * alpha.tan();
+        let inflow = match s.inflow {
+            InflowKind::Uniform => InflowField::Uniform(Uniform {
+                lambda: lam,
+                lambda_i: lam - lambda_c,
+            }),
+            InflowKind::Linear => {
+                let (kx, ky) = drees_gradients(mu, lam);
+                InflowField::Linear(Drees {
+                    lambda_c,
+                    lambda_i0: lam - lambda_c,
+                    kx,
+                    ky,
+                })
+            }
+        };
+        TrimSetup::controls(x, mu, inflow)
+    }
+    fn residuals(&self, x: &[f64], e: &Evaluation) -> Vec<f64> {
+        let s = &self.setup;
+        let fz = mean(&e.hub.loads[2]);
+        let (al, ph, lam) = (x[3], x[4], x[5]);
+        let w = self.weight_n;
+        let mu = s.mu_at(al);
+        let drag = self.drag_n();
+        let r = [-self.cg_m[0], -self.cg_m[1], -self.cg_m[2]];
+        let (fx, fy) = (mean(&e.hub.loads[0]), mean(&e.hub.loads[1]));
+        let (mx, my) = (mean(&e.hub.loads[3]), mean(&e.hub.loads[4]));
+        // Weight and drag in the shaft frame, which is the earth frame (x aft, y starboard,
+        // z up) pitched nose down by alpha about y, then rolled starboard down by phi about
+        // the new x: shaft = R_x(phi) R_y(alpha) earth. Weight is -W times earth z, the drag
+        // D times earth x (the free stream, aft), both through that rotation (the drag's
+        // lateral share D sin(phi) sin(alpha) was missing before: a lateral imbalance of
+        // 2e-4 W at mu = 0.3, found by the earth-frame equilibrium test in tests/seed000.rs).
+        let gx = -w * al.sin();
+        let gy = w * ph.sin() * al.cos();
+        let gz = -w * al.cos() * ph.cos();
+        let (dx, dy, dz) = (
+            drag * al.cos(),
+            drag * ph.sin() * al.sin(),
+            -drag * ph.cos() * al.sin(),
+        );
+        let rxf = [r[1] * fz - r[2] * fy, r[2] * fx - r[0] * fz];
+        let ct = fz / s.norm_force_n;
+        vec![
+            (fx + gx + dx) / w,
+            (fy + gy + dy) / w,
+            (fz + gz + dz) / w,
+            (mx + rxf[0]) / (w * s.radius_m),
+            (my + rxf[1]) / (w * s.radius_m),
+            lam - glauert(ct, mu, al),
+        ]
+    }
+    fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>) {
+        (vec![0, 5], vec![2, 5])
+    }
+    fn shaft_angles(&self, x: &[f64]) -> (f64, f64) {
+        (x[3], x[4])
+    }
+}

@@ -1,0 +1,219 @@
+//! The rotor as the trim sees it: one modal blade per distinct blade (identical blades share
+//! one periodic solution), each with its warm start and its force Jacobian, evaluated at an
+//! operating point into blade histories and hub loads.
+//!
+//! What it assumes about the inflow: the operating point's inflow field is fixed during one
+//! periodic solve (the harmonic balance and its preconditioner differentiate the blade loads
+//! with the inflow held); an inflow that depends on the rotor's loads is updated between
+//! evaluations by the trim problem (its residual carries the inflow equation).
+
+use crate::aero::{AeroIncrements, AeroOptions};
+use crate::dynamics::DynamicsError;
+use crate::dynamics::model::{ModalBlade, Operating};
+use crate::dynamics::periodic::{self, ForceJacobian, PeriodicOptions, PeriodicSolution};
+use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
+use crate::rotor::{RootKind, Rotor};
+use crate::structure::{ModeOptions, StructureError, blade_modes};
+
+/// Why the rotor could not be built or evaluated.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum RotorModelError {
+    #[error("blade structure: {0}")]
+    Structure(#[from] StructureError),
+    #[error("blade response: {0}")]
+    Response(#[from] DynamicsError),
+    #[error("solution: missing response")]
+    MissingResponse,
+}
+
+/// How the blades are discretized.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Discretization {
+    pub modes: usize,
+    pub elements: usize,
+    pub aero_stations: usize,
+}
+
+struct Group {
+    blades: Vec<usize>,
+    modal: ModalBlade,
+    solution: Option<PeriodicSolution>,
+    jac: Option<ForceJacobian>,
+}
+
+/// The loads of one evaluation: every blade's history and the hub sum.
+pub struct Evaluation {
+    pub histories: Vec<BladeHistory>,
+    pub hub: HubHistory,
+    /// Periodic-solver iterations, summed over distinct blades.
+    pub iterations: usize,
+    /// Largest relative residual of the periodic modal equations.
+    pub residual: f64,
+}
+
+/// The rotor's blades grouped by identity, with their periodic solutions.
+pub struct RotorModel {
+    groups: Vec<Group>,
+    group_of: Vec<usize>,
+    hinges: Vec<(f64, f64)>,
+    hingeless: bool,
+}
+
+impl RotorModel {
+    /// Groups the blades of `rotor` (faults applied) with their aerodynamic `increments`:
+    /// same structure and same increments share one solution. Modes are taken at collective
+    /// `collective_rad`.
+    pub fn new(
+        rotor: &Rotor,
+        increments: &[AeroIncrements],
+        aero: &AeroOptions,
+        disc: Discretization,
+        collective_rad: f64,
+    ) -> Result<Self, RotorModelError> {
+        let nb = rotor.num_blades();
+        let mut groups: Vec<Group> = Vec::new();
+        let mut group_of = vec![0usize; nb];
+        for k in 0..nb {
+            if let Some(g) = groups.iter().position(|g| {
+                let j = g.blades[0];
+                rotor.blades[j] == rotor.blades[k] && increments[j] == increments[k]
+            }) {
+                groups[g].blades.push(k);
+                group_of[k] = g;
+                continue;
+            }
+            let mut mo = ModeOptions::at(rotor.omega_rad_s)
+                .elements(disc.elements)
+                .count(disc.modes);
+            mo.beam.collective_rad = collective_rad;
+            let modes = blade_modes(&rotor.blades[k], &mo)?;
+            let modal = ModalBlade::new(
+                &rotor.blades[k],
+                &modes,
+                rotor.radius_m,
+                &rotor.airfoils,
+                aero,
+                &increments[k],
+                disc.aero_stations,
+            )?;
+            group_of[k] = groups.len();
+            groups.push(Group {
+                blades: vec![k],
+                modal,
+                solution: None,
+                jac: None,
+            });
+        }
+        let hinges = rotor
+            .blades
+            .iter()
+            .map(|b| (b.root.flap_hinge_m, b.root.lag_hinge_m))
+            .collect();
+        Ok(RotorModel {
+            groups,
+            group_of,
+            hinges,
+            hingeless: rotor.blades[0].root.kind == RootKind::Hingeless,
+        })
+    }
+
+    /// Whether the blades are cantilevered (first-harmonic flapping is read at the tip).
+    pub fn hingeless(&self) -> bool {
+        self.hingeless
+    }
+
+    /// Blade histories of every blade from those of the distinct ones, and the hub sum.
+    fn loads(&self, per_group: &[BladeHistory]) -> (Vec<BladeHistory>, HubHistory) {
+        let histories: Vec<BladeHistory> = self
+            .group_of
+            .iter()
+            .map(|&g| per_group[g].clone())
+            .collect();
+        let refs: Vec<&BladeHistory> = histories.iter().collect();
+        let hub = hub_history(&refs, &self.hinges);
+        (histories, hub)
+    }
+
+    /// Solves every distinct blade at `op` from its warm start. A finite-difference column
+    /// (`column`) starts from the current solutions and leaves them in place.
+    pub fn evaluate(
+        &mut self,
+        op: &Operating,
+        popts: &PeriodicOptions,
+        column: bool,
+    ) -> Result<Evaluation, RotorModelError> {
+        let saved: Vec<Option<PeriodicSolution>> = if column {
+            self.groups.iter().map(|g| g.solution.clone()).collect()
+        } else {
+            Vec::new()
+        };
+        let mut iterations = 0;
+        let mut residual = 0.0f64;
+        let mut per_group = Vec::with_capacity(self.groups.len());
+        for g in self.groups.iter_mut() {
+            let res = periodic::solve(&g.modal, op, popts, g.solution.as_ref(), g.jac.as_ref());
+            let (sol, jac) = match res {
+                Ok(v) => v,
+                // A stale Jacobian can stall the solve: retry with a fresh one.
+                Err(_) if g.jac.is_some() => {
+                    periodic::solve(&g.modal, op, popts, g.solution.as_ref(), None)?
+                }
+                Err(e) => return Err(e.into()),
+            };
+            iterations += sol.iterations;
+            residual = residual.max(sol.residual);
+            per_group.push(blade_history(&g.modal, &sol, op));
+            // The first Jacobian was taken about the undeflected blade; retake it about the
+            // periodic solution so that later solves (trim perturbations) precondition well.
+            let jac = if g.jac.is_none() {
+                periodic::force_jacobian(&g.modal, op, &sol.q, &sol.qp)
+            } else {
+                jac
+            };
+            g.solution = Some(sol);
+            g.jac = Some(jac);
+        }
+        if column {
+            for (g, s) in self.groups.iter_mut().zip(saved) {
+                g.solution = s;
+            }
+        }
+        let (histories, hub) = self.loads(&per_group);
+        Ok(Evaluation {
+            histories,
+            hub,
+            iterations,
+            residual,
+        })
+    }
+
+    /// For an axisymmetric case solved on a coarse grid: the constant responses expanded to
+    /// `n` azimuths, with their blade histories and hub sum at `op`.
+    pub fn expand_axisymmetric(
+        &self,
+        op: &Operating,
+        n: usize,
+    ) -> Result<(Vec<BladeHistory>, HubHistory), RotorModelError> {
+        let mut per_group = Vec::with_capacity(self.groups.len());
+        for g in self.groups.iter() {
+            let s = g
+                .solution
+                .as_ref()
+                .ok_or(RotorModelError::MissingResponse)?;
+            let m = s.modes;
+            let rep = |v: &[f64]| -> Vec<f64> { (0..n).flat_map(|_| v[..m].to_vec()).collect() };
+            let sol = PeriodicSolution {
+                n_azimuth: n,
+                modes: m,
+                q: rep(&s.q),
+                qp: vec![0.0; n * m],
+                qpp: vec![0.0; n * m],
+                iterations: s.iterations,
+                residual: s.residual,
+                forces: None,
+            };
+            per_group.push(blade_history(&g.modal, &sol, op));
+        }
+        Ok(self.loads(&per_group))
+    }
+}
