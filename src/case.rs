@@ -217,8 +217,17 @@ pub struct TrackDeviation {
 pub const HUB_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 
 /// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
-/// response and loads.
+/// response and loads, with the inflow model `spec.options.inflow` names.
 pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
+    run_case_with(spec, spec.options.inflow.model())
+}
+
+/// [`run_case`] with any inflow model (one not registered as an [`InflowKind`]: a wake or
+/// dynamic inflow under development, a test's own); `spec.options.inflow` is then ignored.
+pub fn run_case_with(
+    spec: &CaseSpec,
+    inflow: Box<dyn crate::aero::inflow::InflowModel>,
+) -> Result<CaseResult, CaseError> {
     let rotor = &spec.rotor;
     let opts = &spec.options;
     let cond = &spec.condition;
@@ -284,11 +293,11 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             Speed::Knots(_) => None,
             Speed::AdvanceRatio(mu) => Some(mu),
         },
-        inflow: opts.inflow,
     };
-    let problem: Box<dyn TrimProblem> = match cond.trim {
+    let mut problem: Box<dyn TrimProblem> = match cond.trim {
         TrimMode::WindTunnel { shaft_rad } => Box::new(WindTunnel {
             setup,
+            inflow,
             shaft_rad,
             hingeless: damaged.blades[0].root.kind == RootKind::Hingeless,
         }),
@@ -296,6 +305,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
             let heli = rotor.helicopter.as_ref();
             Box::new(Propulsive {
                 setup,
+                inflow,
                 weight_n: weight.unwrap_or(0.0),
                 flat_plate_area_m2: heli.map_or(0.0, |h| h.flat_plate_area_m2),
                 cg_m: heli.map_or([0.0; 3], |h| h.cg_m),
@@ -347,7 +357,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
         ..trim_periodic
     };
     let solved = trim::solve(
-        problem.as_ref(),
+        problem.as_mut(),
         &mut model,
         &SolveOptions {
             tol: opts.trim_tol,

@@ -5,6 +5,7 @@ mod util;
 mod aero_reference;
 mod campaign_files;
 mod cli_modes;
+mod contracts;
 mod core_solvers;
 mod dataset_runs;
 mod diagnose;

@@ -1,4 +1,10 @@
-//! Inflow models behind one interface, so that a wake model can be added later.
+//! Inflow models behind two contracts: [`Inflow`], the field the blade elements see at a
+//! station and azimuth (fixed during one periodic solve), and [`InflowModel`], the stateful
+//! model that makes that field at each trim point and may update itself from the rotor's
+//! loads between trim evaluations. Uniform momentum inflow and Drees' linear inflow are the two
+//! shipped models; a dynamic-inflow or wake model is a third implementation of
+//! [`InflowModel`] (one new file) plus an [`InflowKind`] variant that names it for campaigns
+//! and the command line; the periodic solver and the trim problems do not change.
 //!
 //! All ratios are to the tip speed Omega R, positive down through the disk. The free-stream
 //! part mu tan(alpha_s) of the shaft-normal inflow is included, so lambda is the total
@@ -13,7 +19,7 @@
 //!   the disk.
 
 /// The inflow seen by the blade elements.
-pub trait Inflow: Send + Sync {
+pub trait Inflow: Send + Sync + std::fmt::Debug {
     /// Total inflow ratio at r/R and azimuth psi (rad).
     fn ratio(&self, r_over_r: f64, psi: f64) -> f64;
     /// Mean induced part, for reports.
@@ -107,11 +113,24 @@ pub fn drees_gradients(mu: f64, lambda: f64) -> (f64, f64) {
     (kx, -2.0 * mu)
 }
 
-/// An inflow field of one of the built-in models (a value, so cases stay `Send` and `Clone`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// An inflow field: one of the built-in forms as a value, or any other model's field.
+#[derive(Clone, Debug)]
 pub enum InflowField {
     Uniform(Uniform),
     Linear(Drees),
+    /// A field of another [`InflowModel`] (a wake, dynamic inflow).
+    Custom(std::sync::Arc<dyn Inflow>),
+}
+
+impl PartialEq for InflowField {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (InflowField::Uniform(a), InflowField::Uniform(b)) => a == b,
+            (InflowField::Linear(a), InflowField::Linear(b)) => a == b,
+            (InflowField::Custom(a), InflowField::Custom(b)) => std::sync::Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
 }
 
 impl InflowField {
@@ -124,17 +143,111 @@ impl InflowField {
     }
 }
 
+/// Where the trim stands when it asks an inflow model for its field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InflowPoint {
+    /// Thrust coefficient of the rotor's current loads (the target, before any evaluation).
+    pub ct: f64,
+    /// In-plane advance ratio.
+    pub mu: f64,
+    /// Shaft angle, rad, positive forward tilt (the free stream's mu tan(alpha_s) flows down
+    /// through the disk).
+    pub alpha_s: f64,
+    /// The trim's mean total inflow ratio (an unknown of the propulsive trim; the momentum
+    /// value of the target thrust in wind-tunnel trim).
+    pub lambda: f64,
+}
+
+/// A stateful inflow model: makes the field at each trim point, says what mean inflow it
+/// holds consistent with a thrust, and may learn from the rotor's loads after each trim
+/// evaluation (a wake's geometry, a dynamic inflow's states). What the periodic solver
+/// assumes: the field is fixed during one periodic solve, so its Jacobian and preconditioner
+/// are taken with the inflow held; the loads-to-inflow coupling is closed by the trim.
+pub trait InflowModel: Send + Sync + std::fmt::Debug {
+    /// Short name for reports.
+    fn name(&self) -> &str;
+    /// The field at a trim point whose mean total inflow is `at.lambda`.
+    fn field(&self, at: &InflowPoint) -> InflowField;
+    /// The mean total inflow the model holds consistent with thrust `ct` at (mu, alpha_s):
+    /// the propulsive trim's inflow equation is lambda = mean_inflow(...).
+    fn mean_inflow(&self, ct: f64, mu: f64, alpha_s: f64) -> f64 {
+        glauert(ct, mu, alpha_s)
+    }
+    /// Learns from the rotor's loads at a trim point (`at.ct` is the thrust they give);
+    /// returns the largest relative change of the field it caused (0: stateless). Not called
+    /// for finite-difference columns of the trim Jacobian.
+    fn update(&mut self, _at: &InflowPoint) -> f64 {
+        0.0
+    }
+    /// A fresh copy with the same state (each case owns its model).
+    fn boxed_clone(&self) -> Box<dyn InflowModel>;
+}
+
+/// Glauert's uniform momentum inflow as a model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UniformModel;
+
+impl InflowModel for UniformModel {
+    fn name(&self) -> &str {
+        "uniform"
+    }
+    fn field(&self, at: &InflowPoint) -> InflowField {
+        InflowField::Uniform(Uniform {
+            lambda: at.lambda,
+            lambda_i: at.lambda - at.mu * at.alpha_s.tan(),
+        })
+    }
+    fn boxed_clone(&self) -> Box<dyn InflowModel> {
+        Box::new(*self)
+    }
+}
+
+/// Drees' linear inflow about Glauert's mean as a model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DreesModel;
+
+impl InflowModel for DreesModel {
+    fn name(&self) -> &str {
+        "linear"
+    }
+    fn field(&self, at: &InflowPoint) -> InflowField {
+        let lambda_c = at.mu * at.alpha_s.tan();
+        let (kx, ky) = drees_gradients(at.mu, at.lambda);
+        InflowField::Linear(Drees {
+            lambda_c,
+            lambda_i0: at.lambda - lambda_c,
+            kx,
+            ky,
+        })
+    }
+    fn boxed_clone(&self) -> Box<dyn InflowModel> {
+        Box::new(*self)
+    }
+}
+
+impl InflowKind {
+    /// The model this kind names (the registration of a new model).
+    pub fn model(self) -> Box<dyn InflowModel> {
+        match self {
+            InflowKind::Uniform => Box::new(UniformModel),
+            InflowKind::Linear => Box::new(DreesModel),
+        }
+    }
+}
+
 impl Inflow for InflowField {
     fn ratio(&self, r: f64, psi: f64) -> f64 {
         match self {
             InflowField::Uniform(u) => u.ratio(r, psi),
             InflowField::Linear(d) => d.ratio(r, psi),
+            InflowField::Custom(c) => c.ratio(r, psi),
         }
     }
     fn induced_mean(&self) -> f64 {
         match self {
             InflowField::Uniform(u) => u.induced_mean(),
             InflowField::Linear(d) => d.induced_mean(),
+            InflowField::Custom(c) => c.induced_mean(),
         }
     }
 }

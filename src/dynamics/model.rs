@@ -60,7 +60,7 @@ pub struct AeroStation {
 }
 
 /// The operating point a blade sees.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Operating {
     /// In-plane advance ratio (air moving aft in the shaft plane).
     pub mu: f64,

@@ -30,6 +30,14 @@
 //! Convergence is declared when the step's largest change of any modal coordinate at any
 //! azimuth falls below `tol` (relative to the largest coordinate); the result carries the
 //! load evaluations and the final residual of the modal equations.
+//!
+//! What the solver assumes about the inflow: the operating point's field
+//! ([`crate::aero::inflow::InflowField`], any [`crate::aero::inflow::Inflow`]) is fixed for
+//! the whole solve. The residual, the Jacobian behind P and the GMRES products all
+//! differentiate the blade loads with the inflow held, so an inflow that responds to the
+//! blade's own loads (dynamic inflow, a wake) is not part of this Jacobian: its coupling is
+//! closed outside, by the trim problem updating its [`crate::aero::inflow::InflowModel`]
+//! between periodic solves (src/trim/problem.rs).
 
 use super::DynamicsError;
 use super::model::{AzimuthLoads, ModalBlade, Operating};

@@ -171,7 +171,7 @@ pub struct Solved {
 /// whose state depends on the loads (a wake, a flap controller, a coupled fuselage) belongs in
 /// the problem's residual.
 pub fn solve(
-    problem: &dyn TrimProblem,
+    problem: &mut dyn TrimProblem,
     model: &mut RotorModel,
     opts: &SolveOptions,
 ) -> Result<Solved, RotorModelError> {
@@ -208,7 +208,7 @@ pub fn solve(
             opts.periodic
         };
         let e: Evaluation = model.evaluate(&problem.operating(&x), &popts, column)?;
-        let r_all = problem.residuals(&x, &e);
+        let r_all = problem.residuals(&x, &e, column);
         Ok::<_, RotorModelError>(rows.iter().map(|&i| r_all[i]).collect())
     })?;
     let x = expand(&outcome.x, &full);

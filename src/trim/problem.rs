@@ -13,7 +13,7 @@
 //!   rotor's own thrust (the inflow is an unknown, so the coupling of the inflow to the loads
 //!   lives in the residual).
 
-use crate::aero::inflow::{Drees, InflowField, InflowKind, Uniform, drees_gradients, glauert};
+use crate::aero::inflow::{InflowField, InflowModel, InflowPoint};
 use crate::dynamics::model::Operating;
 use crate::harmonics::analyze;
 
@@ -27,8 +27,9 @@ pub trait TrimProblem {
     fn steps(&self) -> Vec<f64>;
     /// The operating point (advance ratio, controls, inflow) at unknowns `x`.
     fn operating(&self, x: &[f64]) -> Operating;
-    /// The scaled residuals at `x`, given the rotor's loads `e` there.
-    fn residuals(&self, x: &[f64], e: &Evaluation) -> Vec<f64>;
+    /// The scaled residuals at `x`, given the rotor's loads `e` there. Models that learn from
+    /// the loads (the inflow) are updated here, except for a finite-difference `column`.
+    fn residuals(&mut self, x: &[f64], e: &Evaluation, column: bool) -> Vec<f64>;
     /// The unknowns iterated and the residual rows kept when the case is axisymmetric (no
     /// cyclic, no shaft tilt: only collective and inflow are free).
     fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>);
@@ -55,7 +56,6 @@ pub struct TrimSetup {
     pub speed_m_s: f64,
     /// The advance ratio when it is given rather than derived from the speed.
     pub given_mu: Option<f64>,
-    pub inflow: InflowKind,
 }
 
 impl TrimSetup {
@@ -102,9 +102,10 @@ fn mean(v: &[f64]) -> f64 {
 }
 
 /// Wind-tunnel trim: a target thrust and zero first-harmonic flapping at a fixed shaft angle.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Debug)]
 pub struct WindTunnel {
     pub setup: TrimSetup,
+    pub inflow: Box<dyn InflowModel>,
     /// Shaft angle, rad, positive forward tilt.
     pub shaft_rad: f64,
     /// Cantilevered blades: first-harmonic flapping is tip flap over R.
@@ -114,7 +115,9 @@ pub struct WindTunnel {
 impl TrimProblem for WindTunnel {
     fn initial_guess(&self) -> Vec<f64> {
         let s = &self.setup;
-        let lambda0 = glauert(s.ct_target, s.mu_guess(), self.shaft_rad);
+        let lambda0 = self
+            .inflow
+            .mean_inflow(s.ct_target, s.mu_guess(), self.shaft_rad);
         s.rigid_blade_controls(lambda0).to_vec()
     }
     fn steps(&self) -> Vec<f64> {
@@ -123,12 +126,27 @@ impl TrimProblem for WindTunnel {
     fn operating(&self, x: &[f64]) -> Operating {
         let s = &self.setup;
         let mu = s.mu_at(self.shaft_rad);
-        let inflow = InflowField::momentum(s.inflow, s.ct_target, mu, self.shaft_rad);
-        TrimSetup::controls(x, mu, inflow)
+        let at = InflowPoint {
+            ct: s.ct_target,
+            mu,
+            alpha_s: self.shaft_rad,
+            lambda: self.inflow.mean_inflow(s.ct_target, mu, self.shaft_rad),
+        };
+        TrimSetup::controls(x, mu, self.inflow.field(&at))
     }
-    fn residuals(&self, _x: &[f64], e: &Evaluation) -> Vec<f64> {
-        let s = &self.setup;
+    fn residuals(&mut self, _x: &[f64], e: &Evaluation, column: bool) -> Vec<f64> {
+        let s = self.setup;
         let fz = mean(&e.hub.loads[2]);
+        if !column {
+            let mu = s.mu_at(self.shaft_rad);
+            let at = InflowPoint {
+                ct: fz / s.norm_force_n,
+                mu,
+                alpha_s: self.shaft_rad,
+                lambda: self.inflow.mean_inflow(s.ct_target, mu, self.shaft_rad),
+            };
+            self.inflow.update(&at);
+        }
         // Blade-average 1/rev flapping (hinge angle; tip flap / R for hingeless).
         let (mut b1c, mut b1s) = (0.0, 0.0);
         for h in &e.histories {
@@ -152,9 +170,10 @@ impl TrimProblem for WindTunnel {
 }
 
 /// Propulsive (free-flight) trim.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Debug)]
 pub struct Propulsive {
     pub setup: TrimSetup,
+    pub inflow: Box<dyn InflowModel>,
     pub weight_n: f64,
     /// Fuselage equivalent flat-plate area, m^2.
     pub flat_plate_area_m2: f64,
@@ -175,7 +194,7 @@ impl TrimProblem for Propulsive {
         let s = &self.setup;
         let alpha0 = (self.drag_n() / self.weight_n).atan();
         let phi0 = 0.0;
-        let lambda0 = glauert(s.ct_target, s.mu_guess(), alpha0);
+        let lambda0 = self.inflow.mean_inflow(s.ct_target, s.mu_guess(), alpha0);
         let [th75, theta1c0, theta1s0] = s.rigid_blade_controls(lambda0);
         vec![th75, theta1c0, theta1s0, alpha0, phi0, lambda0]
     }
@@ -186,27 +205,17 @@ impl TrimProblem for Propulsive {
         let s = &self.setup;
         let (alpha, lam) = (x[3], x[5]);
         let mu = s.mu_at(alpha);
-        // The unknown total inflow sets the induced part; gradients follow the model.
-        let lambda_c = mu * alpha.tan();
-        let inflow = match s.inflow {
-            InflowKind::Uniform => InflowField::Uniform(Uniform {
-                lambda: lam,
-                lambda_i: lam - lambda_c,
-            }),
-            InflowKind::Linear => {
-                let (kx, ky) = drees_gradients(mu, lam);
-                InflowField::Linear(Drees {
-                    lambda_c,
-                    lambda_i0: lam - lambda_c,
-                    kx,
-                    ky,
-                })
-            }
+        // The unknown total inflow sets the mean; the model makes the field about it.
+        let at = InflowPoint {
+            ct: s.ct_target,
+            mu,
+            alpha_s: alpha,
+            lambda: lam,
         };
-        TrimSetup::controls(x, mu, inflow)
+        TrimSetup::controls(x, mu, self.inflow.field(&at))
     }
-    fn residuals(&self, x: &[f64], e: &Evaluation) -> Vec<f64> {
-        let s = &self.setup;
+    fn residuals(&mut self, x: &[f64], e: &Evaluation, column: bool) -> Vec<f64> {
+        let s = self.setup;
         let fz = mean(&e.hub.loads[2]);
         let (al, ph, lam) = (x[3], x[4], x[5]);
         let w = self.weight_n;
@@ -231,13 +240,21 @@ impl TrimProblem for Propulsive {
         );
         let rxf = [r[1] * fz - r[2] * fy, r[2] * fx - r[0] * fz];
         let ct = fz / s.norm_force_n;
+        if !column {
+            self.inflow.update(&InflowPoint {
+                ct,
+                mu,
+                alpha_s: al,
+                lambda: lam,
+            });
+        }
         vec![
             (fx + gx + dx) / w,
             (fy + gy + dy) / w,
             (fz + gz + dz) / w,
             (mx + rxf[0]) / (w * s.radius_m),
             (my + rxf[1]) / (w * s.radius_m),
-            lam - glauert(ct, mu, al),
+            lam - self.inflow.mean_inflow(ct, mu, al),
         ]
     }
     fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>) {
