@@ -310,24 +310,49 @@ fn a_raw_record_round_trips_to_the_same_fault_blade_and_severity() {
     }
 }
 
-#[test]
-fn evaluation_on_the_hold_out_set() {
-    use rotorfault::diagnose::evaluate::{EvalOptions, evaluate, score};
-    use rotorfault::diagnose::thresholds::Thresholds;
-    let t = Thresholds::table4();
-    let ix = rotorfault::diagnose::store::build(db()).unwrap();
-    let holdout = rotorfault::campaign::load(
-        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("campaigns/sh60_holdout.toml"),
+/// A shipped evaluation campaign.
+fn evaluation_campaign(file: &str) -> rotorfault::campaign::Campaign {
+    rotorfault::campaign::load(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("campaigns")
+            .join(file),
     )
-    .unwrap();
-    let (outcomes, notes) = evaluate(&holdout, &ix, t, &EvalOptions::default());
-    assert!(notes.is_empty(), "{notes:?}");
+    .unwrap()
+}
+
+/// The development set's evaluation (quick path, default noise), run once.
+fn development() -> &'static [rotorfault::diagnose::evaluate::Outcome] {
+    use rotorfault::diagnose::evaluate::{EvalOptions, evaluate};
+    static DEV: OnceLock<Vec<rotorfault::diagnose::evaluate::Outcome>> = OnceLock::new();
+    DEV.get_or_init(|| {
+        let ix = rotorfault::diagnose::store::build(db()).unwrap();
+        let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+        let (outcomes, notes) = evaluate(
+            &evaluation_campaign("sh60_holdout.toml"),
+            &ix,
+            t,
+            &EvalOptions::default(),
+        );
+        assert!(notes.is_empty(), "{notes:?}");
+        outcomes
+    })
+}
+
+/// The development set sh60_holdout: the records the classifier's scoring rule, combined-fault
+/// gates and likelihood temperature were tuned on. Its accuracy is a training figure (fault type
+/// 95.2 %, blade 95.2 %, right correction 100 %, quick and raw path alike) and is not claimed
+/// here (see `evaluation_on_the_test_set`); what is checked are the properties the tuning was
+/// for.
+#[test]
+fn evaluation_on_the_development_set() {
+    use rotorfault::diagnose::evaluate::score;
+    let outcomes = development();
     // 2 draws x (17 faults x 3 blades + 3 combined).
     assert_eq!(outcomes.len(), 108);
-    let s = score(&outcomes, 4);
+    let s = score(outcomes, 4);
     assert_eq!(s.confusion.values().sum::<usize>(), s.moderate);
     // No single-fault record is answered as combined faults: the inherent dissimilarity that
-    // a combination could also fit stays below the significant level.
+    // a combination could also fit stays below the levels from which a part counts.
     assert!(
         !s.confusion.keys().any(|k| k.1 == "combined"),
         "{:?}",
@@ -358,29 +383,144 @@ fn evaluation_on_the_hold_out_set() {
             assert_eq!(o.predicted_blades, o.blades, "{o:?}");
         }
     }
-    // Scored: faults of moderate or larger severity (their own change at least moderate).
-    // The 75 % damper reduction and the 30 % softer pitch control are below that in seat 1/rev
-    // and track (their signatures are negligible by Table 4) and are not scored.
-    assert_eq!(s.moderate, 90, "{:?}", s.confusion);
+    // Scored: faults of moderate or larger severity (their own change at least moderate). The
+    // 2 lb weights (0.14 in/s at the seats, below the 0.15 in/s of a well-balanced rotor), the
+    // 75 % damper reduction and the 30 % softer pitch control are below that in seat 1/rev and
+    // track and are not scored.
+    assert_eq!(s.moderate, 84, "{:?}", s.confusion);
     assert!(
         !s.confusion
             .keys()
             .any(|k| k.0 == "lag_damper" || k.0 == "pitch_control")
     );
-    // Fault type at least 90 % (the issue's target; 90.0 % measured). The misses are the
-    // centrifugal-imbalance family (point mass, moisture, trim-mass loss share one signature up
-    // to the radial distribution of the mass change, and a weight taken off blade k looks like
-    // one added to blade k + 2): counted as a family, and as the right correction (kind and
-    // blade up to that equivalence), 98.9 % measured.
-    assert!(s.kind_accuracy >= 0.9, "{}", s.kind_accuracy);
-    assert!(s.family_accuracy >= 0.95, "{}", s.family_accuracy);
-    assert!(s.equivalent_accuracy >= 0.95, "{}", s.equivalent_accuracy);
-    // Severity: where the kind is right, the median error is small (3.8 % measured).
-    assert!(
-        s.median_severity_error < 0.15,
-        "{}",
-        s.median_severity_error
-    );
+}
+
+/// The test set sh60_test (campaigns/sh60_test.toml: other severities, blades 1-4, 35 and
+/// 115 kt, three other dissimilar rotors, other combined pairs), never used for tuning: the
+/// place where the accuracy of the diagnosis is claimed, on the quick path (reduced records)
+/// and the raw path (time series, synchronous averaging).
+///
+/// The targets of the issue are fault type >= 90 % and blade >= 95 %, on both paths. They are
+/// MISSED on this set, and these assertions do not claim them:
+/// - quick path: fault type 89.4 % (161 of 180; one record short of 90 %), blade 93.9 % (169);
+/// - raw path: fault type 83.9 % (151), blade 88.3 % (159).
+///
+/// Why. (1) Every quick-path miss is a point mass (the imbalance family): a balance weight, a
+/// moisture uptake and a trim-mass loss all change the blade's first mass moment and have one
+/// 1/rev signature up to its radial distribution, a weight removed from blade k looks like one
+/// added on blade k + 2, and the 2.5 lb weights are only just moderate (0.17 in/s at the seats,
+/// against the 0.15 in/s of a well-balanced rotor), so the noise (0.02 in/s) and the rotor's
+/// dissimilarity decide which member is named: 17 of the 36 point masses are named as point
+/// masses, the rest as moisture or trim-mass loss (or, twice, as nothing in the database),
+/// while every moisture and trim-mass loss record is right. Counted as the correction they call
+/// for (kind and blade up to that equivalence) the quick path is right 98.9 % of the time.
+/// (2) The raw path's extra misses (weak weights and free play called "unlike anything") are a
+/// defect this set found: a raw record carries every harmonic 1-8 of the seats, including the
+/// healthy rotor's own 4/rev, which at 115 kt is about one moderate threshold and which no
+/// signature (a change from the baseline) contains, so it counts against every hypothesis.
+/// The development set, at 5 and 85 kt, has too little 4/rev to show it. The fix belongs on the
+/// development set (with a high-speed regime), checked on a freshly drawn test set: not tuned
+/// here.
+///
+/// Margins: the records are deterministic (fixed seeds), but the floors asserted below sit about
+/// one noise spread below the worst of five noise seeds (seeds 1-5, measured once: quick fault
+/// type 157-161, blade 163-169, right correction 176-178 of 180; raw 148-153, 155-159, 164-166;
+/// combined 9 of 9 every time), so one extra miss on an innocent change does not flip them.
+#[test]
+fn evaluation_on_the_test_set() {
+    use rotorfault::diagnose::evaluate::{
+        EvalOptions, calibrate, evaluate_runs, reliability_at, run_holdout, score,
+    };
+    use rotorfault::diagnose::raw::Synthesis;
+    let ix = rotorfault::diagnose::store::build(db()).unwrap();
+    let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+    let test = evaluation_campaign("sh60_test.toml");
+    let runs = run_holdout(&test);
+    // The likelihood temperature, fitted on the development set (as the default database's).
+    let temperature = calibrate(development()).unwrap().temperature;
+    for raw in [false, true] {
+        let o = EvalOptions {
+            raw: raw.then(Synthesis::default),
+            ..EvalOptions::default()
+        };
+        let (outcomes, notes) = evaluate_runs(&test, &runs, &ix, t, &o);
+        assert!(notes.is_empty(), "{notes:?}");
+        // 3 draws x (17 faults x 4 blades + 3 combined).
+        assert_eq!(outcomes.len(), 213);
+        let s = score(&outcomes, 4);
+        let path = if raw { "raw" } else { "quick" };
+        eprintln!(
+            "test set, {path} path: fault type {:.1} %, blade {:.1} %, right correction {:.1} % of {} \
+             records; combined {} of {}; median severity error {:.1} %",
+            100.0 * s.kind_accuracy,
+            100.0 * s.blade_accuracy,
+            100.0 * s.equivalent_accuracy,
+            s.moderate,
+            (s.combined_found * s.combined as f64).round(),
+            s.combined,
+            100.0 * s.median_severity_error
+        );
+        // Scored: the 90 % damper reduction and the 35 % softer pitch control change seat 1/rev
+        // and track by less than moderate (invisible to an RT&B system) and are not scored.
+        assert_eq!(s.moderate, 180, "{:?}", s.confusion);
+        assert!(
+            !s.confusion
+                .keys()
+                .any(|k| k.0 == "lag_damper" || k.0 == "pitch_control")
+        );
+        // What is met, with its margin (measured at noise seed 1; see above).
+        let (kind, blade, correction) = if raw {
+            (0.80, 0.83, 0.88) // measured 83.9, 88.3, 92.2 %
+        } else {
+            (0.85, 0.88, 0.95) // measured 89.4, 93.9, 98.9 %
+        };
+        assert!(s.kind_accuracy >= kind, "{path}: {}", s.kind_accuracy);
+        assert!(s.blade_accuracy >= blade, "{path}: {}", s.blade_accuracy);
+        assert!(
+            s.equivalent_accuracy >= correction,
+            "{path}: {}",
+            s.equivalent_accuracy
+        );
+        // Faults with a distinct signature: pitch link, tab, moisture and trim-mass loss on the
+        // right blade (every one of them at all five noise seeds, both paths): at most one miss
+        // each.
+        for k in ["pitch_link", "tab", "moisture", "trim_mass_loss"] {
+            let mine: Vec<_> = outcomes
+                .iter()
+                .filter(|o| o.moderate && !o.is_combined() && o.fault_kind == k)
+                .collect();
+            let ok = mine
+                .iter()
+                .filter(|o| o.predicted_kind == k && o.predicted_blades == o.blades)
+                .count();
+            assert!(ok + 1 >= mine.len(), "{path}: {k} {ok} of {}", mine.len());
+        }
+        // Where the kind is right, the severity: median error 3.1-3.5 % measured.
+        assert!(
+            s.median_severity_error < 0.10,
+            "{}",
+            s.median_severity_error
+        );
+        // Combined faults: 9 records (three pairs on three rotors), every one answered with both
+        // faults on their blades at every noise seed; at least 8 asserted. No single-fault
+        // record is called combined.
+        assert_eq!(s.combined, 9);
+        assert!(s.combined_found * 9.0 >= 8.0 - 1e-9, "{}", s.combined_found);
+        assert!(!s.confusion.keys().any(|k| k.1 == "combined"));
+        // The confidence, at the temperature fitted on the development set: a top likelihood of
+        // 0.8 or more is right (the seeded fault on its blade) 100 % of the time measured
+        // (138 records quick, 141 raw); at least 97 % asserted. Below 0.8 it is conservative.
+        let c = reliability_at(&outcomes, temperature);
+        let (n, right) = c
+            .reliability
+            .iter()
+            .filter(|b| b.0 >= 0.8)
+            .fold((0usize, 0.0), |(n, r), b| {
+                (n + b.2, r + if b.2 > 0 { b.3 * b.2 as f64 } else { 0.0 })
+            });
+        assert!(n >= 100, "{path}: {:?}", c.reliability);
+        assert!(right >= 0.97 * n as f64, "{path}: {:?}", c.reliability);
+    }
 }
 
 #[test]
@@ -473,10 +613,34 @@ fn evaluate_calibrates_the_likelihoods_that_diagnose_then_uses() {
     let (code, after, err) = diag();
     assert_eq!(code, Some(0), "{err}");
     let t = after["calibration_temperature"].as_f64().unwrap();
-    // 0.70 measured: the moderate threshold is worth 1 / 0.7 standard deviations of the
-    // hold-out's noise and dissimilarity.
+    // 0.57 measured: the moderate threshold is worth 1 / 0.57 standard deviations of the
+    // development set's noise and dissimilarity.
     assert!(t > 0.3 && t < 2.0, "{t}");
     assert_eq!(after["hypotheses"][0]["fault_name"], "pitch_link");
+    // Evaluating other records against the calibrated database also shows how reliable its
+    // calibration is on them (an out-of-sample check; --calibrate would refit it).
+    let mini = tmp.path().join("mini.toml");
+    std::fs::write(
+        &mini,
+        "rotor = \"sh60\"\nfuselage = \"sh60\"\n[conditions]\nspeed_kt = [85]\nweight_lb = [19000]\n\
+         [model]\naero = \"quasi-steady\"\ninflow = \"linear\"\n\
+         [[fault]]\nkind = \"pitch_link\"\nunit = \"clicks\"\nseverity = [-12]\nblades = [2]\n",
+    )
+    .unwrap();
+    let out = run(&[
+        "evaluate",
+        "--db",
+        dbc.to_str().unwrap(),
+        "--holdout",
+        mini.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains(&format!(
+            "at the database's calibration (DB/calibration.toml): temperature {t:.3}, on these 1 records"
+        )),
+        "{text}"
+    );
     // A damaged calibration file is a clear error naming it, exit 2.
     std::fs::write(dbc.join("calibration.toml"), "temperature = -1\n").unwrap();
     let (code, _, err) = diag();

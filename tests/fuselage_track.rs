@@ -7,7 +7,7 @@ use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
 use rotorfault::fuselage::{C, Fuselage, Mode, Station, file, presets};
 use rotorfault::harmonics::Harmonic;
 use rotorfault::rotor::presets as rotors;
-use rotorfault::units::N_PER_LBF;
+use rotorfault::units::{M_PER_IN, N_PER_LBF};
 
 fn station(name: &str, p: [f64; 3]) -> Station {
     Station {
@@ -111,6 +111,81 @@ fn shipped_sh60_airframe_has_the_seed_stations() {
     let combos: Vec<&str> = f.combinations.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(combos, ["vertical_a_plus_b", "roll_a_minus_b"]);
     assert!(presets::SH60_TOML.contains("NOT the Sikorsky NASTRAN model"));
+}
+
+/// Seed 000: "a 1/rev fuselage response of 0.15 inch per second (ips), equivalent to about
+/// 170 lb, is representative of a well balanced rotor. Vibrations in excess of 0.30 ips are
+/// considered significant" (the source of the seat thresholds in table4.toml). A residual
+/// imbalance is a 1/rev in-plane hub force turning with the rotor, so the shipped airframe must
+/// give about 0.15 in/s at each seat for 170 lb of it. Tolerance 15 %: the sentence is a rule of
+/// thumb ("about", two figures, the same 0.15 / 170 proportion as its 0.30 / 340 pair), and the
+/// airframe's own spread (copilot against pilot, the two senses of the whirl: 2.6 %) fits well
+/// inside; the airframe shipped before (1.54 x the seed: 0.232 in/s) fails it. How the airframe
+/// meets it is in the header of src/fuselage/presets/sh60.toml.
+#[test]
+fn the_seat_mobility_is_seed_000s() {
+    let f = presets::load("sh60").unwrap().unwrap();
+    let omega = rotors::load("sh60").unwrap().unwrap().omega_rad_s;
+    let force = 170.0 * N_PER_LBF;
+    let want = 0.15 * M_PER_IN;
+    // F = force (cos psi, sense sin psi): sense +1 turns with the rotor (counter-clockwise from
+    // above, blade 1 over the tail at psi = 0), -1 the other way.
+    for sense in [1.0, -1.0] {
+        let hub: [Vec<Harmonic>; 6] = std::array::from_fn(|c| {
+            (0..=1)
+                .map(|n| Harmonic {
+                    n,
+                    cos: if n == 1 && c == 0 { force } else { 0.0 },
+                    sin: if n == 1 && c == 1 { sense * force } else { 0.0 },
+                })
+                .collect()
+        });
+        let r = f.response(&hub, omega, 1);
+        for seat in ["copilot_vertical", "pilot_vertical"] {
+            let v = r.iter().find(|s| s.name == seat).unwrap().velocity_m_s[0].magnitude();
+            assert!(
+                (v / want - 1.0).abs() <= 0.15,
+                "{seat}, sense {sense}: {:.4} in/s for 170 lb whirling (seed: 0.15)",
+                v / M_PER_IN
+            );
+        }
+    }
+    // The same through the whole model: a balance weight on blade 1 in hover, its change in hub
+    // 1/rev force (a whirl: Fx and Fy of one size) against its change in seat 1/rev velocity.
+    let rotor = rotors::load("sh60").unwrap().unwrap();
+    let case = |faults: Vec<(rotorfault::fault::Fault, usize)>| {
+        run_case(&CaseSpec {
+            rotor: rotor.clone(),
+            condition: Condition::propulsive(Speed::Knots(0.0), 19_000.0 * N_PER_LBF),
+            faults,
+            options: ModelOptions::default(),
+            fuselage: Some(Arc::new(f.clone())),
+        })
+        .unwrap()
+    };
+    let (base, weight) = (
+        case(vec![]),
+        case(vec![("mass_imbalance:4lb".parse().unwrap(), 1)]),
+    );
+    let d = |c: usize| weight.hub[c][1].minus(&base.hub[c][1]).magnitude();
+    let (fx, fy) = (d(0), d(1));
+    assert!((fx / fy - 1.0).abs() < 0.05, "{fx} {fy}");
+    for seat in ["copilot_vertical", "pilot_vertical"] {
+        let v = |r: &rotorfault::case::CaseResult| {
+            r.stations
+                .iter()
+                .find(|s| s.name == seat)
+                .unwrap()
+                .velocity_m_s[0]
+        };
+        let per_lb =
+            v(&weight).minus(&v(&base)).magnitude() / M_PER_IN / (0.5 * (fx + fy) / N_PER_LBF);
+        assert!(
+            (per_lb / (0.15 / 170.0) - 1.0).abs() <= 0.15,
+            "{seat}: {per_lb:.3e} in/s per lb (seed: {:.3e})",
+            0.15 / 170.0
+        );
+    }
 }
 
 // --- The file format.

@@ -34,8 +34,8 @@ baselines). Answers: hypotheses ranked by distance (in units of the moderate thr
 relative likelihood, estimated severity and blade, and what to adjust or inspect; \"no fault\"
 when every reading is below its moderate threshold; \"unlike anything in the database\" when the
 nearest hypothesis is far; \"combined faults\" when no single fault comes within one threshold
-and a non-negative combination of signatures (at most three faults, each making some reading
-significant) explains the record. Exit 0 with an answer, 2 for a bad record or database.
+and a non-negative combination of signatures (at most three faults, each making some seat
+vibration at least moderate or some track significant) explains the record. Exit 0 with an answer, 2 for a bad record or database.
 
 Examples:
   rotorfault diagnose record.csv            # the embedded SH-60 database (built once, cached)
@@ -358,11 +358,15 @@ and pilot stations and every blade's track, with normal sensor noise), diagnoses
 database and reports fault-type and blade accuracy, severity error and the confusion matrix
 over the records whose fault is of moderate or larger severity (its change from the same
 rotor's baseline is at least moderate, Table 4, at some reading; weaker faults are counted but
-not scored).
+not scored). It also fits the likelihood temperature on these records (written with
+--calibrate) and, when the database already has a calibration, shows how reliable that one is
+on them. Tune and calibrate on a development set, claim accuracy on a test set that was never
+used for tuning (the shipped pair: campaigns/sh60_holdout.toml and campaigns/sh60_test.toml).
 
 Example:
   rotorfault run campaigns/sh60_signatures.toml
-  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_holdout.toml \\
+  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_holdout.toml --calibrate
+  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_test.toml \\
       --svg confusion.svg")]
 pub struct EvaluateArgs {
     /// The signature database: a run directory OUT/NAME.
@@ -432,9 +436,13 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
         }),
         ..EvalOptions::default()
     };
+    // The database's own calibration (fitted on another hold-out set), read before any
+    // --calibrate replaces it: its reliability on these records is an out-of-sample check.
+    let db_temperature = calibration(&args.db)?;
     let (outcomes, notes) = evaluate(&holdout, &ix, &t, &opts);
     let s = score(&outcomes, ix.nb);
     let cal = crate::diagnose::evaluate::calibrate(&outcomes);
+    let check = db_temperature.map(|t| crate::diagnose::evaluate::reliability_at(&outcomes, t));
     if args.calibrate {
         let c = cal.as_ref().ok_or_else(|| {
             CliError::config(anyhow::anyhow!(
@@ -456,6 +464,14 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
                 out.push('\n');
                 out.push_str(&c.to_markdown());
             }
+            if let Some(c) = &check {
+                out.push_str(&format!(
+                    "\nat the database's calibration (DB/calibration.toml): temperature {:.3}, on these {} records\n\n{}",
+                    c.temperature,
+                    c.records,
+                    c.reliability_table()
+                ));
+            }
             out
         }
         Format::Json => format!(
@@ -469,6 +485,13 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
                 "combined_records": s.combined,
                 "combined_found": s.combined_found,
                 "calibration": cal.as_ref().map(|c| json!({
+                    "temperature": c.temperature,
+                    "records": c.records,
+                    "reliability": c.reliability.iter().map(|(lo, hi, n, acc)| json!({
+                        "from": lo, "to": hi, "records": n, "top_right": if acc.is_nan() { None } else { Some(acc) },
+                    })).collect::<Vec<_>>(),
+                })),
+                "database_calibration": check.as_ref().map(|c| json!({
                     "temperature": c.temperature,
                     "records": c.records,
                     "reliability": c.reliability.iter().map(|(lo, hi, n, acc)| json!({

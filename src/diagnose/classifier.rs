@@ -286,17 +286,13 @@ impl Masked {
     }
 
     /// Per flattened component: which reading it belongs to (a vibration harmonic's cos and
-    /// sin are one reading, a blade's flap and its lag two) and that reading's significant
-    /// level in moderate units (Table 4: significant / moderate).
+    /// sin are one reading, a blade's flap and its lag two) and the level, in moderate units,
+    /// from which a part of a combination counts as a fault there (see [`combine`]): the
+    /// moderate level for seat vibration, the significant one for track (Table 4:
+    /// significant / moderate).
     fn readings(&self, space: &Space, t: &Thresholds) -> Vec<(usize, f64)> {
-        let ratio = |m: Measure| {
-            let (moderate, significant) = t.pair(m);
-            significant / moderate
-        };
-        let (vib, tip) = (
-            ratio(Measure::StationVelocityInS),
-            ratio(Measure::TipDisplacementIn),
-        );
+        let (moderate, significant) = t.pair(Measure::TipDisplacementIn);
+        let (vib, tip) = (1.0, significant / moderate);
         let nv = 2 * space.ix.vib_keys.len();
         let mut out = Vec::new();
         for g in 0..self.r.len() {
@@ -331,10 +327,18 @@ const MAX_PARTS: usize = 3;
 /// their track. So: start from nothing; at each step add the signature whose NNLS refit with
 /// those chosen leaves the least residual, while that halves the squared residual and removes
 /// at least one threshold squared, up to [`MAX_PARTS`]; then swap chosen parts for others
-/// while the residual falls. A part counts as a fault only if it
-/// makes at least one reading significant (Table 4): a rotor's inherent dissimilarity looks
-/// like small faults (a click of pitch link, a few tenths of a pound) that make the fit better
-/// but are not what is wrong with it. None unless two or more parts count.
+/// while the residual falls. A part counts as a fault only if it makes some seat vibration at
+/// least moderate or some blade's track significant (Table 4): a rotor's inherent
+/// dissimilarity looks like small faults (a click of pitch link, a few tenths of a pound) that
+/// make the fit better but are not what is wrong with it. It shows mostly in the track ("most
+/// real rotors display some degree of variation in tip displacements between blades even when
+/// the rotor is considered to be in a 'tracked' condition", seed 000), hence the significant
+/// level there; a seat 1/rev of 0.15 in/s is what a well-balanced rotor has (seed 000), so a
+/// part that adds that much is more than a well-balanced rotor's residue. (Tuned on the
+/// development set sh60_holdout: with a significant level for both, the 3.5-4 lb weights of
+/// its combined records, 0.24-0.28 in/s at the seats, were dropped; with a moderate level for
+/// both, the track of a dissimilar rotor became a second fault.) None unless two or more parts
+/// count.
 fn combine(
     rec: &Masked,
     active: &[usize],
@@ -403,8 +407,8 @@ fn combine(
             }
         }
     }
-    // Does part k make some reading significant?
-    let significant: Vec<bool> = (0..chosen.len())
+    // Does part k count (some reading at its level)?
+    let counts: Vec<bool> = (0..chosen.len())
         .map(|k| {
             let mut sq: std::collections::BTreeMap<usize, (f64, f64)> = Default::default();
             for (v, &(reading, level)) in columns[chosen[k]].values.iter().zip(readings) {
@@ -413,13 +417,13 @@ fn combine(
             sq.values().any(|(s2, level)| s2.sqrt() >= *level)
         })
         .collect();
-    if significant.iter().filter(|&&s| s).count() < 2 {
+    if counts.iter().filter(|&&s| s).count() < 2 {
         return None;
     }
     let mut parts: Vec<Part> = chosen
         .iter()
         .enumerate()
-        .filter(|&(k, _)| significant[k])
+        .filter(|&(k, _)| counts[k])
         .map(|(k, &j)| {
             let c = &columns[j];
             let severity = c.sign * x[k];

@@ -160,6 +160,52 @@ fn noisy(mut g: Regime, rng: &mut SplitMix64, o: &EvalOptions) -> Regime {
     g
 }
 
+/// One hold-out case as run: its noise-free reading at every station (1/rev velocity) and
+/// blade, and the stations' acceleration harmonics (for the raw path). None if it did not
+/// converge.
+#[derive(Clone, Debug)]
+pub struct RunCase {
+    id: String,
+    speed_kt: f64,
+    omega_rad_s: f64,
+    clean: Regime,
+    /// (station, acceleration harmonics 1.., g).
+    acceleration_g: Vec<(String, Vec<Harmonic>)>,
+}
+
+/// Runs every case of a hold-out campaign (the expensive part of [`evaluate`]): one entry per
+/// planned case, in plan order. The records are made from them by [`evaluate_runs`], so one
+/// run serves several noise seeds or the raw path.
+pub fn run_holdout(holdout: &Campaign) -> Vec<Option<RunCase>> {
+    holdout
+        .plan()
+        .par_iter()
+        .map(|p| {
+            let spec = p.spec(holdout);
+            let r = run_case(&spec).ok()?;
+            let kt = p.condition.speed_kt().unwrap_or(0.0);
+            let all: Vec<&str> = r.stations.iter().map(|s| s.name.as_str()).collect();
+            Some(RunCase {
+                id: p.id.clone(),
+                speed_kt: kt,
+                omega_rad_s: spec.rotor.omega_rad_s,
+                clean: Regime::from_case(&r, kt, &all),
+                acceleration_g: r
+                    .stations
+                    .iter()
+                    .map(|s| {
+                        let g = s
+                            .acceleration_m_s2
+                            .iter()
+                            .map(|h| h.scaled(1.0 / G_M_PER_S2));
+                        (s.name.clone(), g.collect())
+                    })
+                    .collect(),
+            })
+        })
+        .collect()
+}
+
 /// Runs the hold-out campaign and scores the classifier on it. Cases that fail to converge are
 /// left out of their record (said in the returned notes).
 pub fn evaluate(
@@ -168,37 +214,44 @@ pub fn evaluate(
     t: &Thresholds,
     o: &EvalOptions,
 ) -> (Vec<Outcome>, Vec<String>) {
+    evaluate_runs(holdout, &run_holdout(holdout), db, t, o)
+}
+
+/// [`evaluate`] on cases already run by [`run_holdout`] for the same campaign.
+pub fn evaluate_runs(
+    holdout: &Campaign,
+    runs: &[Option<RunCase>],
+    db: &SignatureIndex,
+    t: &Thresholds,
+    o: &EvalOptions,
+) -> (Vec<Outcome>, Vec<String>) {
     let plan = holdout.plan();
+    assert_eq!(plan.len(), runs.len(), "runs of another campaign");
     let sensors: Vec<&str> = o.sensors.iter().map(String::as_str).collect();
-    let results: Vec<Option<(Regime, Regime)>> = plan
+    let results: Vec<Option<(Regime, Regime)>> = runs
         .par_iter()
-        .map(|p| {
-            let spec = p.spec(holdout);
-            let r = run_case(&spec).ok()?;
-            let kt = p.condition.speed_kt().unwrap_or(0.0);
-            let clean = Regime::from_case(&r, kt, &sensors);
+        .map(|run| {
+            let run = run.as_ref()?;
+            let mut clean = run.clean.clone();
+            clean
+                .vibration
+                .retain(|v| sensors.contains(&v.sensor.as_str()));
             let mut rng = SplitMix64::new(
                 Fnv64::new()
                     .field(&o.seed.to_string())
-                    .field(&p.id)
+                    .field(&run.id)
                     .finish(),
             );
             let mut noisy = noisy(clean.clone(), &mut rng, o);
             if let Some(syn) = &o.raw {
-                let channels: Vec<(String, Vec<Harmonic>)> = r
-                    .stations
+                let channels: Vec<(String, Vec<Harmonic>)> = run
+                    .acceleration_g
                     .iter()
-                    .filter(|s| sensors.contains(&s.name.as_str()))
-                    .map(|s| {
-                        let g = s
-                            .acceleration_m_s2
-                            .iter()
-                            .map(|h| h.scaled(1.0 / G_M_PER_S2));
-                        (s.name.clone(), g.collect())
-                    })
+                    .filter(|s| sensors.contains(&s.0.as_str()))
+                    .cloned()
                     .collect();
-                let raw = synthesize(&channels, spec.rotor.omega_rad_s, syn, &mut rng);
-                noisy.vibration = reduce(Path::new("<synthetic>"), &raw, kt, 0.0, 8)
+                let raw = synthesize(&channels, run.omega_rad_s, syn, &mut rng);
+                noisy.vibration = reduce(Path::new("<synthetic>"), &raw, run.speed_kt, 0.0, 8)
                     .ok()?
                     .vibration;
             }
@@ -537,7 +590,17 @@ pub fn calibrate(outcomes: &[Outcome]) -> Option<Calibration> {
             a = c;
         }
     }
-    let temperature = (0.5 * (a + b)).exp();
+    Some(reliability_at(outcomes, (0.5 * (a + b)).exp()))
+}
+
+/// The reliability of the likelihoods at a given temperature on the scored single-fault
+/// records: for a calibration fitted on other records (a development set), its check on these.
+pub fn reliability_at(outcomes: &[Outcome], temperature: f64) -> Calibration {
+    use super::classifier::likelihoods;
+    let m: Vec<&Outcome> = outcomes
+        .iter()
+        .filter(|o| o.moderate && !o.is_combined() && !o.ranked.is_empty())
+        .collect();
     let bins = [(0.0, 0.5), (0.5, 0.8), (0.8, 0.95), (0.95, 1.0 + 1e-12)];
     let mut counts = vec![(0usize, 0usize); bins.len()];
     for o in &m {
@@ -549,7 +612,7 @@ pub fn calibrate(outcomes: &[Outcome]) -> Option<Calibration> {
             counts[i].1 += usize::from(o.ranked[0].1);
         }
     }
-    Some(Calibration {
+    Calibration {
         temperature,
         records: m.len(),
         reliability: bins
@@ -568,16 +631,24 @@ pub fn calibrate(outcomes: &[Outcome]) -> Option<Calibration> {
                 )
             })
             .collect(),
-    })
+    }
 }
 
 impl Calibration {
     /// As Markdown.
     pub fn to_markdown(&self) -> String {
-        let mut s = format!(
-            "calibration: temperature {:.3} (likelihood exp(-d^2 / (2 T^2)), fitted on {} records)\n\n| top likelihood | records | top hypothesis right |\n|---|---:|---:|\n",
-            self.temperature, self.records
-        );
+        format!(
+            "calibration: temperature {:.3} (likelihood exp(-d^2 / (2 T^2)), fitted on {} records)\n\n{}",
+            self.temperature,
+            self.records,
+            self.reliability_table()
+        )
+    }
+
+    /// The reliability table alone, as Markdown.
+    pub fn reliability_table(&self) -> String {
+        let mut s =
+            String::from("| top likelihood | records | top hypothesis right |\n|---|---:|---:|\n");
         for (lo, hi, n, acc) in &self.reliability {
             let acc = if n == &0 {
                 "-".to_string()
