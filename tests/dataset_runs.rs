@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use arrow::array::{Array, RecordBatch};
 use arrow::util::display::array_value_to_string;
@@ -267,89 +267,112 @@ fn partly_failing_campaign_exits_1_with_a_valid_dataset() {
     assert!(err.contains("different campaign hash"), "{err}");
 }
 
-// --- Kill -9 and resume.
+// --- Kill -9 and resume: crash consistency.
 
-#[test]
-fn kill_9_then_resume_loses_and_repeats_nothing() {
-    let dir = tempfile::tempdir().unwrap();
-    let c = write(dir.path(), "k.toml", &forward_campaign("k", 2));
-    let out = dir.path().join("out");
-    let cases_dir = out.join("k/data/cases");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rotorfault"))
-        .args([
-            "run",
-            c.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--jobs",
-            "1",
-            "--progress",
-            "none",
-        ])
+/// What a killed process may leave: in data/ only complete, readable files of this layout; a
+/// `_SUCCESS` only beside a manifest that matches the files.
+fn assert_consistent(root: &Path, what: &str) {
+    for t in [Table::Cases, Table::Harmonics] {
+        let l = io::list(&root.join("data").join(t.name())).unwrap();
+        assert!(l.strays.is_empty(), "{what}: {:?}", l.strays);
+        for (_, p) in l.parts {
+            io::read(&p, t).unwrap_or_else(|e| panic!("{what}: {e}"));
+        }
+    }
+    if root.join("_SUCCESS").exists() {
+        let text = std::fs::read_to_string(root.join("manifest.json"))
+            .unwrap_or_else(|e| panic!("{what}: _SUCCESS without a manifest: {e}"));
+        let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+        for t in ["cases", "harmonics"] {
+            for f in m["tables"][t]["files"].as_array().unwrap() {
+                let p = root.join(f["path"].as_str().unwrap());
+                let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert_eq!(Some(bytes.len() as u64), f["bytes"].as_u64(), "{what}: {f}");
+            }
+        }
+    }
+}
+
+fn spawn(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_rotorfault"))
+        .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
-        .unwrap();
-    // Wait for the first three files, then kill -9 mid-run.
-    let t0 = Instant::now();
-    loop {
-        let n = std::fs::read_dir(&cases_dir)
-            .map(|d| d.count())
-            .unwrap_or(0);
-        if n >= 3 {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before it could be killed"
-        );
-        assert!(t0.elapsed() < Duration::from_secs(120), "no progress");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL on Unix
-    child.wait().unwrap();
-    // 2 speeds x (1 + 6 + 4 + 4) = 30 cases in 15 files: the run was cut short.
-    let listing = io::list(&cases_dir).unwrap();
-    assert!(listing.parts.len() < 15, "killed before the end");
-    // Every file in data/ is a complete, readable Parquet file; nothing else is there.
-    for t in [Table::Cases, Table::Harmonics] {
-        let l = io::list(&out.join("k/data").join(t.name())).unwrap();
-        assert!(l.strays.is_empty(), "{:?}", l.strays);
-        for (_, p) in l.parts {
-            io::read(&p, t).unwrap();
-        }
-    }
-    assert!(!out.join("k/_SUCCESS").exists());
-    let (code, stdout, err) = rf(&[
-        "run",
-        c.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-        "--progress",
-        "log",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(stdout.contains("kept from a previous run"), "{stdout}");
-    assert!(
-        err.contains("progress: 30/30 cases"),
-        "log lines off a terminal: {err}"
-    );
-    let resumed = rows(&out.join("k/data"), Table::Cases, &["wall_time_s"]);
-    assert_eq!(resumed.len(), 30, "no case lost or duplicated");
-    assert!(resumed.keys().all(|(_, k)| *k == 0), "no case twice");
-    // Value for value equal to a run that was never interrupted.
+        .unwrap()
+}
+
+#[test]
+fn kill_9_at_random_moments_then_resume_loses_and_repeats_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "k.toml", &forward_campaign("k", 2));
+    let cs = c.to_str().unwrap();
+    // The uninterrupted run (on one thread, like the killed ones), timed.
     let clean = dir.path().join("clean");
-    let (code, _, err) = run_campaign(&c, &clean, &[]);
+    let t0 = Instant::now();
+    let (code, _, err) = run_campaign(&c, &clean, &["--jobs", "1"]);
+    let full = t0.elapsed();
     assert_eq!(code, Some(0), "{err}");
-    assert_eq!(
-        resumed,
-        rows(&clean.join("k/data"), Table::Cases, &["wall_time_s"])
-    );
-    assert_eq!(
-        rows(&out.join("k/data"), Table::Harmonics, &[]),
-        rows(&clean.join("k/data"), Table::Harmonics, &[])
-    );
+    let want_cases = rows(&clean.join("k/data"), Table::Cases, &["wall_time_s"]);
+    let want_harmonics = rows(&clean.join("k/data"), Table::Harmonics, &[]);
+    // 2 speeds x (1 + 6 + 4 + 4) = 30 cases in 15 files.
+    assert_eq!(want_cases.len(), 30);
+
+    // Runs killed at seeded random moments from the start to just past the end (so that some
+    // land in the finalize that ends an unsharded run), each resumed to completion.
+    let mut rng = rotorfault::hash::SplitMix64::new(18);
+    let mut cut_short = 0;
+    for trial in 0..6 {
+        let out = dir.path().join(format!("trial{trial}"));
+        let os = out.to_str().unwrap();
+        let delay = full.mul_f64(0.05 + 1.0 * rng.next_f64());
+        let mut child = spawn(&["run", cs, "--out", os, "--jobs", "1", "--progress", "none"]);
+        std::thread::sleep(delay);
+        let finished = child.try_wait().unwrap().is_some();
+        child.kill().ok(); // SIGKILL on Unix
+        child.wait().unwrap();
+        let what = format!("trial {trial}, killed after {delay:?}");
+        assert_consistent(&out.join("k"), &what);
+        if !finished && !out.join("k/_SUCCESS").exists() {
+            cut_short += 1;
+        }
+        let (code, stdout, err) = rf(&["run", cs, "--out", os, "--resume", "--progress", "log"]);
+        assert_eq!(code, Some(0), "{what}: {err}");
+        assert!(stdout.contains("kept from a previous run"), "{stdout}");
+        assert!(err.contains("progress: 30/30 cases"), "{what}: {err}");
+        let got = rows(&out.join("k/data"), Table::Cases, &["wall_time_s"]);
+        assert!(got.keys().all(|(_, k)| *k == 0), "{what}: a case twice");
+        assert_eq!(got, want_cases, "{what}: cases row for row");
+        assert_eq!(
+            rows(&out.join("k/data"), Table::Harmonics, &[]),
+            want_harmonics,
+            "{what}: harmonics row for row"
+        );
+        assert!(out.join("k/_SUCCESS").exists(), "{what}");
+    }
+    assert!(cut_short >= 3, "only {cut_short} of 6 runs were cut short");
+
+    // finalize killed at random moments: never a _SUCCESS without its manifest, and a
+    // finalize afterwards succeeds.
+    let root = clean.join("k");
+    let rs = root.to_str().unwrap();
+    let t0 = Instant::now();
+    let (code, _, err) = rf(&["finalize", rs]);
+    let finalize_time = t0.elapsed();
+    assert_eq!(code, Some(0), "{err}");
+    for trial in 0..6 {
+        let delay = finalize_time.mul_f64(rng.next_f64());
+        let mut child = spawn(&["finalize", rs]);
+        std::thread::sleep(delay);
+        child.kill().ok();
+        child.wait().unwrap();
+        let what = format!("finalize trial {trial}, killed after {delay:?}");
+        assert_consistent(&root, &what);
+        let (code, _, err) = rf(&["finalize", rs]);
+        assert_eq!(code, Some(0), "{what}: {err}");
+        assert_consistent(&root, &what);
+        assert!(root.join("_SUCCESS").exists(), "{what}");
+    }
 }
 
 // --- Shards.

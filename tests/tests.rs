@@ -14,6 +14,7 @@ mod fuselage_track;
 mod presets;
 mod properties;
 mod rigid_flapping;
+mod runs_hardening;
 mod seed000;
 mod seed001;
 mod structure_reference;
