@@ -1,5 +1,12 @@
-//! Atomic file writes: a staging file beside the target, fsync, then rename, so a killed
-//! process never leaves a half-written file under the final name.
+//! Atomic file writes: a staging file beside the target (or in a staging directory on the same
+//! file system), fsync, then rename, so a killed process never leaves a half-written file
+//! under the final name.
+//!
+//! A staging file is created exclusively (`O_CREAT | O_EXCL`, by `tempfile`) under a random
+//! name (`.NAME.` and 12 random characters, `.tmp`), so a name planted in a shared directory,
+//! such as a symlink to another user's file, is never opened: creation fails on it and another
+//! name is drawn. Its permissions are 0666 less the umask, as with `File::create`. The rename
+//! replaces a symlink at the target itself, never the file it points to.
 
 use std::io::Write;
 use std::path::Path;
@@ -18,6 +25,20 @@ fn parent(path: &Path) -> std::path::PathBuf {
     }
 }
 
+/// A new, empty staging file in `dir` whose name starts with `.PREFIX.`: created exclusively,
+/// never through a symlink; removed when dropped unless persisted.
+pub fn staging_file(dir: &Path, prefix: &str) -> std::io::Result<tempfile::NamedTempFile> {
+    let prefix = format!(".{prefix}.");
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(".tmp").rand_bytes(12);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(dir)
+}
+
 /// Like [`write_atomic`], with the staging file in `staging_dir` (which must be on the same
 /// file system), so that the target's directory never holds anything but finished files.
 pub fn write_atomic_via(path: &Path, staging_dir: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -25,29 +46,15 @@ pub fn write_atomic_via(path: &Path, staging_dir: &Path, bytes: &[u8]) -> std::i
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
-    // Process id and a per-process counter: concurrent writers never share a staging file.
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let staging = staging_dir.join(format!(
-        ".{}.{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id(),
-        NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&staging)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&staging, path)?;
-        if let Ok(d) = std::fs::File::open(&dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&staging);
+    // Removed on every error path when dropped.
+    let mut f = staging_file(staging_dir, &name.to_string_lossy())?;
+    f.write_all(bytes)?;
+    f.as_file().sync_all()?;
+    f.persist(path).map_err(|e| e.error)?;
+    if let Ok(d) = std::fs::File::open(&dir) {
+        let _ = d.sync_all();
     }
-    result
+    Ok(())
 }
 
 #[cfg(test)]
@@ -61,5 +68,34 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
         let names: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "no staging file left behind");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_at_the_target_is_replaced_not_followed() {
+        let d = tempfile::tempdir().unwrap();
+        let victim = d.path().join("victim");
+        std::fs::write(&victim, "precious").unwrap();
+        let p = d.path().join("a.txt");
+        std::os::unix::fs::symlink(&victim, &p).unwrap();
+        super::write_atomic(&p, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+        assert!(
+            !std::fs::symlink_metadata(&p)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+    }
+
+    #[test]
+    fn a_failed_write_leaves_no_staging_file() {
+        let d = tempfile::tempdir().unwrap();
+        // The target is a directory: the rename fails.
+        let p = d.path().join("dir");
+        std::fs::create_dir_all(p.join("x")).unwrap();
+        assert!(super::write_atomic(&p, b"x").is_err());
+        let names: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
+        assert_eq!(names.len(), 1, "{names:?}");
     }
 }

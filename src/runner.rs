@@ -4,9 +4,14 @@
 //! run loses at most the chunks in flight.
 //!
 //! Resumption works on whole chunks: a chunk is done when its `cases` file (written last) and
-//! its other tables are present, readable, carry this campaign's hash and hold exactly the
-//! chunk's case ids; anything else is run again and overwritten. The library reports progress
-//! through a callback and never prints.
+//! its other tables are present, read whole with every page checksum right, carry this
+//! campaign's hash and hold exactly the chunk's case ids; anything else is run again and
+//! overwritten. Files of the same cases written from another text of the campaign file (an
+//! edited description or comment) are refused, so that a dataset carries one campaign text.
+//!
+//! A run holds the directory's lock ([`crate::dataset::lock`]) from before it looks at any file
+//! until it returns: exclusively when unsharded, its shard's when sharded. The library reports
+//! progress through a callback and never prints.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -18,6 +23,7 @@ use rayon::prelude::*;
 use crate::campaign::{Campaign, PlannedCase};
 use crate::case::run_case;
 use crate::dataset::io::{self, DatasetError, RunInfo, keys};
+use crate::dataset::lock::{self, LockError};
 use crate::dataset::rows::{CaseRows, Status, case_rows};
 use crate::dataset::tables;
 use crate::dataset::{ChunkSpan, Layout, Table, shard_chunks};
@@ -50,7 +56,10 @@ pub enum RunError {
     /// A configuration problem: retrying will not help (exit 2).
     #[error("{0}")]
     Config(String),
-    /// Reading or writing files failed (exit 3).
+    /// Another process holds the run directory, or its lock file is not ours (exit 2).
+    #[error(transparent)]
+    Lock(#[from] LockError),
+    /// Reading or writing files failed (exit 3, or 2 when retrying cannot help).
     #[error(transparent)]
     Dataset(#[from] DatasetError),
 }
@@ -131,30 +140,49 @@ pub fn run_one(campaign: &Campaign, case: &PlannedCase) -> CaseRows {
     }
 }
 
+/// Why `d` could not be created: a symlink to nothing on its way says so (the system says
+/// only "File exists").
+fn mkdir_failure(d: &Path, e: &std::io::Error) -> String {
+    let mut ancestors: Vec<&Path> = d.ancestors().collect();
+    ancestors.reverse();
+    for a in ancestors {
+        if std::fs::symlink_metadata(a).is_ok_and(|m| m.file_type().is_symlink())
+            && std::fs::metadata(a).is_err()
+        {
+            let target =
+                std::fs::read_link(a).map_or_else(|_| "?".into(), |t| t.display().to_string());
+            return format!(
+                "{}: is a symlink to {target}, which does not exist: create its target or choose another --out",
+                a.display()
+            );
+        }
+    }
+    format!("{}: cannot create the output directory: {e}", d.display())
+}
+
 /// Checks that `dir` can hold the run's files: creates the layout and a probe file.
 fn prepare_dirs(layout: &Layout, tables: &[Table]) -> Result<(), RunError> {
-    let mk = |d: &Path| {
-        std::fs::create_dir_all(d).map_err(|e| {
-            RunError::Config(format!(
-                "{}: cannot create the output directory: {e}",
-                d.display()
-            ))
-        })
-    };
-    mk(&layout.staging())?;
+    let mk =
+        |d: &Path| std::fs::create_dir_all(d).map_err(|e| RunError::Config(mkdir_failure(d, &e)));
+    mk(&layout.root)?;
+    let staging = layout.staging();
+    if std::fs::symlink_metadata(&staging).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(RunError::Config(format!(
+            "{}: is a symlink; staging files must stay in the run directory, on its file system (remove the symlink)",
+            staging.display()
+        )));
+    }
+    mk(&staging)?;
     for t in tables {
         mk(&layout.table_dir(*t))?;
     }
-    let probe = layout
-        .staging()
-        .join(format!(".probe.{}", std::process::id()));
-    std::fs::write(&probe, b"probe").map_err(|e| {
+    // Created exclusively under a random name, removed when dropped.
+    crate::atomic::staging_file(&staging, "probe").map_err(|e| {
         RunError::Config(format!(
             "{}: the output directory is not writable: {e}",
             layout.root.display()
         ))
     })?;
-    let _ = std::fs::remove_file(&probe);
     Ok(())
 }
 
@@ -172,7 +200,12 @@ fn chunk_complete(
             return Ok(false);
         }
         let f = io::facts(&path, t)?;
-        Ok(f.get(keys::CAMPAIGN_HASH) == Some(hash) && f.chunk_cases()? == cases.len())
+        if f.get(keys::CAMPAIGN_HASH) != Some(hash) || f.chunk_cases()? != cases.len() {
+            return Ok(false);
+        }
+        // Every page, so that a flipped bit fails its checksum here rather than pass.
+        io::read(&path, t)?;
+        Ok(true)
     };
     let all = tables.iter().all(|&t| ok(t).unwrap_or(false));
     all && io::case_ids(&layout.part(Table::Cases, chunk.id))
@@ -192,6 +225,37 @@ fn foreign_files(layout: &Layout, tables: &[Table], hash: &str) -> Result<Vec<St
         }
     }
     Ok(out)
+}
+
+/// The first of `files` (this campaign's, by hash) written from another text of the campaign
+/// file than `text`, with the first line where the texts differ.
+fn other_text(
+    files: &[(Table, std::path::PathBuf)],
+    hash: &str,
+    text: &str,
+) -> Option<(std::path::PathBuf, String)> {
+    let want = crate::hash::hex_of(text);
+    for (t, p) in files {
+        let Ok(f) = io::facts(p, *t) else { continue };
+        if f.get(keys::CAMPAIGN_HASH) != Some(hash)
+            || f.campaign_text_hash.is_none()
+            || f.campaign_text_hash.as_deref() == Some(want.as_str())
+        {
+            continue;
+        }
+        let old = io::campaign_text(p).ok().flatten().unwrap_or_default();
+        let (a, b): (Vec<&str>, Vec<&str>) = (old.lines().collect(), text.lines().collect());
+        let n = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+        let line = |v: &[&str]| {
+            v.get(n)
+                .map_or_else(|| "(end of file)".to_string(), |l| format!("{l:?}"))
+        };
+        return Some((
+            p.clone(),
+            format!("line {}: {} there, {} now", n + 1, line(&a), line(&b)),
+        ));
+    }
+    None
 }
 
 /// Runs shard `shard` of `campaign` into `layout` with `jobs` threads. Only the chunks in
@@ -224,8 +288,17 @@ pub fn run_shard(
     let shard_cases: usize = all.iter().map(|c| c.len).sum();
 
     // The directories first: an output directory that cannot be made is a configuration
-    // error (exit 2), found before any case runs. Then decide what exists.
+    // error (exit 2), found before any case runs. Then the lock; then decide what exists.
     prepare_dirs(layout, &tables)?;
+    let what = format!(
+        "rotorfault run {} (shard {}/{})",
+        campaign.name, shard.index, shard.count
+    );
+    let _lock = if shard.count == 1 {
+        lock::exclusive(&layout.root, &what)?
+    } else {
+        lock::shard(&layout.root, shard.index, shard.count, &what)?
+    };
     // This shard's files; an unsharded run owns every data file of the directory (including
     // those of an earlier sharded layout, which --force must clear too).
     let mine = |t: Table| -> Result<Vec<std::path::PathBuf>, RunError> {
@@ -239,8 +312,16 @@ pub fn run_shard(
             .collect())
     };
     let mut present = Vec::new();
+    let mut kept_files = Vec::new();
     for &t in &Table::ALL {
-        present.extend(mine(t)?);
+        let m = mine(t)?;
+        // The files that stay: all of them, but those --force is about to delete.
+        for (_, p) in io::list(&layout.table_dir(t))?.parts {
+            if existing != Existing::Force || !m.contains(&p) {
+                kept_files.push((t, p));
+            }
+        }
+        present.extend(m);
     }
     match existing {
         Existing::Refuse if !present.is_empty() => {
@@ -263,6 +344,13 @@ pub fn run_shard(
             }
         }
         _ => {}
+    }
+    if let Some((p, diff)) = other_text(&kept_files, &hash, &campaign.text) {
+        return Err(RunError::Config(format!(
+            "{} was written from another campaign text of {:?} (the same cases: the description or comments differ; {diff}); one dataset keeps one campaign text: restore the text it was written from, or pass --force (unsharded) to start again",
+            p.display(),
+            campaign.name
+        )));
     }
     for p in [layout.success(), layout.manifest()] {
         match std::fs::remove_file(&p) {

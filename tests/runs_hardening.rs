@@ -30,7 +30,12 @@ fn forward(name: &str) -> String {
 
 fn spawn_run(campaign: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_rotorfault"))
-        .args(["run", campaign.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args([
+            "run",
+            campaign.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .args(["--jobs", "1", "--progress", "none"])
         .args(extra)
         .stdout(Stdio::piped())
@@ -42,7 +47,10 @@ fn spawn_run(campaign: &Path, out: &Path, extra: &[&str]) -> std::process::Child
 fn wait_for_files(dir: &Path, n: usize, child: &mut std::process::Child) {
     let t0 = Instant::now();
     while std::fs::read_dir(dir).map_or(0, |d| d.count()) < n {
-        assert!(child.try_wait().unwrap().is_none(), "the run ended too soon");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended too soon"
+        );
         assert!(t0.elapsed() < Duration::from_secs(120), "no progress");
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -63,7 +71,10 @@ fn a_failing_finalize_removes_success_and_manifest_and_readers_warn() {
     let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("missing"), "{err}");
-    assert!(!root.join("_SUCCESS").exists(), "stale _SUCCESS after a failed finalize");
+    assert!(
+        !root.join("_SUCCESS").exists(),
+        "stale _SUCCESS after a failed finalize"
+    );
     assert!(!root.join("manifest.json").exists(), "stale manifest.json");
     // featuremap still reads what is there, but says that the dataset is not complete.
     let (code, _, err) = rf(&["featuremap", root.to_str().unwrap()]);
@@ -147,7 +158,10 @@ fn a_second_run_into_a_busy_directory_exits_2_naming_the_holder() {
     let (code, _, err) = rf(&["finalize", out.join("f").to_str().unwrap()]);
     assert_eq!(code, Some(2), "finalize of a running directory: {err}");
     assert!(err.contains(&holder), "{err}");
-    assert!(first.try_wait().unwrap().is_none(), "the first run was still running");
+    assert!(
+        first.try_wait().unwrap().is_none(),
+        "the first run was still running"
+    );
     let o = first.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("f/_SUCCESS").exists());
@@ -248,7 +262,11 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
     for t in ["cases", "harmonics"] {
         for f in m["tables"][t]["files"].as_array().unwrap() {
             let bytes = std::fs::read(root.join(f["path"].as_str().unwrap())).unwrap();
-            assert_eq!(f["sha256"].as_str(), Some(sha256_hex(&bytes).as_str()), "{f}");
+            assert_eq!(
+                f["sha256"].as_str(),
+                Some(sha256_hex(&bytes).as_str()),
+                "{f}"
+            );
             n += 1;
         }
     }
@@ -271,7 +289,10 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
     };
     assert_eq!(keys(&m), section("Keys"));
     assert_eq!(keys(&m["tables"]["cases"]), section("Table entries"));
-    assert_eq!(keys(&m["tables"]["cases"]["files"][0]), section("File entries"));
+    assert_eq!(
+        keys(&m["tables"]["cases"]["files"][0]),
+        section("File entries")
+    );
     let (code, stdout, err) = rf(&["finalize", "--verify", root.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{err}");
     assert!(stdout.contains("4 files"), "{stdout}");
@@ -312,10 +333,7 @@ fn implausible_rotor_and_fuselage_properties_are_errors_naming_line_and_key() {
             .find(&format!("{key} = "))
             .unwrap_or_else(|| panic!("{key} in the preset"));
         let start = at + key.len() + 3;
-        let end = start
-            + sh60[start..]
-                .find(|ch: char| ch == ',' || ch == '}' || ch == '\n' || ch == ' ')
-                .unwrap();
+        let end = start + sh60[start..].find([',', '}', '\n', ' ']).unwrap();
         let text = format!("{}{value}{}", &sh60[..start], &sh60[end..]);
         let line = sh60[..at].matches('\n').count() + 1;
         let t0 = Instant::now();
@@ -334,8 +352,7 @@ fn implausible_rotor_and_fuselage_properties_are_errors_naming_line_and_key() {
     let end = at + fus[at..].find('\n').unwrap();
     let text = format!("{}1.0e30{}", &fus[..at], &fus[end..]);
     let e = rotorfault::fuselage::file::parse_str(Path::new("f.toml"), &text)
-        .err()
-        .expect("a 1e30 kg airframe accepted");
+        .expect_err("a 1e30 kg airframe accepted");
     assert!(e.to_string().contains("mass_kg"), "{e}");
 }
 
@@ -389,7 +406,8 @@ fn a_symlinked_staging_directory_and_a_dangling_out_exit_2_with_a_reason() {
     // .staging a symlink (to another file system, or anywhere): refused before any case runs.
     let out = dir.path().join("out2");
     std::fs::create_dir_all(out.join("s")).unwrap();
-    let elsewhere = tempfile::tempdir_in("/dev/shm").unwrap_or_else(|_| tempfile::tempdir().unwrap());
+    let elsewhere =
+        tempfile::tempdir_in("/dev/shm").unwrap_or_else(|_| tempfile::tempdir().unwrap());
     std::os::unix::fs::symlink(elsewhere.path(), out.join("s/.staging")).unwrap();
     let (code, _, err) = run_campaign(&c, &out, &[]);
     assert_eq!(code, Some(2), "{err}");
@@ -401,7 +419,10 @@ fn messages_cut_long_values_and_escape_control_characters() {
     let dir = tempfile::tempdir().unwrap();
     // A 100 KB fault name (invalid: it holds a quote).
     let long = format!("a\\\"{}", "x".repeat(100_000));
-    let text = hover("m", 4).replace("blades = [1]\n", &format!("blades = [1]\nname = \"{long}\"\n"));
+    let text = hover("m", 4).replace(
+        "blades = [1]\n",
+        &format!("blades = [1]\nname = \"{long}\"\n"),
+    );
     let c = write(dir.path(), "m.toml", &text);
     let (code, _, err) = run_campaign(&c, &dir.path().join("out"), &[]);
     assert_eq!(code, Some(2), "{}", &err[..err.len().min(500)]);
@@ -413,11 +434,17 @@ fn messages_cut_long_values_and_escape_control_characters() {
     );
     let c = write(dir.path(), "e.toml", &text);
     let (_, stdout, err) = run_campaign(&c, &dir.path().join("out"), &[]);
-    assert!(!stdout.contains('\u{1b}') && !err.contains('\u{1b}'), "{stdout:?} {err:?}");
+    assert!(
+        !stdout.contains('\u{1b}') && !err.contains('\u{1b}'),
+        "{stdout:?} {err:?}"
+    );
     // Nor a path that holds one.
     let (code, _, err) = rf(&["finalize", "/nonexistent/\u{1b}[2Jx"]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(!err.contains('\u{1b}') && err.contains("\\u{1b}"), "{err:?}");
+    assert!(
+        !err.contains('\u{1b}') && err.contains("\\u{1b}"),
+        "{err:?}"
+    );
 }
 
 // --- Item 13: a resumed run keeps one campaign text.

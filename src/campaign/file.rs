@@ -348,6 +348,7 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
         faults,
         dissimilarity,
         output,
+        hash_cache: Default::default(),
     };
     let n = campaign.case_count();
     if n > MAX_CASES {
@@ -386,10 +387,14 @@ fn resolve(file: &Path, p: &str) -> PathBuf {
 }
 
 fn check_name(src: &TomlSource, path: &KeyPath, name: &str) -> Result<(), InputError> {
-    if name.is_empty() || name == "baseline" || name.contains(['\n', '"']) {
+    if name.is_empty()
+        || name == "baseline"
+        || name.contains(['\n', '"'])
+        || name.chars().any(char::is_control)
+    {
         return Err(src.error(
             path,
-            format!("{name:?}: a fault name must be non-empty, one line, and not \"baseline\""),
+            format!("{name:?}: a fault name must be non-empty, one line without control characters, and not \"baseline\""),
         ));
     }
     Ok(())

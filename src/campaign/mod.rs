@@ -13,6 +13,13 @@
 //! condition id hashes the same document without the seeded faults, so a faulted case and its
 //! baseline share it.
 //!
+//! The campaign hash folds every case id in plan order. It is computed once per process and
+//! without building the cases: the document's constant parts, each condition's and each fault
+//! set's are serialized once and a case id is FNV-1a over their concatenation (a few hundred
+//! nanoseconds a case, so a 5-million-case plan costs about a second, not a minute). Loading a
+//! campaign finds a case listed twice from its conditions, fault sets and draws, not by
+//! building every case.
+//!
 //! Dissimilarity draw `d` is one rotor instance: small mass, pitch and tab differences on every
 //! blade drawn from SplitMix64 seeded by the hash of (campaign seed, draw index), so that every
 //! condition and fault of draw `d` flies the same rotor and the baseline of draw `d` is its
@@ -203,6 +210,8 @@ pub struct Campaign {
     pub faults: Vec<FaultSet>,
     pub dissimilarity: Option<Dissimilarity>,
     pub output: OutputOptions,
+    /// The campaign hash, once computed ([`Campaign::hash`]).
+    pub(crate) hash_cache: std::sync::OnceLock<String>,
 }
 
 /// One planned case.
@@ -336,6 +345,26 @@ impl Campaign {
         }
     }
 
+    /// The canonical document of a case (its id hashes it); without `faults`, its condition's.
+    fn id_document(
+        &self,
+        condition: serde_json::Value,
+        dissimilarity: &str,
+        faults: Option<&str>,
+    ) -> serde_json::Value {
+        let mut doc = json!({
+            "rotor": self.rotor_hash,
+            "fuselage": self.fuselage_hash,
+            "condition": condition,
+            "model": self.model.canonical(),
+            "dissimilarity": dissimilarity,
+        });
+        if let Some(f) = faults {
+            doc["faults"] = json!(f);
+        }
+        doc
+    }
+
     fn case_with(&self, index: usize, dissimilarity: &[(Fault, usize)]) -> PlannedCase {
         let sets = 1 + self.faults.len();
         let per_draw = self.conditions.len() * sets;
@@ -345,25 +374,81 @@ impl Campaign {
             0 => Vec::new(),
             k => self.faults[k - 1].faults.clone(),
         };
-        let base = json!({
-            "rotor": self.rotor_hash,
-            "fuselage": self.fuselage_hash,
-            "condition": cond.canonical(),
-            "model": self.model.canonical(),
-            "dissimilarity": faults_text(dissimilarity),
-        });
-        let condition_id = crate::hash::hex_of(&base.to_string());
-        let mut doc = base;
-        doc["faults"] = json!(faults_text(&faults));
+        let dis = faults_text(dissimilarity);
+        let base = self.id_document(cond.canonical(), &dis, None);
+        let doc = self.id_document(cond.canonical(), &dis, Some(&faults_text(&faults)));
         PlannedCase {
             index,
             id: crate::hash::hex_of(&doc.to_string()),
-            condition_id,
+            condition_id: crate::hash::hex_of(&base.to_string()),
             fault_name: self.fault_name_of(index).to_string(),
             draw,
             condition: cond.clone(),
             faults,
             dissimilarity: dissimilarity.to_vec(),
+        }
+    }
+
+    /// Calls `f` with the FNV-1a hash of every case id's document in plan order, without
+    /// building the cases: the same numbers as `u64::from_str_radix(&case.id, 16)`.
+    pub fn for_each_case_hash(&self, mut f: impl FnMut(u64)) {
+        // The serialized document with markers where the varying parts go.
+        const C: &str = "\u{1}condition";
+        const D: &str = "\u{1}dissimilarity";
+        const F: &str = "\u{1}faults";
+        let text = self.id_document(json!(C), D, Some(F)).to_string();
+        enum Part {
+            Fixed(String),
+            Condition,
+            Draw,
+            Faults,
+        }
+        let markers = [C, D, F].map(|m| (serde_json::Value::from(m).to_string(), m));
+        let mut parts = Vec::new();
+        let mut rest = text.as_str();
+        while let Some((at, len, m)) = markers
+            .iter()
+            .filter_map(|(q, m)| rest.find(q.as_str()).map(|at| (at, q.len(), *m)))
+            .min_by_key(|x| x.0)
+        {
+            parts.push(Part::Fixed(rest[..at].to_string()));
+            parts.push(match m {
+                C => Part::Condition,
+                D => Part::Draw,
+                _ => Part::Faults,
+            });
+            rest = &rest[at + len..];
+        }
+        parts.push(Part::Fixed(rest.to_string()));
+        let conditions: Vec<String> = self
+            .conditions
+            .iter()
+            .map(|c| c.canonical().to_string())
+            .collect();
+        let sets: Vec<String> = std::iter::once(String::new())
+            .chain(self.faults.iter().map(|s| faults_text(&s.faults)))
+            .map(|t| serde_json::Value::from(t).to_string())
+            .collect();
+        let draws = self.dissimilarity.map_or(1, |d| d.draws);
+        for d in 0..draws {
+            let dis = self
+                .dissimilarity
+                .map_or_else(String::new, |_| faults_text(&self.draw_faults(d)));
+            let dis = serde_json::Value::from(dis).to_string();
+            for cond in &conditions {
+                for set in &sets {
+                    let mut h = Fnv64::new();
+                    for p in &parts {
+                        h.write(match p {
+                            Part::Fixed(s) => s.as_bytes(),
+                            Part::Condition => cond.as_bytes(),
+                            Part::Draw => dis.as_bytes(),
+                            Part::Faults => set.as_bytes(),
+                        });
+                    }
+                    f(h.finish());
+                }
+            }
         }
     }
 
@@ -382,35 +467,140 @@ impl Campaign {
 
     /// The campaign hash: name, every case id in plan order and the output layout. Two runs
     /// with the same hash write the same files; comments and formatting do not change it.
+    /// Computed once, then kept.
     pub fn hash(&self) -> String {
-        let mut h = Fnv64::new();
-        h.field(&self.name)
-            .field(&self.output.cases_per_file.to_string())
-            .field(&self.output.histories.to_string());
-        self.for_each_case(|c| {
-            h.field(&c.id);
-        });
-        h.hex()
+        self.hash_cache
+            .get_or_init(|| {
+                let mut h = Fnv64::new();
+                h.field(&self.name)
+                    .field(&self.output.cases_per_file.to_string())
+                    .field(&self.output.histories.to_string());
+                let mut hex = [0u8; 17];
+                hex[16] = 0x1f;
+                const DIGITS: &[u8; 16] = b"0123456789abcdef";
+                self.for_each_case_hash(|id| {
+                    for (i, b) in hex[..16].iter_mut().enumerate() {
+                        *b = DIGITS[((id >> (60 - 4 * i)) & 0xf) as usize];
+                    }
+                    // The same bytes as `field(&case.id)`.
+                    h.write(&hex);
+                });
+                h.hex()
+            })
+            .clone()
     }
 }
 
 /// The first case whose id an earlier case already has (the campaign lists one case twice),
-/// with the earlier one: (earlier, later). Holds only one 64-bit id per case.
+/// with the earlier one: (earlier, later).
+///
+/// Two cases have the same id when their condition, draw and fault set serialize alike, so
+/// this compares those (a few thousand strings) rather than every case; only when it finds a
+/// repeat does it build cases, to name the first pair.
 pub fn first_duplicate(campaign: &Campaign) -> Option<(PlannedCase, PlannedCase)> {
-    let mut seen: std::collections::HashMap<u64, usize> =
-        std::collections::HashMap::with_capacity(campaign.case_count());
-    let mut dup = None;
-    campaign.for_each_case(|c| {
-        if dup.is_some() {
-            return;
+    use std::collections::HashMap;
+    fn first_repeat<T: std::hash::Hash + Eq>(
+        items: impl Iterator<Item = T>,
+    ) -> Option<(usize, usize)> {
+        let mut seen = HashMap::new();
+        for (i, x) in items.enumerate() {
+            if let Some(&j) = seen.get(&x) {
+                return Some((j, i));
+            }
+            seen.insert(x, i);
         }
-        let key = u64::from_str_radix(&c.id, 16).unwrap_or_default();
-        if let Some(&j) = seen.get(&key) {
-            dup = Some((j, c));
-        } else {
-            seen.insert(key, c.index);
+        None
+    }
+    let sets = 1 + campaign.faults.len();
+    let per_draw = campaign.conditions.len() * sets;
+    let cond = first_repeat(
+        campaign
+            .conditions
+            .iter()
+            .map(|c| c.canonical().to_string()),
+    );
+    let set = first_repeat(
+        std::iter::once(String::new())
+            .chain(campaign.faults.iter().map(|s| faults_text(&s.faults))),
+    );
+    let draw = campaign
+        .dissimilarity
+        .and_then(|d| first_repeat((0..d.draws).map(|k| faults_text(&campaign.draw_faults(k)))));
+    // The earliest later case of each kind of repeat, with its twin.
+    let mut pairs = Vec::new();
+    if let Some((j, k)) = set {
+        pairs.push((j, k));
+    }
+    if let Some((a, b)) = cond {
+        pairs.push((a * sets, b * sets));
+    }
+    if let Some((a, b)) = draw {
+        pairs.push((a * per_draw, b * per_draw));
+    }
+    let (j, k) = pairs.into_iter().min_by_key(|p| p.1)?;
+    Some((campaign.case(j), campaign.case(k)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str = r#"name = "ids"
+seed = 4
+rotor = "sh60"
+[conditions]
+speed_kt = [0, 80]
+weight_lb = [15000, 16000]
+altitude_ft = [0, 2000]
+[[fault]]
+kind = "moisture"
+severity = [1, 2]
+blades = [1, 3]
+[[fault]]
+name = "link"
+kind = "pitch_link"
+unit = "deg"
+severity = [-0.5]
+[[combined]]
+name = "two"
+faults = [{ kind = "tab", severity = 0.01, unit = "in", blade = 2 }, { kind = "moisture", severity = 1, blade = 4 }]
+[dissimilarity]
+draws = 3
+mass_sd_lb = 0.2
+pitch_sd_deg = 0.05
+"#;
+
+    #[test]
+    fn fast_case_hashes_are_the_case_ids() {
+        let c = file::parse_str(std::path::Path::new("ids.toml"), TEXT).unwrap();
+        let mut fast = Vec::new();
+        c.for_each_case_hash(|h| fast.push(format!("{h:016x}")));
+        let slow: Vec<String> = c.plan().into_iter().map(|p| p.id).collect();
+        assert_eq!(fast.len(), c.case_count());
+        assert_eq!(fast, slow);
+        // The hash as the fold of the ids it always was.
+        let mut h = Fnv64::new();
+        h.field(&c.name)
+            .field(&c.output.cases_per_file.to_string())
+            .field(&c.output.histories.to_string());
+        for id in &slow {
+            h.field(id);
         }
-    });
-    let (j, later) = dup?;
-    Some((campaign.case(j), later))
+        assert_eq!(c.hash(), h.hex());
+    }
+
+    #[test]
+    fn duplicates_are_found_from_conditions_sets_and_draws() {
+        let dup = |from: &str, to: &str| {
+            let text = TEXT.replacen(from, to, 1);
+            file::parse_str(std::path::Path::new("d.toml"), &text)
+                .err()
+                .map(|e| e.to_string())
+        };
+        assert!(dup("", "").is_none());
+        let e = dup("weight_lb = [15000, 16000]", "weight_lb = [16000, 16000]").unwrap();
+        assert!(e.contains("same case"), "{e}");
+        let e = dup("blades = [1, 3]", "blades = [1, 1]").unwrap();
+        assert!(e.contains("same case") && e.contains("\"moisture\""), "{e}");
+    }
 }

@@ -97,8 +97,13 @@ without --shard-count the count comes from SLURM_ARRAY_TASK_COUNT. Shards write 
 deterministically named files into the same OUT/NAME/data, so a retried or duplicated task
 rewrites the same files. Run `rotorfault finalize OUT/NAME` when all shards are done.
 
+A run holds its directory (a sharded run, its shard) under an advisory lock: a second run into
+it exits 2 and names the holder (pid, host, start time). --resume refuses files written from
+another text of the campaign file (an edited description or comment).
+
 Exit codes: 0 every case converged; 1 some cases did not converge or failed (the dataset is
-still complete and valid); 2 usage or configuration error (do not retry); 3 I/O error (retry).
+still complete and valid); 2 usage or configuration error, output directory in use or not
+writable (do not retry); 3 I/O error (retry).
 
 Examples:
   rotorfault run campaigns/smoke.toml
@@ -107,13 +112,19 @@ Examples:
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
-Checks that every shard's files are present, readable, of one campaign and schema, and hold
-every planned case exactly once; then writes OUT/NAME/manifest.json and OUT/NAME/_SUCCESS.
-Exit 1 when shards are missing or files disagree (the message lists them), 2 when DIR is not
-a run directory, 3 on an I/O error.")]
+Checks that every shard's files are present, readable (every page's CRC-32), of one campaign,
+campaign text and schema, and hold every planned case exactly once; then writes
+OUT/NAME/manifest.json (with each file's SHA-256) and OUT/NAME/_SUCCESS. It first removes any
+earlier manifest.json and _SUCCESS, so a failed finalize leaves neither. With --verify it only
+reads: every file's size and SHA-256 against manifest.json, and no file beside them.
+Exit 1 when shards are missing or files disagree or changed (the message lists them), 2 when
+DIR is not a run directory, is in use by a run, or cannot be written; 3 on an I/O error.")]
 pub struct FinalizeArgs {
     /// The run directory OUT/NAME.
     pub dir: PathBuf,
+    /// Check the files against manifest.json (sizes and SHA-256) without writing anything.
+    #[arg(long)]
+    pub verify: bool,
 }
 
 fn load(path: &Path) -> Result<Campaign, CliError> {
@@ -393,7 +404,8 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     reporter.finish();
     let s = result.map_err(|e| match e {
         RunError::Config(m) => CliError::config(anyhow::anyhow!(m)),
-        RunError::Dataset(d) => CliError::io(d),
+        RunError::Lock(l) => CliError::config(l),
+        RunError::Dataset(d) => CliError::dataset(d),
     })?;
     let elapsed = t0.elapsed().as_secs_f64();
 
@@ -432,7 +444,8 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     let _ = writeln!(out, "\ndataset: {}", data.display());
     if shard.count == 1 {
         let m = finalize(&layout.root).map_err(|e| match e {
-            FinalizeError::Dataset(d) => CliError::io(d),
+            FinalizeError::Dataset(d) => CliError::dataset(d),
+            FinalizeError::Lock(l) => CliError::config(l),
             other => CliError::io(anyhow::anyhow!("{other}")),
         })?;
         let _ = writeln!(out, "manifest: {}", layout.manifest().display());
@@ -462,12 +475,27 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     Ok(out)
 }
 
-pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
-    let m = finalize(&args.dir).map_err(|e| match e {
-        FinalizeError::NotADataset { .. } => CliError::config(e),
+fn finalize_error(e: FinalizeError) -> CliError {
+    match e {
+        FinalizeError::NotADataset { .. } | FinalizeError::Lock(_) => CliError::config(e),
         FinalizeError::Incomplete { .. } => CliError::Failed(e.into()),
-        FinalizeError::Dataset(d) => CliError::io(d),
-    })?;
+        FinalizeError::Dataset(d) => CliError::dataset(d),
+    }
+}
+
+pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
+    if args.verify {
+        let v = crate::dataset::finalize::verify(&args.dir).map_err(finalize_error)?;
+        return Ok(format!(
+            "{}: campaign {} (hash {}): {} files, {} bytes, match manifest.json (sizes and SHA-256)\n",
+            args.dir.display(),
+            v.campaign_name,
+            v.campaign_hash,
+            v.files,
+            v.bytes
+        ));
+    }
+    let m = finalize(&args.dir).map_err(finalize_error)?;
     let counts: Vec<String> = m
         .status_counts
         .iter()

@@ -158,6 +158,7 @@ fn thresholds(path: Option<&std::path::Path>) -> Result<Thresholds, CliError> {
 fn load_db(db: &std::path::Path) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
     use crate::diagnose::store::{Provenance, load_index};
     use std::io::Write as _;
+    super::warn_if_incomplete(db);
     let (ix, how) = load_index(db).map_err(CliError::config)?;
     if let Provenance::NotCached(why) = how {
         let _ = writeln!(

@@ -74,6 +74,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         crate::dataset::io::DatasetError::Io { .. } => CliError::io(e),
         other => CliError::config(other),
     };
+    super::warn_if_incomplete(&args.dataset);
     let cases = read::cases(&args.dataset).map_err(not_dataset)?;
     let harmonics = read::harmonics(&args.dataset).map_err(not_dataset)?;
     let sigs = signatures(&cases, &harmonics, &t);

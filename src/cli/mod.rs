@@ -3,8 +3,13 @@
 //! Exit codes (documented in `--help` and the README):
 //! - 0: success;
 //! - 1: the command ran but some cases failed (campaign runs);
-//! - 2: usage or configuration error: a bad flag, rotor file, fault or campaign (do not retry);
+//! - 2: usage or configuration error: a bad flag, rotor file, fault or campaign, an output
+//!   directory in use or that cannot be written (permission, read-only file system, a
+//!   directory where a file belongs, another file system): do not retry;
 //! - 3: I/O error while writing results (retry may help).
+//!
+//! Every error and warning goes through [`clean_message`]: control characters (ANSI escapes
+//! in a fault name, say) are escaped and very long values cut.
 
 mod campaign;
 mod case;
@@ -21,8 +26,8 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use crate::fault::{Fault, FaultKind};
 
 const AFTER_HELP: &str = "\
-Exit codes: 0 success; 1 some cases failed; 2 usage or configuration error (do not retry);
-3 I/O error writing results (retry may help).
+Exit codes: 0 success; 1 some cases failed; 2 usage or configuration error, output directory in
+use or not writable (do not retry); 3 I/O error writing results (retry may help).
 
 Conventions: rotation counter-clockwise from above; psi = 0 with blade 1 over the tail; hub
 frame x aft, y starboard, z up; harmonics X = X0 + sum(Xnc cos n psi + Xns sin n psi), phase =
@@ -75,6 +80,15 @@ pub enum CliError {
 impl CliError {
     pub fn config(e: impl Into<anyhow::Error>) -> Self {
         CliError::Config(e.into())
+    }
+    /// A dataset error: exit 3 when a retry may help, 2 when it cannot (see [`retry_may_help`]).
+    pub fn dataset(e: crate::dataset::io::DatasetError) -> Self {
+        match &e {
+            crate::dataset::io::DatasetError::Io { error, .. } if !retry_may_help(error) => {
+                CliError::Config(e.into())
+            }
+            _ => CliError::Io(e.into()),
+        }
     }
     pub fn io(e: impl Into<anyhow::Error>) -> Self {
         CliError::Io(e.into())
@@ -145,13 +159,91 @@ where
     }
 }
 
+/// Whether an I/O error may go away by itself (exit 3) rather than need a change first
+/// (exit 2): permissions, a read-only file system, a directory where a file belongs (or the
+/// reverse), another file system, a symlink loop do not.
+pub fn retry_may_help(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind as K;
+    #[cfg(unix)]
+    if e.raw_os_error() == Some(libc::ELOOP) {
+        return false;
+    }
+    !matches!(
+        e.kind(),
+        K::PermissionDenied
+            | K::ReadOnlyFilesystem
+            | K::IsADirectory
+            | K::NotADirectory
+            | K::CrossesDevices
+            | K::AlreadyExists
+            | K::InvalidInput
+            | K::InvalidFilename
+            | K::Unsupported
+            | K::TooManyLinks
+    )
+}
+
 fn report(e: &CliError) -> ExitCode {
     let mut msg = format!("error: {}", e.error());
     for cause in e.error().chain().skip(1) {
         msg.push_str(&format!("\n  caused by: {cause}"));
     }
-    let _ = writeln!(std::io::stderr(), "{msg}");
+    let _ = writeln!(std::io::stderr(), "{}", clean_message(&msg));
     ExitCode::from(e.code())
+}
+
+/// Longest line of a message, in characters, and most lines.
+const MAX_LINE: usize = 800;
+const MAX_LINES: usize = 200;
+
+/// A message fit for a terminal: control characters (but newlines and tabs) and bidirectional
+/// overrides escaped as `\u{..}`, lines over [`MAX_LINE`] characters cut in the middle, and
+/// at most [`MAX_LINES`] lines.
+pub fn clean_message(s: &str) -> String {
+    let lines: Vec<&str> = s.split('\n').collect();
+    let mut out = String::with_capacity(s.len().min(MAX_LINE * 4));
+    for (i, line) in lines.iter().enumerate() {
+        if i == MAX_LINES {
+            out.push_str(&format!("\n... and {} more lines", lines.len() - i));
+            break;
+        }
+        if i > 0 {
+            out.push('\n');
+        }
+        let chars: Vec<char> = line.chars().collect();
+        let mut push = |c: char| {
+            if (c.is_control() && c != '\t')
+                || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+            {
+                out.push_str(&format!("\\u{{{:x}}}", c as u32));
+            } else {
+                out.push(c);
+            }
+        };
+        if chars.len() > MAX_LINE {
+            let (head, tail) = (MAX_LINE * 3 / 4, MAX_LINE / 4);
+            chars[..head].iter().for_each(|&c| push(c));
+            for c in format!(" [... {} characters cut ...] ", chars.len() - head - tail).chars() {
+                push(c);
+            }
+            chars[chars.len() - tail..].iter().for_each(|&c| push(c));
+        } else {
+            chars.iter().for_each(|&c| push(c));
+        }
+    }
+    out
+}
+
+/// Warns on stderr when `dir` is a dataset without `_SUCCESS`: never finalized, or its last
+/// finalize failed; its files may be partial or changed.
+pub(crate) fn warn_if_incomplete(dir: &std::path::Path) {
+    if !crate::dataset::is_complete(dir) {
+        let msg = format!(
+            "warning: {}: no _SUCCESS: the dataset was not finalized or its last finalize failed, so it may be partial or damaged (`rotorfault finalize` it)",
+            dir.display()
+        );
+        let _ = writeln!(std::io::stderr(), "{}", clean_message(&msg));
+    }
 }
 
 /// Writes the command's output; a closed pipe (`| head`) is not an error.
@@ -231,4 +323,47 @@ pub fn pair_faults(
         )));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_a_retry_cannot_mend_exit_2() {
+        use std::io::{Error, ErrorKind as K};
+        for k in [
+            K::PermissionDenied,
+            K::ReadOnlyFilesystem,
+            K::IsADirectory,
+            K::CrossesDevices,
+        ] {
+            assert!(!retry_may_help(&Error::from(k)), "{k:?}");
+            let e = crate::dataset::io::DatasetError::io(std::path::Path::new("x"), Error::from(k));
+            assert_eq!(CliError::dataset(e).code(), 2, "{k:?}");
+        }
+        #[cfg(unix)]
+        assert!(!retry_may_help(&Error::from_raw_os_error(libc::EROFS)));
+        #[cfg(unix)]
+        assert!(!retry_may_help(&Error::from_raw_os_error(libc::EXDEV)));
+        for k in [K::Interrupted, K::StorageFull, K::TimedOut, K::Other] {
+            let e = crate::dataset::io::DatasetError::io(std::path::Path::new("x"), Error::from(k));
+            assert_eq!(CliError::dataset(e).code(), 3, "{k:?}");
+        }
+    }
+
+    #[test]
+    fn messages_are_escaped_and_cut() {
+        assert_eq!(clean_message("a\u{1b}[31mb\tc\nd"), "a\\u{1b}[31mb\tc\nd");
+        assert_eq!(clean_message("x\u{202e}y"), "x\\u{202e}y");
+        let long = "y".repeat(100_000);
+        let m = clean_message(&long);
+        assert!(
+            m.len() < 1000 && m.contains("characters cut"),
+            "{}",
+            m.len()
+        );
+        let many = "l\n".repeat(1000);
+        assert!(clean_message(&many).lines().count() <= MAX_LINES + 1);
+    }
 }

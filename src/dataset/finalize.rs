@@ -1,6 +1,12 @@
 //! Finalizing a run directory: check every shard and table, then write `manifest.json` and
 //! `_SUCCESS` beside the data directory.
 //!
+//! Finalize holds the directory's lock ([`super::lock`]) throughout, and first removes any
+//! `_SUCCESS` and `manifest.json` of an earlier finalize: one that fails leaves neither, so a
+//! `_SUCCESS` never vouches for files that no longer pass. Every page of every file is read
+//! (and its CRC verified) and each file's SHA-256 goes into the manifest, which [`verify`]
+//! checks later without writing anything.
+//!
 //! The expected files follow from any file's footer (plan size, shard count, cases per file,
 //! tables), so finalizing needs neither the campaign file nor the rotor file: it can run on
 //! the machine that gathers the shards.
@@ -29,6 +35,9 @@ pub enum FinalizeError {
         dir: std::path::PathBuf,
         problems: Vec<String>,
     },
+    /// Another process holds the directory, or its lock file is not ours (exit 2).
+    #[error(transparent)]
+    Lock(#[from] super::lock::LockError),
     #[error(transparent)]
     Dataset(#[from] DatasetError),
 }
@@ -42,6 +51,32 @@ pub struct Manifest {
     pub shard_count: usize,
     pub status_counts: BTreeMap<String, usize>,
     pub json: serde_json::Value,
+}
+
+/// Removes `p` if it is there; a directory in its place is an error, not removed.
+fn remove_if_present(p: &Path) -> Result<(), DatasetError> {
+    match std::fs::remove_file(p) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(DatasetError::io(p, e)),
+    }
+}
+
+/// The SHA-256 of a file, as 64 lower-case hex digits.
+pub fn sha256_file(path: &Path) -> Result<String, DatasetError> {
+    use sha2::Digest;
+    use std::io::Read;
+    let mut f = std::fs::File::open(path).map_err(|e| DatasetError::io(path, e))?;
+    let mut h = sha2::Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = f.read(&mut buf).map_err(|e| DatasetError::io(path, e))?;
+        if n == 0 {
+            break;
+        }
+        h.update(&buf[..n]);
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Every chunk a complete run has, with its case count.
@@ -80,6 +115,11 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
         return Err(not(
             "no data/ directory: is this OUT/CAMPAIGN of a rotorfault run?",
         ));
+    }
+    let _lock = super::lock::exclusive(root, "rotorfault finalize")?;
+    // A finalize that fails leaves no success behind: remove the old marker first.
+    for p in [layout.success(), layout.manifest()] {
+        remove_if_present(&p)?;
     }
     let mut problems = Vec::new();
     let mut facts: BTreeMap<(&'static str, ChunkId), FileFacts> = BTreeMap::new();
@@ -147,6 +187,13 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
                     first.get(k).unwrap_or("")
                 ));
             }
+        }
+        if f.campaign_text_hash != first.campaign_text_hash {
+            problems.push(format!(
+                "{}: written from another campaign text than {} (the same cases; the description or comments differ): rerun its shard from the text the others were written with",
+                f.path.display(),
+                first.path.display()
+            ));
         }
     }
     let expected = expected_chunks(plan_cases, shard_count, per_file);
@@ -237,17 +284,18 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
 
     let mut table_json = serde_json::Map::new();
     for &t in &tables {
-        let files: Vec<serde_json::Value> = expected
+        let mut files: Vec<serde_json::Value> = Vec::new();
+        for f in expected
             .iter()
             .filter_map(|(c, _)| facts.get(&(t.name(), *c)))
-            .map(|f| {
-                json!({
-                    "path": format!("data/{}/{}", t.name(), f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()),
-                    "rows": f.rows,
-                    "bytes": f.bytes,
-                })
-            })
-            .collect();
+        {
+            files.push(json!({
+                "path": format!("data/{}/{}", t.name(), f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()),
+                "rows": f.rows,
+                "bytes": f.bytes,
+                "sha256": sha256_file(&f.path)?,
+            }));
+        }
         let rows: usize = expected
             .iter()
             .filter_map(|(c, _)| facts.get(&(t.name(), *c)))
@@ -285,5 +333,129 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
         shard_count,
         status_counts,
         json: manifest,
+    })
+}
+
+/// What [`verify`] found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verified {
+    pub campaign_name: String,
+    pub campaign_hash: String,
+    /// Files whose size and SHA-256 match the manifest.
+    pub files: usize,
+    pub bytes: u64,
+}
+
+/// Checks a finalized run directory against its `manifest.json` without writing anything:
+/// `_SUCCESS` is there and names the manifest's campaign hash, every listed file has its size
+/// and SHA-256, and `data/` holds no file the manifest does not list. Catches any change to a
+/// file since finalize, footers included (which no page checksum covers).
+pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
+    let layout = Layout {
+        root: root.to_path_buf(),
+    };
+    let not = |m: String| FinalizeError::NotADataset {
+        dir: root.to_path_buf(),
+        message: m,
+    };
+    let text = match std::fs::read_to_string(layout.manifest()) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(not(
+                "no manifest.json: run `rotorfault finalize` on it first".into(),
+            ));
+        }
+        Err(e) => return Err(DatasetError::io(&layout.manifest(), e).into()),
+    };
+    let m: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| not(format!("manifest.json is not JSON: {e}")))?;
+    let hash = m["campaign_hash"].as_str().unwrap_or_default().to_string();
+    let mut problems = Vec::new();
+    match std::fs::read_to_string(layout.success()) {
+        Ok(s) if s.trim() == hash => {}
+        Ok(_) => problems.push("_SUCCESS does not name the manifest's campaign hash".to_string()),
+        Err(e) => problems.push(format!("{}: {e}", layout.success().display())),
+    }
+    let tables = m["tables"]
+        .as_object()
+        .ok_or_else(|| not("manifest.json has no tables".into()))?;
+    let (mut files, mut bytes) = (0, 0);
+    for t in Table::ALL {
+        let listed: Vec<&serde_json::Value> = match tables.get(t.name()) {
+            None => Vec::new(),
+            Some(e) => e["files"]
+                .as_array()
+                .map(|a| a.iter().collect())
+                .unwrap_or_default(),
+        };
+        let mut names = HashSet::new();
+        for f in listed {
+            // Only DATA/TABLE/part-....parquet: a manifest names nothing outside data/.
+            let rel = f["path"].as_str().unwrap_or_default();
+            let name = rel
+                .strip_prefix(&format!("data/{}/", t.name()))
+                .filter(|n| ChunkId::parse(n).is_some());
+            let Some(name) = name else {
+                problems.push(format!("manifest.json: {rel:?} is not a {} file", t.name()));
+                continue;
+            };
+            names.insert(name.to_string());
+            let p = layout.table_dir(t).join(name);
+            let size = match std::fs::metadata(&p) {
+                Ok(md) => md.len(),
+                Err(e) => {
+                    problems.push(format!("{}: {e}", p.display()));
+                    continue;
+                }
+            };
+            if Some(size) != f["bytes"].as_u64() {
+                problems.push(format!(
+                    "{}: {size} bytes, the manifest says {}",
+                    p.display(),
+                    f["bytes"]
+                ));
+                continue;
+            }
+            let want = f["sha256"].as_str().unwrap_or_default();
+            if want.is_empty() {
+                problems.push(format!(
+                    "{}: the manifest has no SHA-256 for it",
+                    p.display()
+                ));
+                continue;
+            }
+            let got = sha256_file(&p)?;
+            if got != want {
+                problems.push(format!(
+                    "{}: SHA-256 {got}, the manifest says {want}: the file changed since finalize",
+                    p.display()
+                ));
+                continue;
+            }
+            files += 1;
+            bytes += size;
+        }
+        let listing = io::list(&layout.table_dir(t))?;
+        for (_, p) in listing.parts {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
+            if !name.is_some_and(|n| names.contains(&n)) {
+                problems.push(format!("{}: not in the manifest", p.display()));
+            }
+        }
+        for p in listing.strays {
+            problems.push(format!("{}: not a data file of this layout", p.display()));
+        }
+    }
+    if !problems.is_empty() {
+        return Err(FinalizeError::Incomplete {
+            dir: root.to_path_buf(),
+            problems,
+        });
+    }
+    Ok(Verified {
+        campaign_name: m["campaign_name"].as_str().unwrap_or_default().to_string(),
+        campaign_hash: hash,
+        files,
+        bytes,
     })
 }

@@ -1,8 +1,10 @@
 //! Writing and reading the dataset's Parquet files.
 //!
-//! A file is encoded in memory (Zstd level 3, one row group per 65,536 rows), written to a
-//! staging file in `.staging/`, fsynced and renamed into `data/TABLE/`: a killed run leaves
-//! either the finished file or nothing under the final name. Footer key-value metadata (which
+//! A file is encoded in memory (Zstd level 3, one row group per 65,536 rows, a CRC-32 in every
+//! page header, column-chunk statistics and no page index), written to a staging file in
+//! `.staging/`, fsynced and renamed into `data/TABLE/`: a killed run leaves either the finished
+//! file or nothing under the final name. Every read verifies the page checksums, so a flipped
+//! bit in a data page is an error ([`DatasetError::Corrupt`]), never a changed value. Footer key-value metadata (which
 //! DuckDB, Polars and pyarrow all show) carries the schema version, the campaign text and hash,
 //! the shard and chunk, the code version and the conventions.
 
@@ -14,7 +16,7 @@ use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
 
 use super::tables::{self, Column};
 use super::{CONVENTIONS, ChunkId, Layout, SCHEMA_VERSION, Table, code_version};
@@ -139,12 +141,15 @@ pub fn encode<R>(
         .set_max_row_group_row_count(Some(65_536))
         .set_created_by(format!("rotorfault {version}"))
         .set_key_value_metadata(Some(meta))
+        // No page index: its offsets would move when the page checksums go in.
+        .set_statistics_enabled(EnabledStatistics::Chunk)
+        .set_offset_index_disabled(true)
         .build();
     let mut buf = Vec::new();
     let mut w = ArrowWriter::try_new(&mut buf, schema, Some(props)).map_err(|e| enc(&e))?;
     w.write(&batch).map_err(|e| enc(&e))?;
     w.close().map_err(|e| enc(&e))?;
-    Ok(buf)
+    super::checksum::add_page_crcs(buf).map_err(|e| enc(&e))
 }
 
 /// Writes an encoded file into its place in the layout, atomically.
@@ -167,6 +172,9 @@ pub struct FileFacts {
     pub bytes: u64,
     /// The `rotorfault.*` footer keys, except the campaign text.
     pub metadata: std::collections::BTreeMap<String, String>,
+    /// FNV-1a hash of the campaign text in the footer (which `metadata` leaves out), so that
+    /// files written from different texts of one campaign can be told apart.
+    pub campaign_text_hash: Option<String>,
 }
 
 impl FileFacts {
@@ -206,6 +214,11 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         });
     }
     let md = b.metadata().file_metadata();
+    let campaign_text_hash = md
+        .key_value_metadata()
+        .and_then(|kvs| kvs.iter().find(|kv| kv.key == keys::CAMPAIGN))
+        .and_then(|kv| kv.value.as_deref())
+        .map(crate::hash::hex_of);
     let metadata = md
         .key_value_metadata()
         .map(|kvs| {
@@ -222,10 +235,25 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         rows: md.num_rows().max(0) as usize,
         bytes,
         metadata,
+        campaign_text_hash,
     })
 }
 
-/// Reads every record batch of a file (checking the schema first).
+/// The campaign text in a file's footer.
+pub fn campaign_text(path: &Path) -> Result<Option<String>, DatasetError> {
+    let f = File::open(path).map_err(|e| DatasetError::io(path, e))?;
+    let b = ParquetRecordBatchReaderBuilder::try_new(f).map_err(|e| DatasetError::Corrupt {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(b.metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .and_then(|kvs| kvs.iter().find(|kv| kv.key == keys::CAMPAIGN))
+        .and_then(|kv| kv.value.clone()))
+}
+
+/// Reads every record batch of a file (checking the schema first, and every page's CRC).
 pub fn read(path: &Path, t: Table) -> Result<Vec<RecordBatch>, DatasetError> {
     facts(path, t)?;
     let f = File::open(path).map_err(|e| DatasetError::io(path, e))?;

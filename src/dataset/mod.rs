@@ -8,6 +8,7 @@
 //! OUT/NAME/data/histories/...                                 only with [output] histories
 //! OUT/NAME/manifest.json, OUT/NAME/_SUCCESS                   written by finalize
 //! OUT/NAME/.staging/                                          staging files, renamed into data/
+//! OUT/NAME/.lock, OUT/NAME/.lock.sSSSS-of-NNNN                advisory locks ([`lock`])
 //! ```
 //!
 //! `data/` holds only `.parquet` files, so `read_parquet('OUT/NAME/data/cases/*.parquet')`
@@ -16,11 +17,18 @@
 //! so its name and its content (wall times aside) depend only on the campaign and the shard
 //! count: a retried or duplicated task overwrites a file with the same content.
 //!
+//! Every page of every file carries a CRC-32 ([`checksum`]), which every read verifies;
+//! `manifest.json` holds each file's SHA-256, which `finalize --verify` checks
+//! ([`finalize::verify`]). A failing finalize leaves neither `_SUCCESS` nor `manifest.json`,
+//! so `_SUCCESS` always means the files were checked as they are ([`is_complete`]).
+//!
 //! Each table's columns are defined once, in [`tables`]; `schemas/*.md` documents them and a
 //! test checks that the files' Arrow schema is the documented one.
 
+pub mod checksum;
 pub mod finalize;
 pub mod io;
+pub mod lock;
 pub mod read;
 pub mod rows;
 pub mod tables;
@@ -88,6 +96,17 @@ impl Layout {
     pub fn part(&self, t: Table, chunk: ChunkId) -> PathBuf {
         self.table_dir(t).join(chunk.file_name())
     }
+}
+
+/// Whether the dataset at `dir` (a run directory `OUT/NAME`, or its `data/`) was finalized:
+/// its `_SUCCESS` is a file. One without may be partial, or its files may have changed since.
+pub fn is_complete(dir: &Path) -> bool {
+    let root = if !dir.join("data").is_dir() && dir.file_name().is_some_and(|n| n == "data") {
+        dir.parent().unwrap_or(dir)
+    } else {
+        dir
+    };
+    root.join("_SUCCESS").is_file()
 }
 
 /// One file's place in the run: shard `shard` of `shard_count`, chunk `chunk`.

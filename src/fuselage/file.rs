@@ -34,6 +34,9 @@
 //! `name,frequency_hz,damping_ratio,generalized_mass_kg,hub_x_m,hub_y_m,hub_z_m,hub_rx_rad,hub_ry_rad,hub_rz_rad`
 //! followed by one column per station (by name, any order), one mode per line; lines starting
 //! with `#` are comments. Errors name the CSV file, line and column.
+//!
+//! Every number also has physical bounds ([`bounds`]), far wider than any airframe, so that a
+//! typo or a unit slip is an error naming its key at once.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -42,6 +45,35 @@ use serde::Deserialize;
 
 use super::{Combination, Fuselage, Mode, Station};
 use crate::input::{Checker, InputError, KeyPath, TomlSource};
+
+/// Physical bounds of fuselage properties (inclusive), in the keys' units.
+pub mod bounds {
+    pub const MASS_KG: (f64, f64) = (1.0, 1.0e6);
+    pub const POSITION_M: (f64, f64) = (-100.0, 100.0);
+    pub const INERTIA_KG_M2: (f64, f64) = (1.0e-3, 1.0e9);
+    pub const WEIGHT: (f64, f64) = (-1.0e3, 1.0e3);
+    pub const FREQUENCY_HZ: (f64, f64) = (0.0, 1.0e3);
+    pub const GENERALIZED_MASS_KG: (f64, f64) = (0.0, 1.0e7);
+    pub const SHAPE: (f64, f64) = (-1.0e3, 1.0e3);
+}
+
+/// `v` (already checked finite) within `(lo, hi)`, else an error naming the key.
+fn within(
+    c: &Checker,
+    p: &KeyPath,
+    v: f64,
+    (lo, hi): (f64, f64),
+    unit: &str,
+) -> Result<f64, InputError> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(c.src.error(
+            p,
+            format!("{v} {unit} is not a plausible value: expected {lo} to {hi} {unit}"),
+        ))
+    }
+}
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -124,18 +156,35 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
     c.si_units(&top.key("units"), &raw.units, "fuselage", "mass_kg")?;
     let _ = &raw.description;
     let rp = top.key("rigid");
-    let mass = c.positive(&rp.key("mass_kg"), raw.rigid.mass_kg)?;
+    let k = rp.key("mass_kg");
+    let mass = within(
+        &c,
+        &k,
+        c.positive(&k, raw.rigid.mass_kg)?,
+        bounds::MASS_KG,
+        "kg",
+    )?;
     for (i, &x) in raw.rigid.cg_m.iter().enumerate() {
-        c.finite(&rp.key("cg_m").index(i), x)?;
+        let k = rp.key("cg_m").index(i);
+        within(&c, &k, c.finite(&k, x)?, bounds::POSITION_M, "m")?;
     }
     let ip = rp.key("inertia_kg_m2");
     let ri = &raw.rigid.inertia_kg_m2;
-    let xx = c.positive(&ip.key("xx"), ri.xx)?;
-    let yy = c.positive(&ip.key("yy"), ri.yy)?;
-    let zz = c.positive(&ip.key("zz"), ri.zz)?;
-    let xy = c.finite(&ip.key("xy"), ri.xy)?;
-    let xz = c.finite(&ip.key("xz"), ri.xz)?;
-    let yz = c.finite(&ip.key("yz"), ri.yz)?;
+    let moment = |key: &str, v: f64| -> Result<f64, InputError> {
+        let k = ip.key(key);
+        within(&c, &k, c.positive(&k, v)?, bounds::INERTIA_KG_M2, "kg m^2")
+    };
+    let product = |key: &str, v: f64| -> Result<f64, InputError> {
+        let k = ip.key(key);
+        let (_, hi) = bounds::INERTIA_KG_M2;
+        within(&c, &k, c.finite(&k, v)?, (-hi, hi), "kg m^2")
+    };
+    let xx = moment("xx", ri.xx)?;
+    let yy = moment("yy", ri.yy)?;
+    let zz = moment("zz", ri.zz)?;
+    let xy = product("xy", ri.xy)?;
+    let xz = product("xz", ri.xz)?;
+    let yz = product("yz", ri.yz)?;
     let inertia = [[xx, -xy, -xz], [-xy, yy, -yz], [-xz, -yz, zz]];
     // Positive definite: leading principal minors.
     let m2 = xx * yy - xy * xy;
@@ -163,7 +212,8 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
             ));
         }
         for (k, &x) in s.position_m.iter().enumerate() {
-            c.finite(&p.key("position_m").index(k), x)?;
+            let kp = p.key("position_m").index(k);
+            within(&c, &kp, c.finite(&kp, x)?, bounds::POSITION_M, "m")?;
         }
         let n = s.direction.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(n.is_finite() && n > 0.0) {
@@ -206,7 +256,8 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
                     format!("no station {name:?}; stations: {}", known()),
                 )
             })?;
-            terms.push((k, c.finite(&p.key("terms").key(name), w)?));
+            let kp = p.key("terms").key(name);
+            terms.push((k, within(&c, &kp, c.finite(&kp, w)?, bounds::WEIGHT, "")?));
         }
         combinations.push(Combination {
             name: cb.name.clone(),
@@ -292,6 +343,41 @@ fn checked_mode(
     }
     if hub.iter().any(|x| !x.is_finite()) || stations.iter().any(|x| !x.is_finite()) {
         return Err(err("hub", format!("mode {name:?}: shapes must be finite")));
+    }
+    let implausible = |v: f64, (lo, hi): (f64, f64)| !(lo..=hi).contains(&v);
+    for (key, v, b, unit) in [
+        ("frequency_hz", f, bounds::FREQUENCY_HZ, "Hz"),
+        (
+            "generalized_mass_kg",
+            mass,
+            bounds::GENERALIZED_MASS_KG,
+            "kg",
+        ),
+    ] {
+        if implausible(v, b) {
+            return Err(err(
+                key,
+                format!(
+                    "mode {name:?}: {v} {unit} is not a plausible value: expected {} to {} {unit}",
+                    b.0, b.1
+                ),
+            ));
+        }
+    }
+    if let Some(v) = hub
+        .iter()
+        .chain(&stations)
+        .find(|&&v| implausible(v, bounds::SHAPE))
+    {
+        let key = if hub.contains(v) { "hub" } else { "stations" };
+        return Err(err(
+            key,
+            format!(
+                "mode {name:?}: shape value {v} is not plausible: expected {} to {}",
+                bounds::SHAPE.0,
+                bounds::SHAPE.1
+            ),
+        ));
     }
     Ok(Mode {
         name: name.to_string(),

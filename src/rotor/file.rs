@@ -52,7 +52,10 @@
 //! ```
 //!
 //! Every key is checked: unknown keys, missing keys, wrong types, non-finite or out-of-range
-//! values are errors that name the file, the line and the key.
+//! values are errors that name the file, the line and the key. Every property also has
+//! physical bounds ([`bounds`]), far wider than any helicopter or model rotor, so that a typo
+//! or a unit slip (a section mass of 1.8e19 kg/m) is an error at once, not a case that spins for
+//! a minute before it fails.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -62,6 +65,56 @@ use serde::Deserialize;
 use super::{Airfoil, Blade, Helicopter, PointMass, Root, RootKind, Rotor, Section};
 use crate::input::{Checker, InputError, KeyPath, TomlSource};
 use crate::units::{G_M_PER_S2, deg_to_rad};
+
+/// Physical bounds of rotor properties (inclusive), in the keys' units.
+pub mod bounds {
+    pub const RADIUS_M: (f64, f64) = (0.1, 30.0);
+    pub const ROTOR_SPEED_RAD_PER_S: (f64, f64) = (1.0, 500.0);
+    pub const GROSS_MASS_KG: (f64, f64) = (1.0, 2.0e5);
+    pub const CG_M: (f64, f64) = (-30.0, 30.0);
+    pub const FLAT_PLATE_AREA_M2: (f64, f64) = (0.0, 200.0);
+    pub const SPRING_N_M_PER_RAD: (f64, f64) = (0.0, 1.0e9);
+    pub const LAG_DAMPER_N_S_PER_M: (f64, f64) = (0.0, 1.0e9);
+    pub const ARM_M: (f64, f64) = (0.0, 5.0);
+    pub const PITCH_LINK_STIFFNESS_N_PER_M: (f64, f64) = (0.0, 1.0e11);
+    pub const LIFT_SLOPE_PER_RAD: (f64, f64) = (0.1, 20.0);
+    pub const CL: (f64, f64) = (-5.0, 5.0);
+    pub const CD0: (f64, f64) = (0.0, 2.0);
+    pub const CD1_PER_RAD: (f64, f64) = (-10.0, 10.0);
+    pub const CD2_PER_RAD2: (f64, f64) = (0.0, 100.0);
+    pub const CM0: (f64, f64) = (-1.0, 1.0);
+    pub const R_M: (f64, f64) = (0.0, 30.0);
+    pub const MASS_KG_PER_M: (f64, f64) = (1.0e-3, 1.0e4);
+    pub const STIFFNESS_N_M2: (f64, f64) = (1.0e-3, 1.0e11);
+    pub const POLAR_INERTIA_KG_M: (f64, f64) = (1.0e-9, 1.0e3);
+    pub const OFFSET_M: (f64, f64) = (-5.0, 5.0);
+    pub const CHORD_M: (f64, f64) = (1.0e-3, 5.0);
+    pub const POINT_MASS_KG: (f64, f64) = (-1.0e4, 1.0e4);
+    pub const SCALE: (f64, f64) = (1.0e-3, 1.0e3);
+}
+
+/// `v` (already checked finite) within `(lo, hi)`, else an error naming the key.
+fn within(
+    c: &Checker,
+    p: &KeyPath,
+    v: f64,
+    (lo, hi): (f64, f64),
+    unit: &str,
+) -> Result<f64, InputError> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        let u = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(c.src.error(
+            p,
+            format!("{v}{u} is not a plausible value: expected {lo} to {hi}{u}"),
+        ))
+    }
+}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -185,7 +238,8 @@ impl ScaleFactors {
         let mut v = [1.0; 5];
         for i in 0..5 {
             if let Some(x) = raw[i] {
-                v[i] = c.positive(&p.key(keys[i]), x)?;
+                let k = p.key(keys[i]);
+                v[i] = within(c, &k, c.positive(&k, x)?, bounds::SCALE, "")?;
             }
         }
         Ok(ScaleFactors {
@@ -266,25 +320,50 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
         ));
     }
     let nb = nb as usize;
-    let radius = c.positive(&rp.key("radius_m"), raw.rotor.radius_m)?;
-    let omega = c.positive(
-        &rp.key("rotor_speed_rad_per_s"),
-        raw.rotor.rotor_speed_rad_per_s,
+    let k = rp.key("radius_m");
+    let radius = within(
+        &c,
+        &k,
+        c.positive(&k, raw.rotor.radius_m)?,
+        bounds::RADIUS_M,
+        "m",
+    )?;
+    let k = rp.key("rotor_speed_rad_per_s");
+    let omega = within(
+        &c,
+        &k,
+        c.positive(&k, raw.rotor.rotor_speed_rad_per_s)?,
+        bounds::ROTOR_SPEED_RAD_PER_S,
+        "rad/s",
     )?;
 
     let helicopter = match &raw.helicopter {
         None => None,
         Some(h) => {
             let hp = top.key("helicopter");
-            let m = c.positive(&hp.key("gross_mass_kg"), h.gross_mass_kg)?;
+            let k = hp.key("gross_mass_kg");
+            let m = within(
+                &c,
+                &k,
+                c.positive(&k, h.gross_mass_kg)?,
+                bounds::GROSS_MASS_KG,
+                "kg",
+            )?;
             for (i, &x) in h.cg_m.iter().enumerate() {
-                c.finite(&hp.key("cg_m").index(i), x)?;
+                let k = hp.key("cg_m").index(i);
+                within(&c, &k, c.finite(&k, x)?, bounds::CG_M, "m")?;
             }
+            let k = hp.key("flat_plate_area_m2");
             Some(Helicopter {
                 gross_weight_n: m * G_M_PER_S2,
                 cg_m: h.cg_m,
-                flat_plate_area_m2: c
-                    .non_negative(&hp.key("flat_plate_area_m2"), h.flat_plate_area_m2)?,
+                flat_plate_area_m2: within(
+                    &c,
+                    &k,
+                    c.non_negative(&k, h.flat_plate_area_m2)?,
+                    bounds::FLAT_PLATE_AREA_M2,
+                    "m^2",
+                )?,
             })
         }
     };
@@ -303,19 +382,42 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
                 format!("airfoil {:?} is defined twice", a.name),
             ));
         }
-        let cl_max = c.finite(&ap.key("cl_max"), a.cl_max)?;
-        let cl_min = c.finite(&ap.key("cl_min"), a.cl_min)?;
+        // Finite, then within its bounds.
+        let fb = |key: &str, v: f64, b: (f64, f64)| -> Result<f64, InputError> {
+            let k = ap.key(key);
+            within(&c, &k, c.finite(&k, v)?, b, "")
+        };
+        let cl_max = fb("cl_max", a.cl_max, bounds::CL)?;
+        let cl_min = fb("cl_min", a.cl_min, bounds::CL)?;
         if cl_min >= cl_max {
             return Err(src.error(&ap.key("cl_min"), "cl_min must be below cl_max"));
         }
         airfoils.push(Airfoil {
             name: a.name.clone(),
-            lift_slope_per_rad: c.positive(&ap.key("lift_slope_per_rad"), a.lift_slope_per_rad)?,
-            cl0: c.finite(&ap.key("cl0"), a.cl0)?,
-            cd0: c.non_negative(&ap.key("cd0"), a.cd0)?,
-            cd1_per_rad: c.finite(&ap.key("cd1_per_rad"), a.cd1_per_rad)?,
-            cd2_per_rad2: c.non_negative(&ap.key("cd2_per_rad2"), a.cd2_per_rad2)?,
-            cm0: c.finite(&ap.key("cm0"), a.cm0)?,
+            lift_slope_per_rad: within(
+                &c,
+                &ap.key("lift_slope_per_rad"),
+                c.positive(&ap.key("lift_slope_per_rad"), a.lift_slope_per_rad)?,
+                bounds::LIFT_SLOPE_PER_RAD,
+                "/rad",
+            )?,
+            cl0: fb("cl0", a.cl0, bounds::CL)?,
+            cd0: within(
+                &c,
+                &ap.key("cd0"),
+                c.non_negative(&ap.key("cd0"), a.cd0)?,
+                bounds::CD0,
+                "",
+            )?,
+            cd1_per_rad: fb("cd1_per_rad", a.cd1_per_rad, bounds::CD1_PER_RAD)?,
+            cd2_per_rad2: within(
+                &c,
+                &ap.key("cd2_per_rad2"),
+                c.non_negative(&ap.key("cd2_per_rad2"), a.cd2_per_rad2)?,
+                bounds::CD2_PER_RAD2,
+                "/rad^2",
+            )?,
+            cm0: fb("cm0", a.cm0, bounds::CM0)?,
             cl_max,
             cl_min,
         });
@@ -405,23 +507,42 @@ fn parse_root(c: &Checker, p: &KeyPath, r: &RawRoot, radius: f64) -> Result<Root
             ));
         }
     }
+    // Not negative, then within its bounds.
+    let nb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
+        let k = p.key(key);
+        within(c, &k, c.non_negative(&k, v)?, b, unit)
+    };
     Ok(Root {
         kind: r.kind,
         flap_hinge_m: flap,
         lag_hinge_m: lag,
-        flap_spring_n_m_per_rad: c
-            .non_negative(&p.key("flap_spring_n_m_per_rad"), r.flap_spring_n_m_per_rad)?,
-        lag_spring_n_m_per_rad: c
-            .non_negative(&p.key("lag_spring_n_m_per_rad"), r.lag_spring_n_m_per_rad)?,
-        precone_rad: deg_to_rad(c.in_range(&p.key("precone_deg"), r.precone_deg, -10.0, 10.0)?),
-        lag_damper_n_s_per_m: c
-            .non_negative(&p.key("lag_damper_n_s_per_m"), r.lag_damper_n_s_per_m)?,
-        lag_damper_arm_m: c.non_negative(&p.key("lag_damper_arm_m"), r.lag_damper_arm_m)?,
-        pitch_link_stiffness_n_per_m: c.non_negative(
-            &p.key("pitch_link_stiffness_n_per_m"),
-            r.pitch_link_stiffness_n_per_m,
+        flap_spring_n_m_per_rad: nb(
+            "flap_spring_n_m_per_rad",
+            r.flap_spring_n_m_per_rad,
+            bounds::SPRING_N_M_PER_RAD,
+            "N m/rad",
         )?,
-        pitch_horn_arm_m: c.non_negative(&p.key("pitch_horn_arm_m"), r.pitch_horn_arm_m)?,
+        lag_spring_n_m_per_rad: nb(
+            "lag_spring_n_m_per_rad",
+            r.lag_spring_n_m_per_rad,
+            bounds::SPRING_N_M_PER_RAD,
+            "N m/rad",
+        )?,
+        precone_rad: deg_to_rad(c.in_range(&p.key("precone_deg"), r.precone_deg, -10.0, 10.0)?),
+        lag_damper_n_s_per_m: nb(
+            "lag_damper_n_s_per_m",
+            r.lag_damper_n_s_per_m,
+            bounds::LAG_DAMPER_N_S_PER_M,
+            "N s/m",
+        )?,
+        lag_damper_arm_m: nb("lag_damper_arm_m", r.lag_damper_arm_m, bounds::ARM_M, "m")?,
+        pitch_link_stiffness_n_per_m: nb(
+            "pitch_link_stiffness_n_per_m",
+            r.pitch_link_stiffness_n_per_m,
+            bounds::PITCH_LINK_STIFFNESS_N_PER_M,
+            "N/m",
+        )?,
+        pitch_horn_arm_m: nb("pitch_horn_arm_m", r.pitch_horn_arm_m, bounds::ARM_M, "m")?,
         delta3_rad: deg_to_rad(c.in_range(&p.key("delta3_deg"), r.delta3_deg, -60.0, 60.0)?),
         pitch_link_freeplay_m: c.in_range(
             &p.key("pitch_link_freeplay_m"),
@@ -461,7 +582,13 @@ fn parse_blade(
     let mut prev_r = f64::NEG_INFINITY;
     for (i, s) in rb.sections.iter().enumerate() {
         let p = bp.key("sections").index(i);
-        let r = c.non_negative(&p.key("r_m"), s.r_m)?;
+        let r = within(
+            c,
+            &p.key("r_m"),
+            c.non_negative(&p.key("r_m"), s.r_m)?,
+            bounds::R_M,
+            "m",
+        )?;
         if r <= prev_r {
             return Err(src.error(
                 &p.key("r_m"),
@@ -479,16 +606,45 @@ fn parse_blade(
                 ),
             )
         })?;
+        // Positive (or finite), then within its bounds.
+        let pb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
+            let k = p.key(key);
+            within(c, &k, c.positive(&k, v)?, b, unit)
+        };
+        let fb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
+            let k = p.key(key);
+            within(c, &k, c.finite(&k, v)?, b, unit)
+        };
         let mut section = Section {
             r_m: r,
-            mass_kg_per_m: c.positive(&p.key("mass_kg_per_m"), s.mass_kg_per_m)?,
-            ei_flap_n_m2: c.positive(&p.key("ei_flap_n_m2"), s.ei_flap_n_m2)?,
-            ei_lag_n_m2: c.positive(&p.key("ei_lag_n_m2"), s.ei_lag_n_m2)?,
-            gj_n_m2: c.positive(&p.key("gj_n_m2"), s.gj_n_m2)?,
-            polar_inertia_kg_m: c.positive(&p.key("polar_inertia_kg_m"), s.polar_inertia_kg_m)?,
-            cg_offset_m: c.finite(&p.key("cg_offset_m"), s.cg_offset_m)?,
-            ac_offset_m: c.finite(&p.key("ac_offset_m"), s.ac_offset_m)?,
-            chord_m: c.positive(&p.key("chord_m"), s.chord_m)?,
+            mass_kg_per_m: pb(
+                "mass_kg_per_m",
+                s.mass_kg_per_m,
+                bounds::MASS_KG_PER_M,
+                "kg/m",
+            )?,
+            ei_flap_n_m2: pb(
+                "ei_flap_n_m2",
+                s.ei_flap_n_m2,
+                bounds::STIFFNESS_N_M2,
+                "N m^2",
+            )?,
+            ei_lag_n_m2: pb(
+                "ei_lag_n_m2",
+                s.ei_lag_n_m2,
+                bounds::STIFFNESS_N_M2,
+                "N m^2",
+            )?,
+            gj_n_m2: pb("gj_n_m2", s.gj_n_m2, bounds::STIFFNESS_N_M2, "N m^2")?,
+            polar_inertia_kg_m: pb(
+                "polar_inertia_kg_m",
+                s.polar_inertia_kg_m,
+                bounds::POLAR_INERTIA_KG_M,
+                "kg m",
+            )?,
+            cg_offset_m: fb("cg_offset_m", s.cg_offset_m, bounds::OFFSET_M, "m")?,
+            ac_offset_m: fb("ac_offset_m", s.ac_offset_m, bounds::OFFSET_M, "m")?,
+            chord_m: pb("chord_m", s.chord_m, bounds::CHORD_M, "m")?,
             twist_rad: deg_to_rad(c.in_range(&p.key("twist_deg"), s.twist_deg, -45.0, 45.0)?),
             airfoil,
         };
@@ -519,6 +675,52 @@ fn parse_blade(
             }
         }
     }
+    // The scaled properties within the same bounds.
+    for (i, s) in sections.iter().enumerate() {
+        let p = bp.key("sections").index(i);
+        for (key, v, b, unit) in [
+            (
+                "mass_kg_per_m",
+                s.mass_kg_per_m,
+                bounds::MASS_KG_PER_M,
+                "kg/m",
+            ),
+            (
+                "ei_flap_n_m2",
+                s.ei_flap_n_m2,
+                bounds::STIFFNESS_N_M2,
+                "N m^2",
+            ),
+            (
+                "ei_lag_n_m2",
+                s.ei_lag_n_m2,
+                bounds::STIFFNESS_N_M2,
+                "N m^2",
+            ),
+            ("gj_n_m2", s.gj_n_m2, bounds::STIFFNESS_N_M2, "N m^2"),
+            (
+                "polar_inertia_kg_m",
+                s.polar_inertia_kg_m,
+                bounds::POLAR_INERTIA_KG_M,
+                "kg m",
+            ),
+        ] {
+            within(c, &p.key(key), v, b, unit).map_err(|e| match e {
+                InputError::Invalid {
+                    file,
+                    line,
+                    key,
+                    message,
+                } => InputError::Invalid {
+                    file,
+                    line,
+                    key,
+                    message: format!("after the scale factors: {message}"),
+                },
+                other => other,
+            })?;
+        }
+    }
     let first = sections[0].r_m;
     let last = sections[sections.len() - 1].r_m;
     let start = root.beam_start_m();
@@ -540,10 +742,14 @@ fn parse_blade(
     for (i, pm) in rb.point_masses.iter().enumerate() {
         let p = bp.key("point_masses").index(i);
         let r = c.in_range(&p.key("r_m"), pm.r_m, start, radius)?;
+        let fb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
+            let k = p.key(key);
+            within(c, &k, c.finite(&k, v)?, b, unit)
+        };
         point_masses.push(PointMass {
             r_m: r,
-            mass_kg: c.finite(&p.key("mass_kg"), pm.mass_kg)?,
-            cg_offset_m: c.finite(&p.key("cg_offset_m"), pm.cg_offset_m)?,
+            mass_kg: fb("mass_kg", pm.mass_kg, bounds::POINT_MASS_KG, "kg")?,
+            cg_offset_m: fb("cg_offset_m", pm.cg_offset_m, bounds::OFFSET_M, "m")?,
         });
     }
     let blade = Blade {

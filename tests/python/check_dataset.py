@@ -12,6 +12,7 @@ the last line is `dataset: N passed, M failed`, and the exit code is 1 when M > 
 """
 
 import contextlib
+import hashlib
 import io
 import json
 import math
@@ -172,6 +173,31 @@ if check("manifest.json exists", manifest_path.exists(), manifest_path):
         files = sorted(f["path"] for f in entry.get("files", []))
         on_disk = sorted(str(f.relative_to(root)) for f in (data / table).glob("*.parquet"))
         check(f"manifest: {table} files", files == on_disk, (files, on_disk))
+        for f in entry.get("files", []):
+            path = root / f["path"]
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+            check(f"manifest: {f['path']} SHA-256 (as hashlib computes it)",
+                  f.get("sha256") == digest, (f.get("sha256"), digest))
+            # Every page's CRC-32, checked by pyarrow (as the Parquet format defines it).
+            try:
+                n = pq.ParquetFile(path, page_checksum_verification=True).read().num_rows
+                check(f"{f['path']}: pyarrow verifies its page checksums", n == f["rows"],
+                      (n, f["rows"]))
+            except Exception as e:  # noqa: BLE001 - any failure is the finding
+                check(f"{f['path']}: pyarrow verifies its page checksums", False, repr(e))
+# The checksums are there: a flipped bit inside a page of the first harmonics file is an error
+# for pyarrow's verifying reader.
+first = sorted((data / "harmonics").glob("*.parquet"))[0]
+col = pq.read_metadata(first).row_group(0).column(
+    pq.read_schema(first).get_field_index("cos"))
+start = col.dictionary_page_offset or col.data_page_offset
+damaged = bytearray(first.read_bytes())
+damaged[start + col.total_compressed_size * 3 // 4] ^= 0x10
+try:
+    pq.ParquetFile(pa.BufferReader(bytes(damaged)), page_checksum_verification=True).read()
+    check("pyarrow finds a flipped bit in a page by its CRC", False, first)
+except OSError as e:
+    check("pyarrow finds a flipped bit in a page by its CRC", "CRC" in str(e) or "checksum" in str(e).lower(), repr(e))
 by_id = {c["case_id"]: c for c in cases}
 check("cases: case_id unique", len(by_id) == len(cases), (len(by_id), len(cases)))
 converged = {c["case_id"] for c in cases if c["status"] == "converged"}
