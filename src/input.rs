@@ -1,4 +1,6 @@
-//! Reading user-written TOML files with errors that say which file, line and key, and why.
+//! Reading user-written TOML files with errors that say which file, line and key, and why;
+//! and [`read_file`], the one way the library reads any input file (regular files only, with a
+//! size cap per kind of file).
 //!
 //! A file is parsed twice from the same text: once by serde into typed raw structs (unknown
 //! keys, missing keys and wrong types are caught there, with the span toml reports), and once
@@ -6,7 +8,174 @@
 //! typed values (a negative mass, stations out of order) can still point at the offending line.
 
 use std::fmt;
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
+
+/// The kinds of input file, each with the largest size read ([`FileKind::cap`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    /// A rotor, fuselage, campaign, thresholds or likelihood-calibration file (TOML).
+    Toml,
+    /// A fuselage's mode table (CSV).
+    ModeTable,
+    /// A measured record: reduced (CSV, JSON) or raw (CSV, Parquet).
+    Record,
+    /// A dataset's signature index (`signatures.rfidx`).
+    SignatureIndex,
+}
+
+const MIB: u64 = 1 << 20;
+
+impl FileKind {
+    /// The size cap, bytes. TOML: 8 MiB, 500 times the largest shipped file (the sh60 rotor,
+    /// 16 KB; a rotor table of 10,000 stations is about 1 MB). Mode table: 64 MiB (a thousand
+    /// modes at a thousand stations is about 20 MB). Record: 1 GiB (a raw record of 8
+    /// accelerometers sampled at 10 kHz for 10 minutes is about 0.6 GB of CSV; a reduced record
+    /// is kilobytes). Signature index: 4 GiB (a campaign at the planner's limit of 5 million
+    /// cases, with 4 stations x 8 harmonics and 4 blades, is about 3.2 GB).
+    pub const fn cap(self) -> u64 {
+        match self {
+            FileKind::Toml => 8 * MIB,
+            FileKind::ModeTable => 64 * MIB,
+            FileKind::Record => 1024 * MIB,
+            FileKind::SignatureIndex => 4096 * MIB,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            FileKind::Toml => "an input TOML file",
+            FileKind::ModeTable => "a mode table",
+            FileKind::Record => "a record",
+            FileKind::SignatureIndex => "a signature index",
+        }
+    }
+}
+
+fn human(bytes: u64) -> String {
+    if bytes >= MIB {
+        format!("{:.0} MiB", bytes as f64 / MIB as f64)
+    } else {
+        format!("{bytes} bytes")
+    }
+}
+
+/// What a non-regular file is, for the message.
+fn what(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_fifo() {
+            return "a named pipe (FIFO)";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "a special file"
+    }
+}
+
+fn not_regular(t: std::fs::FileType) -> std::io::Error {
+    std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        format!(
+            "not a regular file but {}: only regular files are read (symbolic links followed)",
+            what(t)
+        ),
+    )
+}
+
+/// Reads a whole input file: only a regular file (symbolic links followed), at most
+/// `kind.cap()` bytes. A FIFO, a device, a socket or a directory is refused before it is opened
+/// (and opened without blocking, should it be swapped for a FIFO in between); a file above the
+/// cap is refused, and so is one that grows beyond it while it is read.
+///
+/// Errors are `std::io::Error`s: `InvalidInput` for a file that is not regular, `FileTooLarge`
+/// for one above its cap, and what the system says otherwise (`NotFound`, ...).
+pub fn read_file(path: &Path, kind: FileKind) -> std::io::Result<Vec<u8>> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(not_regular(meta.file_type()));
+    }
+    let mut opts = std::fs::OpenOptions::new();
+    opts.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt as _;
+        opts.custom_flags(libc::O_NONBLOCK);
+    }
+    let f = opts.open(path)?;
+    let meta = f.metadata()?;
+    if !meta.is_file() {
+        return Err(not_regular(meta.file_type()));
+    }
+    let cap = kind.cap();
+    let too_large = |what: String| {
+        std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            format!(
+                "{what}, larger than the {} cap for {}",
+                human(cap),
+                kind.name()
+            ),
+        )
+    };
+    if meta.len() > cap {
+        return Err(too_large(human(meta.len())));
+    }
+    let mut out = Vec::with_capacity(meta.len() as usize);
+    f.take(cap + 1).read_to_end(&mut out)?;
+    if out.len() as u64 > cap {
+        return Err(too_large("it grew while being read".into()));
+    }
+    Ok(out)
+}
+
+/// [`read_file`] of a UTF-8 text file.
+pub fn read_text(path: &Path, kind: FileKind) -> std::io::Result<String> {
+    String::from_utf8(read_file(path, kind)?).map_err(|_| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "not UTF-8 text (is it the right file?)",
+        )
+    })
+}
+
+/// A number for a message: as written when it is of ordinary size, in exponent form when it
+/// is huge or tiny (1e308 is not shown as 309 digits).
+pub fn show_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Whether a read error is about the file named (missing, not readable, not a regular file,
+/// too large, not text), which the user has to fix, rather than a failure a retry may cure.
+pub fn is_permanent(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind as K;
+    matches!(
+        e.kind(),
+        K::NotFound
+            | K::PermissionDenied
+            | K::InvalidInput
+            | K::InvalidData
+            | K::FileTooLarge
+            | K::IsADirectory
+            | K::NotADirectory
+            | K::InvalidFilename
+    )
+}
 
 /// One step of a path into a TOML document: a key or an array index.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -95,9 +264,9 @@ pub struct TomlSource {
 }
 
 impl TomlSource {
-    /// Reads a file from disk.
+    /// Reads a file from disk ([`read_file`], [`FileKind::Toml`]).
     pub fn read(file: &Path) -> Result<Self, InputError> {
-        let text = std::fs::read_to_string(file).map_err(|error| InputError::Io {
+        let text = read_text(file, FileKind::Toml).map_err(|error| InputError::Io {
             file: file.to_path_buf(),
             error,
         })?;
@@ -294,6 +463,37 @@ mod tests {
         let p = KeyPath::root().key("t").key("nope");
         assert_eq!(src.line_of_path(&p), Some(2));
         assert_eq!(p.to_string(), "t.nope");
+    }
+
+    #[test]
+    fn only_regular_files_within_the_cap_are_read() {
+        use std::io::ErrorKind;
+        let dir = std::env::temp_dir().join(format!("rotorfault-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ok = dir.join("ok.toml");
+        std::fs::write(&ok, "a = 1\n").unwrap();
+        assert_eq!(read_text(&ok, FileKind::Toml).unwrap(), "a = 1\n");
+        let e = read_file(&dir, FileKind::Toml).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidInput);
+        assert!(e.to_string().contains("a directory"), "{e}");
+        // A sparse file one byte above the cap: refused without reading it.
+        let big = dir.join("big.toml");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(FileKind::Toml.cap() + 1).unwrap();
+        let e = read_file(&big, FileKind::Toml).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::FileTooLarge);
+        assert!(e.to_string().contains("8 MiB cap"), "{e}");
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, [0xff, 0xfe]).unwrap();
+        assert_eq!(
+            read_text(&bad, FileKind::Toml).unwrap_err().kind(),
+            ErrorKind::InvalidData
+        );
+        let e = read_file(&dir.join("missing"), FileKind::Toml).unwrap_err();
+        assert!(is_permanent(&e));
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(show_number(1e308), "1e308");
+        assert_eq!(show_number(0.42), "0.42");
     }
 
     #[test]

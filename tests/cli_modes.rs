@@ -346,3 +346,26 @@ fn case_runs_pitch_link_free_play_with_a_smaller_effect_than_the_pitch_link() {
         "{fp_flap} vs {pl_flap}"
     );
 }
+
+/// Issue 18 item 12: `--fan-plot` into a directory that does not exist is a usage error (exit
+/// 2) and creates nothing; before, the directory was created (at the filesystem root for
+/// `/nonexistent/x.svg`).
+#[test]
+fn fan_plot_into_a_missing_directory_is_refused_and_creates_nothing() {
+    let dir = tempdir();
+    let svg = dir.path().join("missing/fan.svg");
+    let out = run(&[
+        "modes",
+        "--rotor",
+        "sh60",
+        "--fan-plot",
+        svg.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("missing") && err.contains("does not exist"),
+        "{err}"
+    );
+    assert!(!dir.path().join("missing").exists());
+}

@@ -811,3 +811,561 @@ fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("c.svg"), "{err}");
 }
+
+/// Writes `bytes` to a fresh `DIR/name` and runs `diagnose` on it against the database with
+/// `extra` arguments: exit code, stdout, stderr.
+fn diagnose_bytes(name: &str, bytes: &[u8], extra: &[&str]) -> (Option<i32>, String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join(name);
+    std::fs::write(&f, bytes).unwrap();
+    let base = [
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        db().to_str().unwrap(),
+    ];
+    crate::util::rf(&[&base[..], extra].concat())
+}
+
+const RECORD_HEADER: &str =
+    "speed_kt,type,sensor,harmonic,magnitude_in_s,phase_deg,phase_clock,blade,flap_in,lag_in\n";
+
+/// The raw record of `raw_of` as Parquet, uncompressed, channels in g.
+fn raw_parquet(
+    raw: &rotorfault::diagnose::raw::Raw,
+    compression: parquet::basic::Compression,
+) -> Vec<u8> {
+    use arrow::array::{ArrayRef, Float64Array, RecordBatch};
+    use arrow::datatypes::{DataType, Field, Schema};
+    use rotorfault::diagnose::raw::Reference;
+    let (rname, rv) = match &raw.reference {
+        Reference::Tach(v) => ("tach", v),
+        Reference::AzimuthDeg(v) => ("azimuth_deg", v),
+    };
+    let mut fields = vec![Field::new("time_s", DataType::Float64, false)];
+    let mut cols: Vec<ArrayRef> = vec![Arc::new(Float64Array::from(raw.time_s.clone()))];
+    for (c, v) in &raw.channels {
+        fields.push(Field::new(format!("{c}_g"), DataType::Float64, false));
+        cols.push(Arc::new(Float64Array::from(v.clone())));
+    }
+    fields.push(Field::new(rname, DataType::Float64, false));
+    cols.push(Arc::new(Float64Array::from(rv.clone())));
+    let schema = Arc::new(Schema::new(fields));
+    let batch = RecordBatch::try_new(schema.clone(), cols).unwrap();
+    let props = parquet::file::properties::WriterProperties::builder()
+        .set_compression(compression)
+        .build();
+    let mut bytes = Vec::new();
+    let mut w = parquet::arrow::ArrowWriter::try_new(&mut bytes, schema, Some(props)).unwrap();
+    w.write(&batch).unwrap();
+    w.close().unwrap();
+    bytes
+}
+
+/// Issue 18 item 1 (and the ranges of item 6): a finite but absurd reading, a non-finite or
+/// negative one, is an error naming the row (CSV line, JSON path, Parquet row) and the column,
+/// exit 2; before, 1e308 overflowed the distance and the answer was "fault", exit 0.
+#[test]
+fn garbage_readings_are_errors_naming_the_row_and_the_column() {
+    for (body, why) in [
+        (
+            "80,vibration,copilot_vertical,1,1e308,10,,,,\n",
+            "r.csv:2: magnitude_in_s",
+        ),
+        (
+            "80,vibration,copilot_vertical,1,-0.3,10,,,,\n",
+            "r.csv:2: magnitude_in_s",
+        ),
+        (
+            "80,vibration,copilot_vertical,1,0.3,1e308,,,,\n",
+            "r.csv:2: phase_deg",
+        ),
+        (
+            "80,vibration,copilot_vertical,0,0.3,10,,,,\n",
+            "r.csv:2: harmonic",
+        ),
+        ("80,track,,,,,,1,0.1,1e308\n", "r.csv:2: lag_in"),
+        ("80,track,,,,,,1,-1e300,0.1\n", "r.csv:2: flap_in"),
+        ("80,track,,,,,,0,0.1,0.1\n", "r.csv:2: blade"),
+    ] {
+        let (code, _, err) =
+            diagnose_bytes("r.csv", format!("{RECORD_HEADER}{body}").as_bytes(), &[]);
+        assert_eq!(code, Some(2), "{body}: {err}");
+        assert!(err.contains(why), "{why}: {err}");
+    }
+    // JSON: the reading's path names it.
+    let base = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    for (path, value) in [
+        ("/regimes/0/track/2/lag_in", json!(1e308)),
+        ("/regimes/0/vibration/1/magnitude_in_s", json!(1e308)),
+        ("/regimes/0/vibration/0/phase_deg", json!(-1e308)),
+    ] {
+        let mut r = base.clone();
+        *r.pointer_mut(path).unwrap() = value;
+        let (code, _, err) = diagnose(&r);
+        let name = path
+            .trim_start_matches('/')
+            .split('/')
+            .fold(String::new(), |s, p| match p.parse::<usize>() {
+                Ok(i) => format!("{s}[{i}]"),
+                Err(_) if s.is_empty() => p.to_string(),
+                Err(_) => format!("{s}.{p}"),
+            });
+        assert_eq!(code, Some(2), "{path}: {err}");
+        assert!(err.contains(&name), "{name}: {err}");
+    }
+    // Raw: one accelerometer sample of 1e300 (a bit flip), by CSV line and Parquet row.
+    let mut raw = raw_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 6, false);
+    raw.channels[0].1[100] = 1e300;
+    let (code, _, err) = diagnose_bytes("raw.csv", raw.to_csv().as_bytes(), &["--speed-kt", "40"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("raw.csv:102: copilot_vertical_g"), "{err}");
+    let pq = raw_parquet(&raw, parquet::basic::Compression::UNCOMPRESSED);
+    let (code, _, err) = diagnose_bytes("raw.parquet", &pq, &["--speed-kt", "40"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("row 101: copilot_vertical_g"), "{err}");
+    // Time in milliseconds where seconds are expected: the sample rate is not physical.
+    let mut ms = raw_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 6, false);
+    for t in &mut ms.time_s {
+        *t *= 1000.0;
+    }
+    let (code, _, err) = diagnose_bytes("ms.csv", ms.to_csv().as_bytes(), &["--speed-kt", "40"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("sample rate"), "{err}");
+    // The flags of a raw record, and a thresholds file with a threshold no instrument resolves.
+    let good = raw_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 6, false).to_csv();
+    for (extra, why) in [
+        (
+            &["--speed-kt", "40", "--tach-azimuth-deg", "1e308"][..],
+            "--tach-azimuth-deg",
+        ),
+        (&["--speed-kt", "NaN"][..], "--speed-kt"),
+    ] {
+        let (code, _, err) = diagnose_bytes("raw.csv", good.as_bytes(), extra);
+        assert_eq!(code, Some(2), "{extra:?}: {err}");
+        assert!(err.contains(why), "{why}: {err}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let t = dir.path().join("t.toml");
+    std::fs::write(
+        &t,
+        "[tip_displacement_in]\nmoderate = 0.25\nsignificant = 0.5\n\
+         [tip_torsion_deg]\nmoderate = 0.25\nsignificant = 0.5\n\
+         [force_lb]\nmoderate = 170.0\nsignificant = 340.0\n\
+         [moment_lb_in]\nmoderate = 2500.0\nsignificant = 5000.0\n\
+         [phase_deg]\nmoderate = 10.0\nsignificant = 35.0\n\
+         [station_velocity_in_s]\nmoderate = 1e-300\nsignificant = 1e-300\n",
+    )
+    .unwrap();
+    let r = record_of(&[("pitch_link:-10clicks", 1)], 80.0).to_string();
+    let (code, _, err) = diagnose_bytes(
+        "r.json",
+        r.as_bytes(),
+        &["--thresholds", t.to_str().unwrap()],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("station_velocity_in_s.moderate"), "{err}");
+}
+
+/// Issue 18 item 1: the classifier itself never answers with an infinite or NaN number, even
+/// for a record built in memory past the parsers' ranges.
+#[test]
+fn the_classifier_never_answers_with_a_non_finite_number() {
+    use rotorfault::diagnose::record::{Record, Regime, Track};
+    let ix = rotorfault::diagnose::store::build(db()).unwrap();
+    let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+    for lag in [1e308, f64::INFINITY, f64::NAN] {
+        let rec = Record {
+            regimes: vec![Regime {
+                speed_kt: 80.0,
+                vibration: Vec::new(),
+                track: vec![Track {
+                    blade: 1,
+                    flap_in: 0.1,
+                    lag_in: lag,
+                }],
+            }],
+        };
+        match rotorfault::diagnose::classifier::diagnose(&rec, &ix, t) {
+            Err(e) => assert!(e.to_string().contains("finite"), "{e}"),
+            Ok(d) => panic!(
+                "lag {lag}: answered {:?} at size {}",
+                d.verdict, d.record_size
+            ),
+        }
+    }
+}
+
+/// Issue 18 item 6: two readings of one sensor and harmonic, or two track rows of one blade, in
+/// a regime are an error naming both rows; so is a regime given twice.
+#[test]
+fn inconsistent_records_are_errors_naming_both_rows() {
+    for (body, first, second) in [
+        (
+            "80,vibration,copilot_vertical,1,0.3,10,,,,\n80,vibration,pilot_vertical,1,0.3,10,,,,\n\
+             80,vibration,copilot_vertical,1,0.5,10,,,,\n",
+            "r.csv:4",
+            "line 2",
+        ),
+        (
+            "80,track,,,,,,2,0.1,0.1\n80,track,,,,,,2,0.3,0.1\n",
+            "r.csv:3",
+            "line 2",
+        ),
+    ] {
+        let (code, _, err) =
+            diagnose_bytes("r.csv", format!("{RECORD_HEADER}{body}").as_bytes(), &[]);
+        assert_eq!(code, Some(2), "{body}: {err}");
+        assert!(err.contains(first) && err.contains(second), "{body}: {err}");
+    }
+    let mut r = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    let v0 = r["regimes"][0]["vibration"][0].clone();
+    r["regimes"][0]["vibration"]
+        .as_array_mut()
+        .unwrap()
+        .push(v0);
+    let (code, _, err) = diagnose(&r);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("regimes[0].vibration[2]") && err.contains("regimes[0].vibration[0]"),
+        "{err}"
+    );
+    let mut r = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    let t0 = r["regimes"][0]["track"][0].clone();
+    r["regimes"][0]["track"].as_array_mut().unwrap().push(t0);
+    let (code, _, err) = diagnose(&r);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("regimes[0].track[4]") && err.contains("regimes[0].track[0]"),
+        "{err}"
+    );
+    let mut r = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    let g0 = r["regimes"][0].clone();
+    r["regimes"].as_array_mut().unwrap().push(g0);
+    let (code, _, err) = diagnose(&r);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("regimes[1]") && err.contains("regimes[0]"),
+        "{err}"
+    );
+}
+
+/// Issue 18 item 12: a sensor or a blade the database does not have is an error (it was
+/// "compared with zero", exit 0), a magnitude of a mm/s slip is flagged, and a missing record
+/// is a usage error (exit 2), as a missing campaign is.
+#[test]
+fn records_naming_what_does_not_exist_are_errors() {
+    let mut r = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    r["regimes"][0]["vibration"][0]["sensor"] = json!("pilot_seat");
+    let (code, _, err) = diagnose(&r);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("pilot_seat") && err.contains("copilot_vertical"),
+        "{err}"
+    );
+    let mut r = record_of(&[("pitch_link:-10clicks", 1)], 80.0);
+    r["regimes"][0]["track"][3]["blade"] = json!(5);
+    let (code, _, err) = diagnose(&r);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("blade 5") && err.contains("4 blades"), "{err}");
+    // 0.35 in/s written in mm/s: out of range, with the likely slip named; 0.2 in/s in mm/s
+    // (5.1) is in range but flagged in the answer.
+    let body =
+        "80,vibration,copilot_vertical,1,8.9,35,,,,\n80,vibration,pilot_vertical,1,0.2,35,,,,\n";
+    let (code, _, err) = diagnose_bytes("r.csv", format!("{RECORD_HEADER}{body}").as_bytes(), &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("r.csv:2: magnitude_in_s") && err.contains("mm/s"),
+        "{err}"
+    );
+    let body = body.replace("8.9", "5.1");
+    let (code, out, err) = diagnose_bytes(
+        "r.csv",
+        format!("{RECORD_HEADER}{body}").as_bytes(),
+        &["--format", "json"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let w = v["warnings"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no warnings: {v}"));
+    assert!(
+        w.iter()
+            .any(|w| w.as_str().unwrap().contains("5.1 in/s")
+                && w.as_str().unwrap().contains("mm/s")),
+        "{v}"
+    );
+    let (code, out, _) = diagnose_bytes("r.csv", format!("{RECORD_HEADER}{body}").as_bytes(), &[]);
+    assert_eq!(code, Some(0));
+    assert!(
+        out.contains("warning: ") && out.contains("5.1 in/s"),
+        "{out}"
+    );
+    // A record that is not there.
+    let out = run(&[
+        "diagnose",
+        "/nonexistent/r.csv",
+        "--db",
+        db().to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Issue 18 item 5: raw Parquet compressed with every codec Python and other tools write
+/// (pandas' and pyarrow's default is Snappy), and a CSV with quoted header names (as
+/// `pyarrow.csv.write_csv` writes it), are read; before, every codec but Zstd failed with
+/// "Disabled feature at compile time" and the quoted CSV was not recognised as raw.
+#[test]
+fn raw_records_of_every_common_codec_and_quoted_csv_headers_are_read() {
+    use parquet::basic::{BrotliLevel, Compression, GzipLevel, ZstdLevel};
+    use rotorfault::diagnose::raw::{is_raw, parse, synchronous_harmonics};
+    let raw = raw_of(&[("mass_imbalance:4.5lb", 2)], 40.0, 6, false);
+    let (want, _) = synchronous_harmonics(&raw, 4).unwrap();
+    for c in [
+        Compression::UNCOMPRESSED,
+        Compression::SNAPPY,
+        Compression::GZIP(GzipLevel::default()),
+        Compression::LZ4,
+        Compression::LZ4_RAW,
+        Compression::BROTLI(BrotliLevel::default()),
+        Compression::ZSTD(ZstdLevel::default()),
+    ] {
+        let bytes = raw_parquet(&raw, c);
+        assert!(is_raw(&bytes));
+        let back = parse(Path::new("r.parquet"), &bytes).unwrap_or_else(|e| panic!("{c:?}: {e}"));
+        let (got, _) = synchronous_harmonics(&back, 4).unwrap();
+        assert_eq!(got, want, "{c:?}");
+    }
+    // Quoted header names, as pyarrow.csv.write_csv writes them.
+    let csv = raw.to_csv();
+    let (head, rest) = csv.split_once('\n').unwrap();
+    let quoted: Vec<String> = head.split(',').map(|c| format!("\"{c}\"")).collect();
+    let text = format!("{}\n{rest}", quoted.join(","));
+    assert!(is_raw(text.as_bytes()));
+    let back = parse(Path::new("q.csv"), text.as_bytes()).unwrap();
+    assert_eq!(back.time_s.len(), raw.time_s.len());
+    // Files written by pandas and pyarrow with their defaults (tests/python/make_raw_fixtures.py):
+    // 0.05 g at 1/rev, 40 deg, and 0.01 g at 2/rev, the same from all three.
+    let mut first = None;
+    for f in [
+        "raw_pandas.parquet",
+        "raw_pyarrow.parquet",
+        "raw_pyarrow.csv",
+    ] {
+        let p = crate::util::repo(&format!("tests/data/{f}"));
+        let bytes = std::fs::read(&p).unwrap();
+        assert!(is_raw(&bytes), "{f}");
+        let r = parse(&p, &bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let (h, omega) = synchronous_harmonics(&r, 2).unwrap();
+        assert_eq!(h[0].0, "copilot_vertical");
+        let (h1, h2) = (h[0].1[0], h[0].1[1]);
+        // Linear interpolation at 59 samples per revolution and an edge half a sample off.
+        assert!((h1.magnitude() - 0.05).abs() < 0.01 * 0.05, "{f}: {h1:?}");
+        assert!((h1.phase_deg() - 40.0).abs() < 4.0, "{f}: {h1:?}");
+        assert!((h2.magnitude() - 0.01).abs() < 0.03 * 0.01, "{f}: {h2:?}");
+        assert!((omega - 27.0).abs() < 0.15, "{f}: {omega}");
+        match &first {
+            None => first = Some(h),
+            Some(a) => assert_eq!(a, &h, "{f}"),
+        }
+    }
+}
+
+/// Runs the binary and waits at most `secs`: None when it had to be killed (it blocked).
+#[cfg(unix)]
+fn rf_within(args: &[&str], secs: u64) -> Option<(Option<i32>, String)> {
+    use std::io::Read as _;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_rotorfault"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
+            return Some((status.code(), err));
+        }
+        if start.elapsed().as_secs() >= secs {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[cfg(unix)]
+fn mkfifo(p: &Path) {
+    let st = std::process::Command::new("mkfifo")
+        .arg(p)
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
+/// Issue 18 item 7: a FIFO or a device (a symlink to /dev/zero) named as an input file is
+/// refused at once, never read until a writer comes or memory runs out; a file above its kind's
+/// size cap is refused; a FIFO in the signature index's place is replaced by a rebuilt index.
+#[cfg(unix)]
+#[test]
+fn special_and_oversized_files_are_refused_without_blocking() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let fifo = d.join("fifo.csv");
+    mkfifo(&fifo);
+    let zero = d.join("zero.csv");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let (fifo, zero, dbs) = (
+        fifo.to_str().unwrap(),
+        zero.to_str().unwrap(),
+        db().to_str().unwrap(),
+    );
+    let big = d.join("big.toml");
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(9 << 20)
+        .unwrap();
+    let big = big.to_str().unwrap();
+    for (args, why) in [
+        (vec!["diagnose", fifo, "--db", dbs], "not a regular file"),
+        (vec!["diagnose", zero, "--db", dbs], "not a regular file"),
+        (vec!["modes", "--rotor", fifo], "not a regular file"),
+        (vec!["modes", "--rotor", zero], "not a regular file"),
+        (vec!["plan", fifo], "not a regular file"),
+        (
+            vec!["diagnose", zero, "--db", dbs, "--thresholds", fifo],
+            "not a regular file",
+        ),
+        (vec!["modes", "--rotor", big], "larger than"),
+    ] {
+        let (code, err) = rf_within(&args, 30).unwrap_or_else(|| panic!("{args:?} blocked"));
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+    // A FIFO as the signature index: ignored and replaced.
+    use rotorfault::diagnose::store::INDEX_FILE;
+    let copy = d.join("db");
+    copy_tree(db(), &copy);
+    let ix = copy.join(INDEX_FILE);
+    let _ = std::fs::remove_file(&ix);
+    mkfifo(&ix);
+    let r = d.join("r.json");
+    std::fs::write(
+        &r,
+        record_of(&[("pitch_link:-10clicks", 1)], 80.0).to_string(),
+    )
+    .unwrap();
+    let args = [
+        "diagnose",
+        r.to_str().unwrap(),
+        "--db",
+        copy.to_str().unwrap(),
+    ];
+    let (code, err) = rf_within(&args, 60).expect("diagnose blocked on a FIFO index");
+    assert_eq!(code, Some(0), "{err}");
+    assert!(std::fs::metadata(&ix).unwrap().is_file());
+}
+
+/// Issue 18 item 8: an index with a valid stamp and checksum but fields that do not match the
+/// dataset (blade numbers, the blade count, relabelled or unknown kinds, non-finite numbers) is
+/// not used: it is rebuilt from the dataset.
+#[test]
+fn a_crafted_index_with_a_valid_stamp_is_checked_against_the_dataset() {
+    use rotorfault::diagnose::index::SignatureIndex;
+    use rotorfault::diagnose::store::{INDEX_FILE, Provenance, build, load_index};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("db");
+    copy_tree(db(), &dir);
+    let f = dir.join(INDEX_FILE);
+    let _ = std::fs::remove_file(&f);
+    let fresh = build(&dir).unwrap();
+    let (_, how) = load_index(&dir).unwrap();
+    assert!(matches!(how, Provenance::Built(_)), "{how:?}");
+    let good = std::fs::read(&f).unwrap();
+    let (ix, fp, version) = SignatureIndex::from_bytes(&good).unwrap();
+    let k = ix
+        .entries
+        .iter()
+        .position(|e| e.fault_kind == "pitch_link")
+        .unwrap();
+    type Craft = Box<dyn Fn(&mut SignatureIndex)>;
+    let crafts: Vec<(&str, Craft)> = vec![
+        ("blade 0", Box::new(|ix| ix.entries[0].blades = vec![0])),
+        ("blade 99", Box::new(|ix| ix.entries[0].blades = vec![99])),
+        (
+            "blade 3 of 4 moved",
+            Box::new(|ix| ix.entries[0].blades = vec![3]),
+        ),
+        (
+            "3 blades",
+            Box::new(|ix| {
+                ix.nb = 3;
+                ix.entries.iter_mut().for_each(|e| e.track.truncate(3));
+            }),
+        ),
+        (
+            "8 blades",
+            Box::new(|ix| {
+                ix.nb = 8;
+                ix.entries
+                    .iter_mut()
+                    .for_each(|e| e.track.resize(8, [f64::NAN; 2]));
+            }),
+        ),
+        (
+            "relabelled kind",
+            Box::new(move |ix| ix.entries[k].fault_kind = "tab".into()),
+        ),
+        (
+            "unknown kind",
+            Box::new(move |ix| ix.entries[k].fault_kind = "bogus".into()),
+        ),
+        (
+            "severity",
+            Box::new(|ix| ix.entries[0].severity = f64::INFINITY),
+        ),
+        ("speed", Box::new(|ix| ix.entries[0].speed_kt = 1e308)),
+        (
+            "a value",
+            Box::new(|ix| ix.entries[0].vib[0] = [1e308, f64::INFINITY]),
+        ),
+        (
+            "a sensor",
+            Box::new(|ix| ix.vib_keys[0].0 = "pilot_seat".into()),
+        ),
+    ];
+    for (what, craft) in crafts {
+        let mut c = ix.clone();
+        craft(&mut c);
+        std::fs::write(&f, c.to_bytes(fp, &version)).unwrap();
+        let (got, how) = load_index(&dir).unwrap();
+        assert!(matches!(how, Provenance::Built(_)), "{what}: {how:?}");
+        assert!(same(&got, &fresh), "{what}: the crafted index was used");
+    }
+    // The genuine index is still used as it is.
+    std::fs::write(&f, &good).unwrap();
+    let (got, how) = load_index(&dir).unwrap();
+    assert!(matches!(how, Provenance::Cached(_)), "{how:?}");
+    assert!(same(&got, &fresh));
+}
+
+/// Whether two indexes are the same (by their encodings: NaN marks a missing reading).
+fn same(
+    a: &rotorfault::diagnose::index::SignatureIndex,
+    b: &rotorfault::diagnose::index::SignatureIndex,
+) -> bool {
+    a.to_bytes(0, "") == b.to_bytes(0, "")
+}

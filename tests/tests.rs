@@ -12,6 +12,7 @@ mod diagnose;
 mod fault_modes;
 mod featuremap;
 mod fuselage_track;
+mod fuzz;
 mod presets;
 mod properties;
 mod rigid_flapping;

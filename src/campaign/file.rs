@@ -13,7 +13,7 @@ use crate::aero::AeroKind;
 use crate::aero::inflow::InflowKind;
 use crate::case::Speed;
 use crate::fault::{Fault, FaultKind};
-use crate::input::{Checker, InputError, KeyPath, TomlSource};
+use crate::input::{Checker, InputError, KeyPath, TomlSource, read_text};
 use crate::rotor::presets;
 use crate::trim::TrimMode;
 use crate::units::{M_PER_FT, isa_density_kg_m3};
@@ -197,7 +197,7 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
         }
         None => {
             let p = resolve(&src.file, &raw.rotor);
-            let text = std::fs::read_to_string(&p).map_err(|e| {
+            let text = read_text(&p, crate::input::FileKind::Toml).map_err(|e| {
                 src.error(
                     &root.key("rotor"),
                     format!(
@@ -229,7 +229,7 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
                 Some(t) => (t.to_string(), None),
                 None => {
                     let p = resolve(&src.file, f);
-                    let t = std::fs::read_to_string(&p).map_err(|e| {
+                    let t = read_text(&p, crate::input::FileKind::Toml).map_err(|e| {
                         src.error(
                             &fp,
                             format!(

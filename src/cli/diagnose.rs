@@ -29,6 +29,17 @@ convention: atan2(sin, cos) in the azimuth of blade 1, or a clock angle) and eac
 deviation (in). Sensors are the fuselage model's station names (copilot_vertical, pilot_vertical,
 vertical_a_plus_b, roll_a_minus_b for the sh60 airframe).
 
+Every reading is checked, and a bad one is an error naming the CSV line or JSON path (or the
+Parquet row) and the field, exit 2: numbers finite; magnitude 0 to 8 in/s (not negative;
+from 5 in/s it is flagged as extreme, a likely mm/s value, with the answer); phase within
++/-360 deg; harmonic 1 to 32; blade 1 to 8; track within +/-12 in; speed 0 to 250 kt; one
+reading per sensor and harmonic and one track row per blade in a regime; a sensor, harmonic
+or blade the database does not have. Raw samples: accelerations within +/-100 g, tach within
++/-1e6, azimuth within +/-1e7 deg, time_s increasing, a mean sample rate of 100 Hz to 1 MHz,
+revolutions of 0.5 to 50 rev/s; harmonics the database lacks are left out. Parquet of any
+codec (Snappy, gzip, LZ4, Brotli, Zstd, none). Only regular files are read (symbolic links
+followed; a FIFO or a device is refused), records of at most 1 GiB.
+
 The database is a dataset written by `rotorfault run` (its faulted cases against their
 baselines). Answers: hypotheses ranked by distance (in units of the moderate thresholds) with a
 relative likelihood, estimated severity and blade, and what to adjust or inspect; \"no fault\"
@@ -191,9 +202,12 @@ fn calibration(db: &std::path::Path) -> Result<Option<f64>, CliError> {
         records: Option<usize>,
     }
     let p = db.join(CALIBRATION_FILE);
-    let text = match std::fs::read_to_string(&p) {
+    let text = match crate::input::read_text(&p, crate::input::FileKind::Toml) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) if crate::input::is_permanent(&e) => {
+            return Err(CliError::config(anyhow::anyhow!("{}: {e}", p.display())));
+        }
         Err(e) => return Err(CliError::io(anyhow::anyhow!("{}: {e}", p.display()))),
     };
     let f: File = toml::from_str(&text)
@@ -209,24 +223,41 @@ fn calibration(db: &std::path::Path) -> Result<Option<f64>, CliError> {
 }
 
 pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
+    use crate::input::{FileKind, is_permanent, read_file};
     let t = thresholds(args.thresholds.as_deref())?;
+    // A file that is missing, unreadable, special or too large is the user's to fix (exit 2);
+    // another read failure may pass (exit 3).
     let classify = |e: record::RecordError| match e {
-        record::RecordError::Io { .. } => CliError::io(e),
+        record::RecordError::Io { ref error, .. } if !is_permanent(error) => CliError::io(e),
         other => CliError::config(other),
     };
-    let bytes = std::fs::read(&args.record).map_err(|error| {
+    let bytes = read_file(&args.record, FileKind::Record).map_err(|error| {
         classify(record::RecordError::Io {
             file: args.record.clone(),
             error,
         })
     })?;
-    let rec = if crate::diagnose::raw::is_raw(&bytes) {
+    let is_raw = crate::diagnose::raw::is_raw(&bytes);
+    let rec = if is_raw {
         let speed = args.speed_kt.ok_or_else(|| {
             CliError::config(anyhow::anyhow!(
                 "{}: a raw record needs --speed-kt (its flight regime)",
                 args.record.display()
             ))
         })?;
+        if !(speed.is_finite() && (0.0..=record::MAX_SPEED_KT).contains(&speed)) {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--speed-kt {speed}: must lie in [0, {}] kt",
+                record::MAX_SPEED_KT
+            )));
+        }
+        let psi_t = args.tach_azimuth_deg;
+        if !(psi_t.is_finite() && psi_t.abs() <= record::MAX_PHASE_DEG) {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--tach-azimuth-deg {psi_t}: must lie in [-{m}, {m}] deg",
+                m = record::MAX_PHASE_DEG
+            )));
+        }
         let raw = crate::diagnose::raw::parse(&args.record, &bytes).map_err(classify)?;
         if matches!(
             raw.reference,
@@ -252,6 +283,31 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         None => default_db()?,
     };
     let ix = load_db(&db)?;
+    let mut rec = rec;
+    if is_raw {
+        // A raw record is reduced to harmonics 1..=8 of every channel: keep those the database
+        // has (of the channels it knows; others are refused below), then check them as a
+        // reduced record's readings are checked.
+        for g in &mut rec.regimes {
+            g.vibration.retain(|v| {
+                let known = ix.vib_keys.iter().any(|k| k.0 == v.sensor);
+                !known
+                    || ix
+                        .vib_keys
+                        .iter()
+                        .any(|k| k.0 == v.sensor && k.1 == v.harmonic)
+            });
+            record::check_regime(&args.record, g).map_err(CliError::config)?;
+        }
+    }
+    rec.check_against(&ix).map_err(|m| {
+        CliError::config(record::RecordError::Invalid {
+            file: args.record.clone(),
+            line: None,
+            message: m,
+        })
+    })?;
+    let warnings = rec.warnings();
     let temperature = calibration(&db)?;
     let d =
         crate::diagnose::classifier::diagnose_calibrated(&rec, &ix, &t, temperature.unwrap_or(1.0))
@@ -271,6 +327,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                 "record_size": d.record_size,
                 "no_fault_likelihood": d.no_fault_likelihood,
                 "calibration_temperature": temperature,
+                "warnings": warnings,
                 "hypotheses": top.iter().map(|h| json!({
                     "fault_name": h.fault_name,
                     "fault_kind": h.fault_kind,
@@ -309,6 +366,9 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                     None => "likelihoods uncalibrated: run evaluate --calibrate".into(),
                 }
             );
+            for w in &warnings {
+                let _ = writeln!(s, "warning: {w}");
+            }
             let _ = writeln!(
                 s,
                 "\n rank  fault                 blade(s)  severity        distance  likelihood  advice"

@@ -66,7 +66,7 @@ pub struct ModesArgs {
     pub format: Format,
 
     /// Write a fan plot (0-120 % rotor speed, 25 speeds, 1..8/rev lines) of the reference
-    /// blade as SVG.
+    /// blade as SVG, into an existing directory.
     #[arg(long, value_name = "FILE.svg")]
     pub fan_plot: Option<PathBuf>,
 }
@@ -120,6 +120,18 @@ pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String
         )));
     }
     let faults = pair_faults(&args.faults, &args.blades, matches, rotor.num_blades())?;
+    // The fan plot goes into an existing directory: none is created (a typo would otherwise
+    // leave a directory, at the filesystem root for /nonexistent/x.svg).
+    if let Some(path) = &args.fan_plot
+        && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--fan-plot {}: the directory {} does not exist (create it first)",
+            path.display(),
+            dir.display()
+        )));
+    }
     let damaged = rotor
         .with_faults(&faults)
         .map_err(|e| CliError::config(anyhow::anyhow!("--fault {e}")))?;
@@ -163,11 +175,6 @@ pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String
         let curves = fan_plot(&rotor.blades[0], rotor.omega_rad_s, &speeds, &opts)
             .map_err(|e| CliError::config(anyhow::anyhow!("fan plot: {e}")))?;
         let svg = fan_svg(&rotor, &curves);
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("creating {}", dir.display()))
-                .map_err(CliError::io)?;
-        }
         crate::atomic::write_atomic(path, svg.as_bytes())
             .with_context(|| format!("writing {}", path.display()))
             .map_err(CliError::io)?;

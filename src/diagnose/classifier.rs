@@ -747,12 +747,40 @@ pub fn diagnose_calibrated(
     } else {
         Verdict::Fault
     };
-    Ok(Diagnosis {
+    let d = Diagnosis {
         verdict,
         record_size,
         no_fault_likelihood,
         hypotheses: hyps,
         combination,
         notes,
-    })
+    };
+    all_finite(&d)?;
+    Ok(d)
+}
+
+/// The final guard: no answer carries an infinite or NaN number (a record or database beyond
+/// the ranges their readers check would give one); it is an error instead.
+fn all_finite(d: &Diagnosis) -> Result<(), DiagnoseError> {
+    let mut bad = vec![("record size", d.record_size)];
+    bad.push(("no-fault likelihood", d.no_fault_likelihood));
+    for h in &d.hypotheses {
+        bad.extend([
+            ("distance", h.distance),
+            ("likelihood", h.likelihood),
+            ("severity", h.severity),
+        ]);
+    }
+    if let Some(c) = &d.combination {
+        bad.push(("combination distance", c.distance));
+        for p in &c.parts {
+            bad.extend([("severity", p.severity), ("size", p.size)]);
+        }
+    }
+    match bad.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((what, v)) => Err(DiagnoseError::Unusable(format!(
+            "the {what} came out as {v}, not a finite number: the record or the database holds values out of range"
+        ))),
+        None => Ok(()),
+    }
 }

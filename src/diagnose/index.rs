@@ -56,7 +56,14 @@ pub enum IndexError {
     Format(u8),
     #[error("signature index is truncated or corrupt")]
     Corrupt,
+    /// Well-formed, but a field is not one a dataset can give (see [`SignatureIndex::validate`]).
+    #[error("signature index: {0}")]
+    Invalid(String),
 }
+
+/// Largest |change| an index may hold, in/s or in: a hundred times the largest of the shipped
+/// datasets (8 in/s, 6 in); beyond it a number is damage, not physics.
+pub const MAX_CHANGE: f64 = 1000.0;
 
 impl SignatureIndex {
     /// The index of `sigs`: the faulted cases with a severity and a speed, and their seat
@@ -171,7 +178,8 @@ impl SignatureIndex {
         w
     }
 
-    /// Decodes an index (checking its hash) with the stamp it carries.
+    /// Decodes an index (checking its hash, then every field with [`Self::validate`]) with the
+    /// stamp it carries.
     pub fn from_bytes(bytes: &[u8]) -> Result<(SignatureIndex, u64, String), IndexError> {
         let mut r = Reader::new(bytes)?;
         let fingerprint = r.u64()?;
@@ -216,15 +224,86 @@ impl SignatureIndex {
         if r.at != r.body.len() {
             return Err(IndexError::Corrupt);
         }
-        Ok((
-            SignatureIndex {
-                nb,
-                vib_keys,
-                entries,
-            },
-            fingerprint,
-            version,
-        ))
+        let ix = SignatureIndex {
+            nb,
+            vib_keys,
+            entries,
+        };
+        ix.validate().map_err(IndexError::Invalid)?;
+        Ok((ix, fingerprint, version))
+    }
+
+    /// Checks every field against what a dataset can give: the blade count within
+    /// 1..=[`MAX_BLADES`](super::record::MAX_BLADES) (0: no track), each entry's blades within
+    /// 1..=nb, its fault kind (each part of a combined `a+b`) a [`FaultKind`] and its unit one
+    /// of that kind's, severity finite, speed within the records' range, every change NaN
+    /// (not measured) or finite within +/-[`MAX_CHANGE`], the vibration keys sorted, distinct,
+    /// named and of harmonics 1..=[`MAX_HARMONIC`](super::record::MAX_HARMONIC).
+    pub fn validate(&self) -> Result<(), String> {
+        use super::record::{MAX_BLADES, MAX_HARMONIC, MAX_SPEED_KT};
+        use crate::fault::FaultKind;
+        if self.nb > MAX_BLADES {
+            return Err(format!("blade count {} above {MAX_BLADES}", self.nb));
+        }
+        for w in self.vib_keys.windows(2) {
+            if w[0] >= w[1] {
+                return Err(format!(
+                    "vibration keys not sorted and distinct at {:?}, {:?}",
+                    w[0], w[1]
+                ));
+            }
+        }
+        for (s, n) in &self.vib_keys {
+            if s.is_empty() || !(1..=MAX_HARMONIC).contains(n) {
+                return Err(format!(
+                    "vibration key ({s:?}, {n}) is not a sensor harmonic"
+                ));
+            }
+        }
+        let max_blade = if self.nb == 0 { MAX_BLADES } else { self.nb };
+        for (i, e) in self.entries.iter().enumerate() {
+            let bad = |m: String| format!("entry {i} ({}): {m}", e.fault_name);
+            if e.blades.is_empty() || e.blades.iter().any(|b| !(1..=max_blade).contains(b)) {
+                return Err(bad(format!(
+                    "blades {:?} outside 1..={max_blade}",
+                    e.blades
+                )));
+            }
+            let kinds = e
+                .fault_kind
+                .split('+')
+                .map(|k| FaultKind::from_id(k).ok_or(k))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|k| bad(format!("{k:?} is not a fault kind")))?;
+            if !kinds
+                .iter()
+                .any(|k| k.units().iter().any(|u| u.suffix() == e.unit))
+            {
+                return Err(bad(format!(
+                    "unit {:?} is not one of {}'s",
+                    e.unit, e.fault_kind
+                )));
+            }
+            if !e.severity.is_finite() {
+                return Err(bad(format!("severity {}", e.severity)));
+            }
+            if !(e.speed_kt.is_finite() && (0.0..=MAX_SPEED_KT).contains(&e.speed_kt)) {
+                return Err(bad(format!("speed {} kt", e.speed_kt)));
+            }
+            if e.vib.len() != self.vib_keys.len() || e.track.len() != self.nb as usize {
+                return Err(bad("readings do not match the keys".into()));
+            }
+            if let Some(v) = e
+                .vib
+                .iter()
+                .chain(&e.track)
+                .flatten()
+                .find(|v| !(v.is_nan() || v.abs() <= MAX_CHANGE))
+            {
+                return Err(bad(format!("change {v} outside +/-{MAX_CHANGE}")));
+            }
+        }
+        Ok(())
     }
 
     /// Numbers per entry: (cos, sin) per vibration reading and (flap, lag) per blade.

@@ -23,6 +23,14 @@
 //!    theta is psi itself (psi_t = 0).
 //! 6. Velocity from acceleration at n Omega (Omega from the mean revolution time):
 //!    v^ = a^ / (i n Omega), reported in in/s.
+//!
+//! Every sample is checked on reading, and an error names the CSV line (or the Parquet row,
+//! counted from one) and the column: each value finite; `time_s` increasing and within +/-[`MAX_TIME_S`];
+//! accelerations within +/-[`MAX_ACCEL_G`] g; `tach` within +/-[`MAX_TACH`]; `azimuth_deg`
+//! within +/-[`MAX_AZIMUTH_DEG`]; the mean sample rate between [`MIN_SAMPLE_HZ`] and
+//! [`MAX_SAMPLE_HZ`]; at most [`MAX_ROWS`] rows. The revolutions found must turn between
+//! [`MIN_REV_HZ`] and [`MAX_REV_HZ`]. Parquet is read whatever its codec (Snappy, the pandas
+//! and pyarrow default; gzip, LZ4, Brotli, Zstd or none).
 
 use std::path::Path;
 
@@ -32,6 +40,35 @@ use crate::units::{G_M_PER_S2, M_PER_IN};
 
 /// Equal-angle samples per revolution for the synchronous average.
 pub const SAMPLES_PER_REV: usize = 128;
+
+/// Largest acceleration sample, g: above the full-scale range of the accelerometers RT&B and
+/// HUMS systems use (10 to 50 g; 100 g for the hardest-wearing piezoelectric ones), and far
+/// above any seat vibration (a tenth of a g is severe). A larger value is a bit flip or a unit
+/// slip.
+pub const MAX_ACCEL_G: f64 = 100.0;
+/// Largest tach sample, any unit (volts, counts): a pulse channel is volts or ADC counts (a
+/// 16-bit converter reads up to 65,536); a million leaves room and keeps the mid-level of the
+/// edge detection exact.
+pub const MAX_TACH: f64 = 1e6;
+/// Largest azimuth sample, deg: a wrapping channel stays within one turn, and an unwrapped one
+/// reaches 1e7 deg after 27,000 revolutions (nearly two hours of a main rotor).
+pub const MAX_AZIMUTH_DEG: f64 = 1e7;
+/// Largest sample time, s: 1e10 s holds a Unix time stamp (1.7e9 s now) with room; f64 still
+/// resolves a microsecond there.
+pub const MAX_TIME_S: f64 = 1e10;
+/// Slowest mean sample rate, Hz: below it even the 4/rev of a 4.3 rev/s rotor (17 Hz) has fewer
+/// than 6 samples per cycle; RT&B systems sample at hundreds of Hz or more. A record timed in
+/// milliseconds where seconds are due reads as about 1 Hz.
+pub const MIN_SAMPLE_HZ: f64 = 100.0;
+/// Fastest mean sample rate, Hz: above any HUMS acquisition (gearbox channels reach 100 kHz).
+pub const MAX_SAMPLE_HZ: f64 = 1e6;
+/// Most rows of a raw record: 80 minutes at 10 kHz (a Parquet file can encode a constant column
+/// of billions of rows in a few bytes).
+pub const MAX_ROWS: usize = 50_000_000;
+/// Slowest and fastest revolution, rev/s (30 and 3,000 rpm): main rotors turn at 180 to 420
+/// rpm and tail rotors at 1,000 to 2,000.
+pub const MIN_REV_HZ: f64 = 0.5;
+pub const MAX_REV_HZ: f64 = 50.0;
 
 /// What marks the revolutions.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,10 +96,20 @@ fn bad(file: &Path, line: Option<u64>, m: impl Into<String>) -> RecordError {
     }
 }
 
-/// Whether a record's bytes are a raw record: a CSV whose header starts with `time_s`, or a
-/// Parquet file.
+/// Whether a record's bytes are a raw record: a Parquet file, or a CSV whose header (read by
+/// the CSV reader, so quoted names count) has a `time_s` column.
 pub fn is_raw(bytes: &[u8]) -> bool {
-    bytes.starts_with(b"time_s") || is_parquet(bytes)
+    if is_parquet(bytes) {
+        return true;
+    }
+    let json = bytes
+        .iter()
+        .find(|b| !b.is_ascii_whitespace())
+        .is_some_and(|&b| b == b'{' || b == b'[');
+    !json
+        && super::record::csv_reader(bytes)
+            .headers()
+            .is_ok_and(|h| h.iter().any(|c| c == "time_s"))
 }
 
 fn is_parquet(bytes: &[u8]) -> bool {
@@ -84,6 +131,26 @@ struct Layout {
     reference: (usize, bool),
     /// (column, channel name, factor to g).
     channels: Vec<(usize, String, f64)>,
+}
+
+impl Layout {
+    /// The range of column `j`'s values in its own unit, and the unit.
+    fn range(&self, j: usize) -> (f64, &'static str) {
+        if j == self.time {
+            (MAX_TIME_S, "s")
+        } else if j == self.reference.0 {
+            if self.reference.1 {
+                (MAX_TACH, "")
+            } else {
+                (MAX_AZIMUTH_DEG, "deg")
+            }
+        } else {
+            match self.channels.iter().find(|c| c.0 == j) {
+                Some(c) if c.2 != 1.0 => (MAX_ACCEL_G / c.2, "m/s^2"),
+                _ => (MAX_ACCEL_G, "g"),
+            }
+        }
+    }
 }
 
 fn layout(file: &Path, line: Option<u64>, cols: &[String]) -> Result<Layout, RecordError> {
@@ -177,6 +244,32 @@ fn assemble(
                 format!("{}: {} is not a finite number", cols[j], v[j]),
             ));
         }
+        for (j, &x) in v.iter().enumerate() {
+            let (max, unit) = l.range(j);
+            if x.abs() > max {
+                let unit = if unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {unit}")
+                };
+                return Err(bad_at(
+                    file,
+                    at,
+                    format!(
+                        "{}: {}{unit} is outside the physical range [-{max}, {max}]{unit}",
+                        cols[j],
+                        crate::input::show_number(x)
+                    ),
+                ));
+            }
+        }
+        if time_s.len() >= MAX_ROWS {
+            return Err(bad_at(
+                file,
+                at,
+                format!("more than {MAX_ROWS} rows: split the record"),
+            ));
+        }
         let t = v[l.time];
         if time_s.last().is_some_and(|&p| t <= p) {
             return Err(bad_at(file, at, "time_s must increase"));
@@ -185,6 +278,25 @@ fn assemble(
         refv.push(v[l.reference.0]);
         for (k, (j, _, f)) in l.channels.iter().enumerate() {
             ch[k].push(v[*j] * f);
+        }
+    }
+    if let (Some(&t0), Some(&t1)) = (time_s.first(), time_s.last())
+        && time_s.len() >= 2
+    {
+        let rate = (time_s.len() - 1) as f64 / (t1 - t0);
+        if !(MIN_SAMPLE_HZ..=MAX_SAMPLE_HZ).contains(&rate) {
+            return Err(bad(
+                file,
+                None,
+                format!(
+                    "time_s: a mean sample rate of {} Hz is outside [{MIN_SAMPLE_HZ}, {MAX_SAMPLE_HZ}] Hz (is time_s in seconds?)",
+                    if rate.abs() < 1e15 {
+                        format!("{rate:.4}")
+                    } else {
+                        crate::input::show_number(rate)
+                    }
+                ),
+            ));
         }
     }
     Ok(Raw {
@@ -223,14 +335,50 @@ pub fn parse_csv(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
     assemble(file, &l, &cols, rows)
 }
 
-/// Parses a raw Parquet record (rows are named by their index, from 1, in errors).
+/// Parses a raw Parquet record (rows are named by their index, from 1, in errors). The
+/// decoder's own panics on malformed files (which fuzzing finds in the `parquet` crate) are
+/// caught and reported as an unreadable file; the footer's column ranges are checked before
+/// any is read.
 pub fn parse_parquet(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parquet_rows(file, bytes))) {
+        Ok(r) => r,
+        Err(p) => {
+            let why = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "the decoder failed".into());
+            Err(bad(
+                file,
+                None,
+                format!("not a readable Parquet file: {why}"),
+            ))
+        }
+    }
+}
+
+fn parquet_rows(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
     use arrow::array::{Array, Float32Array, Float64Array};
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     let pq =
         |e: &dyn std::fmt::Display| bad(file, None, format!("not a readable Parquet file: {e}"));
     let builder = ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::copy_from_slice(bytes))
         .map_err(|e| pq(&e))?;
+    // Every column chunk within the file (the decoder asserts rather than errs on some).
+    for rg in builder.metadata().row_groups() {
+        for c in rg.columns() {
+            let start = c.dictionary_page_offset().unwrap_or(c.data_page_offset());
+            let len = c.compressed_size();
+            if start < 0 || len < 0 || start.saturating_add(len) > bytes.len() as i64 {
+                return Err(pq(&format!(
+                    "column {} spans bytes {start}..{} of a {}-byte file",
+                    c.column_path(),
+                    start.saturating_add(len),
+                    bytes.len()
+                )));
+            }
+        }
+    }
     let cols: Vec<String> = builder
         .schema()
         .fields()
@@ -238,6 +386,14 @@ pub fn parse_parquet(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
         .map(|f| f.name().clone())
         .collect();
     let l = layout(file, None, &cols)?;
+    let n_rows = builder.metadata().file_metadata().num_rows();
+    if !(0..=MAX_ROWS as i64).contains(&n_rows) {
+        return Err(bad(
+            file,
+            None,
+            format!("{n_rows} rows: a raw record has at most {MAX_ROWS}; split the record"),
+        ));
+    }
     let reader = builder.build().map_err(|e| pq(&e))?;
     let mut rows = Vec::new();
     let mut n = 0u64;
@@ -363,6 +519,13 @@ pub fn synchronous_harmonics(raw: &Raw, n_max: usize) -> Result<(ChannelHarmonic
     let revs = edges.len() - 1;
     let period = (edges[revs] - edges[0]) / revs as f64;
     let omega = 2.0 * std::f64::consts::PI / period;
+    if !(period.is_finite() && (MIN_REV_HZ..=MAX_REV_HZ).contains(&(1.0 / period))) {
+        return Err(format!(
+            "the revolutions take {} s on average ({} rev/s), outside [{MIN_REV_HZ}, {MAX_REV_HZ}] rev/s: not a rotor (is time_s in seconds, the reference a once-per-rev signal?)",
+            crate::input::show_number(period),
+            crate::input::show_number(1.0 / period)
+        ));
+    }
     let m = SAMPLES_PER_REV;
     let mut out = Vec::new();
     for (name, x) in &raw.channels {

@@ -65,6 +65,11 @@ impl Thresholds {
         parse(&TomlSource::read(path)?)
     }
 
+    /// Validates thresholds text; `file` names it in errors.
+    pub fn parse_str(file: &Path, text: &str) -> Result<Thresholds, InputError> {
+        parse(&TomlSource::from_text(file, text.to_string()))
+    }
+
     /// (moderate from, significant above) for a measure.
     pub fn pair(&self, m: Measure) -> (f64, f64) {
         self.pairs[slot(m)]
@@ -84,6 +89,13 @@ impl Thresholds {
     }
 }
 
+/// Smallest and largest threshold accepted, in each measure's unit (in, deg, lb, lb in, in/s):
+/// a millionth of an inch or a degree is below what any instrument resolves, and a million is
+/// beyond any change a rotor shows; outside them the scaled features lose their precision or
+/// overflow (a threshold of 1e-300 made every distance infinite).
+const MIN: f64 = 1e-6;
+const MAX: f64 = 1e6;
+
 fn parse(src: &TomlSource) -> Result<Thresholds, InputError> {
     let raw: RawFile = src.deserialize()?;
     let c = Checker { src };
@@ -98,8 +110,8 @@ fn parse(src: &TomlSource) -> Result<Thresholds, InputError> {
     ];
     for (i, (key, p)) in items.iter().enumerate() {
         let k = KeyPath::root().key(key);
-        let lo = c.positive(&k.key("moderate"), p.moderate)?;
-        let hi = c.positive(&k.key("significant"), p.significant)?;
+        let lo = c.in_range(&k.key("moderate"), p.moderate, MIN, MAX)?;
+        let hi = c.in_range(&k.key("significant"), p.significant, MIN, MAX)?;
         if hi < lo {
             return Err(src.error(
                 &k.key("significant"),

@@ -403,10 +403,13 @@ const CSV_FIXED: [&str; 10] = [
 ];
 
 fn read_csv(path: &Path, stations: &[Station]) -> Result<Vec<Mode>, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|error| InputError::Io {
-        file: path.to_path_buf(),
-        error,
-    })?;
+    let text =
+        crate::input::read_text(path, crate::input::FileKind::ModeTable).map_err(|error| {
+            InputError::Io {
+                file: path.to_path_buf(),
+                error,
+            }
+        })?;
     let bad = |line: usize, key: &str, message: String| InputError::Invalid {
         file: path.to_path_buf(),
         line: Some(line),
