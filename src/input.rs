@@ -385,6 +385,30 @@ pub struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// `v` (already checked finite) within `(lo, hi)` (a plausibility bound), else an error
+    /// naming the key.
+    pub fn within(
+        &self,
+        p: &KeyPath,
+        v: f64,
+        (lo, hi): (f64, f64),
+        unit: &str,
+    ) -> Result<f64, InputError> {
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            let u = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            Err(self.src.error(
+                p,
+                format!("{v}{u} is not a plausible value: expected {lo} to {hi}{u}"),
+            ))
+        }
+    }
+
     /// The file's `units` key must say SI; `kind` and `example` name the file kind and one of
     /// its unit-bearing keys for the message.
     pub fn si_units(

@@ -57,24 +57,6 @@ pub mod bounds {
     pub const SHAPE: (f64, f64) = (-1.0e3, 1.0e3);
 }
 
-/// `v` (already checked finite) within `(lo, hi)`, else an error naming the key.
-fn within(
-    c: &Checker,
-    p: &KeyPath,
-    v: f64,
-    (lo, hi): (f64, f64),
-    unit: &str,
-) -> Result<f64, InputError> {
-    if (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(c.src.error(
-            p,
-            format!("{v} {unit} is not a plausible value: expected {lo} to {hi} {unit}"),
-        ))
-    }
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {
@@ -157,8 +139,7 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
     let _ = &raw.description;
     let rp = top.key("rigid");
     let k = rp.key("mass_kg");
-    let mass = within(
-        &c,
+    let mass = c.within(
         &k,
         c.positive(&k, raw.rigid.mass_kg)?,
         bounds::MASS_KG,
@@ -166,18 +147,18 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
     )?;
     for (i, &x) in raw.rigid.cg_m.iter().enumerate() {
         let k = rp.key("cg_m").index(i);
-        within(&c, &k, c.finite(&k, x)?, bounds::POSITION_M, "m")?;
+        c.within(&k, c.finite(&k, x)?, bounds::POSITION_M, "m")?;
     }
     let ip = rp.key("inertia_kg_m2");
     let ri = &raw.rigid.inertia_kg_m2;
     let moment = |key: &str, v: f64| -> Result<f64, InputError> {
         let k = ip.key(key);
-        within(&c, &k, c.positive(&k, v)?, bounds::INERTIA_KG_M2, "kg m^2")
+        c.within(&k, c.positive(&k, v)?, bounds::INERTIA_KG_M2, "kg m^2")
     };
     let product = |key: &str, v: f64| -> Result<f64, InputError> {
         let k = ip.key(key);
         let (_, hi) = bounds::INERTIA_KG_M2;
-        within(&c, &k, c.finite(&k, v)?, (-hi, hi), "kg m^2")
+        c.within(&k, c.finite(&k, v)?, (-hi, hi), "kg m^2")
     };
     let xx = moment("xx", ri.xx)?;
     let yy = moment("yy", ri.yy)?;
@@ -213,7 +194,7 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
         }
         for (k, &x) in s.position_m.iter().enumerate() {
             let kp = p.key("position_m").index(k);
-            within(&c, &kp, c.finite(&kp, x)?, bounds::POSITION_M, "m")?;
+            c.within(&kp, c.finite(&kp, x)?, bounds::POSITION_M, "m")?;
         }
         let n = s.direction.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(n.is_finite() && n > 0.0) {
@@ -257,7 +238,7 @@ fn parse(src: &TomlSource) -> Result<Fuselage, InputError> {
                 )
             })?;
             let kp = p.key("terms").key(name);
-            terms.push((k, within(&c, &kp, c.finite(&kp, w)?, bounds::WEIGHT, "")?));
+            terms.push((k, c.within(&kp, c.finite(&kp, w)?, bounds::WEIGHT, "")?));
         }
         combinations.push(Combination {
             name: cb.name.clone(),

@@ -93,29 +93,6 @@ pub mod bounds {
     pub const SCALE: (f64, f64) = (1.0e-3, 1.0e3);
 }
 
-/// `v` (already checked finite) within `(lo, hi)`, else an error naming the key.
-fn within(
-    c: &Checker,
-    p: &KeyPath,
-    v: f64,
-    (lo, hi): (f64, f64),
-    unit: &str,
-) -> Result<f64, InputError> {
-    if (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        let u = if unit.is_empty() {
-            String::new()
-        } else {
-            format!(" {unit}")
-        };
-        Err(c.src.error(
-            p,
-            format!("{v}{u} is not a plausible value: expected {lo} to {hi}{u}"),
-        ))
-    }
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {
@@ -239,7 +216,7 @@ impl ScaleFactors {
         for i in 0..5 {
             if let Some(x) = raw[i] {
                 let k = p.key(keys[i]);
-                v[i] = within(c, &k, c.positive(&k, x)?, bounds::SCALE, "")?;
+                v[i] = c.within(&k, c.positive(&k, x)?, bounds::SCALE, "")?;
             }
         }
         Ok(ScaleFactors {
@@ -321,16 +298,14 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
     }
     let nb = nb as usize;
     let k = rp.key("radius_m");
-    let radius = within(
-        &c,
+    let radius = c.within(
         &k,
         c.positive(&k, raw.rotor.radius_m)?,
         bounds::RADIUS_M,
         "m",
     )?;
     let k = rp.key("rotor_speed_rad_per_s");
-    let omega = within(
-        &c,
+    let omega = c.within(
         &k,
         c.positive(&k, raw.rotor.rotor_speed_rad_per_s)?,
         bounds::ROTOR_SPEED_RAD_PER_S,
@@ -342,8 +317,7 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
         Some(h) => {
             let hp = top.key("helicopter");
             let k = hp.key("gross_mass_kg");
-            let m = within(
-                &c,
+            let m = c.within(
                 &k,
                 c.positive(&k, h.gross_mass_kg)?,
                 bounds::GROSS_MASS_KG,
@@ -351,14 +325,13 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
             )?;
             for (i, &x) in h.cg_m.iter().enumerate() {
                 let k = hp.key("cg_m").index(i);
-                within(&c, &k, c.finite(&k, x)?, bounds::CG_M, "m")?;
+                c.within(&k, c.finite(&k, x)?, bounds::CG_M, "m")?;
             }
             let k = hp.key("flat_plate_area_m2");
             Some(Helicopter {
                 gross_weight_n: m * G_M_PER_S2,
                 cg_m: h.cg_m,
-                flat_plate_area_m2: within(
-                    &c,
+                flat_plate_area_m2: c.within(
                     &k,
                     c.non_negative(&k, h.flat_plate_area_m2)?,
                     bounds::FLAT_PLATE_AREA_M2,
@@ -385,7 +358,7 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
         // Finite, then within its bounds.
         let fb = |key: &str, v: f64, b: (f64, f64)| -> Result<f64, InputError> {
             let k = ap.key(key);
-            within(&c, &k, c.finite(&k, v)?, b, "")
+            c.within(&k, c.finite(&k, v)?, b, "")
         };
         let cl_max = fb("cl_max", a.cl_max, bounds::CL)?;
         let cl_min = fb("cl_min", a.cl_min, bounds::CL)?;
@@ -394,24 +367,21 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
         }
         airfoils.push(Airfoil {
             name: a.name.clone(),
-            lift_slope_per_rad: within(
-                &c,
+            lift_slope_per_rad: c.within(
                 &ap.key("lift_slope_per_rad"),
                 c.positive(&ap.key("lift_slope_per_rad"), a.lift_slope_per_rad)?,
                 bounds::LIFT_SLOPE_PER_RAD,
                 "/rad",
             )?,
             cl0: fb("cl0", a.cl0, bounds::CL)?,
-            cd0: within(
-                &c,
+            cd0: c.within(
                 &ap.key("cd0"),
                 c.non_negative(&ap.key("cd0"), a.cd0)?,
                 bounds::CD0,
                 "",
             )?,
             cd1_per_rad: fb("cd1_per_rad", a.cd1_per_rad, bounds::CD1_PER_RAD)?,
-            cd2_per_rad2: within(
-                &c,
+            cd2_per_rad2: c.within(
                 &ap.key("cd2_per_rad2"),
                 c.non_negative(&ap.key("cd2_per_rad2"), a.cd2_per_rad2)?,
                 bounds::CD2_PER_RAD2,
@@ -510,7 +480,7 @@ fn parse_root(c: &Checker, p: &KeyPath, r: &RawRoot, radius: f64) -> Result<Root
     // Not negative, then within its bounds.
     let nb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
         let k = p.key(key);
-        within(c, &k, c.non_negative(&k, v)?, b, unit)
+        c.within(&k, c.non_negative(&k, v)?, b, unit)
     };
     Ok(Root {
         kind: r.kind,
@@ -582,8 +552,7 @@ fn parse_blade(
     let mut prev_r = f64::NEG_INFINITY;
     for (i, s) in rb.sections.iter().enumerate() {
         let p = bp.key("sections").index(i);
-        let r = within(
-            c,
+        let r = c.within(
             &p.key("r_m"),
             c.non_negative(&p.key("r_m"), s.r_m)?,
             bounds::R_M,
@@ -609,11 +578,11 @@ fn parse_blade(
         // Positive (or finite), then within its bounds.
         let pb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
             let k = p.key(key);
-            within(c, &k, c.positive(&k, v)?, b, unit)
+            c.within(&k, c.positive(&k, v)?, b, unit)
         };
         let fb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
             let k = p.key(key);
-            within(c, &k, c.finite(&k, v)?, b, unit)
+            c.within(&k, c.finite(&k, v)?, b, unit)
         };
         let mut section = Section {
             r_m: r,
@@ -705,7 +674,7 @@ fn parse_blade(
                 "kg m",
             ),
         ] {
-            within(c, &p.key(key), v, b, unit).map_err(|e| match e {
+            c.within(&p.key(key), v, b, unit).map_err(|e| match e {
                 InputError::Invalid {
                     file,
                     line,
@@ -744,7 +713,7 @@ fn parse_blade(
         let r = c.in_range(&p.key("r_m"), pm.r_m, start, radius)?;
         let fb = |key: &str, v: f64, b: (f64, f64), unit: &str| -> Result<f64, InputError> {
             let k = p.key(key);
-            within(c, &k, c.finite(&k, v)?, b, unit)
+            c.within(&k, c.finite(&k, v)?, b, unit)
         };
         point_masses.push(PointMass {
             r_m: r,
