@@ -136,10 +136,12 @@ impl PartialEq for InflowField {
 impl InflowField {
     /// Momentum inflow of the given kind.
     pub fn momentum(kind: InflowKind, ct: f64, mu: f64, alpha_s: f64) -> Self {
-        match kind {
-            InflowKind::Uniform => InflowField::Uniform(Uniform::momentum(ct, mu, alpha_s)),
-            InflowKind::Linear => InflowField::Linear(Drees::momentum(ct, mu, alpha_s)),
-        }
+        kind.model().field(&InflowPoint {
+            ct,
+            mu,
+            alpha_s,
+            lambda: glauert(ct, mu, alpha_s),
+        })
     }
 }
 
