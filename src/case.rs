@@ -4,8 +4,10 @@
 //! the trimmed periodic response with hub and blade loads. `run_case` is pure (no I/O, no
 //! printing, no global state) and safe to call from many threads at once.
 
-use crate::aero::inflow::InflowKind;
-use crate::aero::{AeroIncrements, AeroOptions};
+use std::sync::Arc;
+
+use crate::aero::inflow::{InflowKind, InflowModel};
+use crate::aero::{AeroIncrements, AeroOptions, SectionDevice};
 use crate::dynamics::DynamicsError;
 use crate::dynamics::periodic::PeriodicOptions;
 use crate::fault::{Fault, FaultError};
@@ -216,18 +218,45 @@ pub struct TrackDeviation {
 /// Names of the hub components, in order.
 pub const HUB_COMPONENTS: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 
+/// The models a case is built from beyond what its spec names: the inflow model, and section
+/// devices added to blades on top of those the faults bring. [`run_case`] uses the registered
+/// ones; [`run_case_with`] takes any (a wake or dynamic inflow under development, a flap
+/// schedule, a test's own).
+pub struct Components {
+    pub inflow: Box<dyn InflowModel>,
+    /// (1-based blade, device), summed after the blade's fault devices.
+    pub devices: Vec<(usize, Arc<dyn SectionDevice>)>,
+}
+
+impl Components {
+    /// The registered models `options` name, no extra devices.
+    pub fn registered(options: &ModelOptions) -> Self {
+        Components::with_inflow(options.inflow.model())
+    }
+
+    /// This inflow model, no extra devices.
+    pub fn with_inflow(inflow: Box<dyn InflowModel>) -> Self {
+        Components {
+            inflow,
+            devices: Vec::new(),
+        }
+    }
+
+    /// Adds a device on (1-based) `blade`.
+    pub fn device(mut self, blade: usize, device: Arc<dyn SectionDevice>) -> Self {
+        self.devices.push((blade, device));
+        self
+    }
+}
+
 /// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
 /// response and loads, with the inflow model `spec.options.inflow` names.
 pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
-    run_case_with(spec, spec.options.inflow.model())
+    run_case_with(spec, Components::registered(&spec.options))
 }
 
-/// [`run_case`] with any inflow model (one not registered as an [`InflowKind`]: a wake or
-/// dynamic inflow under development, a test's own); `spec.options.inflow` is then ignored.
-pub fn run_case_with(
-    spec: &CaseSpec,
-    inflow: Box<dyn crate::aero::inflow::InflowModel>,
-) -> Result<CaseResult, CaseError> {
+/// [`run_case`] with the given components; `spec.options.inflow` is then ignored.
+pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResult, CaseError> {
     let rotor = &spec.rotor;
     let opts = &spec.options;
     let cond = &spec.condition;
@@ -236,9 +265,28 @@ pub fn run_case_with(
     let nb = rotor.num_blades();
     let mut increments = vec![AeroIncrements::default(); nb];
     for (f, k) in &spec.faults {
-        let inc = f.aero_increments(rotor.radius_m);
-        increments[k - 1].pitch_offset_rad += inc.pitch_offset_rad;
-        increments[k - 1].spans.extend(inc.spans);
+        increments[k - 1].extend(f.aero_increments(rotor.radius_m));
+    }
+    let Components { inflow, devices } = components;
+    for (k, d) in devices {
+        if k < 1 || k > nb {
+            return Err(CaseError::Invalid {
+                field: "device",
+                message: format!("{} on blade {k}: the rotor has blades 1..={nb}", d.name()),
+            });
+        }
+        let (r1, r2) = d.span_m();
+        if !(r1.is_finite() && r2.is_finite() && r1 < r2 && r1 >= 0.0 && r2 <= rotor.radius_m) {
+            return Err(CaseError::Invalid {
+                field: "device",
+                message: format!(
+                    "{} on blade {k}: span {r1}..{r2} m is not within the radius {} m",
+                    d.name(),
+                    rotor.radius_m
+                ),
+            });
+        }
+        increments[k - 1].devices.push(d);
     }
     let aero = AeroOptions {
         density_kg_m3: cond.density_kg_m3,
@@ -334,7 +382,10 @@ pub fn run_case_with(
         .helicopter
         .as_ref()
         .is_none_or(|h| h.cg_m[0] == 0.0 && h.cg_m[1] == 0.0);
-    let axisymmetric = setup.mu_guess() == 0.0 && (!propulsive || cg_on_axis);
+    // A device whose input varies with azimuth (a flap schedule) breaks the symmetry.
+    let axisymmetric = setup.mu_guess() == 0.0
+        && (!propulsive || cg_on_axis)
+        && increments.iter().all(AeroIncrements::is_steady);
     let n_sym = {
         let mut n = nb;
         while n < 8 || !n.is_multiple_of(2) {

@@ -430,7 +430,8 @@ impl Fault {
         }
     }
 
-    /// Aerodynamic increments of the fault (empty for structural faults).
+    /// Aerodynamic increments of the fault (empty for structural faults); span-limited ones are
+    /// static section devices ([`crate::aero::device::StaticIncrement`]).
     ///
     /// - `pitch_link`: a rigid pitch offset of the blade.
     /// - `tab` in inches (seed 001): a tab bent up by 0.015 in over 0.70-0.87 R lowers the
@@ -441,28 +442,47 @@ impl Fault {
     ///   6 % of the blade) adds 0.0061 to the lift at zero angle and -0.0084 to the moment
     ///   coefficient, scaled linearly with the flap angle.
     pub fn aero_increments(&self, radius_m: f64) -> crate::aero::AeroIncrements {
+        use crate::aero::device::{SectionIncrement, StaticIncrement};
         let mut inc = crate::aero::AeroIncrements::default();
+        let span = |name, (r1, r2): (f64, f64), setting_rad, increment| {
+            std::sync::Arc::new(StaticIncrement {
+                name,
+                r1_m: r1 * radius_m,
+                r2_m: r2 * radius_m,
+                setting_rad,
+                increment,
+            })
+        };
         match (self.kind, self.severity.unit) {
             (FaultKind::PitchLink, _) => inc.pitch_offset_rad = self.pitch_offset_rad(),
             (FaultKind::Tab, Unit::Deg) => {
                 let k = self.severity.value / 5.0;
-                inc.spans.push(crate::aero::SpanIncrement {
-                    r1_m: DAMAGED_FLAP_SPAN_R.0 * radius_m,
-                    r2_m: DAMAGED_FLAP_SPAN_R.1 * radius_m,
-                    d_alpha0_rad: 0.0,
-                    d_cl0: 0.0061 * k,
-                    d_cm: -0.0084 * k,
-                });
+                inc.devices.push(span(
+                    "damaged flap",
+                    DAMAGED_FLAP_SPAN_R,
+                    self.severity.value.to_radians(),
+                    SectionIncrement {
+                        d_cl: 0.0061 * k,
+                        d_cm: -0.0084 * k,
+                        ..Default::default()
+                    },
+                ));
             }
             (FaultKind::Tab, _) => {
                 let k = self.severity.value / 0.015;
-                inc.spans.push(crate::aero::SpanIncrement {
-                    r1_m: TAB_SPAN_R.0 * radius_m,
-                    r2_m: TAB_SPAN_R.1 * radius_m,
-                    d_alpha0_rad: (0.11 * k).to_radians(),
-                    d_cl0: 0.0,
-                    d_cm: 0.0042 * k,
-                });
+                // The setting a bent tab reports: its bend over the tab chord is not modelled,
+                // so the equivalent zero-lift angle change stands for it.
+                let d_alpha0_rad = (0.11 * k).to_radians();
+                inc.devices.push(span(
+                    "tab",
+                    TAB_SPAN_R,
+                    d_alpha0_rad,
+                    SectionIncrement {
+                        d_alpha0_rad,
+                        d_cm: 0.0042 * k,
+                        ..Default::default()
+                    },
+                ));
             }
             _ => {}
         }

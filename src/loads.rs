@@ -38,6 +38,9 @@ pub struct BladeHistory {
     pub tip_flap_m: Vec<f64>,
     pub tip_lag_m: Vec<f64>,
     pub tip_torsion_rad: Vec<f64>,
+    /// Hinge moment of each section device of the blade (order of
+    /// [`ModalBlade::devices`]), N m, per azimuth; empty without devices.
+    pub device_hinge_n_m: Vec<Vec<f64>>,
 }
 
 /// Root loads, hinge moments and tip motion of a blade from its periodic solution.
@@ -56,7 +59,10 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
         }
     };
     let rr = &blade.root;
-    let mut h = BladeHistory::default();
+    let mut h = BladeHistory {
+        device_hinge_n_m: vec![Vec::with_capacity(n); blade.devices.len()],
+        ..Default::default()
+    };
     for k in 0..n {
         let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
         let (q, qp, qpp) = (
@@ -103,6 +109,9 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
             .push((0..m).map(|j| tip[j].v * q[j]).sum::<f64>());
         h.tip_torsion_rad
             .push((0..m).map(|j| tip[j].phi * q[j]).sum::<f64>());
+        for (d, hd) in h.device_hinge_n_m.iter_mut().enumerate() {
+            hd.push(f[k].device_hinge_n_m.get(d).copied().unwrap_or(0.0));
+        }
     }
     h
 }

@@ -8,8 +8,11 @@
 //! perpendicular and drag parallel to the resultant; resolved into the blade frame they give
 //! F_z = L cos phi - D sin phi (up) and F_t = -(L sin phi + D cos phi) (toward the leading edge).
 
+pub mod device;
 pub mod indicial;
 pub mod inflow;
+
+pub use device::{SectionDevice, SectionIncrement};
 
 use crate::rotor::Airfoil;
 
@@ -64,38 +67,38 @@ impl Default for AeroOptions {
     }
 }
 
-/// Aerodynamic fault increments of one blade.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// Aerodynamic changes of one blade: a rigid pitch offset and the section devices over its
+/// span (faults such as a bent tab, or a trailing-edge flap).
+#[derive(Clone, Debug, Default)]
 pub struct AeroIncrements {
     /// Rigid pitch offset of the whole blade, rad (misadjusted pitch link).
     pub pitch_offset_rad: f64,
-    /// Span-limited increments (tab, damaged flap).
-    pub spans: Vec<SpanIncrement>,
+    /// Spanwise devices, in the order their increments are summed.
+    pub devices: Vec<std::sync::Arc<dyn SectionDevice>>,
 }
 
-/// Increments over r1 <= r <= r2 (m): zero-lift angle (rad, positive raises the zero-lift
-/// angle and so lowers lift), lift at zero angle, and pitching moment coefficient (nose up).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SpanIncrement {
-    pub r1_m: f64,
-    pub r2_m: f64,
-    pub d_alpha0_rad: f64,
-    pub d_cl0: f64,
-    pub d_cm: f64,
+impl PartialEq for AeroIncrements {
+    /// Same pitch offset and, pairwise, the same devices ([`SectionDevice::same_as`]).
+    fn eq(&self, o: &Self) -> bool {
+        self.pitch_offset_rad == o.pitch_offset_rad
+            && self.devices.len() == o.devices.len()
+            && self
+                .devices
+                .iter()
+                .zip(&o.devices)
+                .all(|(a, b)| a.same_as(b.as_ref()))
+    }
 }
 
 impl AeroIncrements {
-    /// Sum of the increments at radius r: (d_alpha0, d_cl0, d_cm).
-    pub fn at(&self, r: f64) -> (f64, f64, f64) {
-        let mut out = (0.0, 0.0, 0.0);
-        for s in &self.spans {
-            if r >= s.r1_m && r <= s.r2_m {
-                out.0 += s.d_alpha0_rad;
-                out.1 += s.d_cl0;
-                out.2 += s.d_cm;
-            }
-        }
-        out
+    /// Adds another blade change (several faults on one blade).
+    pub fn extend(&mut self, o: AeroIncrements) {
+        self.pitch_offset_rad += o.pitch_offset_rad;
+        self.devices.extend(o.devices);
+    }
+    /// Whether every device's input is the same at every azimuth.
+    pub fn is_steady(&self) -> bool {
+        self.devices.iter().all(|d| d.is_steady())
     }
 }
 
@@ -128,12 +131,13 @@ pub struct SectionLoads {
 }
 
 /// The quasi-steady lift coefficient before any deficiency: the linear part a (alpha -
-/// d_alpha0) + cl0 + d_cl0, with compressibility, and the reverse-flow handling (flow from the
-/// trailing edge: angle re-wrapped to (-pi/2, pi/2], camber reversed).
+/// d_alpha0) + cl0 + d_cl with the devices' increments `inc`, with compressibility, and the
+/// reverse-flow handling (flow from the trailing edge: angle re-wrapped to (-pi/2, pi/2],
+/// camber reversed).
 pub fn cl_quasi_steady(
     flow: &SectionFlow,
     airfoil: &Airfoil,
-    inc: (f64, f64, f64),
+    inc: &SectionIncrement,
     opts: &AeroOptions,
 ) -> (f64, f64) {
     let alpha = angle_of_attack(flow, opts);
@@ -145,7 +149,7 @@ pub fn cl_quasi_steady(
         (alpha, 1.0)
     };
     let a = lift_slope(flow, airfoil, opts);
-    let cl = camber * (airfoil.cl0 + inc.1) + a * (alpha - inc.0);
+    let cl = camber * (airfoil.cl0 + inc.d_cl) + a * (alpha - inc.d_alpha0_rad);
     if opts.stall && !opts.small_angle {
         (post_stall(cl, alpha), alpha)
     } else {
@@ -247,7 +251,7 @@ pub fn stall_limit(cl: f64, cl_min: f64, cl_max: f64) -> f64 {
 pub fn section_loads(
     flow: &SectionFlow,
     airfoil: &Airfoil,
-    inc: (f64, f64, f64),
+    inc: &SectionIncrement,
     cl_c: f64,
     alpha: f64,
     opts: &AeroOptions,
@@ -257,9 +261,10 @@ pub fn section_loads(
     } else {
         cl_c
     };
-    let cd = airfoil.cd0 + airfoil.cd1_per_rad * alpha + airfoil.cd2_per_rad2 * alpha * alpha;
+    let cd =
+        airfoil.cd0 + airfoil.cd1_per_rad * alpha + airfoil.cd2_per_rad2 * alpha * alpha + inc.d_cd;
     let q = 0.5 * opts.density_kg_m3 * flow.chord_m;
-    let cm = airfoil.cm0 + inc.2;
+    let cm = airfoil.cm0 + inc.d_cm;
     if opts.small_angle {
         let l = q * flow.u_t * flow.u_t * cl;
         return SectionLoads {
@@ -326,9 +331,9 @@ mod tests {
             chord_m: 0.5,
             ac_offset_m: 0.0,
         };
-        let (cl, a) = cl_quasi_steady(&f, &foil(), (0.0, 0.0, 0.0), &o);
+        let (cl, a) = cl_quasi_steady(&f, &foil(), &SectionIncrement::default(), &o);
         assert!((cl - 5.73 * 0.05).abs() < 1e-12 && (a - 0.05).abs() < 1e-15);
-        let l = section_loads(&f, &foil(), (0.0, 0.0, 0.0), cl, a, &o);
+        let l = section_loads(&f, &foil(), &SectionIncrement::default(), cl, a, &o);
         let q = 0.5 * 1.225 * 0.5 * 200.0 * 200.0;
         assert!((l.f_z - q * cl).abs() < 1e-9 * q);
         assert!((l.f_t + q * 0.01).abs() < 1e-9 * q);
@@ -336,12 +341,20 @@ mod tests {
         let (cl, _) = cl_quasi_steady(
             &SectionFlow { theta: 0.5, ..f },
             &foil(),
-            (0.0, 0.0, 0.0),
+            &SectionIncrement::default(),
             &o,
         );
-        let l = section_loads(&f, &foil(), (0.0, 0.0, 0.0), cl, 0.5, &o);
+        let l = section_loads(&f, &foil(), &SectionIncrement::default(), cl, 0.5, &o);
         assert!((l.cl - 1.4).abs() < 1e-12, "{}", l.cl);
-        let (cl2, _) = cl_quasi_steady(&f, &foil(), (0.01, 0.0, 0.0), &o);
+        let (cl2, _) = cl_quasi_steady(
+            &f,
+            &foil(),
+            &SectionIncrement {
+                d_alpha0_rad: 0.01,
+                ..Default::default()
+            },
+            &o,
+        );
         assert!((cl2 - 5.73 * 0.04).abs() < 1e-12);
     }
 
@@ -397,8 +410,8 @@ mod tests {
                 chord_m: 0.5,
                 ac_offset_m: 0.0,
             };
-            let (cl, a) = cl_quasi_steady(&f, &foil(), (0.0, 0.0, 0.0), &o);
-            section_loads(&f, &foil(), (0.0, 0.0, 0.0), cl, a, &o)
+            let (cl, a) = cl_quasi_steady(&f, &foil(), &SectionIncrement::default(), &o);
+            section_loads(&f, &foil(), &SectionIncrement::default(), cl, a, &o)
         };
         let (m, p) = (cl_at(-1e-9), cl_at(1e-9));
         assert!(m.cl.abs() < 1e-6 && p.cl.abs() < 1e-6, "{} {}", m.cl, p.cl);
@@ -428,9 +441,9 @@ mod tests {
             chord_m: 0.5,
             ac_offset_m: 0.0,
         };
-        let (cl, a) = cl_quasi_steady(&f, &foil(), (0.0, 0.0, 0.0), &o);
+        let (cl, a) = cl_quasi_steady(&f, &foil(), &SectionIncrement::default(), &o);
         // Flow from the trailing edge at nose-up pitch pushes the section down.
-        let l = section_loads(&f, &foil(), (0.0, 0.0, 0.0), cl, a, &o);
+        let l = section_loads(&f, &foil(), &SectionIncrement::default(), cl, a, &o);
         assert!(l.f_z < 0.0, "{l:?}");
         // Drag acts along the relative flow, here toward the leading edge.
         assert!(l.f_t > 0.0);
@@ -472,8 +485,8 @@ mod pitch_rate_tests {
             chord_m: c,
             ac_offset_m: 0.0,
         };
-        let (cl, a) = cl_quasi_steady(&f, &foil, (0.0, 0.0, 0.0), &o);
-        let l = section_loads(&f, &foil, (0.0, 0.0, 0.0), cl, a, &o);
+        let (cl, a) = cl_quasi_steady(&f, &foil, &SectionIncrement::default(), &o);
+        let l = section_loads(&f, &foil, &SectionIncrement::default(), cl, a, &o);
         let (rho, b) = (o.density_kg_m3, 0.5 * c);
         let lift = 2.0 * std::f64::consts::PI * rho * u * b * b * rate;
         let moment = -std::f64::consts::PI * rho * b.powi(3) * u * rate;

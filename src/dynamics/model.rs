@@ -16,9 +16,11 @@
 //! modelled.
 
 use super::DynamicsError;
+use crate::aero::device::SectionDevice;
 use crate::aero::inflow::{Inflow, InflowField};
 use crate::aero::{
-    AeroIncrements, AeroKind, AeroOptions, SectionFlow, cl_quasi_steady, section_loads,
+    AeroIncrements, AeroKind, AeroOptions, SectionFlow, SectionIncrement, cl_quasi_steady,
+    section_loads,
 };
 use crate::rotor::{Airfoil, Blade};
 use crate::structure::modes::{BladeModes, ShapeAt};
@@ -54,8 +56,8 @@ pub struct AeroStation {
     pub twist_rad: f64,
     pub ac_offset_m: f64,
     pub airfoil: usize,
-    /// (d_alpha0, d_cl0, d_cm) of the blade's faults here.
-    pub inc: (f64, f64, f64),
+    /// The blade's devices that cover this station (indices into [`ModalBlade::devices`]).
+    pub devices: Vec<usize>,
     pub shapes: Vec<ShapeAt>,
 }
 
@@ -101,6 +103,8 @@ pub struct ModalBlade {
     pub airfoils: Vec<Airfoil>,
     pub aero: AeroOptions,
     pub pitch_offset_rad: f64,
+    /// Section devices over the span (faults, flaps), in summation order.
+    pub devices: Vec<std::sync::Arc<dyn SectionDevice>>,
     /// Coefficients of the pitch-dependent centrifugal generalized forces (already / Omega^2):
     /// Q_j = cos(th_c) a_j + sin(th_c) b_j + sin(2 th_c) c_j + cos(2 th_c) d_j + e_j.
     pub steady: [Vec<f64>; 5],
@@ -169,6 +173,8 @@ pub struct AzimuthLoads {
     /// Integrated aerodynamic forces on the blade (normal up, in-plane lead), N.
     pub aero_fz_n: f64,
     pub aero_ft_n: f64,
+    /// Hinge moment of each device (order of [`ModalBlade::devices`]), N m.
+    pub device_hinge_n_m: Vec<f64>,
 }
 
 impl ModalBlade {
@@ -283,8 +289,9 @@ impl ModalBlade {
         let r1 = aero.tip_loss_b * blade.tip_m().min(radius_m);
         let start = r0.max(blade.root.beam_start_m());
         let mut breaks = vec![start, r1];
-        for s in &increments.spans {
-            for r in [s.r1_m, s.r2_m] {
+        for d in &increments.devices {
+            let (a, b) = d.span_m();
+            for r in [a, b] {
                 if r > start && r < r1 {
                     breaks.push(r);
                 }
@@ -310,7 +317,13 @@ impl ModalBlade {
                     twist_rad: s.twist_rad,
                     ac_offset_m: s.ac_offset_m,
                     airfoil: s.airfoil,
-                    inc: increments.at(r),
+                    devices: (increments.devices.iter().enumerate())
+                        .filter(|(_, d)| {
+                            let (a, b) = d.span_m();
+                            r >= a && r <= b
+                        })
+                        .map(|(i, _)| i)
+                        .collect(),
                     shapes: (0..nm).map(|j| modes.shape_at(j, r)).collect(),
                 });
             }
@@ -354,6 +367,7 @@ impl ModalBlade {
             airfoils: airfoils.to_vec(),
             aero: *aero,
             pitch_offset_rad: increments.pitch_offset_rad,
+            devices: increments.devices.clone(),
             steady,
             coriolis,
             root: root_rec,
@@ -365,8 +379,26 @@ impl ModalBlade {
         })
     }
 
-    /// Section flow at every aerodynamic station for modal state (q, q') at azimuth psi.
-    fn flows(&self, psi: f64, q: &[f64], qp: &[f64], op: &Operating, out: &mut Vec<SectionFlow>) {
+    /// The summed increments of the devices over station `i` at azimuth `psi` in `flow`.
+    fn increment(&self, i: usize, psi: f64, flow: &SectionFlow) -> SectionIncrement {
+        let mut inc = SectionIncrement::default();
+        for &d in &self.stations[i].devices {
+            let dev = &self.devices[d];
+            inc = inc.plus(dev.increments(dev.input(psi, self.omega_rad_s), flow));
+        }
+        inc
+    }
+
+    /// Section flow at every aerodynamic station for modal state (q, q') at azimuth psi, and the
+    /// devices' increments there.
+    fn flows(
+        &self,
+        psi: f64,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+        out: &mut Vec<(SectionFlow, SectionIncrement)>,
+    ) {
         out.clear();
         let om = self.omega_rad_s;
         let vr = om * self.radius_m;
@@ -384,14 +416,20 @@ impl ModalBlade {
             let u_r = vr * op.mu * cp;
             let u_t = om * st.r_m + vr * op.mu * sp + om * vd;
             let u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi) + om * wd + u_r * wp;
-            out.push(SectionFlow {
+            let flow = SectionFlow {
                 u_t,
                 u_p,
                 theta: th_c + st.twist_rad + self.pitch_offset_rad + phi,
                 theta_dot: om * (th_c_dot + phid),
                 chord_m: st.chord_m,
                 ac_offset_m: st.ac_offset_m,
-            });
+            };
+            let inc = if st.devices.is_empty() {
+                SectionIncrement::default()
+            } else {
+                self.increment(out.len(), psi, &flow)
+            };
+            out.push((flow, inc));
         }
     }
 
@@ -422,7 +460,7 @@ impl ModalBlade {
         let nm = self.modes;
         let n = q.len() / nm;
         let ns = self.stations.len();
-        let mut flows: Vec<Vec<SectionFlow>> = Vec::with_capacity(n);
+        let mut flows: Vec<Vec<(SectionFlow, SectionIncrement)>> = Vec::with_capacity(n);
         let mut buf = Vec::with_capacity(ns);
         let mut cl = vec![0.0; n * ns];
         let mut alpha = vec![0.0; n * ns];
@@ -435,9 +473,9 @@ impl ModalBlade {
                 op,
                 &mut buf,
             );
-            for (i, f) in buf.iter().enumerate() {
+            for (i, (f, inc)) in buf.iter().enumerate() {
                 let st = &self.stations[i];
-                let (c, a) = cl_quasi_steady(f, &self.airfoils[st.airfoil], st.inc, &self.aero);
+                let (c, a) = cl_quasi_steady(f, &self.airfoils[st.airfoil], inc, &self.aero);
                 cl[k * ns + i] = c;
                 alpha[k * ns + i] = a;
             }
@@ -467,7 +505,7 @@ impl ModalBlade {
             let mut b2 = vec![0.0; nf];
             for i in 0..ns {
                 for k in 0..n {
-                    let f = &flows[k][i];
+                    let f = &flows[k][i].0;
                     series[k] = cl[k * ns + i];
                     speed[k] = f.u_t.hypot(f.u_p);
                 }
@@ -520,9 +558,9 @@ impl ModalBlade {
         self.flows(psi, q, qp, op, &mut flows);
         let mut cl_qs = Vec::with_capacity(flows.len());
         let mut alpha = Vec::with_capacity(flows.len());
-        for (i, f) in flows.iter().enumerate() {
+        for (i, (f, inc)) in flows.iter().enumerate() {
             let st = &self.stations[i];
-            let (c, a) = cl_quasi_steady(f, &self.airfoils[st.airfoil], st.inc, &self.aero);
+            let (c, a) = cl_quasi_steady(f, &self.airfoils[st.airfoil], inc, &self.aero);
             cl_qs.push(c);
             alpha.push(a);
         }
@@ -531,7 +569,7 @@ impl ModalBlade {
             None => cl_qs.clone(),
         };
         let loads = self.assemble_forces(psi, q, qp, op, &flows, &cl, &alpha);
-        (loads, cl_qs, flows)
+        (loads, cl_qs, flows.into_iter().map(|(f, _)| f).collect())
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -541,7 +579,7 @@ impl ModalBlade {
         q: &[f64],
         qp: &[f64],
         op: &Operating,
-        flows: &[SectionFlow],
+        flows: &[(SectionFlow, SectionIncrement)],
         cl: &[f64],
         alpha: &[f64],
     ) -> AzimuthLoads {
@@ -549,18 +587,29 @@ impl ModalBlade {
         let om2 = self.omega_rad_s * self.omega_rad_s;
         let mut out = AzimuthLoads {
             q: vec![0.0; nm],
+            device_hinge_n_m: vec![0.0; self.devices.len()],
             ..Default::default()
         };
         for (i, st) in self.stations.iter().enumerate() {
+            let (flow, inc) = &flows[i];
             let l = section_loads(
-                &flows[i],
+                flow,
                 &self.airfoils[st.airfoil],
-                st.inc,
+                inc,
                 cl[i],
                 alpha[i],
                 &self.aero,
             );
             let w = st.weight_m;
+            if !st.devices.is_empty() {
+                // Each covering device's own hinge moment, 1/2 rho U^2 c^2 c_h per unit span.
+                let q_dyn = 0.5 * self.aero.density_kg_m3 * (flow.u_t.powi(2) + flow.u_p.powi(2));
+                for &d in &st.devices {
+                    let dev = &self.devices[d];
+                    let c_h = dev.increments(dev.input(psi, self.omega_rad_s), flow).c_h;
+                    out.device_hinge_n_m[d] += w * q_dyn * flow.chord_m.powi(2) * c_h;
+                }
+            }
             out.aero_fz_n += w * l.f_z;
             out.aero_ft_n += w * l.f_t;
             for (j, sh) in st.shapes.iter().enumerate() {

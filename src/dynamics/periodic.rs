@@ -12,8 +12,8 @@
 //! The iteration matrix P (the preconditioner): the aerodynamic Jacobian at each azimuth,
 //! taken by finite differences once per blade and trim (2 M + 1 load evaluations, quasi-steady
 //! loads), couples harmonics 0..=[`COUPLED_HARMONICS`] exactly (in closed form from the
-//! harmonics of its entries; one LU of (2 K + 1) M unknowns), and its mean enters the block of each higher harmonic, where k^2 and Lambda
-//! dominate. With the indicial option the aerodynamic part of it (the Jacobian less its
+//! harmonics of its entries; one LU of (2 K + 1) M unknowns), and its mean enters the block of
+//! each higher harmonic, where k^2 and Lambda dominate. With the indicial option the aerodynamic part of it (the Jacobian less its
 //! Coriolis part, which is known in closed form) is filtered at each harmonic k by the lift
 //! deficiency's C(k) at the three-quarter-radius reduced frequency, so that P sees the lag
 //! and attenuation of the circulatory lift. P is factored once and shared by every solve of
@@ -38,6 +38,11 @@
 //! blade's own loads (dynamic inflow, a wake) is not part of this Jacobian: its coupling is
 //! closed outside, by the trim problem updating its [`crate::aero::inflow::InflowModel`]
 //! between periodic solves (src/trim/problem.rs).
+//!
+//! And about section devices ([`crate::aero::device::SectionDevice`]): their increments may
+//! vary with azimuth and the instantaneous section flow, and the residual and the Jacobians see
+//! them like any other part of the section loads; they may not carry a state of their own over
+//! the revolution (a device with its own dynamics would need its states among the unknowns).
 
 use super::DynamicsError;
 use super::model::{AzimuthLoads, ModalBlade, Operating};
