@@ -249,6 +249,17 @@ impl Components {
     }
 }
 
+/// What a solved case leaves for a neighbouring one (the same condition with a fault, the next
+/// severity or speed of a sweep): the trim's unknowns and Jacobian, and the rotor's distinct
+/// blades with their periodic solutions and load Jacobians. A start only: a case run from it
+/// converges to the same tolerances as one run cold, and its result agrees with the cold one
+/// to those tolerances (tests/contracts.rs holds that).
+#[derive(Clone, Debug)]
+pub struct WarmStart {
+    trim: trim::TrimStart,
+    rotor: crate::trim::rotor::RotorWarm,
+}
+
 /// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
 /// response and loads, with the inflow model `spec.options.inflow` names.
 pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
@@ -257,6 +268,30 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseResult, CaseError> {
 
 /// [`run_case`] with the given components; `spec.options.inflow` is then ignored.
 pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResult, CaseError> {
+    run_case_warm(spec, components, None).map(|(r, _)| r)
+}
+
+/// A damaged rotor beside its baseline at one condition: the baseline (the spec without its
+/// faults) is trimmed first and the damaged rotor starts from it (trim unknowns and
+/// Jacobian, the healthy blades' modal models and solutions, the faulty blades' starting
+/// response). Returns (baseline, damaged).
+pub fn run_comparison(spec: &CaseSpec) -> Result<(CaseResult, CaseResult), CaseError> {
+    let baseline = CaseSpec {
+        faults: Vec::new(),
+        ..spec.clone()
+    };
+    let (base, warm) = run_case_warm(&baseline, Components::registered(&spec.options), None)?;
+    let (damaged, _) = run_case_warm(spec, Components::registered(&spec.options), Some(&warm))?;
+    Ok((base, damaged))
+}
+
+/// [`run_case_with`] from a neighbour's [`WarmStart`] (or cold), returning the warm start this
+/// case leaves.
+pub fn run_case_warm(
+    spec: &CaseSpec,
+    components: Components,
+    warm: Option<&WarmStart>,
+) -> Result<(CaseResult, WarmStart), CaseError> {
     let rotor = &spec.rotor;
     let opts = &spec.options;
     let cond = &spec.condition;
@@ -372,6 +407,7 @@ pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResu
             aero_stations: opts.aero_stations,
         },
         x0[0],
+        warm.map(|w| &w.rotor),
     )?;
 
     // Hover with the CG on the shaft (or any wind-tunnel hover) is axisymmetric: the trim has no
@@ -417,6 +453,7 @@ pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResu
             column_periodic,
             axisymmetric,
         },
+        warm.map(|w| &w.trim),
     )?;
     let outcome = solved.outcome;
     if !outcome.converged {
@@ -428,6 +465,14 @@ pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResu
     let x = solved.x;
     let op = problem.operating(&x);
     let mut e = model.evaluate(&op, &trim_periodic, false)?;
+    let next = WarmStart {
+        trim: trim::TrimStart {
+            x: x.clone(),
+            jacobian: outcome.jacobian.clone(),
+            axisymmetric,
+        },
+        rotor: model.warm(),
+    };
     if axisymmetric {
         // Expand the constant responses to the full azimuth grid for the outputs.
         (e.histories, e.hub) = model.expand_axisymmetric(&op, opts.periodic.n_azimuth)?;
@@ -483,7 +528,7 @@ pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResu
             history: h.clone(),
         })
         .collect();
-    Ok(CaseResult {
+    let result = CaseResult {
         trim,
         hub,
         hub_history: e.hub,
@@ -496,7 +541,8 @@ pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResu
             response_iterations: e.iterations,
             response_residual: e.residual,
         },
-    })
+    };
+    Ok((result, next))
 }
 
 fn validate(spec: &CaseSpec) -> Result<(), CaseError> {

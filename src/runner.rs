@@ -21,7 +21,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::campaign::{Campaign, PlannedCase};
-use crate::case::run_case;
+use crate::case::{Components, WarmStart, run_case_warm};
 use crate::dataset::io::{self, DatasetError, RunInfo, keys};
 use crate::dataset::lock::{self, LockError};
 use crate::dataset::rows::{CaseRows, Status, case_rows};
@@ -111,14 +111,34 @@ pub fn tables_of(campaign: &Campaign) -> Vec<Table> {
     }
 }
 
-/// Runs one case, turning a panic (a bug) into a failed row rather than a crashed run.
+/// Runs one case as a campaign does, turning a panic (a bug) into a failed row rather than a
+/// crashed run: a faulted case from its baseline's warm start (the baseline run first).
 pub fn run_one(campaign: &Campaign, case: &PlannedCase) -> CaseRows {
+    let warm = if case.is_baseline() {
+        None
+    } else {
+        let base = campaign.case(campaign.baseline_index(case.index));
+        run_one_warm(campaign, &base, None).1
+    };
+    run_one_warm(campaign, case, warm.as_ref()).0
+}
+
+/// [`run_one`] from a neighbour's warm start (its baseline), returning the warm start this
+/// case leaves when it converged.
+pub fn run_one_warm(
+    campaign: &Campaign,
+    case: &PlannedCase,
+    warm: Option<&WarmStart>,
+) -> (CaseRows, Option<WarmStart>) {
     let spec = case.spec(campaign);
     let t0 = Instant::now();
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_case(&spec)));
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_case_warm(&spec, Components::registered(&spec.options), warm)
+    }));
     let wall = t0.elapsed().as_secs_f64();
     match outcome {
-        Ok(r) => case_rows(campaign, case, &r, wall),
+        Ok(Ok((r, next))) => (case_rows(campaign, case, &Ok(r), wall), Some(next)),
+        Ok(Err(e)) => (case_rows(campaign, case, &Err(e), wall), None),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
@@ -135,9 +155,22 @@ pub fn run_one(campaign: &Campaign, case: &PlannedCase) -> CaseRows {
                 wall,
             );
             rows.case[0].message = Some(format!("internal error (please report): {what}"));
-            rows
+            (rows, None)
         }
     }
+}
+
+/// The cases of a chunk in runs of one condition (consecutive in plan order: a baseline, then
+/// the fault sets at its condition and dissimilarity draw), as index ranges.
+fn condition_runs(cases: &[PlannedCase]) -> Vec<std::ops::Range<usize>> {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for (i, c) in cases.iter().enumerate() {
+        match runs.last_mut() {
+            Some(r) if cases[r.start].condition_id == c.condition_id => r.end = i + 1,
+            _ => runs.push(i..i + 1),
+        }
+    }
+    runs
 }
 
 /// Why `d` could not be created: a symlink to nothing on its way says so (the system says
@@ -388,22 +421,44 @@ pub fn run_shard(
         todo.par_iter()
             .map(|chunk| -> Result<ChunkStats, RunError> {
                 let cases = cases_of(chunk);
-                let rows: Vec<CaseRows> = cases
+                let run_counted = |c: &PlannedCase, warm: Option<&WarmStart>| {
+                    let (r, next) = run_one_warm(campaign, c, warm);
+                    if r.case[0].status != Status::Converged {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    progress(Progress {
+                        done: d,
+                        total: shard_cases,
+                        kept,
+                        failed: failed.load(Ordering::Relaxed),
+                    });
+                    (r, next)
+                };
+                // A faulted case starts from its baseline, always (so that its answer is the
+                // same whatever the shard, the chunk or the order: agreeing with a cold run to
+                // the solver tolerances, and with itself bit for bit): from the chunk's
+                // baseline row when the chunk holds it, else from the baseline run here for the
+                // purpose and not written. Runs of conditions, and the fault sets of one, run in
+                // parallel.
+                let runs = condition_runs(&cases);
+                let rows: Vec<CaseRows> = runs
                     .par_iter()
-                    .map(|c| {
-                        let r = run_one(campaign, c);
-                        if r.case[0].status != Status::Converged {
-                            failed.fetch_add(1, Ordering::Relaxed);
-                        }
-                        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                        progress(Progress {
-                            done: d,
-                            total: shard_cases,
-                            kept,
-                            failed: failed.load(Ordering::Relaxed),
-                        });
-                        r
+                    .map(|range| {
+                        let run = &cases[range.clone()];
+                        let (mut out, warm, rest) = if run[0].is_baseline() {
+                            let (r0, warm) = run_counted(&run[0], None);
+                            (vec![r0], warm, &run[1..])
+                        } else {
+                            let base = campaign.case(campaign.baseline_index(run[0].index));
+                            (Vec::new(), run_one_warm(campaign, &base, None).1, run)
+                        };
+                        out.par_extend(rest.par_iter().map(|c| run_counted(c, warm.as_ref()).0));
+                        out
                     })
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .flatten()
                     .collect();
                 write_chunk(layout, &tables, &run, chunk, &rows)?;
                 Ok(ChunkStats::of(&rows))

@@ -338,3 +338,61 @@ fn an_unsteady_device_in_hover_leaves_the_axisymmetric_reduction() {
     let fx1 = res.hub[0][1].magnitude();
     assert!(fx1 > 1.0, "1P hub Fx {fx1} N");
 }
+
+/// Largest difference of two results' hub harmonics (all components, harmonics 0..=10),
+/// relative to the largest hub harmonic, and of their controls, deg.
+fn differences(a: &rotorfault::case::CaseResult, b: &rotorfault::case::CaseResult) -> (f64, f64) {
+    let mut d = 0.0f64;
+    let mut big = 0.0f64;
+    for (x, y) in a.hub.iter().zip(&b.hub) {
+        for (p, q) in x.iter().zip(y) {
+            d = d.max(p.minus(q).magnitude());
+            big = big.max(p.magnitude());
+        }
+    }
+    let t = [
+        a.trim.theta0_deg - b.trim.theta0_deg,
+        a.trim.theta1c_deg - b.trim.theta1c_deg,
+        a.trim.theta1s_deg - b.trim.theta1s_deg,
+        a.trim.alpha_s_deg - b.trim.alpha_s_deg,
+        a.trim.phi_s_deg - b.trim.phi_s_deg,
+    ];
+    (d / big, t.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+}
+
+#[test]
+fn a_damaged_rotor_started_from_its_baseline_agrees_with_a_cold_start() {
+    // run_comparison trims the baseline and starts the damaged rotor from it (trim unknowns
+    // and Jacobian, the healthy blades' modal models, solutions and load Jacobians, the faulty
+    // blade's response); run_case starts cold. Both converge to the trim tolerance (1e-7 on
+    // forces / W, moments / (W R), flapping in rad) and the periodic one (1e-8 of the largest
+    // modal coordinate), so the answers may differ by what those tolerances leave.
+    use rotorfault::aero::AeroKind;
+    let mut worst = (0.0f64, 0.0f64);
+    for (speed, kind, fault) in [
+        (100.0, AeroKind::QuasiSteady, "moisture:2.74%"),
+        (100.0, AeroKind::QuasiSteady, "pitch_link:-5clicks"),
+        (140.0, AeroKind::QuasiSteady, "tab:0.015in"),
+        (140.0, AeroKind::QuasiSteady, "freeplay:0.015in"),
+        (0.0, AeroKind::QuasiSteady, "trim_mass_loss:50%"),
+        (100.0, AeroKind::Unsteady, "stiffness_loss:30%@0.5R"),
+    ] {
+        let mut s = spec();
+        s.condition.speed = Speed::Knots(speed);
+        s.options = ModelOptions::for_aero(kind);
+        s.faults = vec![(fault.parse().unwrap(), 3)];
+        let (base, warm) = rotorfault::case::run_comparison(&s).unwrap();
+        let cold = run_case(&s).unwrap();
+        let mut healthy = s.clone();
+        healthy.faults.clear();
+        // The baseline is run cold in both: the same to the bit.
+        assert_eq!(base.hub, run_case(&healthy).unwrap().hub);
+        assert!(warm.convergence.trim_residual < 1e-7);
+        let (hub, controls) = differences(&warm, &cold);
+        worst = (worst.0.max(hub), worst.1.max(controls));
+    }
+    // A trim residual of 1e-7 in flapping (rad) or moment / (W R) is answered by a control
+    // change of the same order in rad, 6e-6 deg: measured at most 6.7e-6 deg (unsteady,
+    // stiffness loss) and 1.8e-7 of the largest hub harmonic; held to 2e-5 deg and 1e-6.
+    assert!(worst.0 < 1e-6 && worst.1 < 2e-5, "{worst:?}");
+}

@@ -337,6 +337,12 @@ impl Campaign {
         self.case_with(index, &dissimilarity)
     }
 
+    /// Index of the baseline of case `index`: the case of its condition (and dissimilarity
+    /// draw) without seeded faults.
+    pub fn baseline_index(&self, index: usize) -> usize {
+        index - index % (1 + self.faults.len())
+    }
+
     /// The fault entry's name of case `index` (without building the case).
     pub fn fault_name_of(&self, index: usize) -> &str {
         match index % (1 + self.faults.len()) {

@@ -7,7 +7,9 @@ use serde_json::{Value, json};
 use super::{CliError, pair_faults};
 use crate::aero::AeroKind;
 use crate::aero::inflow::InflowKind;
-use crate::case::{CaseResult, CaseSpec, Condition, HUB_COMPONENTS, ModelOptions, Speed, run_case};
+use crate::case::{
+    CaseResult, CaseSpec, Condition, HUB_COMPONENTS, ModelOptions, Speed, run_comparison,
+};
 use crate::classify::{Class, Measure};
 use crate::harmonics::Harmonic;
 use crate::rotor::presets;
@@ -315,20 +317,16 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         }
         other => CliError::Failed(anyhow::anyhow!("{other}")),
     };
-    let baseline_spec = CaseSpec {
+    // The damaged rotor starts from its trimmed baseline, as in a campaign (the same numbers
+    // as the dataset's rows).
+    let damaged_spec = CaseSpec {
         rotor: rotor.clone(),
         condition: condition.clone(),
-        faults: vec![],
+        faults: faults.clone(),
         options,
         fuselage,
     };
-    let damaged_spec = CaseSpec {
-        faults: faults.clone(),
-        ..baseline_spec.clone()
-    };
-    let (base, dam) = rayon::join(|| run_case(&baseline_spec), || run_case(&damaged_spec));
-    let base = base.map_err(fail)?;
-    let dam = dam.map_err(fail)?;
+    let (base, dam) = run_comparison(&damaged_spec).map_err(fail)?;
 
     // Differences.
     let mut dhub = Vec::new();

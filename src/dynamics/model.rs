@@ -202,18 +202,19 @@ impl ModalBlade {
         // Modal damping Phi^T C Phi / Omega.
         let n = modes.matrices.n();
         let c = &modes.matrices.damping;
+        // The damping matrix is nearly empty (the lag damper at the root): sum over its nonzero
+        // entries only, in the dense order.
+        let nonzero: Vec<(usize, usize, f64)> = (0..n * n)
+            .filter(|&e| c[e] != 0.0)
+            .map(|e| (e / n, e % n, c[e]))
+            .collect();
         let mut damping = vec![0.0; nm * nm];
         for a in 0..nm {
             for b in 0..nm {
                 let (x, y) = (&modes.modes[a].shape, &modes.modes[b].shape);
                 let mut s = 0.0;
-                for i in 0..n {
-                    if x[i] == 0.0 {
-                        continue;
-                    }
-                    for j in 0..n {
-                        s += x[i] * c[i * n + j] * y[j];
-                    }
+                for &(i, j, cij) in &nonzero {
+                    s += x[i] * cij * y[j];
                 }
                 damping[a * nm + b] = s / omega;
             }
@@ -235,6 +236,7 @@ impl ModalBlade {
         let mut inner = vec![0.0; nm * nm];
         let mut coriolis = vec![0.0; nm * nm * nm];
         let mut root_cor = vec![0.0; nm * nm];
+        let (mut here, mut midpoint) = (vec![0.0; nm * nm], vec![0.0; nm * nm]);
         for &(x, wq) in &quad {
             let s = blade.at(x);
             let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, x)).collect();
@@ -246,11 +248,13 @@ impl ModalBlade {
             cg_cos += wq * m * eg * ct;
             cg_sin += wq * m * eg * st;
             // Half of this point's own contribution to the inner integral (midpoint rule).
-            let mut here = vec![0.0; nm * nm];
             for a in 0..nm {
                 for b in 0..nm {
                     here[a * nm + b] = wq * (sh[a].wp * sh[b].wp + sh[a].vp * sh[b].vp);
                 }
+            }
+            for ab in 0..nm * nm {
+                midpoint[ab] = inner[ab] + 0.5 * here[ab];
             }
             for j in 0..nm {
                 let y = &sh[j];
@@ -262,13 +266,14 @@ impl ModalBlade {
                 rv[j] += wq * m * y.v;
                 rt[j] += wq * m * (y.v - eg * th.sin() * y.phi);
                 rz[j] += wq * m * (y.w + eg * th.cos() * y.phi);
-                for ab in 0..nm * nm {
-                    let inn = inner[ab] + 0.5 * here[ab];
-                    coriolis[j * nm * nm + ab] += 2.0 * wq * m * y.v * inn;
+                let k = 2.0 * wq * m * y.v;
+                let row = &mut coriolis[j * nm * nm..(j + 1) * nm * nm];
+                for (c, &inn) in row.iter_mut().zip(&midpoint) {
+                    *c += k * inn;
                 }
             }
             for ab in 0..nm * nm {
-                root_cor[ab] += 2.0 * wq * m * (inner[ab] + 0.5 * here[ab]);
+                root_cor[ab] += 2.0 * wq * m * midpoint[ab];
                 inner[ab] += here[ab];
             }
         }
@@ -460,7 +465,7 @@ impl ModalBlade {
         let nm = self.modes;
         let n = q.len() / nm;
         let ns = self.stations.len();
-        let mut flows: Vec<Vec<(SectionFlow, SectionIncrement)>> = Vec::with_capacity(n);
+        let mut flows: Vec<(SectionFlow, SectionIncrement)> = Vec::with_capacity(n * ns);
         let mut buf = Vec::with_capacity(ns);
         let mut cl = vec![0.0; n * ns];
         let mut alpha = vec![0.0; n * ns];
@@ -479,7 +484,7 @@ impl ModalBlade {
                 cl[k * ns + i] = c;
                 alpha[k * ns + i] = a;
             }
-            flows.push(buf.clone());
+            flows.extend_from_slice(&buf);
         }
         if kind == AeroKind::Unsteady {
             // Periodic lift deficiency per station by the recursion of seed 002 Eq. (6) on a
@@ -505,7 +510,7 @@ impl ModalBlade {
             let mut b2 = vec![0.0; nf];
             for i in 0..ns {
                 for k in 0..n {
-                    let f = &flows[k][i].0;
+                    let f = &flows[k * ns + i].0;
                     series[k] = cl[k * ns + i];
                     speed[k] = f.u_t.hypot(f.u_p);
                 }
@@ -535,7 +540,7 @@ impl ModalBlade {
                     &q[k * nm..(k + 1) * nm],
                     &qp[k * nm..(k + 1) * nm],
                     op,
-                    &flows[k],
+                    &flows[k * ns..(k + 1) * ns],
                     &cl[k * ns..(k + 1) * ns],
                     &alpha[k * ns..(k + 1) * ns],
                 )
@@ -570,6 +575,111 @@ impl ModalBlade {
         };
         let loads = self.assemble_forces(psi, q, qp, op, &flows, &cl, &alpha);
         (loads, cl_qs, flows.into_iter().map(|(f, _)| f).collect())
+    }
+
+    /// The quasi-steady section loads (f_z, f_t, m_ea) at station `i` in `flow`, the devices'
+    /// increments taken in that flow.
+    fn section_quasi_steady(&self, i: usize, psi: f64, flow: &SectionFlow) -> [f64; 3] {
+        let st = &self.stations[i];
+        let inc = if st.devices.is_empty() {
+            SectionIncrement::default()
+        } else {
+            self.increment(i, psi, flow)
+        };
+        let foil = &self.airfoils[st.airfoil];
+        let (cl, a) = cl_quasi_steady(flow, foil, &inc, &self.aero);
+        let l = section_loads(flow, foil, &inc, cl, a, &self.aero);
+        [l.f_z, l.f_t, l.m_ea]
+    }
+
+    /// d Q / d q and d Q / d q' (generalized forces / Omega^2, quasi-steady lift) at each
+    /// azimuth of the periodic history (q, q'): N x M x M each, block k row j column a. By
+    /// the chain rule through the section flow: the flow is linear in (q, q') through the mode
+    /// shapes (U_T through the lag rate, U_P through the flap rate and the radial flow over the
+    /// flap slope, the pitch through the twist, the pitch rate through the twist rate), the
+    /// section loads are differenced in the four flow variables at each station (forward
+    /// differences, steps 1e-7 of the variable's scale), and the Coriolis and free-play terms
+    /// are differentiated in closed form. Costs about two load evaluations where differencing
+    /// the whole blade in each modal coordinate and rate costs 2 M + 1.
+    pub fn load_jacobian(&self, q: &[f64], qp: &[f64], op: &Operating) -> (Vec<f64>, Vec<f64>) {
+        let nm = self.modes;
+        let n = q.len() / nm;
+        let om = self.omega_rad_s;
+        let om2 = om * om;
+        let vr = om * self.radius_m;
+        let mut stiff = vec![0.0; n * nm * nm];
+        let mut damp = vec![0.0; n * nm * nm];
+        let mut flows = Vec::with_capacity(self.stations.len());
+        // d(f_z, f_t, m_ea) / d(q_a) and / d(q'_a) at one station.
+        let mut gq = vec![[0.0; 3]; nm];
+        let mut gqp = vec![[0.0; 3]; nm];
+        for k in 0..n {
+            let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let (qk, qpk) = (&q[k * nm..(k + 1) * nm], &qp[k * nm..(k + 1) * nm]);
+            self.flows(psi, qk, qpk, op, &mut flows);
+            let u_r = vr * op.mu * psi.cos();
+            let ks = &mut stiff[k * nm * nm..(k + 1) * nm * nm];
+            let kd = &mut damp[k * nm * nm..(k + 1) * nm * nm];
+            for (i, st) in self.stations.iter().enumerate() {
+                let f0 = flows[i].0;
+                let s0 = self.section_quasi_steady(i, psi, &f0);
+                let speed = f0.u_t.hypot(f0.u_p).max(1e-3 * vr);
+                let steps = [1e-7 * speed, 1e-7 * speed, 1e-7, 1e-7 * om];
+                let mut ds = [[0.0; 3]; 4];
+                for (v, &h) in steps.iter().enumerate() {
+                    let mut f = f0;
+                    match v {
+                        0 => f.u_t += h,
+                        1 => f.u_p += h,
+                        2 => f.theta += h,
+                        _ => f.theta_dot += h,
+                    }
+                    let s1 = self.section_quasi_steady(i, psi, &f);
+                    for c in 0..3 {
+                        ds[v][c] = (s1[c] - s0[c]) / h;
+                    }
+                }
+                for (a, sh) in st.shapes.iter().enumerate() {
+                    for c in 0..3 {
+                        gq[a][c] = ds[1][c] * u_r * sh.wp + ds[2][c] * sh.phi;
+                        gqp[a][c] = om * (ds[0][c] * sh.v + ds[1][c] * sh.w + ds[3][c] * sh.phi);
+                    }
+                }
+                let w = st.weight_m / om2;
+                for (j, sj) in st.shapes.iter().enumerate() {
+                    let (wj, vj, pj) = (w * sj.w, w * sj.v, w * sj.phi);
+                    for a in 0..nm {
+                        ks[j * nm + a] += wj * gq[a][0] + vj * gq[a][1] + pj * gq[a][2];
+                        kd[j * nm + a] += wj * gqp[a][0] + vj * gqp[a][1] + pj * gqp[a][2];
+                    }
+                }
+            }
+            // Coriolis G_jab q_a q'_b: d/dq_a = G_jab q'_b, d/dq'_b = G_jab q_a.
+            for j in 0..nm {
+                let g = &self.coriolis[j * nm * nm..(j + 1) * nm * nm];
+                for a in 0..nm {
+                    let (mut sa, mut da) = (0.0, 0.0);
+                    for b in 0..nm {
+                        sa += g[a * nm + b] * qpk[b];
+                        da += g[b * nm + a] * qk[b];
+                    }
+                    ks[j * nm + a] += sa;
+                    kd[j * nm + a] += da;
+                }
+            }
+            // Free play: K clamp(theta) through the pitch-link shape, slope K inside the band.
+            let rr = &self.root;
+            if rr.freeplay_rad > 0.0 && rr.pitch_link_rotation(qk).abs() < rr.freeplay_rad {
+                let kf = rr.control_stiffness_n_m_per_rad / om2;
+                let shape = |j: usize| rr.root_twist[j] + rr.tan_delta3 * rr.flap_slope[j];
+                for j in 0..nm {
+                    for a in 0..nm {
+                        ks[j * nm + a] += kf * shape(j) * shape(a);
+                    }
+                }
+            }
+        }
+        (stiff, damp)
     }
 
     #[allow(clippy::too_many_arguments)]

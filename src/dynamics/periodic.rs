@@ -388,13 +388,12 @@ impl Fourier {
     }
 }
 
-/// Force Jacobian by finite differences about `q0`, `qp0` (N x M histories): each
-/// modal coordinate (and rate) perturbed at every azimuth at once, 2 M + 1 load evaluations.
-/// The quasi-steady loads at an azimuth depend only on the state there, so this gives each
-/// azimuth's block; with the indicial option a constant perturbation leaves the lift
-/// deficiency unchanged, so the blocks are the quasi-steady ones, and they are taken with the
-/// quasi-steady loads (no deficiency to compute; a preconditioner, not the exact Jacobian,
-/// which the Newton-Krylov products supply).
+/// Force Jacobian about `q0`, `qp0` (N x M histories): each azimuth's block of the
+/// quasi-steady loads by the chain rule through the section flow
+/// ([`ModalBlade::load_jacobian`]). The quasi-steady loads at an azimuth depend only on the
+/// state there, so this gives each azimuth's block; with the indicial option the blocks are the
+/// quasi-steady ones (a preconditioner, not the exact Jacobian, which the Newton-Krylov
+/// products supply).
 pub fn force_jacobian(
     blade: &ModalBlade,
     op: &Operating,
@@ -403,30 +402,7 @@ pub fn force_jacobian(
 ) -> ForceJacobian {
     let m = blade.modes;
     let n = q0.len() / m;
-    let base = blade.forces_periodic_quasi_steady(q0, qp0, op);
-    let mut stiffness_at = vec![0.0; n * m * m];
-    let mut damping_at = vec![0.0; n * m * m];
-    let scale = q0.iter().fold(1.0f64, |a, b| a.max(b.abs()));
-    let eps = 1e-6 * scale;
-    for j in 0..m {
-        for (target, which) in [(&mut stiffness_at, 0), (&mut damping_at, 1)] {
-            let mut q = q0.to_vec();
-            let mut qp = qp0.to_vec();
-            for i in 0..n {
-                if which == 0 {
-                    q[i * m + j] += eps;
-                } else {
-                    qp[i * m + j] += eps;
-                }
-            }
-            let f = blade.forces_periodic_quasi_steady(&q, &qp, op);
-            for i in 0..n {
-                for r in 0..m {
-                    target[(i * m + r) * m + j] = (f[i].q[r] - base[i].q[r]) / eps;
-                }
-            }
-        }
-    }
+    let (stiffness_at, damping_at) = blade.load_jacobian(q0, qp0, op);
     // Coriolis forces G_jab q_a q'_b: d/dq_a = G_jab q'_b, d/dq'_b = G_jab q_a.
     let (mut coriolis_stiffness_at, mut coriolis_damping_at) = (Vec::new(), Vec::new());
     if blade.aero.kind == AeroKind::Unsteady {
@@ -1083,5 +1059,84 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The chain-rule load Jacobian against differencing the whole blade in each modal
+    /// coordinate and rate (the method it replaced, 2 M + 1 load evaluations): SH-60 at
+    /// mu = 0.3 about its periodic response, with a tab (a section device) and free play in the
+    /// pitch link (inside its band at some azimuths). Both are forward differences with
+    /// relative steps near 1e-6 to 1e-7, so they agree to their truncation error: measured
+    /// 2.3e-7 of the largest entry, held to 2e-6.
+    #[test]
+    fn chain_rule_load_jacobian_matches_differencing_the_whole_blade() {
+        use crate::aero::AeroOptions;
+        use crate::aero::inflow::{InflowField, InflowKind};
+        use crate::structure::modes::{ModeOptions, blade_modes};
+        let rotor = crate::rotor::presets::load("sh60").unwrap().unwrap();
+        let op = Operating {
+            mu: 0.3,
+            theta0_rad: 10f64.to_radians(),
+            theta1c_rad: (-0.3f64).to_radians(),
+            theta1s_rad: (-6.6f64).to_radians(),
+            inflow: InflowField::momentum(InflowKind::Linear, 0.0057, 0.3, 8f64.to_radians()),
+        };
+        let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
+        mo.beam.collective_rad = op.theta0_rad;
+        let tab: crate::fault::Fault = "tab:0.02in".parse().unwrap();
+        let play: crate::fault::Fault = "freeplay:0.01in".parse().unwrap();
+        let blade = play.apply(&rotor.blades[0], rotor.radius_m).unwrap();
+        let modes = blade_modes(&blade, &mo).unwrap();
+        let mb = ModalBlade::new(
+            &blade,
+            &modes,
+            rotor.radius_m,
+            &rotor.airfoils,
+            &AeroOptions::default(),
+            &tab.aero_increments(rotor.radius_m),
+            16,
+        )
+        .unwrap();
+        assert!(mb.root.freeplay_rad > 0.0 && mb.devices.len() == 1);
+        let (sol, _) = solve(&mb, &op, &PeriodicOptions::default(), None, None).unwrap();
+        let (m, n) = (mb.modes, sol.n_azimuth);
+        let (ks, kd) = mb.load_jacobian(&sol.q, &sol.qp, &op);
+        let base = mb.forces_periodic_quasi_steady(&sol.q, &sol.qp, &op);
+        let scale = sol.q.iter().fold(1.0f64, |a, b| a.max(b.abs()));
+        let eps = 1e-6 * scale;
+        let (mut worst, mut largest) = (0.0f64, 0.0f64);
+        let mut inside = 0;
+        for i in 0..n {
+            let th = mb.root.pitch_link_rotation(&sol.q[i * m..(i + 1) * m]);
+            inside += usize::from(th.abs() < mb.root.freeplay_rad - 1e-6);
+        }
+        for j in 0..m {
+            for (target, which) in [(&ks, 0), (&kd, 1)] {
+                let (mut q, mut qp) = (sol.q.clone(), sol.qp.clone());
+                for i in 0..n {
+                    if which == 0 {
+                        q[i * m + j] += eps;
+                    } else {
+                        qp[i * m + j] += eps;
+                    }
+                }
+                let f = mb.forces_periodic_quasi_steady(&q, &qp, &op);
+                for i in 0..n {
+                    // Skip azimuths at the edge of the free-play band, where a difference
+                    // straddles the kink.
+                    let th = mb.root.pitch_link_rotation(&sol.q[i * m..(i + 1) * m]);
+                    if (th.abs() - mb.root.freeplay_rad).abs() < 1e-4 {
+                        continue;
+                    }
+                    for r in 0..m {
+                        let fd = (f[i].q[r] - base[i].q[r]) / eps;
+                        let cr = target[(i * m + r) * m + j];
+                        worst = worst.max((fd - cr).abs());
+                        largest = largest.max(fd.abs());
+                    }
+                }
+            }
+        }
+        assert!(inside > 0, "no azimuth inside the free-play band");
+        assert!(worst < 2e-6 * largest, "worst {worst:.3e} of {largest:.3e}");
     }
 }

@@ -38,27 +38,35 @@ pub struct TrimOutcome {
     pub iterations: usize,
     pub converged: bool,
     pub norm: f64,
+    /// The Jacobian the iteration ended with (row-major n x n: finite differences with
+    /// Broyden updates), for warm-starting a neighbouring problem.
+    pub jacobian: Vec<f64>,
+    /// Finite-difference Jacobians taken (the borrowed one, if any, not counted).
+    pub jacobians_taken: usize,
 }
 
 fn norm(r: &[f64]) -> f64 {
     r.iter().fold(0.0f64, |a, b| a.max(b.abs()))
 }
 
-/// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`) and Broyden
-/// updates; a fresh Jacobian is taken when a step fails to reduce the residual or reduces it
-/// by less than half; a trial point where `f` fails counts as a failed trial. `f(x, column)`
-/// is told whether it is evaluating a finite-difference column (where a less tight inner
-/// solve is enough: the column needs the change to about 1e-3, not the value to 1e-8).
+/// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`), or the
+/// borrowed `j0` (n x n row-major, from a neighbouring problem), and Broyden updates; a fresh
+/// Jacobian is taken when a step fails to reduce the residual or reduces it by less than half;
+/// a trial point where `f` fails counts as a failed trial. `f(x, column)` is told whether it is
+/// evaluating a finite-difference column (where a less tight inner solve is enough: the column
+/// needs the change to about 1e-3, not the value to 1e-8).
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
     max_iterations: usize,
+    j0: Option<&[f64]>,
     mut f: impl FnMut(&[f64], bool) -> Result<Vec<f64>, E>,
 ) -> Result<TrimOutcome, E> {
     let n = x0.len();
     let mut x = x0.to_vec();
     let mut r = f(&x, false)?;
+    let mut taken = 0;
     type Residual<'a, E> = dyn FnMut(&[f64], bool) -> Result<Vec<f64>, E> + 'a;
     let jac = |x: &[f64], r: &[f64], f: &mut Residual<E>| {
         let mut j = vec![0.0; n * n];
@@ -72,7 +80,13 @@ pub fn newton<E>(
         }
         Ok::<_, E>(j)
     };
-    let mut j = jac(&x, &r, &mut f)?;
+    let mut j = match j0 {
+        Some(j) if j.len() == n * n && j.iter().all(|v| v.is_finite()) => j.to_vec(),
+        _ => {
+            taken += 1;
+            jac(&x, &r, &mut f)?
+        }
+    };
     let mut it = 0;
     while it < max_iterations {
         if norm(&r) < tol {
@@ -82,6 +96,8 @@ pub fn newton<E>(
                 residual: r,
                 iterations: it,
                 converged: true,
+                jacobian: j,
+                jacobians_taken: taken,
             });
         }
         it += 1;
@@ -126,11 +142,13 @@ pub fn newton<E>(
                 x = xt;
                 r = rt;
                 if stale {
+                    taken += 1;
                     j = jac(&x, &r, &mut f)?;
                 }
             }
             None => {
                 // No descent: refresh the Jacobian at the current point and retry.
+                taken += 1;
                 j = jac(&x, &r, &mut f)?;
             }
         }
@@ -141,6 +159,8 @@ pub fn newton<E>(
         x,
         residual: r,
         iterations: it,
+        jacobian: j,
+        jacobians_taken: taken,
     })
 }
 
@@ -166,6 +186,18 @@ pub struct Solved {
     pub x: Vec<f64>,
 }
 
+/// Where a trim starts when a neighbouring problem has been solved (the baseline of a damaged
+/// rotor, the previous point of a sweep): its full unknowns and its final Jacobian over the
+/// iterated ones. Only a start: the trim converges to its own tolerance from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrimStart {
+    pub x: Vec<f64>,
+    pub jacobian: Vec<f64>,
+    /// Whether it came from an axisymmetric reduction (its Jacobian is then over the reduced
+    /// unknowns).
+    pub axisymmetric: bool,
+}
+
 /// Trims `model` to `problem`: Newton on the problem's residuals, each evaluation one periodic
 /// solve per distinct blade at the problem's operating point. The coupling loop of any model
 /// whose state depends on the loads (a wake, a flap controller, a coupled fuselage) belongs in
@@ -174,8 +206,12 @@ pub fn solve(
     problem: &mut dyn TrimProblem,
     model: &mut RotorModel,
     opts: &SolveOptions,
+    start: Option<&TrimStart>,
 ) -> Result<Solved, RotorModelError> {
-    let x0 = problem.initial_guess();
+    let guess = problem.initial_guess();
+    // A start from a problem of the same shape replaces the rigid-blade guess.
+    let start = start.filter(|s| s.x.len() == guess.len() && s.axisymmetric == opts.axisymmetric);
+    let x0 = start.map_or(guess, |s| s.x.clone());
     let steps = problem.steps();
     // Unknowns actually iterated: all, or in the axisymmetric case collective (and inflow).
     let (free, rows) = if opts.axisymmetric {
@@ -200,17 +236,25 @@ pub fn solve(
     };
     let y0: Vec<f64> = free.iter().map(|&i| full[i]).collect();
     let ysteps: Vec<f64> = free.iter().map(|&i| steps[i]).collect();
-    let outcome = newton(&y0, &ysteps, opts.tol, opts.max_iterations, |y, column| {
-        let x = expand(y, &full);
-        let popts = if column {
-            opts.column_periodic
-        } else {
-            opts.periodic
-        };
-        let e: Evaluation = model.evaluate(&problem.operating(&x), &popts, column)?;
-        let r_all = problem.residuals(&x, &e, column);
-        Ok::<_, RotorModelError>(rows.iter().map(|&i| r_all[i]).collect())
-    })?;
+    let j0 = start.map(|s| s.jacobian.as_slice());
+    let outcome = newton(
+        &y0,
+        &ysteps,
+        opts.tol,
+        opts.max_iterations,
+        j0,
+        |y, column| {
+            let x = expand(y, &full);
+            let popts = if column {
+                opts.column_periodic
+            } else {
+                opts.periodic
+            };
+            let e: Evaluation = model.evaluate(&problem.operating(&x), &popts, column)?;
+            let r_all = problem.residuals(&x, &e, column);
+            Ok::<_, RotorModelError>(rows.iter().map(|&i| r_all[i]).collect())
+        },
+    )?;
     let x = expand(&outcome.x, &full);
     Ok(Solved { outcome, x })
 }
@@ -219,7 +263,7 @@ pub fn solve(
 mod tests {
     #[test]
     fn newton_solves_a_nonlinear_system() {
-        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, |x, _| {
+        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, None, |x, _| {
             Ok::<_, ()>(vec![x[0] * x[0] + x[1] - 3.0, x[0] - x[1] * x[1] + 1.0])
         })
         .unwrap();

@@ -7,12 +7,14 @@
 //! with the inflow held); an inflow that depends on the rotor's loads is updated between
 //! evaluations by the trim problem (its residual carries the inflow equation).
 
+use std::sync::Arc;
+
 use crate::aero::{AeroIncrements, AeroOptions};
 use crate::dynamics::DynamicsError;
 use crate::dynamics::model::{ModalBlade, Operating};
 use crate::dynamics::periodic::{self, ForceJacobian, PeriodicOptions, PeriodicSolution};
 use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
-use crate::rotor::{RootKind, Rotor};
+use crate::rotor::{Airfoil, Blade, RootKind, Rotor};
 use crate::structure::{ModeOptions, StructureError, blade_modes};
 
 /// Why the rotor could not be built or evaluated.
@@ -36,9 +38,46 @@ pub struct Discretization {
 
 struct Group {
     blades: Vec<usize>,
-    modal: ModalBlade,
+    modal: Arc<ModalBlade>,
+    /// What the modal blade was built from, to recognise it in a warm start.
+    key: BladeKey,
     solution: Option<PeriodicSolution>,
     jac: Option<ForceJacobian>,
+}
+
+/// Everything a modal blade is built from.
+#[derive(Clone, Debug, PartialEq)]
+struct BladeKey {
+    blade: Blade,
+    increments: AeroIncrements,
+    airfoils: Vec<Airfoil>,
+    radius_m: f64,
+    omega_rad_s: f64,
+    aero: AeroOptions,
+    disc: Discretization,
+    collective_rad: f64,
+}
+
+/// One distinct blade of a solved rotor: its modal model, periodic solution and load
+/// Jacobian.
+#[derive(Clone, Debug)]
+struct WarmBlade {
+    key: BladeKey,
+    modal: Arc<ModalBlade>,
+    solution: Option<PeriodicSolution>,
+    jac: Option<ForceJacobian>,
+}
+
+/// What a solved rotor leaves for the next one (the same rotor with a fault, the next
+/// condition): per blade position, the distinct blade there. A blade built from the same
+/// data takes over its modal model, periodic solution and load Jacobian; a different blade at
+/// that position starts its periodic solve from the solution there (and, if its structure is
+/// the same, preconditions with its Jacobian). Only starts: every solve converges to its own
+/// tolerance.
+#[derive(Clone, Debug, Default)]
+pub struct RotorWarm {
+    blades: Vec<WarmBlade>,
+    at: Vec<usize>,
 }
 
 /// The loads of one evaluation: every blade's history and the hub sum.
@@ -62,13 +101,15 @@ pub struct RotorModel {
 impl RotorModel {
     /// Groups the blades of `rotor` (faults applied) with their aerodynamic `increments`:
     /// same structure and same increments share one solution. Modes are taken at collective
-    /// `collective_rad`.
+    /// `collective_rad`. With `warm`, blades already built there are taken over (see
+    /// [`RotorWarm`]).
     pub fn new(
         rotor: &Rotor,
         increments: &[AeroIncrements],
         aero: &AeroOptions,
         disc: Discretization,
         collective_rad: f64,
+        warm: Option<&RotorWarm>,
     ) -> Result<Self, RotorModelError> {
         let nb = rotor.num_blades();
         let mut groups: Vec<Group> = Vec::new();
@@ -82,27 +123,57 @@ impl RotorModel {
                 group_of[k] = g;
                 continue;
             }
-            let mut mo = ModeOptions::at(rotor.omega_rad_s)
-                .elements(disc.elements)
-                .count(disc.modes);
-            mo.beam.collective_rad = collective_rad;
-            let modes = blade_modes(&rotor.blades[k], &mo)?;
-            let modal = ModalBlade::new(
-                &rotor.blades[k],
-                &modes,
-                rotor.radius_m,
-                &rotor.airfoils,
-                aero,
-                &increments[k],
-                disc.aero_stations,
-            )?;
+            let key = BladeKey {
+                blade: rotor.blades[k].clone(),
+                increments: increments[k].clone(),
+                airfoils: rotor.airfoils.clone(),
+                radius_m: rotor.radius_m,
+                omega_rad_s: rotor.omega_rad_s,
+                aero: *aero,
+                disc,
+                collective_rad,
+            };
+            let same = warm.and_then(|w| w.blades.iter().find(|b| b.key == key));
+            let group = match same {
+                Some(b) => Group {
+                    blades: vec![k],
+                    modal: b.modal.clone(),
+                    key,
+                    solution: b.solution.clone(),
+                    jac: b.jac.clone(),
+                },
+                None => {
+                    let mut mo = ModeOptions::at(rotor.omega_rad_s)
+                        .elements(disc.elements)
+                        .count(disc.modes);
+                    mo.beam.collective_rad = collective_rad;
+                    let modes = blade_modes(&rotor.blades[k], &mo)?;
+                    let modal = ModalBlade::new(
+                        &rotor.blades[k],
+                        &modes,
+                        rotor.radius_m,
+                        &rotor.airfoils,
+                        aero,
+                        &increments[k],
+                        disc.aero_stations,
+                    )?;
+                    // The solution at this position in the warm start, as a start; its
+                    // Jacobian only for the same structure (another modal basis otherwise).
+                    let there = warm.and_then(|w| w.at.get(k).map(|&i| &w.blades[i]));
+                    let jac = there
+                        .filter(|b| b.key.blade == key.blade && b.key.disc == disc)
+                        .and_then(|b| b.jac.clone());
+                    Group {
+                        blades: vec![k],
+                        modal: Arc::new(modal),
+                        key,
+                        solution: there.and_then(|b| b.solution.clone()),
+                        jac,
+                    }
+                }
+            };
             group_of[k] = groups.len();
-            groups.push(Group {
-                blades: vec![k],
-                modal,
-                solution: None,
-                jac: None,
-            });
+            groups.push(group);
         }
         let hinges = rotor
             .blades
@@ -115,6 +186,23 @@ impl RotorModel {
             hinges,
             hingeless: rotor.blades[0].root.kind == RootKind::Hingeless,
         })
+    }
+
+    /// The warm start this rotor leaves: its distinct blades with their current solutions.
+    pub fn warm(&self) -> RotorWarm {
+        RotorWarm {
+            blades: self
+                .groups
+                .iter()
+                .map(|g| WarmBlade {
+                    key: g.key.clone(),
+                    modal: g.modal.clone(),
+                    solution: g.solution.clone(),
+                    jac: g.jac.clone(),
+                })
+                .collect(),
+            at: self.group_of.clone(),
+        }
     }
 
     /// Whether the blades are cantilevered (first-harmonic flapping is read at the tip).
