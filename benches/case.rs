@@ -1,12 +1,14 @@
 //! Benchmarks of the trimmed case (the seam `run_case`), issue targets:
 //! hover with one faulty blade <= 5 ms; mu = 0.3 one faulty blade quasi-steady <= 30 ms,
-//! unsteady <= 60 ms (one core).
+//! unsteady <= 60 ms (one core). And of the comparison a dataset row and `rotorfault case`
+//! compute (`run_comparison`: the baseline, then the damaged rotor from it): hover <= 4 ms,
+//! mu = 0.3 quasi-steady <= 10 ms, unsteady <= 25 ms.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rotorfault::aero::AeroKind;
-use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
+use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case, run_comparison};
 use rotorfault::rotor::presets;
 use rotorfault::units::N_PER_LBF;
 
@@ -47,6 +49,15 @@ fn bench(c: &mut Criterion) {
     let fwd_u = spec(0.3, AeroKind::Unsteady);
     g.bench_function("mu03_one_faulty_blade_unsteady", |b| {
         b.iter(|| run_case(black_box(&fwd_u)).expect("converges"))
+    });
+    g.bench_function("hover_comparison", |b| {
+        b.iter(|| run_comparison(black_box(&hover)).expect("converges"))
+    });
+    g.bench_function("mu03_comparison_quasi_steady", |b| {
+        b.iter(|| run_comparison(black_box(&fwd)).expect("converges"))
+    });
+    g.bench_function("mu03_comparison_unsteady", |b| {
+        b.iter(|| run_comparison(black_box(&fwd_u)).expect("converges"))
     });
     g.finish();
 }

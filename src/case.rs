@@ -437,10 +437,8 @@ pub fn run_case_warm(
     } else {
         opts.periodic
     };
-    // Inner tolerance for finite-difference trim columns: perturbations of 1e-4 rad change the
-    // response by about 1e-4 of itself, so 1e-6 resolves the change to 1 %.
     let column_periodic = PeriodicOptions {
-        tol: 1e-6,
+        tol: trim::COLUMN_ACCURACY,
         ..trim_periodic
     };
     let solved = trim::solve(

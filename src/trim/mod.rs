@@ -49,46 +49,81 @@ fn norm(r: &[f64]) -> f64 {
     r.iter().fold(0.0f64, |a, b| a.max(b.abs()))
 }
 
+/// How accurately an evaluation of the residual is needed, for the inner (periodic) solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Accuracy {
+    /// A finite-difference column: the change to about 1e-3 of itself.
+    Column,
+    /// A trial point, to about this much of the residual's scale (relative): inexact Newton,
+    /// loose while the residual is large. 0 asks for the inner solve's own tolerance.
+    Point(f64),
+}
+
+/// Largest relative inaccuracy asked of a trial point's residual.
+pub const LOOSEST_POINT: f64 = 1e-5;
+
+/// Inner tolerance of finite-difference trim columns, and of the point they are taken about:
+/// perturbations of 1e-4 rad change the response by about 1e-4 of itself, so 1e-6 resolves the
+/// change to 1 %.
+pub const COLUMN_ACCURACY: f64 = 1e-6;
+
 /// Solves r(x) = 0 by Newton with an initial finite-difference Jacobian (steps `h`), or the
 /// borrowed `j0` (n x n row-major, from a neighbouring problem), and Broyden updates; a fresh
 /// Jacobian is taken when a step fails to reduce the residual or reduces it by less than half;
-/// a trial point where `f` fails counts as a failed trial. `f(x, column)` is told whether it is
-/// evaluating a finite-difference column (where a less tight inner solve is enough: the column
-/// needs the change to about 1e-3, not the value to 1e-8).
+/// a trial point where `f` fails counts as a failed trial. `f(x, accuracy)` is told how
+/// accurately the residual is needed: finite-difference columns loosely; trial points to a
+/// thousandth of the current residual (at most [`LOOSEST_POINT`]), so that the inner solves are
+/// loose far from trim and tight near it (inexact Newton); convergence is declared only on a
+/// residual evaluated at the inner solve's own tolerance (`Point(0.0)`), re-evaluating at the
+/// same point when the one that passed was looser.
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
     max_iterations: usize,
     j0: Option<&[f64]>,
-    mut f: impl FnMut(&[f64], bool) -> Result<Vec<f64>, E>,
+    mut f: impl FnMut(&[f64], Accuracy) -> Result<Vec<f64>, E>,
 ) -> Result<TrimOutcome, E> {
     let n = x0.len();
     let mut x = x0.to_vec();
-    let mut r = f(&x, false)?;
+    let borrowed = j0.filter(|j| j.len() == n * n && j.iter().all(|v| v.is_finite()));
+    // About a point where a Jacobian is to be taken, the residual as accurately as its columns.
+    let mut accuracy = if borrowed.is_some() {
+        LOOSEST_POINT
+    } else {
+        COLUMN_ACCURACY
+    };
+    let mut r = f(&x, Accuracy::Point(accuracy))?;
     let mut taken = 0;
-    type Residual<'a, E> = dyn FnMut(&[f64], bool) -> Result<Vec<f64>, E> + 'a;
+    let point = |r: &[f64]| (1e-3 * norm(r)).min(LOOSEST_POINT);
+    type Residual<'a, E> = dyn FnMut(&[f64], Accuracy) -> Result<Vec<f64>, E> + 'a;
     let jac = |x: &[f64], r: &[f64], f: &mut Residual<E>| {
         let mut j = vec![0.0; n * n];
         for c in 0..n {
             let mut xp = x.to_vec();
             xp[c] += h[c];
-            let rp = f(&xp, true)?;
+            let rp = f(&xp, Accuracy::Column)?;
             for i in 0..n {
                 j[i * n + c] = (rp[i] - r[i]) / h[c];
             }
         }
         Ok::<_, E>(j)
     };
-    let mut j = match j0 {
-        Some(j) if j.len() == n * n && j.iter().all(|v| v.is_finite()) => j.to_vec(),
-        _ => {
+    let mut j = match borrowed {
+        Some(j) => j.to_vec(),
+        None => {
             taken += 1;
             jac(&x, &r, &mut f)?
         }
     };
     let mut it = 0;
     while it < max_iterations {
+        if norm(&r) < tol && accuracy > 0.0 {
+            // Passed on a loose evaluation: look again at full accuracy.
+            accuracy = 0.0;
+            r = f(&x, Accuracy::Point(0.0))?;
+            continue;
+        }
         if norm(&r) < tol {
             return Ok(TrimOutcome {
                 norm: norm(&r),
@@ -109,11 +144,12 @@ pub fn newton<E>(
         // Backtracking on the max-norm.
         let mut lam = 1.0;
         let mut accepted = None;
+        let trial = point(&r);
         for _ in 0..6 {
             let xt: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + lam * b).collect();
             // A trial point where the residual cannot be evaluated (the periodic response
             // does not converge that far from trim) is a failed trial: shorten the step.
-            if let Ok(rt) = f(&xt, false)
+            if let Ok(rt) = f(&xt, Accuracy::Point(trial))
                 && (norm(&rt) < norm(&r) || norm(&rt) < tol)
             {
                 accepted = Some((xt, rt));
@@ -141,13 +177,22 @@ pub fn newton<E>(
                 let stale = norm(&rt) > 0.5 * norm(&r) && norm(&rt) >= tol;
                 x = xt;
                 r = rt;
+                accuracy = trial;
                 if stale {
+                    if accuracy > COLUMN_ACCURACY {
+                        accuracy = COLUMN_ACCURACY;
+                        r = f(&x, Accuracy::Point(accuracy))?;
+                    }
                     taken += 1;
                     j = jac(&x, &r, &mut f)?;
                 }
             }
             None => {
                 // No descent: refresh the Jacobian at the current point and retry.
+                if accuracy > COLUMN_ACCURACY {
+                    accuracy = COLUMN_ACCURACY;
+                    r = f(&x, Accuracy::Point(accuracy))?;
+                }
                 taken += 1;
                 j = jac(&x, &r, &mut f)?;
             }
@@ -155,7 +200,7 @@ pub fn newton<E>(
     }
     Ok(TrimOutcome {
         norm: norm(&r),
-        converged: norm(&r) < tol,
+        converged: norm(&r) < tol && accuracy == 0.0,
         x,
         residual: r,
         iterations: it,
@@ -243,12 +288,15 @@ pub fn solve(
         opts.tol,
         opts.max_iterations,
         j0,
-        |y, column| {
+        |y, accuracy| {
             let x = expand(y, &full);
-            let popts = if column {
-                opts.column_periodic
-            } else {
-                opts.periodic
+            let column = accuracy == Accuracy::Column;
+            let popts = match accuracy {
+                Accuracy::Column => opts.column_periodic,
+                Accuracy::Point(a) => PeriodicOptions {
+                    tol: opts.periodic.tol.max(a),
+                    ..opts.periodic
+                },
             };
             let e: Evaluation = model.evaluate(&problem.operating(&x), &popts, column)?;
             let r_all = problem.residuals(&x, &e, column);
