@@ -12,12 +12,12 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use rotorfault::classify::Thresholds;
 use rotorfault::diagnose::classifier::diagnose;
 use rotorfault::diagnose::index::SignatureIndex;
 use rotorfault::diagnose::raw::{parse_csv, reduce};
 use rotorfault::diagnose::record::{Record, Regime, Track, Vibration};
 use rotorfault::diagnose::store;
-use rotorfault::diagnose::thresholds::Thresholds;
 use rotorfault::runner::{Existing, Shard, run_shard};
 
 fn database(dir: &Path) -> SignatureIndex {

@@ -5,7 +5,7 @@
 use rotorfault::aero::AeroKind;
 use rotorfault::aero::inflow::InflowKind;
 use rotorfault::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_case};
-use rotorfault::classify::Measure;
+use rotorfault::classify::{Measure, Thresholds};
 use rotorfault::fault::SEED000_PITCH_CONTROL_PCT;
 use rotorfault::harmonics::Harmonic;
 use rotorfault::rotor::presets;
@@ -58,16 +58,8 @@ fn notable(
 ) -> Vec<String> {
     let mut out = Vec::new();
     for (x, y) in d.iter().zip(b) {
-        let diff = x.minus(y).scaled(k).magnitude();
-        let c = m.classify(diff);
-        let small = |h: &Harmonic| {
-            m.classify(h.scaled(k).magnitude()) == rotorfault::classify::Class::Negligible
-        };
-        let pc = if x.n == 0 || small(x) || small(y) {
-            rotorfault::classify::Class::Negligible
-        } else {
-            Measure::PhaseDeg.classify(wrap_deg(x.phase_deg() - y.phase_deg()))
-        };
+        let ch = Thresholds::table4().classify_change(Some(m), false, x, y, k);
+        let (diff, c, pc) = (ch.change.magnitude(), ch.class, ch.phase_class);
         if c != rotorfault::classify::Class::Negligible {
             out.push(
                 format!("{label} {}-{} {diff:.0} {unit}", x.n, c.symbol()).replace(" 0 in", " in"),
@@ -77,7 +69,7 @@ fn notable(
                 "{label} {}-{} phase {:+.0}",
                 x.n,
                 pc.symbol(),
-                wrap_deg(x.phase_deg() - y.phase_deg())
+                ch.phase_change_deg
             ));
         }
     }

@@ -326,7 +326,7 @@ fn development() -> &'static [rotorfault::diagnose::evaluate::Outcome] {
     static DEV: OnceLock<Vec<rotorfault::diagnose::evaluate::Outcome>> = OnceLock::new();
     DEV.get_or_init(|| {
         let ix = rotorfault::diagnose::store::build(db()).unwrap();
-        let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+        let t = rotorfault::classify::Thresholds::table4();
         let (outcomes, notes) = evaluate(
             &evaluation_campaign("sh60_holdout.toml"),
             &ix,
@@ -433,7 +433,7 @@ fn evaluation_on_the_test_set() {
     };
     use rotorfault::diagnose::raw::Synthesis;
     let ix = rotorfault::diagnose::store::build(db()).unwrap();
-    let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+    let t = rotorfault::classify::Thresholds::table4();
     let test = evaluation_campaign("sh60_test.toml");
     let runs = run_holdout(&test);
     // The likelihood temperature, fitted on the development set (as the default database's).
@@ -973,7 +973,7 @@ fn garbage_readings_are_errors_naming_the_row_and_the_column() {
 fn the_classifier_never_answers_with_a_non_finite_number() {
     use rotorfault::diagnose::record::{Record, Regime, Track};
     let ix = rotorfault::diagnose::store::build(db()).unwrap();
-    let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+    let t = rotorfault::classify::Thresholds::table4();
     for lag in [1e308, f64::INFINITY, f64::NAN] {
         let rec = Record {
             regimes: vec![Regime {

@@ -138,7 +138,7 @@ fn map_formats_and_thresholds() {
     let t = dir.path().join("t.toml");
     std::fs::write(
         &t,
-        rotorfault::diagnose::thresholds::TABLE4_TOML
+        rotorfault::classify::TABLE4_TOML
             .replace("moderate = 170.0", "moderate = 3000.0")
             .replace("significant = 340.0", "significant = 6000.0"),
     )
@@ -220,4 +220,124 @@ fn forward_map_against_seed000_tables_7_to_9() {
             .unwrap();
         assert_eq!(fx["ours"], "significant", "{fx}");
     }
+}
+
+/// Issue 12: one classification of a change. Under a thresholds file that is not Table 4, the
+/// classes `case --thresholds` prints for a case and the classes of the same case in the
+/// feature map (from the dataset's signatures) agree, every hub and faulty-blade tip harmonic,
+/// magnitude and phase.
+#[test]
+fn case_and_feature_map_classes_agree_under_a_thresholds_file() {
+    let (dir, ds) = hover_dataset();
+    let t = dir.path().join("t.toml");
+    std::fs::write(
+        &t,
+        rotorfault::classify::TABLE4_TOML
+            .replace("moderate = 170.0", "moderate = 3000.0")
+            .replace("significant = 340.0", "significant = 6000.0")
+            .replace(
+                "moderate = 0.25\nsignificant = 0.5",
+                "moderate = 0.05\nsignificant = 0.1",
+            )
+            .replace("moderate = 10.0", "moderate = 2.0"),
+    )
+    .unwrap();
+    let ts = t.to_str().unwrap();
+    let map = run(&[
+        "featuremap",
+        ds.to_str().unwrap(),
+        "--fault",
+        "moisture",
+        "--severity",
+        "2.74",
+        "--thresholds",
+        ts,
+        "--format",
+        "json",
+    ]);
+    assert!(
+        map.status.success(),
+        "{}",
+        String::from_utf8_lossy(&map.stderr)
+    );
+    let map: serde_json::Value = serde_json::from_slice(&map.stdout).unwrap();
+    let cells = map[0]["cells"].as_array().unwrap();
+    let case = |thresholds: Option<&str>| {
+        let mut args = vec![
+            "case",
+            "--rotor",
+            "sh60",
+            "--speed-kt",
+            "0",
+            "--weight-lb",
+            "16000",
+            "--fault",
+            "moisture:2.74%",
+            "--blade",
+            "1",
+            "--format",
+            "json",
+        ];
+        if let Some(t) = thresholds {
+            args.extend(["--thresholds", t]);
+        }
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let v = case(Some(ts));
+    let columns = rotorfault::diagnose::featuremap::COLUMNS;
+    let (mut compared, mut counted) = (0, 0);
+    for (col, (title, source, component, _)) in columns.iter().enumerate() {
+        if *source == "station" {
+            continue;
+        }
+        let entries = v["delta"][source].as_array().unwrap();
+        for e in entries
+            .iter()
+            .filter(|e| e["component"] == *component && (*source == "hub" || e["blade"] == 1))
+        {
+            let on_map = cells[col]["entries"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|m| m["harmonic"] == e["harmonic"]);
+            let (class, phase) = on_map.map_or(("negligible", "negligible"), |m| {
+                (
+                    m["class"].as_str().unwrap(),
+                    m["phase_class"].as_str().unwrap(),
+                )
+            });
+            assert_eq!(
+                (
+                    e["class"].as_str().unwrap(),
+                    e["phase_class"].as_str().unwrap()
+                ),
+                (class, phase),
+                "{title} {}/rev: case {e}, map {on_map:?}",
+                e["harmonic"]
+            );
+            compared += 1;
+            counted += usize::from(on_map.is_some());
+        }
+    }
+    assert_eq!(compared, 3 * 6 + 6 * 11, "tip 0-5/rev, hub 0-10/rev");
+    assert!(counted > 0, "some changes are above negligible");
+    // The file is in force: moisture's 1/rev Fx (2,084 lb) is significant under Table 4 and
+    // negligible under the file, in `case` as in the map.
+    let fx1 = |v: &serde_json::Value| {
+        v["delta"]["hub"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["component"] == "fx" && e["harmonic"] == 1)
+            .unwrap()["class"]
+            .clone()
+    };
+    assert_eq!(fx1(&v), "negligible");
+    assert_eq!(fx1(&case(None)), "significant");
 }

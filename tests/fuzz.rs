@@ -17,10 +17,10 @@ use std::sync::{Arc, OnceLock};
 
 use proptest::prelude::*;
 use proptest::sample::Index;
+use rotorfault::classify::Thresholds;
 use rotorfault::diagnose::classifier::{Diagnosis, diagnose_calibrated};
 use rotorfault::diagnose::index::SignatureIndex;
 use rotorfault::diagnose::record::{self, Record};
-use rotorfault::diagnose::thresholds::Thresholds;
 
 use crate::util::{repo, run_campaign_ok, shipped_campaign};
 
@@ -484,7 +484,7 @@ fn campaign_files() {
 #[test]
 fn thresholds_files() {
     // An error, or thresholds with which a record's answer is finite.
-    let seed = read("src/diagnose/table4.toml");
+    let seed = read("src/classify/table4.toml");
     let c = fuzz("thresholds", 2000, mutated(1), move |(_, m)| {
         let text = String::from_utf8_lossy(&apply(&seed, &m)).into_owned();
         let Ok(t) = Thresholds::parse_str(Path::new("t.toml"), &text) else {

@@ -7,12 +7,13 @@ use serde_json::{Value, json};
 use super::{CliError, pair_faults};
 use crate::aero::AeroKind;
 use crate::aero::inflow::InflowKind;
-use crate::case::{CaseResult, CaseSpec, Condition, HUB_COMPONENTS, ModelOptions, Speed, run_case};
-use crate::classify::{Class, Measure};
+use crate::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_case};
+use crate::classify::Thresholds;
+use crate::classify::quantity::{self, Quantity};
 use crate::harmonics::Harmonic;
 use crate::rotor::presets;
 use crate::trim::TrimMode;
-use crate::units::{G_M_PER_S2, M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3, wrap_deg};
+use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -93,30 +94,13 @@ pub struct CaseArgs {
     /// Fixed-frame azimuth of the blade tracker, deg (180: the nose).
     #[arg(long, default_value_t = 180.0, allow_negative_numbers = true)]
     pub tracker_azimuth_deg: f64,
+    /// Thresholds file for the classes (default: the shipped seed 000 Table 4,
+    /// src/classify/table4.toml), as `featuremap` and `diagnose` take it.
+    #[arg(long, value_name = "FILE")]
+    pub thresholds: Option<std::path::PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-}
-
-fn hub_unit(c: usize) -> (&'static str, f64, Measure) {
-    if c < 3 {
-        ("lb", 1.0 / N_PER_LBF, Measure::ForceLb)
-    } else {
-        ("lb-in", 1.0 / (N_PER_LBF * M_PER_IN), Measure::MomentLbIn)
-    }
-}
-
-fn tip_unit(c: usize) -> (&'static str, &'static str, f64, Measure) {
-    match c {
-        0 => ("flap", "in", 1.0 / M_PER_IN, Measure::TipDisplacementIn),
-        1 => ("lag", "in", 1.0 / M_PER_IN, Measure::TipDisplacementIn),
-        _ => (
-            "torsion",
-            "deg",
-            180.0 / std::f64::consts::PI,
-            Measure::TipTorsionDeg,
-        ),
-    }
 }
 
 fn entry(h: &Harmonic, k: f64, unit: &str) -> Value {
@@ -148,12 +132,12 @@ fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
 fn stations_json(r: &CaseResult) -> Vec<Value> {
     let mut out = Vec::new();
     for st in &r.stations {
-        for (hs, unit, k) in [
-            (&st.velocity_m_s, "in/s", 1.0 / M_PER_IN),
-            (&st.acceleration_m_s2, "g", 1.0 / G_M_PER_S2),
+        for (hs, q) in [
+            (&st.velocity_m_s, &quantity::STATION_VELOCITY),
+            (&st.acceleration_m_s2, &quantity::STATION_ACCELERATION),
         ] {
             for h in hs {
-                let mut e = entry(h, k, unit);
+                let mut e = entry(h, q.scale, q.unit);
                 e["station"] = json!(st.name);
                 out.push(e);
             }
@@ -186,21 +170,20 @@ fn track_json(
 
 fn result_json(r: &CaseResult) -> Value {
     let mut hub = Vec::new();
-    for (c, hs) in r.hub.iter().enumerate() {
-        let (unit, k, _) = hub_unit(c);
+    for (q, hs) in quantity::HUB.iter().zip(&r.hub) {
         for h in hs {
-            let mut e = entry(h, k, unit);
-            e["component"] = json!(HUB_COMPONENTS[c]);
+            let mut e = entry(h, q.scale, q.unit);
+            e["component"] = json!(q.name());
             hub.push(e);
         }
     }
     let mut tip = Vec::new();
     for (b, c, hs) in tips(r) {
-        let (name, unit, k, _) = tip_unit(c);
+        let q = &quantity::TIP[c];
         for h in hs {
-            let mut e = entry(h, k, unit);
+            let mut e = entry(h, q.scale, q.unit);
             e["blade"] = json!(b + 1);
-            e["component"] = json!(name);
+            e["component"] = json!(q.name());
             tip.push(e);
         }
     }
@@ -233,32 +216,24 @@ fn trim_json(r: &CaseResult) -> Value {
     })
 }
 
-/// A difference entry: vector difference with its class, and the wrapped phase change (counted
-/// only where both the damaged and the baseline quantity are not negligible: the phase of a
-/// vanishing harmonic means nothing).
-fn delta_entry(d: &Harmonic, b: &Harmonic, k: f64, unit: &str, m: Measure) -> Value {
-    let mut e = entry(&d.minus(b), k, unit);
-    let diff = d.minus(b).scaled(k);
-    let class = m.classify(diff.magnitude());
-    let dphase = if d.n == 0 {
-        0.0
-    } else {
-        wrap_deg(d.phase_deg() - b.phase_deg())
-    };
-    let small = |h: &Harmonic| m.classify(h.scaled(k).magnitude()) == Class::Negligible;
-    let phase_class = if small(d) || small(b) || d.n == 0 {
-        Class::Negligible
-    } else {
-        Measure::PhaseDeg.classify(dphase)
-    };
-    e["class"] = json!(class.as_str());
-    e["phase_change_deg"] = json!(dphase);
-    e["phase_class"] = json!(phase_class.as_str());
+/// A difference entry: vector difference with its class, and the wrapped phase change with
+/// its class, by the one classification of a change ([`Thresholds::classify_change`]: the
+/// phase counts only where both the damaged and the baseline quantity are not negligible).
+fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Value {
+    let mut e = entry(&d.minus(b), q.scale, q.unit);
+    let c = t.classify_change(q.measure, q.steady, d, b, q.scale);
+    e["class"] = json!(c.class.as_str());
+    e["phase_change_deg"] = json!(c.phase_change_deg);
+    e["phase_class"] = json!(c.phase_class.as_str());
     e
 }
 
 pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
     let rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
+    let thresholds = match &args.thresholds {
+        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
+        None => *Thresholds::table4(),
+    };
     let faults = pair_faults(&args.faults, &args.blades, matches, rotor.num_blades())?;
     let speed = match (args.speed_kt, args.mu) {
         (Some(v), _) => Speed::Knots(v),
@@ -332,21 +307,20 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
 
     // Differences.
     let mut dhub = Vec::new();
-    for c in 0..6 {
-        let (unit, k, m) = hub_unit(c);
+    for (c, q) in quantity::HUB.iter().enumerate() {
         for (d, b) in dam.hub[c].iter().zip(&base.hub[c]) {
-            let mut e = delta_entry(d, b, k, unit, m);
-            e["component"] = json!(HUB_COMPONENTS[c]);
+            let mut e = delta_entry(d, b, q, &thresholds);
+            e["component"] = json!(q.name());
             dhub.push(e);
         }
     }
     let mut dtip = Vec::new();
     for ((bd, c, hd), (_, _, hb)) in tips(&dam).into_iter().zip(tips(&base)) {
-        let (name, unit, k, m) = tip_unit(c);
+        let q = &quantity::TIP[c];
         for (d, b) in hd.iter().zip(hb) {
-            let mut e = delta_entry(d, b, k, unit, m);
+            let mut e = delta_entry(d, b, q, &thresholds);
             e["blade"] = json!(bd + 1);
-            e["component"] = json!(name);
+            e["component"] = json!(q.name());
             dtip.push(e);
         }
     }
@@ -354,17 +328,20 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
     // where Table 4 has a class (it has none for seat vibration): the class is omitted.
     let mut dstations = Vec::new();
     for (sd, sb) in dam.stations.iter().zip(&base.stations) {
-        for (hd, hb, unit, k) in [
-            (&sd.velocity_m_s, &sb.velocity_m_s, "in/s", 1.0 / M_PER_IN),
+        for (hd, hb, q) in [
+            (
+                &sd.velocity_m_s,
+                &sb.velocity_m_s,
+                &quantity::STATION_VELOCITY,
+            ),
             (
                 &sd.acceleration_m_s2,
                 &sb.acceleration_m_s2,
-                "g",
-                1.0 / G_M_PER_S2,
+                &quantity::STATION_ACCELERATION,
             ),
         ] {
             for (d, b) in hd.iter().zip(hb) {
-                let mut e = entry(&d.minus(b), k, unit);
+                let mut e = entry(&d.minus(b), q.scale, q.unit);
                 e["station"] = json!(sd.name);
                 dstations.push(e);
             }

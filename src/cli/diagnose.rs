@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use super::CliError;
+use crate::classify::Thresholds;
 use crate::diagnose::classifier::Verdict;
 use crate::diagnose::record;
-use crate::diagnose::thresholds::Thresholds;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {

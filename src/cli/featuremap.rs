@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use super::CliError;
+use crate::classify::Thresholds;
 use crate::dataset::read;
 use crate::diagnose::featuremap::{self, Filter};
 use crate::diagnose::signatures::signatures;
-use crate::diagnose::thresholds::Thresholds;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -54,7 +54,7 @@ pub struct FeaturemapArgs {
     /// Keep this severity (in the fault's unit).
     #[arg(long, allow_negative_numbers = true)]
     pub severity: Option<f64>,
-    /// Thresholds file (default: the shipped seed 000 Table 4, src/diagnose/table4.toml).
+    /// Thresholds file (default: the shipped seed 000 Table 4, src/classify/table4.toml).
     #[arg(long)]
     pub thresholds: Option<PathBuf>,
     /// Output format.

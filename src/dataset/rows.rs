@@ -1,10 +1,10 @@
 //! Rows of the dataset's tables, made from a planned case and its outcome. Pure: no I/O.
 
 use crate::campaign::{Campaign, PlannedCase, faults_text};
-use crate::case::{CaseError, CaseResult, HUB_COMPONENTS};
+use crate::case::{CaseError, CaseResult};
+use crate::classify::quantity::{self, IN_PER_M, LB_PER_N, Quantity};
 use crate::dynamics::DynamicsError;
 use crate::harmonics::Harmonic;
-use crate::units::{G_M_PER_S2, M_PER_IN, N_PER_LBF};
 
 /// Status of a case in the `cases` table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -119,29 +119,6 @@ pub struct CaseRows {
     pub histories: Vec<HistoryRow>,
 }
 
-const LB_PER_N: f64 = 1.0 / N_PER_LBF;
-const LB_IN_PER_N_M: f64 = 1.0 / (N_PER_LBF * M_PER_IN);
-const IN_PER_M: f64 = 1.0 / M_PER_IN;
-const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
-
-/// Unit and scale of hub component `c` (forces lb, moments lb-in).
-pub fn hub_unit(c: usize) -> (&'static str, f64) {
-    if c < 3 {
-        ("lb", LB_PER_N)
-    } else {
-        ("lb-in", LB_IN_PER_N_M)
-    }
-}
-
-/// Name, unit and scale of tip component `c` (flap, lag in; torsion deg).
-pub fn tip_unit(c: usize) -> (&'static str, &'static str, f64) {
-    match c {
-        0 => ("flap", "in", IN_PER_M),
-        1 => ("lag", "in", IN_PER_M),
-        _ => ("torsion", "deg", DEG_PER_RAD),
-    }
-}
-
 /// The rows of one case from its plan and outcome.
 pub fn case_rows(
     campaign: &Campaign,
@@ -251,12 +228,12 @@ pub fn case_rows(
     row.response_residual = Some(r.convergence.response_residual);
 
     let mut harmonics = Vec::new();
-    let mut push = |source, component: &str, blade: Option<u32>, hs: &[Harmonic], unit, k: f64| {
+    let mut push = |q: &Quantity, component: &str, blade: Option<u32>, hs: &[Harmonic]| {
         for h in hs {
-            let s = h.scaled(k);
+            let s = h.scaled(q.scale);
             harmonics.push(HarmonicRow {
                 case_id: case.id.clone(),
-                source,
+                source: q.source,
                 component: component.to_string(),
                 blade,
                 harmonic: h.n as u32,
@@ -264,91 +241,85 @@ pub fn case_rows(
                 sin: s.sin,
                 magnitude: s.magnitude(),
                 phase_deg: s.phase_deg(),
-                unit,
+                unit: q.unit,
             });
         }
     };
-    for (c, hs) in r.hub.iter().enumerate() {
-        let (unit, k) = hub_unit(c);
-        push("hub", HUB_COMPONENTS[c], None, hs, unit, k);
+    for (q, hs) in quantity::HUB.iter().zip(&r.hub) {
+        push(q, q.name(), None, hs);
     }
     for (b, br) in r.blades.iter().enumerate() {
         let blade = Some(b as u32 + 1);
-        for (c, hs) in [&br.tip_flap, &br.tip_lag, &br.tip_torsion]
-            .into_iter()
-            .enumerate()
+        for (q, hs) in quantity::TIP
+            .iter()
+            .zip([&br.tip_flap, &br.tip_lag, &br.tip_torsion])
         {
-            let (name, unit, k) = tip_unit(c);
-            push("tip", name, blade, hs, unit, k);
+            push(q, q.name(), blade, hs);
         }
-        push("pitch_link", "load", blade, &br.pitch_link, "lb", LB_PER_N);
+        let q = &quantity::PITCH_LINK;
+        push(q, q.name(), blade, &br.pitch_link);
     }
     for st in &r.stations {
         push(
-            "station",
+            &quantity::STATION_VELOCITY,
             &st.name,
             None,
             &st.velocity_m_s,
-            "in/s",
-            IN_PER_M,
         );
         push(
-            "station",
+            &quantity::STATION_ACCELERATION,
             &st.name,
             None,
             &st.acceleration_m_s2,
-            "g",
-            1.0 / G_M_PER_S2,
         );
     }
     // Track: the signed deviation at the tracker in `cos` (harmonic 0, a steady reading).
     for t in &r.track {
-        for (component, v) in [("flap", t.flap_m), ("lag", t.lag_m)] {
+        for (q, v) in quantity::TRACK.iter().zip([t.flap_m, t.lag_m]) {
             let x = v * IN_PER_M;
             harmonics.push(HarmonicRow {
                 case_id: case.id.clone(),
-                source: "track",
-                component: component.to_string(),
+                source: q.source,
+                component: q.name().to_string(),
                 blade: Some(t.blade as u32),
                 harmonic: 0,
                 cos: x,
                 sin: 0.0,
                 magnitude: x.abs(),
                 phase_deg: if x < 0.0 { 180.0 } else { 0.0 },
-                unit: "in",
+                unit: q.unit,
             });
         }
     }
 
     let mut histories = Vec::new();
     if campaign.output.histories {
-        let mut push = |source, component, blade: Option<u32>, xs: &[f64], unit, k: f64| {
+        let mut push = |q: &Quantity, blade: Option<u32>, xs: &[f64]| {
             let n = xs.len();
             for (i, &x) in xs.iter().enumerate() {
                 histories.push(HistoryRow {
                     case_id: case.id.clone(),
-                    source,
-                    component,
+                    source: q.source,
+                    component: q.name(),
                     blade,
                     azimuth_deg: 360.0 * i as f64 / n as f64,
-                    value: x * k,
-                    unit,
+                    value: x * q.scale,
+                    unit: q.unit,
                 });
             }
         };
-        for (c, xs) in r.hub_history.loads.iter().enumerate() {
-            let (unit, k) = hub_unit(c);
-            push("hub", HUB_COMPONENTS[c], None, xs, unit, k);
+        for (q, xs) in quantity::HUB.iter().zip(&r.hub_history.loads) {
+            push(q, None, xs);
         }
         for (b, br) in r.blades.iter().enumerate() {
             let blade = Some(b as u32 + 1);
             let h = &br.history;
-            for (c, xs) in [&h.tip_flap_m, &h.tip_lag_m, &h.tip_torsion_rad]
-                .into_iter()
-                .enumerate()
+            for (q, xs) in
+                quantity::TIP
+                    .iter()
+                    .zip([&h.tip_flap_m, &h.tip_lag_m, &h.tip_torsion_rad])
             {
-                let (name, unit, k) = tip_unit(c);
-                push("tip", name, blade, xs, unit, k);
+                push(q, blade, xs);
             }
         }
     }

@@ -23,8 +23,8 @@ use std::collections::BTreeMap;
 
 use super::index::{IndexEntry, SignatureIndex};
 use super::record::{Record, Regime};
-use super::thresholds::Thresholds;
 use crate::classify::Measure;
+use crate::classify::Thresholds;
 use crate::fault::DEG_PER_CLICK;
 
 /// One hypothesis.

@@ -1,4 +1,4 @@
-//! Diagnostics: seed 000 Table 4 thresholds as configuration ([`thresholds`]), fault signatures
+//! Diagnostics (the Table 4 thresholds they apply are [`crate::classify::thresholds`]): fault signatures
 //! from a dataset ([`signatures`]) and the feature maps of seed 000 Tables 6-9
 //! ([`featuremap`]), reduced measured records ([`record`]) and the nearest-signature
 //! classifier ([`classifier`]). Reading the dataset's files is [`crate::dataset::read`]'s.
@@ -12,7 +12,6 @@ pub mod raw;
 pub mod record;
 pub mod signatures;
 pub mod store;
-pub mod thresholds;
 
 /// The sign of a fault's first-moment change when it is one of the centrifugal-imbalance
 /// family (a point mass, moisture taken up, trim mass lost), None otherwise. The family shares

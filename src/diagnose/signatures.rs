@@ -5,12 +5,9 @@
 
 use std::collections::HashMap;
 
-use crate::classify::{Class, Measure};
+use crate::classify::{Class, Measure, Thresholds, quantity};
 use crate::dataset::read::{CaseRecord, HarmonicRecord};
 use crate::harmonics::Harmonic;
-use crate::units::wrap_deg;
-
-use super::thresholds::Thresholds;
 
 /// Which quantity a harmonic row is.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -45,18 +42,6 @@ pub struct Signature {
     pub case: CaseRecord,
     pub baseline_case_id: String,
     pub deltas: Vec<Delta>,
-}
-
-/// The measure of a harmonic row, by source, component and unit.
-pub fn measure_of(source: &str, component: &str, unit: &str) -> Option<Measure> {
-    match (source, component, unit) {
-        ("hub", "fx" | "fy" | "fz", _) => Some(Measure::ForceLb),
-        ("hub", "mx" | "my" | "mz", _) => Some(Measure::MomentLbIn),
-        ("tip", "flap" | "lag", _) | ("track", _, _) => Some(Measure::TipDisplacementIn),
-        ("tip", "torsion", _) => Some(Measure::TipTorsionDeg),
-        ("station", _, "in/s") => Some(Measure::StationVelocityInS),
-        _ => None,
-    }
 }
 
 /// Signatures of every converged faulted case that has a converged baseline.
@@ -124,30 +109,17 @@ fn harm(h: &HarmonicRecord) -> Harmonic {
 }
 
 fn delta(key: Key, d: Harmonic, b: Harmonic, t: &Thresholds) -> Delta {
-    let measure = measure_of(&key.source, &key.component, &key.unit);
-    let change = d.minus(&b);
-    let class = measure.map_or(Class::Negligible, |m| t.classify(m, change.magnitude()));
-    let periodic = key.harmonic > 0 && key.source != "track";
-    let phase_change_deg = if periodic {
-        wrap_deg(d.phase_deg() - b.phase_deg())
-    } else {
-        0.0
-    };
-    let small =
-        |h: &Harmonic| measure.is_none_or(|m| t.classify(m, h.magnitude()) == Class::Negligible);
-    let phase_class = if !periodic || small(&d) || small(&b) {
-        Class::Negligible
-    } else {
-        t.classify(Measure::PhaseDeg, phase_change_deg)
-    };
+    let q = quantity::lookup(&key.source, &key.component, &key.unit);
+    let measure = q.and_then(|q| q.measure);
+    let c = t.classify_change(measure, q.is_some_and(|q| q.steady), &d, &b, 1.0);
     Delta {
         key,
         damaged: d,
         baseline: b,
-        change,
+        change: c.change,
         measure,
-        class,
-        phase_change_deg,
-        phase_class,
+        class: c.class,
+        phase_change_deg: c.phase_change_deg,
+        phase_class: c.phase_class,
     }
 }

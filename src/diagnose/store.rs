@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::index::SignatureIndex;
 use super::signatures::signatures;
-use super::thresholds::Thresholds;
+use crate::classify::Thresholds;
 use crate::dataset::io::DatasetError;
 use crate::dataset::read;
 

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use serde::Deserialize;
 
-use crate::classify::{Class, Measure};
+use super::{Class, Measure};
 use crate::input::{Checker, InputError, KeyPath, TomlSource};
 
 /// The shipped thresholds (seed 000 Table 4).
