@@ -162,6 +162,105 @@ impl fmt::Display for FaultKind {
     }
 }
 
+/// A name that is no fault kind.
+#[derive(Debug, thiserror::Error, Clone, PartialEq, Eq)]
+#[error("{value:?} is not a fault kind (known kinds: {known})")]
+pub struct UnknownKind {
+    pub value: String,
+    pub known: String,
+}
+
+impl std::str::FromStr for FaultKind {
+    type Err = UnknownKind;
+
+    /// A kind from its identifier ([`FaultKind::id`]), as files and tables write it.
+    fn from_str(s: &str) -> Result<Self, UnknownKind> {
+        FaultKind::from_id(s).ok_or_else(|| UnknownKind {
+            value: s.to_string(),
+            known: FaultKind::ALL.map(|k| k.id()).join(", "),
+        })
+    }
+}
+
+/// The fault kinds of a case, as the dataset's `fault_kind` column writes them: `none` for a
+/// baseline, one kind's identifier, or the distinct kinds of a combined case joined by `+` in
+/// the order of their identifiers (`mass_imbalance+pitch_link`). Parsed back wherever data is
+/// read, so that nothing downstream compares kind strings.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct KindSet(Vec<FaultKind>);
+
+impl KindSet {
+    /// The column's word for a case without a fault.
+    pub const NONE: &'static str = "none";
+
+    /// The kinds of a case's faults: distinct, in the order of their identifiers.
+    pub fn of(kinds: impl IntoIterator<Item = FaultKind>) -> KindSet {
+        let mut v: Vec<FaultKind> = kinds.into_iter().collect();
+        v.sort_by_key(|k| k.id());
+        v.dedup();
+        KindSet(v)
+    }
+
+    /// No fault (a baseline).
+    pub fn is_none(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The kind of a single-kind case.
+    pub fn single(&self) -> Option<FaultKind> {
+        match self.0.as_slice() {
+            [k] => Some(*k),
+            _ => None,
+        }
+    }
+
+    /// The kinds.
+    pub fn kinds(&self) -> &[FaultKind] {
+        &self.0
+    }
+}
+
+impl From<FaultKind> for KindSet {
+    fn from(k: FaultKind) -> KindSet {
+        KindSet(vec![k])
+    }
+}
+
+impl fmt::Display for KindSet {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_empty() {
+            return f.write_str(KindSet::NONE);
+        }
+        for (i, k) in self.0.iter().enumerate() {
+            if i > 0 {
+                f.write_str("+")?;
+            }
+            f.write_str(k.id())?;
+        }
+        Ok(())
+    }
+}
+
+impl std::str::FromStr for KindSet {
+    type Err = UnknownKind;
+
+    fn from_str(s: &str) -> Result<Self, UnknownKind> {
+        if s == KindSet::NONE {
+            return Ok(KindSet::default());
+        }
+        s.split('+')
+            .map(str::parse)
+            .collect::<Result<Vec<FaultKind>, _>>()
+            .map(KindSet)
+    }
+}
+
+impl serde::Serialize for KindSet {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// A severity unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum Unit {
@@ -650,5 +749,21 @@ mod tests {
             let e = s.parse::<Fault>().unwrap_err().to_string();
             assert!(e.contains(want), "{s}: {e}");
         }
+    }
+
+    #[test]
+    fn kinds_parse_back_from_their_column_form() {
+        for k in FaultKind::ALL {
+            assert_eq!(k.id().parse::<FaultKind>(), Ok(k));
+            assert_eq!(k.id().parse::<KindSet>().unwrap().single(), Some(k));
+        }
+        let none: KindSet = "none".parse().unwrap();
+        assert!(none.is_none() && none.to_string() == "none");
+        let both = KindSet::of([FaultKind::PitchLink, FaultKind::MassImbalance]);
+        assert_eq!(both.to_string(), "mass_imbalance+pitch_link");
+        assert_eq!(both.to_string().parse::<KindSet>(), Ok(both));
+        let e = "tab+dent".parse::<KindSet>().unwrap_err().to_string();
+        assert!(e.contains("\"dent\" is not a fault kind"), "{e}");
+        assert!("".parse::<FaultKind>().is_err());
     }
 }

@@ -375,11 +375,11 @@ fn evaluation_on_the_development_set() {
     ] {
         let mine: Vec<_> = outcomes
             .iter()
-            .filter(|o| o.moderate && !o.is_combined() && o.fault_kind == kind)
+            .filter(|o| o.moderate && !o.is_combined() && o.fault_kind.to_string() == kind)
             .collect();
         assert!(!mine.is_empty());
         for o in &mine {
-            assert_eq!(o.predicted_kind, kind, "{o:?}");
+            assert_eq!(o.predicted_kind.to_string(), kind, "{o:?}");
             assert_eq!(o.predicted_blades, o.blades, "{o:?}");
         }
     }
@@ -487,11 +487,11 @@ fn evaluation_on_the_test_set() {
         for k in ["pitch_link", "tab", "moisture", "trim_mass_loss"] {
             let mine: Vec<_> = outcomes
                 .iter()
-                .filter(|o| o.moderate && !o.is_combined() && o.fault_kind == k)
+                .filter(|o| o.moderate && !o.is_combined() && o.fault_kind.to_string() == k)
                 .collect();
             let ok = mine
                 .iter()
-                .filter(|o| o.predicted_kind == k && o.predicted_blades == o.blades)
+                .filter(|o| o.predicted_kind.to_string() == k && o.predicted_blades == o.blades)
                 .count();
             assert!(ok + 1 >= mine.len(), "{path}: {k} {ok} of {}", mine.len());
         }
@@ -1299,7 +1299,7 @@ fn a_crafted_index_with_a_valid_stamp_is_checked_against_the_dataset() {
     let k = ix
         .entries
         .iter()
-        .position(|e| e.fault_kind == "pitch_link")
+        .position(|e| e.fault_kind.single() == Some(rotorfault::fault::FaultKind::PitchLink))
         .unwrap();
     type Craft = Box<dyn Fn(&mut SignatureIndex)>;
     let crafts: Vec<(&str, Craft)> = vec![
@@ -1327,11 +1327,13 @@ fn a_crafted_index_with_a_valid_stamp_is_checked_against_the_dataset() {
         ),
         (
             "relabelled kind",
-            Box::new(move |ix| ix.entries[k].fault_kind = "tab".into()),
+            Box::new(move |ix| ix.entries[k].fault_kind = rotorfault::fault::FaultKind::Tab.into()),
         ),
+        // (A name that is no kind cannot be put in an entry; the decoder refuses one, see
+        // the index's unit tests.)
         (
-            "unknown kind",
-            Box::new(move |ix| ix.entries[k].fault_kind = "bogus".into()),
+            "no kind",
+            Box::new(move |ix| ix.entries[k].fault_kind = Default::default()),
         ),
         (
             "severity",

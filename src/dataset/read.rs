@@ -7,6 +7,7 @@ use arrow::array::{Array, Float64Array, RecordBatch, StringArray, UInt32Array};
 
 use super::Table;
 use super::io::{self, DatasetError};
+use crate::fault::KindSet;
 
 /// The `cases` columns diagnostics use.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,7 +15,8 @@ pub struct CaseRecord {
     pub case_id: String,
     pub condition_id: String,
     pub fault_name: String,
-    pub fault_kind: String,
+    /// Parsed from the `fault_kind` column (`none`, a kind, or `a+b`).
+    pub fault_kind: KindSet,
     pub fault_blades: String,
     pub severity: Option<f64>,
     pub severity_unit: Option<String>,
@@ -118,7 +120,10 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                     case_id: id.value(i).to_string(),
                     condition_id: cond.value(i).to_string(),
                     fault_name: name.value(i).to_string(),
-                    fault_kind: kind.value(i).to_string(),
+                    fault_kind: kind.value(i).parse().map_err(|e| DatasetError::Mismatch {
+                        path: p.clone(),
+                        message: format!("row {i}: fault_kind: {e}"),
+                    })?,
                     fault_blades: blades.value(i).to_string(),
                     severity: opt_f64(sev, i),
                     severity_unit: opt_str(unit, i),

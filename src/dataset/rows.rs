@@ -4,6 +4,7 @@ use crate::campaign::{Campaign, PlannedCase, faults_text};
 use crate::case::{CaseError, CaseResult};
 use crate::classify::quantity::{self, IN_PER_M, LB_PER_N, Quantity};
 use crate::dynamics::DynamicsError;
+use crate::fault::KindSet;
 use crate::harmonics::Harmonic;
 
 /// Status of a case in the `cases` table.
@@ -127,8 +128,6 @@ pub fn case_rows(
     wall_time_s: f64,
 ) -> CaseRows {
     let cond = &case.condition;
-    let kinds: std::collections::BTreeSet<&str> =
-        case.faults.iter().map(|(f, _)| f.kind.id()).collect();
     let single = (case.faults.len() == 1).then(|| case.faults[0]);
     // The weight the trim used: the rotor file's helicopter unless wind-tunnel CT/sigma.
     let weight_lb = cond
@@ -144,11 +143,7 @@ pub fn case_rows(
         campaign: campaign.name.clone(),
         condition_id: case.condition_id.clone(),
         fault_name: case.fault_name.clone(),
-        fault_kind: if kinds.is_empty() {
-            "none".into()
-        } else {
-            kinds.into_iter().collect::<Vec<_>>().join("+")
-        },
+        fault_kind: KindSet::of(case.faults.iter().map(|(f, _)| f.kind)).to_string(),
         fault_blade: single.map(|(_, k)| k as u32),
         fault_blades: case
             .faults

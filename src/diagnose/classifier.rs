@@ -25,13 +25,13 @@ use super::index::{IndexEntry, SignatureIndex};
 use super::record::{Record, Regime};
 use crate::classify::Measure;
 use crate::classify::Thresholds;
-use crate::fault::DEG_PER_CLICK;
+use crate::fault::{DEG_PER_CLICK, FaultKind, KindSet};
 
 /// One hypothesis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hypothesis {
     pub fault_name: String,
-    pub fault_kind: String,
+    pub fault_kind: KindSet,
     /// Blades of the hypothesis (the stored fault's blades moved to these).
     pub blades: Vec<u32>,
     pub severity: f64,
@@ -58,7 +58,7 @@ pub enum Verdict {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Part {
     pub fault_name: String,
-    pub fault_kind: String,
+    pub fault_kind: KindSet,
     pub blades: Vec<u32>,
     pub severity: f64,
     pub unit: String,
@@ -310,7 +310,7 @@ impl Masked {
 /// A unit signature: one fault kind, on given blades, per unit severity of one sign.
 struct Column {
     fault_name: String,
-    fault_kind: String,
+    fault_kind: KindSet,
     unit: String,
     blades: Vec<u32>,
     sign: f64,
@@ -445,19 +445,26 @@ fn combine(
     })
 }
 
-fn advice(kind: &str, unit: &str, severity: f64, blades: &[u32]) -> String {
+/// What to do about a fault: an adjustment where the fault is one (balance weight, pitch
+/// link, trim tab in inches), otherwise an inspection. Exhaustive over the kinds, so a new kind
+/// without advice does not compile.
+fn advice(kinds: &KindSet, unit: &str, severity: f64, blades: &[u32]) -> String {
     let on = blades
         .iter()
         .map(|b| b.to_string())
         .collect::<Vec<_>>()
         .join(", ");
+    let inspect = || format!("inspect / replace: {kinds} on blade {on} (not an adjustment)");
+    let Some(kind) = kinds.single() else {
+        return inspect();
+    };
     match kind {
-        "mass_imbalance" => format!(
+        FaultKind::MassImbalance => format!(
             "balance: {} {:.2} {unit} at the balance station of blade {on}",
             if severity > 0.0 { "remove" } else { "add" },
             severity.abs()
         ),
-        "pitch_link" => {
+        FaultKind::PitchLink => {
             let clicks = if unit == "clicks" {
                 severity
             } else {
@@ -469,12 +476,20 @@ fn advice(kind: &str, unit: &str, severity: f64, blades: &[u32]) -> String {
                 if clicks < 0.0 { "up" } else { "down" }
             )
         }
-        "tab" if unit == "in" => format!(
+        FaultKind::Tab if unit == "in" => format!(
             "bend the trim tab of blade {on} {:.3} in {}",
             severity.abs(),
             if severity > 0.0 { "down" } else { "up" }
         ),
-        other => format!("inspect / replace: {other} on blade {on} (not an adjustment)"),
+        // A damaged flap (a tab angle in degrees) is no bend to set.
+        FaultKind::Tab
+        | FaultKind::Moisture
+        | FaultKind::TrimMassLoss
+        | FaultKind::PitchControl
+        | FaultKind::LagDamper
+        | FaultKind::Freeplay
+        | FaultKind::CgShift
+        | FaultKind::StiffnessLoss => inspect(),
     }
 }
 
@@ -595,7 +610,10 @@ pub fn diagnose_calibrated(
 
     let mut hyps: Vec<Hypothesis> = Vec::new();
     let mut columns: Vec<Column> = Vec::new();
-    let has_weights = db.entries.iter().any(|e| e.fault_kind == "mass_imbalance");
+    let has_weights = db
+        .entries
+        .iter()
+        .any(|e| e.fault_kind.single() == Some(FaultKind::MassImbalance));
     for ((name, stored, _), mut grid) in grids {
         grid.sort_by(|a, b| a.0.total_cmp(&b.0));
         let Some(e0) = grid.iter().flat_map(|p| p.1.iter().flatten()).next() else {
@@ -649,8 +667,9 @@ pub fn diagnose_calibrated(
             // centrifugal-imbalance family enters as balance weights only: moisture and a
             // trim-mass loss are first-moment changes a weight corrects (and the single
             // hypotheses still name them).
-            let weight_stands_in =
-                super::is_imbalance(&kind) && kind != "mass_imbalance" && has_weights;
+            let weight_stands_in = super::is_imbalance(&kind)
+                && kind.single() != Some(FaultKind::MassImbalance)
+                && has_weights;
             for sign in [1.0, -1.0] {
                 if weight_stands_in {
                     break;

@@ -21,6 +21,7 @@ use super::record::{Record, Regime};
 use crate::campaign::Campaign;
 use crate::case::run_case;
 use crate::classify::Thresholds;
+use crate::fault::{FaultKind, KindSet};
 use crate::harmonics::Harmonic;
 use crate::hash::{Fnv64, SplitMix64};
 use crate::units::G_M_PER_S2;
@@ -50,24 +51,66 @@ impl Default for EvalOptions {
     }
 }
 
+/// The classifier's answer to a record, as scored.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Answer {
+    NoFault,
+    UnlikeAnything,
+    /// Combined faults (the parts are [`Outcome::predicted_parts`]).
+    Combined,
+    /// The record could not be diagnosed (the reason).
+    Error(String),
+    /// One fault of these kinds (one kind, or a stored combined entry's kinds).
+    Fault(KindSet),
+}
+
+impl Answer {
+    /// The predicted kinds of a single-fault answer.
+    pub fn kind(&self) -> Option<&KindSet> {
+        match self {
+            Answer::Fault(k) => Some(k),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Answer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Answer::NoFault => f.write_str("no fault"),
+            Answer::UnlikeAnything => f.write_str("unlike anything"),
+            Answer::Combined => f.write_str("combined"),
+            Answer::Error(e) => write!(f, "error: {e}"),
+            Answer::Fault(k) => write!(f, "{k}"),
+        }
+    }
+}
+
+impl serde::Serialize for Answer {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// One scored record.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {
     pub fault_name: String,
-    pub fault_kind: String,
+    /// The kind of the first seeded fault.
+    pub fault_kind: KindSet,
     pub blades: Vec<u32>,
     pub severity: f64,
     /// The fault is of moderate or larger severity: its change from the same rotor's baseline
     /// (noise-free) is at least moderate at some reading.
     pub moderate: bool,
-    /// "no fault", "unlike anything", or the predicted fault kind.
-    pub predicted_kind: String,
+    /// "no fault", "unlike anything", "combined", or the predicted fault kind.
+    pub predicted_kind: Answer,
     pub predicted_blades: Vec<u32>,
     pub predicted_severity: f64,
     /// Every seeded fault: (kind, blade, severity); more than one for a `[[combined]]` entry.
-    pub truth: Vec<(String, u32, f64)>,
+    pub truth: Vec<(FaultKind, u32, f64)>,
     /// The parts of a combined-faults answer: (kind, blade, severity).
-    pub predicted_parts: Vec<(String, u32, f64)>,
+    pub predicted_parts: Vec<(KindSet, u32, f64)>,
     /// Every single-fault hypothesis: (scaled distance, whether it is the seeded fault on its
     /// blade).
     pub ranked: Vec<(f64, bool)>,
@@ -85,24 +128,28 @@ impl Outcome {
     /// mass effect on blade k may be named as the opposite one on blade k + Nb/2 (the same
     /// first-moment change; both are valid balance corrections).
     pub fn combination_found(&self, nb: u32) -> bool {
-        self.predicted_kind == "combined"
+        self.predicted_kind == Answer::Combined
             && self.truth.iter().all(|t| {
+                let kind = KindSet::from(t.0);
                 self.predicted_parts
                     .iter()
-                    .any(|p| equivalent((&t.0, t.1, t.2), (&p.0, p.1, p.2), nb))
+                    .any(|p| equivalent((&kind, t.1, t.2), (&p.0, p.1, p.2), nb))
             })
     }
 
     /// A single-fault answer that is right up to the imbalance equivalence (see
     /// [`equivalent`]).
     pub fn equivalent_found(&self, nb: u32) -> bool {
+        let Some(predicted) = self.predicted_kind.kind() else {
+            return false;
+        };
         match (self.blades.as_slice(), self.predicted_blades.as_slice()) {
             ([b], [p]) => equivalent(
                 (&self.fault_kind, *b, self.severity),
-                (&self.predicted_kind, *p, self.predicted_severity),
+                (predicted, *p, self.predicted_severity),
                 nb,
             ),
-            _ => self.fault_kind == self.predicted_kind && self.blades == self.predicted_blades,
+            _ => self.fault_kind == *predicted && self.blades == self.predicted_blades,
         }
     }
 }
@@ -111,11 +158,9 @@ impl Outcome {
 /// blade with the same sign, or, within the imbalance family, a first-moment change of the
 /// same sign on the same blade or of the opposite sign on the opposite blade (blade
 /// k + Nb/2, even Nb): all are corrected by the same balance weight.
-pub fn equivalent(t: (&str, u32, f64), p: (&str, u32, f64), nb: u32) -> bool {
-    if let (Some(st), Some(sp)) = (
-        super::imbalance_sign(t.0, t.2),
-        super::imbalance_sign(p.0, p.2),
-    ) {
+pub fn equivalent(t: (&KindSet, u32, f64), p: (&KindSet, u32, f64), nb: u32) -> bool {
+    let sign = |k: &KindSet, sev| k.single().and_then(|k| super::imbalance_sign(k, sev));
+    if let (Some(st), Some(sp)) = (sign(t.0, t.2), sign(p.0, p.2)) {
         let opposite = nb.is_multiple_of(2) && (t.1 - 1 + nb / 2) % nb + 1 == p.1;
         return (t.1 == p.1 && st == sp) || (opposite && st == -sp);
     }
@@ -313,7 +358,7 @@ pub fn evaluate_runs(
             let truth0 = p0
                 .faults
                 .first()
-                .map(|f| (f.0.kind.id().to_string(), f.1 as u32, f.0.severity.value));
+                .map(|f| (KindSet::from(f.0.kind), f.1 as u32, f.0.severity.value));
             let answer = diagnose(&record, db, t);
             if let Ok(d) = &answer {
                 no_fault_distance = d.record_size;
@@ -335,28 +380,30 @@ pub fn evaluate_runs(
             }
             let (kind, blades, sev) = match answer {
                 Ok(d) => match (d.verdict, d.hypotheses.first()) {
-                    (Verdict::Fault, Some(h)) => {
-                        (h.fault_kind.clone(), h.blades.clone(), h.severity)
-                    }
-                    (Verdict::NoFault, _) => ("no fault".into(), vec![], 0.0),
+                    (Verdict::Fault, Some(h)) => (
+                        Answer::Fault(h.fault_kind.clone()),
+                        h.blades.clone(),
+                        h.severity,
+                    ),
+                    (Verdict::NoFault, _) => (Answer::NoFault, vec![], 0.0),
                     (Verdict::Combined, _) => {
                         for p in d.combination.iter().flat_map(|c| &c.parts) {
                             for &b in &p.blades {
                                 parts.push((p.fault_kind.clone(), b, p.severity));
                             }
                         }
-                        ("combined".into(), vec![], 0.0)
+                        (Answer::Combined, vec![], 0.0)
                     }
-                    _ => ("unlike anything".into(), vec![], 0.0),
+                    _ => (Answer::UnlikeAnything, vec![], 0.0),
                 },
-                Err(e) => (format!("error: {e}"), vec![], 0.0),
+                Err(e) => (Answer::Error(e.to_string()), vec![], 0.0),
             };
             Some(Outcome {
                 fault_name: p0.fault_name.clone(),
                 fault_kind: p0
                     .faults
                     .first()
-                    .map(|f| f.0.kind.id().to_string())
+                    .map(|f| KindSet::from(f.0.kind))
                     .unwrap_or_default(),
                 blades: p0.faults.iter().map(|f| f.1 as u32).collect(),
                 severity: p0.faults.first().map_or(0.0, |f| f.0.severity.value),
@@ -367,7 +414,7 @@ pub fn evaluate_runs(
                 truth: p0
                     .faults
                     .iter()
-                    .map(|f| (f.0.kind.id().to_string(), f.1 as u32, f.0.severity.value))
+                    .map(|f| (f.0.kind, f.1 as u32, f.0.severity.value))
                     .collect(),
                 predicted_parts: parts,
                 ranked,
@@ -400,23 +447,27 @@ pub fn score(outcomes: &[Outcome], nb: u32) -> Scores {
     let n = m.len().max(1) as f64;
     let kind_ok = m
         .iter()
-        .filter(|o| o.predicted_kind == o.fault_kind)
+        .filter(|o| o.predicted_kind.kind() == Some(&o.fault_kind))
         .count();
-    let family = |k: &str| {
-        if super::is_imbalance(k) {
+    // The imbalance family as one kind; other answers by their names.
+    let family = |k: Option<&KindSet>, name: String| {
+        if k.is_some_and(super::is_imbalance) {
             "imbalance".to_string()
         } else {
-            k.to_string()
+            name
         }
     };
     let family_ok = m
         .iter()
-        .filter(|o| family(&o.predicted_kind) == family(&o.fault_kind))
+        .filter(|o| {
+            family(o.predicted_kind.kind(), o.predicted_kind.to_string())
+                == family(Some(&o.fault_kind), o.fault_kind.to_string())
+        })
         .count();
     let blade_ok = m.iter().filter(|o| o.predicted_blades == o.blades).count();
     let mut err: Vec<f64> = m
         .iter()
-        .filter(|o| o.predicted_kind == o.fault_kind && o.severity != 0.0)
+        .filter(|o| o.predicted_kind.kind() == Some(&o.fault_kind) && o.severity != 0.0)
         .map(|o| ((o.predicted_severity - o.severity) / o.severity).abs())
         .collect();
     err.sort_by(f64::total_cmp);
@@ -428,7 +479,7 @@ pub fn score(outcomes: &[Outcome], nb: u32) -> Scores {
     let mut confusion = BTreeMap::new();
     for o in &m {
         *confusion
-            .entry((o.fault_kind.clone(), o.predicted_kind.clone()))
+            .entry((o.fault_kind.to_string(), o.predicted_kind.to_string()))
             .or_insert(0) += 1;
     }
     Scores {
@@ -677,14 +728,14 @@ mod tests {
         // Two hypotheses at distances 0 and 1: the nearer is the seeded fault or not.
         Outcome {
             fault_name: "f".into(),
-            fault_kind: "tab".into(),
+            fault_kind: FaultKind::Tab.into(),
             blades: vec![1],
             severity: 1.0,
             moderate: true,
-            predicted_kind: "tab".into(),
+            predicted_kind: Answer::Fault(FaultKind::Tab.into()),
             predicted_blades: vec![1],
             predicted_severity: 1.0,
-            truth: vec![("tab".into(), 1, 1.0)],
+            truth: vec![(FaultKind::Tab, 1, 1.0)],
             predicted_parts: vec![],
             ranked: vec![(0.0, right_first), (1.0, !right_first)],
             no_fault_distance: 100.0,

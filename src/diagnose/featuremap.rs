@@ -28,7 +28,7 @@ pub const COLUMNS: [(&str, &str, &str, bool); 10] = [
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     pub fault_name: String,
-    pub fault_kind: String,
+    pub fault_kind: crate::fault::KindSet,
     pub severity: Option<f64>,
     pub unit: Option<String>,
     pub blades: String,

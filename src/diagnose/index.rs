@@ -15,6 +15,7 @@
 use std::collections::BTreeMap;
 
 use super::signatures::Signature;
+use crate::fault::KindSet;
 use crate::hash::Fnv64;
 
 const MAGIC: &[u8; 7] = b"RFSIGIX";
@@ -24,7 +25,7 @@ const FORMAT: u8 = 1;
 #[derive(Clone, Debug, PartialEq)]
 pub struct IndexEntry {
     pub fault_name: String,
-    pub fault_kind: String,
+    pub fault_kind: KindSet,
     pub blades: Vec<u32>,
     pub severity: f64,
     pub unit: String,
@@ -153,7 +154,7 @@ impl SignatureIndex {
         put_u32(&mut w, self.entries.len() as u32);
         for e in &self.entries {
             put_str(&mut w, &e.fault_name);
-            put_str(&mut w, &e.fault_kind);
+            put_str(&mut w, &e.fault_kind.to_string());
             put_u32(&mut w, e.blades.len() as u32);
             for b in &e.blades {
                 put_u32(&mut w, *b);
@@ -195,7 +196,10 @@ impl SignatureIndex {
         let mut entries = Vec::with_capacity(ne.min(1 << 20));
         for _ in 0..ne {
             let fault_name = r.string()?;
-            let fault_kind = r.string()?;
+            let fault_kind = r
+                .string()?
+                .parse::<KindSet>()
+                .map_err(|e| IndexError::Invalid(format!("entry {}: {e}", entries.len())))?;
             let n = r.u32()? as usize;
             let blades = (0..n).map(|_| r.u32()).collect::<Result<_, _>>()?;
             let severity = r.f64()?;
@@ -235,13 +239,12 @@ impl SignatureIndex {
 
     /// Checks every field against what a dataset can give: the blade count within
     /// 1..=[`MAX_BLADES`](super::record::MAX_BLADES) (0: no track), each entry's blades within
-    /// 1..=nb, its fault kind (each part of a combined `a+b`) a [`FaultKind`] and its unit one
-    /// of that kind's, severity finite, speed within the records' range, every change NaN
+    /// 1..=nb, its fault kinds (a [`KindSet`], parsed when decoded) not empty and its unit one
+    /// of theirs, severity finite, speed within the records' range, every change NaN
     /// (not measured) or finite within +/-[`MAX_CHANGE`], the vibration keys sorted, distinct,
     /// named and of harmonics 1..=[`MAX_HARMONIC`](super::record::MAX_HARMONIC).
     pub fn validate(&self) -> Result<(), String> {
         use super::record::{MAX_BLADES, MAX_HARMONIC, MAX_SPEED_KT};
-        use crate::fault::FaultKind;
         if self.nb > MAX_BLADES {
             return Err(format!("blade count {} above {MAX_BLADES}", self.nb));
         }
@@ -269,13 +272,12 @@ impl SignatureIndex {
                     e.blades
                 )));
             }
-            let kinds = e
+            if e.fault_kind.is_none() {
+                return Err(bad("no fault kind".into()));
+            }
+            if !e
                 .fault_kind
-                .split('+')
-                .map(|k| FaultKind::from_id(k).ok_or(k))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|k| bad(format!("{k:?} is not a fault kind")))?;
-            if !kinds
+                .kinds()
                 .iter()
                 .any(|k| k.units().iter().any(|u| u.suffix() == e.unit))
             {
@@ -394,6 +396,7 @@ impl<'a> Reader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fault::FaultKind;
 
     fn sample() -> SignatureIndex {
         SignatureIndex {
@@ -402,7 +405,7 @@ mod tests {
             entries: vec![
                 IndexEntry {
                     fault_name: "pitch_link".into(),
-                    fault_kind: "pitch_link".into(),
+                    fault_kind: FaultKind::PitchLink.into(),
                     blades: vec![1],
                     severity: -10.0,
                     unit: "clicks".into(),
@@ -413,7 +416,7 @@ mod tests {
                 },
                 IndexEntry {
                     fault_name: "mass".into(),
-                    fault_kind: "mass_imbalance".into(),
+                    fault_kind: FaultKind::MassImbalance.into(),
                     blades: vec![1, 3],
                     severity: 4.0,
                     unit: "lb".into(),
@@ -452,6 +455,27 @@ mod tests {
         assert_eq!(
             SignatureIndex::from_bytes(&flipped).unwrap_err(),
             IndexError::Corrupt
+        );
+        // A kind no build knows, under a valid checksum: refused, naming it.
+        let body = &b[..b.len() - 8];
+        let at = body
+            .windows(10)
+            .position(|w| w == b"pitch_link".as_slice())
+            .unwrap();
+        let at = at
+            + 10
+            + body[at + 10..]
+                .windows(10)
+                .position(|w| w == b"pitch_link".as_slice())
+                .unwrap();
+        let mut bogus = body.to_vec();
+        bogus[at..at + 10].copy_from_slice(b"bogus_kind");
+        let h = checksum(&bogus);
+        bogus.extend_from_slice(&h.to_le_bytes());
+        let e = SignatureIndex::from_bytes(&bogus).unwrap_err();
+        assert!(
+            matches!(&e, IndexError::Invalid(m) if m.contains("\"bogus_kind\" is not a fault kind")),
+            "{e:?}"
         );
         let mut newer = b;
         newer[7] = FORMAT + 1;

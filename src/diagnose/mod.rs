@@ -13,20 +13,31 @@ pub mod record;
 pub mod signatures;
 pub mod store;
 
+use crate::fault::{FaultKind, KindSet};
+
 /// The sign of a fault's first-moment change when it is one of the centrifugal-imbalance
 /// family (a point mass, moisture taken up, trim mass lost), None otherwise. The family shares
 /// one 1/rev signature up to the radial distribution of the mass change, and one balance
-/// weight corrects each of them.
-pub fn imbalance_sign(kind: &str, severity: f64) -> Option<f64> {
+/// weight corrects each of them. Exhaustive: a new kind must say whether it belongs.
+pub fn imbalance_sign(kind: FaultKind, severity: f64) -> Option<f64> {
     match kind {
-        "mass_imbalance" => Some(severity.signum()),
-        "moisture" => Some(1.0),
-        "trim_mass_loss" => Some(-1.0),
-        _ => None,
+        FaultKind::MassImbalance => Some(severity.signum()),
+        FaultKind::Moisture => Some(1.0),
+        FaultKind::TrimMassLoss => Some(-1.0),
+        FaultKind::PitchLink
+        | FaultKind::Tab
+        | FaultKind::PitchControl
+        | FaultKind::LagDamper
+        | FaultKind::Freeplay
+        | FaultKind::CgShift
+        | FaultKind::StiffnessLoss => None,
     }
 }
 
-/// Whether a fault kind is of the centrifugal-imbalance family ([`imbalance_sign`]).
-pub fn is_imbalance(kind: &str) -> bool {
-    imbalance_sign(kind, 1.0).is_some()
+/// Whether the kinds of a case are one kind of the centrifugal-imbalance family
+/// ([`imbalance_sign`]); a combined case is not.
+pub fn is_imbalance(kinds: &KindSet) -> bool {
+    kinds
+        .single()
+        .is_some_and(|k| imbalance_sign(k, 1.0).is_some())
 }

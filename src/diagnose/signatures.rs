@@ -56,7 +56,7 @@ pub fn signatures(
     }
     let baseline: HashMap<&str, &CaseRecord> = cases
         .iter()
-        .filter(|c| c.fault_kind == "none" && c.status == "converged")
+        .filter(|c| c.fault_kind.is_none() && c.status == "converged")
         .map(|c| (c.condition_id.as_str(), c))
         .collect();
     let key_of = |h: &HarmonicRecord| Key {
@@ -69,7 +69,7 @@ pub fn signatures(
     let mut out = Vec::new();
     for c in cases
         .iter()
-        .filter(|c| c.fault_kind != "none" && c.status == "converged")
+        .filter(|c| !c.fault_kind.is_none() && c.status == "converged")
     {
         let Some(b) = baseline.get(c.condition_id.as_str()) else {
             continue;

@@ -11,6 +11,7 @@ use super::signatures::signatures;
 use crate::classify::Thresholds;
 use crate::dataset::io::DatasetError;
 use crate::dataset::read;
+use crate::fault::KindSet;
 
 /// The index file's name in a run directory.
 pub const INDEX_FILE: &str = "signatures.rfidx";
@@ -91,13 +92,13 @@ pub fn agrees_with_dataset(
     let cases = read::cases(dir)?;
     let converged_base: std::collections::HashSet<&str> = cases
         .iter()
-        .filter(|c| c.fault_kind == "none" && c.status == "converged")
+        .filter(|c| c.fault_kind.is_none() && c.status == "converged")
         .map(|c| c.condition_id.as_str())
         .collect();
     // Per case key: (kind, unit) and how many cases have it.
-    let mut want: HashMap<Key, (&str, &str, usize)> = HashMap::new();
+    let mut want: HashMap<Key, (&KindSet, &str, usize)> = HashMap::new();
     for c in &cases {
-        if c.fault_kind == "none"
+        if c.fault_kind.is_none()
             || c.status != "converged"
             || !converged_base.contains(c.condition_id.as_str())
         {
@@ -135,7 +136,7 @@ pub fn agrees_with_dataset(
                 e.fault_name, e.blades, e.speed_kt
             )));
         };
-        if w.0 != e.fault_kind || w.1 != e.unit {
+        if *w.0 != e.fault_kind || w.1 != e.unit {
             return Ok(Err(format!(
                 "entry {i} ({}) is {} in {}, the dataset's is {} in {}",
                 e.fault_name, e.fault_kind, e.unit, w.0, w.1
