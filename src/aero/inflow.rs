@@ -27,7 +27,9 @@ pub trait Inflow: Send + Sync + std::fmt::Debug {
 }
 
 /// Which inflow model a case uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum InflowKind {
     Uniform,

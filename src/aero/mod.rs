@@ -14,7 +14,9 @@ pub mod inflow;
 use crate::rotor::Airfoil;
 
 /// Quasi-steady or indicial unsteady lift.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum AeroKind {
     QuasiSteady,

@@ -16,6 +16,8 @@ use crate::fault::{Fault, FaultKind};
 use crate::input::{Checker, InputError, KeyPath, TomlSource, read_text};
 use crate::rotor::presets;
 use crate::trim::TrimMode;
+
+use super::TrimKind;
 use crate::units::{M_PER_FT, isa_density_kg_m3};
 
 /// The raw file structs, public so that tests can compare their keys with the JSON Schema.
@@ -61,36 +63,15 @@ pub mod raw {
         pub ct_over_sigma: Option<Vec<f64>>,
         pub altitude_ft: Option<Vec<f64>>,
         pub density_kg_m3: Option<Vec<f64>>,
-        pub trim: Option<Trim>,
+        pub trim: Option<super::TrimKind>,
         pub shaft_deg: Option<Vec<f64>>,
-    }
-
-    #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-    #[serde(rename_all = "kebab-case")]
-    pub enum Trim {
-        Propulsive,
-        Windtunnel,
-    }
-
-    #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-    #[serde(rename_all = "kebab-case")]
-    pub enum Aero {
-        QuasiSteady,
-        Unsteady,
-    }
-
-    #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-    #[serde(rename_all = "kebab-case")]
-    pub enum Inflow {
-        Uniform,
-        Linear,
     }
 
     #[derive(Debug, Default, Deserialize)]
     #[serde(deny_unknown_fields)]
     pub struct Model {
-        pub aero: Option<Aero>,
-        pub inflow: Option<Inflow>,
+        pub aero: Option<super::AeroKind>,
+        pub inflow: Option<super::InflowKind>,
         pub modes: Option<usize>,
         pub azimuths: Option<usize>,
         pub hub_harmonics: Option<usize>,
@@ -573,25 +554,25 @@ fn conditions(
         }
         (None, None) => vec![(None, crate::units::RHO_SEA_LEVEL_KG_PER_M3)],
     };
-    let trim = raw.trim.unwrap_or(raw::Trim::Propulsive);
+    let trim = raw.trim.unwrap_or(TrimKind::Propulsive);
     let shafts = list("shaft_deg", &raw.shaft_deg)?;
     let shafts: Vec<Option<f64>> = match (trim, shafts) {
-        (raw::Trim::Propulsive, Some(_)) => {
+        (TrimKind::Propulsive, Some(_)) => {
             return Err(src.error(
                 &p.key("shaft_deg"),
                 "propulsive trim finds the shaft angle itself; shaft_deg is for trim = \"windtunnel\"",
             ));
         }
-        (raw::Trim::Propulsive, None) => vec![None],
-        (raw::Trim::Windtunnel, None) => vec![Some(0.0)],
-        (raw::Trim::Windtunnel, Some(v)) => {
+        (TrimKind::Propulsive, None) => vec![None],
+        (TrimKind::Windtunnel, None) => vec![Some(0.0)],
+        (TrimKind::Windtunnel, Some(v)) => {
             for (i, &x) in v.iter().enumerate() {
                 c.in_range(&p.key("shaft_deg").index(i), x, -20.0, 20.0)?;
             }
             v.into_iter().map(Some).collect()
         }
     };
-    if trim == raw::Trim::Propulsive && cts.is_some() {
+    if trim == TrimKind::Propulsive && cts.is_some() {
         return Err(src.error(
             &p.key("ct_over_sigma"),
             "propulsive trim takes its thrust from the weight; ct_over_sigma is for trim = \"windtunnel\"",
@@ -630,14 +611,8 @@ fn conditions(
 
 fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice, InputError> {
     let p = KeyPath::root().key("model");
-    let aero = match raw.aero.unwrap_or(raw::Aero::QuasiSteady) {
-        raw::Aero::QuasiSteady => AeroKind::QuasiSteady,
-        raw::Aero::Unsteady => AeroKind::Unsteady,
-    };
-    let inflow = match raw.inflow.unwrap_or(raw::Inflow::Uniform) {
-        raw::Inflow::Uniform => InflowKind::Uniform,
-        raw::Inflow::Linear => InflowKind::Linear,
-    };
+    let aero = raw.aero.unwrap_or(AeroKind::QuasiSteady);
+    let inflow = raw.inflow.unwrap_or(InflowKind::Uniform);
     let in_range = |key: &str, v: Option<usize>, lo: usize, hi: usize, default: usize| {
         let v = v.unwrap_or(default);
         if (lo..=hi).contains(&v) {

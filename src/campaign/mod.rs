@@ -42,6 +42,44 @@ use crate::units::N_PER_LBF;
 
 pub use file::{load, parse_str};
 
+/// Which trim, as the command line (`--trim`) and campaign files (`trim = ...`) name it; the
+/// wind-tunnel shaft angle is given beside it.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrimKind {
+    // Free flight. (Plain comments: a doc comment here would change `--help`.)
+    Propulsive,
+    // CT/sigma and zero 1/rev flapping at a given shaft angle.
+    Windtunnel,
+}
+
+impl TrimKind {
+    /// The kind of a trim mode.
+    pub fn of(mode: TrimMode) -> TrimKind {
+        match mode {
+            TrimMode::Propulsive => TrimKind::Propulsive,
+            TrimMode::WindTunnel { .. } => TrimKind::Windtunnel,
+        }
+    }
+
+    /// The trim mode, with the shaft angle (rad) for wind-tunnel trim.
+    pub fn mode(self, shaft_rad: f64) -> TrimMode {
+        match self {
+            TrimKind::Propulsive => TrimMode::Propulsive,
+            TrimKind::Windtunnel => TrimMode::WindTunnel { shaft_rad },
+        }
+    }
+
+    /// Its name in files, tables and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrimKind::Propulsive => "propulsive",
+            TrimKind::Windtunnel => "windtunnel",
+        }
+    }
+}
 /// One point of the flight-condition grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConditionPoint {
@@ -81,10 +119,7 @@ impl ConditionPoint {
         }
     }
     pub fn trim_name(&self) -> &'static str {
-        match self.trim {
-            TrimMode::Propulsive => "propulsive",
-            TrimMode::WindTunnel { .. } => "windtunnel",
-        }
+        TrimKind::of(self.trim).name()
     }
     pub fn shaft_deg(&self) -> Option<f64> {
         match self.trim {

@@ -7,36 +7,18 @@ use serde_json::{Value, json};
 use super::{CliError, pair_faults};
 use crate::aero::AeroKind;
 use crate::aero::inflow::InflowKind;
+use crate::campaign::TrimKind;
 use crate::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_case};
 use crate::classify::Thresholds;
 use crate::classify::quantity::{self, Quantity};
 use crate::harmonics::Harmonic;
 use crate::rotor::presets;
-use crate::trim::TrimMode;
 use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     Table,
     Json,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TrimArg {
-    Propulsive,
-    Windtunnel,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum AeroArg {
-    QuasiSteady,
-    Unsteady,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum InflowArg {
-    Uniform,
-    Linear,
 }
 
 #[derive(Debug, clap::Args)]
@@ -67,17 +49,17 @@ pub struct CaseArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub ct_sigma: Option<f64>,
     /// Trim: propulsive (free flight) or windtunnel (CT/sigma and zero 1/rev flapping).
-    #[arg(long, value_enum, default_value_t = TrimArg::Propulsive)]
-    pub trim: TrimArg,
+    #[arg(long, value_enum, default_value_t = TrimKind::Propulsive)]
+    pub trim: TrimKind,
     /// Shaft angle for wind-tunnel trim, deg, positive forward tilt.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub shaft_deg: f64,
     /// Aerodynamics.
-    #[arg(long, value_enum, default_value_t = AeroArg::QuasiSteady)]
-    pub aero: AeroArg,
+    #[arg(long, value_enum, default_value_t = AeroKind::QuasiSteady)]
+    pub aero: AeroKind,
     /// Inflow model.
-    #[arg(long, value_enum, default_value_t = InflowArg::Uniform)]
-    pub inflow: InflowArg,
+    #[arg(long, value_enum, default_value_t = InflowKind::Uniform)]
+    pub inflow: InflowKind,
     /// Fault KIND:VALUE[UNIT][@STATION] (repeatable; applies to the --blade that follows).
     #[arg(long = "fault", value_name = "KIND:SEVERITY")]
     pub faults: Vec<String>,
@@ -244,20 +226,9 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
             )));
         }
     };
-    let trim = match args.trim {
-        TrimArg::Propulsive => TrimMode::Propulsive,
-        TrimArg::Windtunnel => TrimMode::WindTunnel {
-            shaft_rad: args.shaft_deg.to_radians(),
-        },
-    };
-    let mut options = ModelOptions::for_aero(match args.aero {
-        AeroArg::QuasiSteady => AeroKind::QuasiSteady,
-        AeroArg::Unsteady => AeroKind::Unsteady,
-    });
-    options.inflow = match args.inflow {
-        InflowArg::Uniform => InflowKind::Uniform,
-        InflowArg::Linear => InflowKind::Linear,
-    };
+    let trim = args.trim.mode(args.shaft_deg.to_radians());
+    let mut options = ModelOptions::for_aero(args.aero);
+    options.inflow = args.inflow;
     options.modes = args.modes as usize;
     if !(args.tracker_azimuth_deg.is_finite() && (0.0..360.0).contains(&args.tracker_azimuth_deg)) {
         return Err(CliError::config(anyhow::anyhow!(
