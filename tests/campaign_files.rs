@@ -424,6 +424,7 @@ fn plan_command_counts_faults_and_shards() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["schema_version"], 1);
     let total = v["cases"].as_u64().unwrap();
     assert_eq!(total, 10);
     let by_fault: u64 = v["by_fault"]

@@ -138,6 +138,7 @@ fn json_output_has_modes_and_blades() {
     ]);
     assert_eq!(out.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["schema_version"], 1);
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 9);
     assert_eq!(modes[0]["kind"], "lag");
@@ -273,6 +274,7 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["schema_version"], 1);
     assert!(v["trim"]["theta0_deg"].as_f64().unwrap() > 5.0);
     for part in ["baseline", "damaged"] {
         let hub = v[part]["hub"].as_array().unwrap();

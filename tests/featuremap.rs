@@ -39,6 +39,7 @@ fn compare_seed000(ds: &std::path::Path) -> serde_json::Value {
 fn hover_map_against_seed000_table6() {
     let (_dir, ds) = hover_dataset();
     let v = compare_seed000(&ds);
+    assert_eq!(v["schema_version"], 1);
     let cells = v["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 30, "six faults x five Table 6 quantities");
     // 20 of 30 agree. The ten that do not, each explained by physics in docs/validation.md
@@ -154,7 +155,11 @@ fn map_formats_and_thresholds() {
         "json",
     ]);
     let v: serde_json::Value = serde_json::from_slice(&j.stdout).unwrap();
-    assert_eq!(v[0]["cells"][3]["text"], "-", "{}", v[0]["cells"][3]);
+    assert_eq!(
+        v["rows"][0]["cells"][3]["text"], "-",
+        "{}",
+        v["rows"][0]["cells"][3]
+    );
     // Not a dataset: exit 2.
     let bad = run(&["featuremap", dir.path().join("nothing").to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
@@ -261,7 +266,8 @@ fn case_and_feature_map_classes_agree_under_a_thresholds_file() {
         String::from_utf8_lossy(&map.stderr)
     );
     let map: serde_json::Value = serde_json::from_slice(&map.stdout).unwrap();
-    let cells = map[0]["cells"].as_array().unwrap();
+    assert_eq!(map["schema_version"], 1);
+    let cells = map["rows"][0]["cells"].as_array().unwrap();
     let case = |thresholds: Option<&str>| {
         let mut args = vec![
             "case",

@@ -6,8 +6,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use serde_json::json;
-
 use super::CliError;
 use crate::campaign::{self, Campaign};
 use crate::dataset::Layout;
@@ -135,6 +133,48 @@ fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// The version of the `plan --format json` layout; a change of its keys or their meaning
+/// raises it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+#[derive(serde::Serialize)]
+struct ByFault {
+    fault_name: String,
+    cases: usize,
+}
+
+#[derive(serde::Serialize)]
+struct ShardJson {
+    shard: usize,
+    cases: usize,
+    files: usize,
+}
+
+#[derive(serde::Serialize)]
+struct CalibrationJson {
+    cases: usize,
+    mean_case_s: Option<f64>,
+    jobs: usize,
+    estimated_shard_s: Option<f64>,
+}
+
+/// `plan --format json`.
+#[derive(serde::Serialize)]
+struct PlanJson<'a> {
+    schema_version: u32,
+    campaign: &'a str,
+    file: String,
+    hash: &'a str,
+    rotor: &'a str,
+    cases: usize,
+    conditions: usize,
+    draws: usize,
+    cases_per_file: usize,
+    by_fault: Vec<ByFault>,
+    shards: Vec<ShardJson>,
+    calibration: CalibrationJson,
+}
+
 pub(super) fn plan(args: &PlanArgs) -> Result<String, CliError> {
     let c = load(&args.campaign)?;
     let total = c.case_count();
@@ -162,24 +202,36 @@ pub(super) fn plan(args: &PlanArgs) -> Result<String, CliError> {
     let draws = c.dissimilarity.map_or(1, |d| d.draws);
     match args.format {
         Format::Json => {
-            let v = json!({
-                "campaign": c.name,
-                "file": c.source.display().to_string(),
-                "hash": hash,
-                "rotor": c.rotor_spec,
-                "cases": total,
-                "conditions": c.conditions.len(),
-                "draws": draws,
-                "cases_per_file": c.output.cases_per_file,
-                "by_fault": c.cases_per_fault_name().into_iter().map(|(n, k)| json!({"fault_name": n, "cases": k})).collect::<Vec<_>>(),
-                "shards": per_shard.iter().map(|(s, k, f)| json!({"shard": s, "cases": k, "files": f})).collect::<Vec<_>>(),
-                "calibration": {
-                    "cases": secs.len(),
-                    "mean_case_s": mean,
-                    "jobs": jobs,
-                    "estimated_shard_s": estimate,
+            let v = PlanJson {
+                schema_version: SCHEMA_VERSION,
+                campaign: &c.name,
+                file: c.source.display().to_string(),
+                hash: &hash,
+                rotor: &c.rotor_spec,
+                cases: total,
+                conditions: c.conditions.len(),
+                draws,
+                cases_per_file: c.output.cases_per_file,
+                by_fault: c
+                    .cases_per_fault_name()
+                    .into_iter()
+                    .map(|(fault_name, cases)| ByFault { fault_name, cases })
+                    .collect(),
+                shards: per_shard
+                    .iter()
+                    .map(|&(shard, cases, files)| ShardJson {
+                        shard,
+                        cases,
+                        files,
+                    })
+                    .collect(),
+                calibration: CalibrationJson {
+                    cases: secs.len(),
+                    mean_case_s: mean,
+                    jobs,
+                    estimated_shard_s: estimate,
                 },
-            });
+            };
             Ok(format!(
                 "{}\n",
                 serde_json::to_string_pretty(&v).map_err(CliError::io)?

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::{CliError, pair_faults};
 use crate::aero::AeroKind;
@@ -85,16 +85,49 @@ pub struct CaseArgs {
     pub format: Format,
 }
 
-fn entry(h: &Harmonic, k: f64, unit: &str) -> Value {
+/// The version of the `--format json` layout; a change of its keys or their meaning raises it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// One harmonic of a quantity in its unit, with what it belongs to and, for a change, its
+/// classes.
+#[derive(Clone, Debug, serde::Serialize)]
+struct Entry {
+    harmonic: usize,
+    cos: f64,
+    sin: f64,
+    magnitude: f64,
+    phase_deg: f64,
+    unit: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    component: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    blade: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    station: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    class: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    phase_change_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    phase_class: Option<&'static str>,
+}
+
+fn entry(h: &Harmonic, k: f64, unit: &'static str) -> Entry {
     let s = h.scaled(k);
-    json!({
-        "harmonic": h.n,
-        "cos": s.cos,
-        "sin": s.sin,
-        "magnitude": s.magnitude(),
-        "phase_deg": s.phase_deg(),
-        "unit": unit,
-    })
+    Entry {
+        harmonic: h.n,
+        cos: s.cos,
+        sin: s.sin,
+        magnitude: s.magnitude(),
+        phase_deg: s.phase_deg(),
+        unit,
+        component: None,
+        blade: None,
+        station: None,
+        class: None,
+        phase_change_deg: None,
+        phase_class: None,
+    }
 }
 
 fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
@@ -111,7 +144,7 @@ fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
 }
 
 /// Station entries: velocity (in/s) and acceleration (g) per station and harmonic.
-fn stations_json(r: &CaseResult) -> Vec<Value> {
+fn stations_json(r: &CaseResult) -> Vec<Entry> {
     let mut out = Vec::new();
     for st in &r.stations {
         for (hs, q) in [
@@ -119,95 +152,161 @@ fn stations_json(r: &CaseResult) -> Vec<Value> {
             (&st.acceleration_m_s2, &quantity::STATION_ACCELERATION),
         ] {
             for h in hs {
-                let mut e = entry(h, q.scale, q.unit);
-                e["station"] = json!(st.name);
-                out.push(e);
+                out.push(Entry {
+                    station: Some(st.name.clone()),
+                    ..entry(h, q.scale, q.unit)
+                });
             }
         }
     }
     out
 }
 
+/// A track entry: a flap or lag deviation from the blade mean at the tracker, in.
+#[derive(Clone, Debug, serde::Serialize)]
+struct TrackEntry {
+    blade: usize,
+    component: &'static str,
+    value: f64,
+    unit: &'static str,
+}
+
 /// Track entries: flap and lag deviations from the blade mean at the tracker, in.
 fn track_json(
     track: &[crate::case::TrackDeviation],
     base: Option<&[crate::case::TrackDeviation]>,
-) -> Vec<Value> {
+) -> Vec<TrackEntry> {
     let mut out = Vec::new();
     for (i, t) in track.iter().enumerate() {
         for (component, v, b) in [
             ("flap", t.flap_m, base.map(|b| b[i].flap_m)),
             ("lag", t.lag_m, base.map(|b| b[i].lag_m)),
         ] {
-            out.push(json!({
-                "blade": t.blade,
-                "component": component,
-                "value": (v - b.unwrap_or(0.0)) / M_PER_IN,
-                "unit": "in",
-            }));
+            out.push(TrackEntry {
+                blade: t.blade,
+                component,
+                value: (v - b.unwrap_or(0.0)) / M_PER_IN,
+                unit: "in",
+            });
         }
     }
     out
 }
 
-fn result_json(r: &CaseResult) -> Value {
+/// Trim controls and state.
+#[derive(Clone, Debug, serde::Serialize)]
+struct TrimJson {
+    theta0_deg: f64,
+    theta1c_deg: f64,
+    theta1s_deg: f64,
+    alpha_s_deg: f64,
+    phi_s_deg: f64,
+    mu: f64,
+    lambda: f64,
+    ct_over_sigma: f64,
+    thrust_lb: f64,
+}
+
+/// One rotor's result.
+#[derive(Clone, Debug, serde::Serialize)]
+struct ResultJson {
+    trim: TrimJson,
+    hub: Vec<Entry>,
+    tip: Vec<Entry>,
+    stations: Vec<Entry>,
+    track: Vec<TrackEntry>,
+    status: &'static str,
+    iterations: usize,
+    response_iterations: usize,
+    residual: f64,
+    response_residual: f64,
+}
+
+fn result_json(r: &CaseResult) -> ResultJson {
     let mut hub = Vec::new();
     for (q, hs) in quantity::HUB.iter().zip(&r.hub) {
         for h in hs {
-            let mut e = entry(h, q.scale, q.unit);
-            e["component"] = json!(q.name());
-            hub.push(e);
+            hub.push(Entry {
+                component: Some(q.name()),
+                ..entry(h, q.scale, q.unit)
+            });
         }
     }
     let mut tip = Vec::new();
     for (b, c, hs) in tips(r) {
         let q = &quantity::TIP[c];
         for h in hs {
-            let mut e = entry(h, q.scale, q.unit);
-            e["blade"] = json!(b + 1);
-            e["component"] = json!(q.name());
-            tip.push(e);
+            tip.push(Entry {
+                blade: Some(b + 1),
+                component: Some(q.name()),
+                ..entry(h, q.scale, q.unit)
+            });
         }
     }
-    json!({
-        "trim": trim_json(r),
-        "hub": hub,
-        "tip": tip,
-        "stations": stations_json(r),
-        "track": track_json(&r.track, None),
-        "status": "converged",
-        "iterations": r.convergence.trim_iterations,
-        "response_iterations": r.convergence.response_iterations,
-        "residual": r.convergence.trim_residual,
-        "response_residual": r.convergence.response_residual,
-    })
+    ResultJson {
+        trim: trim_json(r),
+        hub,
+        tip,
+        stations: stations_json(r),
+        track: track_json(&r.track, None),
+        status: "converged",
+        iterations: r.convergence.trim_iterations,
+        response_iterations: r.convergence.response_iterations,
+        residual: r.convergence.trim_residual,
+        response_residual: r.convergence.response_residual,
+    }
 }
 
-fn trim_json(r: &CaseResult) -> Value {
+fn trim_json(r: &CaseResult) -> TrimJson {
     let t = &r.trim;
-    json!({
-        "theta0_deg": t.theta0_deg,
-        "theta1c_deg": t.theta1c_deg,
-        "theta1s_deg": t.theta1s_deg,
-        "alpha_s_deg": t.alpha_s_deg,
-        "phi_s_deg": t.phi_s_deg,
-        "mu": t.mu,
-        "lambda": t.lambda,
-        "ct_over_sigma": t.ct_over_sigma,
-        "thrust_lb": t.thrust_n / N_PER_LBF,
-    })
+    TrimJson {
+        theta0_deg: t.theta0_deg,
+        theta1c_deg: t.theta1c_deg,
+        theta1s_deg: t.theta1s_deg,
+        alpha_s_deg: t.alpha_s_deg,
+        phi_s_deg: t.phi_s_deg,
+        mu: t.mu,
+        lambda: t.lambda,
+        ct_over_sigma: t.ct_over_sigma,
+        thrust_lb: t.thrust_n / N_PER_LBF,
+    }
+}
+
+/// The changes from the baseline.
+#[derive(Clone, Debug, serde::Serialize)]
+struct DeltaJson {
+    hub: Vec<Entry>,
+    tip: Vec<Entry>,
+    stations: Vec<Entry>,
+    track: Vec<TrackEntry>,
+}
+
+/// `case --format json`.
+#[derive(Clone, Debug, serde::Serialize)]
+struct CaseJson {
+    schema_version: u32,
+    rotor: String,
+    faults: Vec<String>,
+    trim: TrimJson,
+    baseline: ResultJson,
+    damaged: ResultJson,
+    delta: DeltaJson,
+    status: &'static str,
+    iterations: usize,
+    residual: f64,
 }
 
 /// A difference entry: vector difference with its class, and the wrapped phase change with
 /// its class, by the one classification of a change ([`Thresholds::classify_change`]: the
 /// phase counts only where both the damaged and the baseline quantity are not negligible).
-fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Value {
-    let mut e = entry(&d.minus(b), q.scale, q.unit);
+fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Entry {
     let c = t.classify_change(q.measure, q.steady, d, b, q.scale);
-    e["class"] = json!(c.class.as_str());
-    e["phase_change_deg"] = json!(c.phase_change_deg);
-    e["phase_class"] = json!(c.phase_class.as_str());
-    e
+    Entry {
+        class: Some(c.class.as_str()),
+        phase_change_deg: Some(c.phase_change_deg),
+        phase_class: Some(c.phase_class.as_str()),
+        ..entry(&d.minus(b), q.scale, q.unit)
+    }
 }
 
 pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
@@ -280,19 +379,21 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
     let mut dhub = Vec::new();
     for (c, q) in quantity::HUB.iter().enumerate() {
         for (d, b) in dam.hub[c].iter().zip(&base.hub[c]) {
-            let mut e = delta_entry(d, b, q, &thresholds);
-            e["component"] = json!(q.name());
-            dhub.push(e);
+            dhub.push(Entry {
+                component: Some(q.name()),
+                ..delta_entry(d, b, q, &thresholds)
+            });
         }
     }
     let mut dtip = Vec::new();
     for ((bd, c, hd), (_, _, hb)) in tips(&dam).into_iter().zip(tips(&base)) {
         let q = &quantity::TIP[c];
         for (d, b) in hd.iter().zip(hb) {
-            let mut e = delta_entry(d, b, q, &thresholds);
-            e["blade"] = json!(bd + 1);
-            e["component"] = json!(q.name());
-            dtip.push(e);
+            dtip.push(Entry {
+                blade: Some(bd + 1),
+                component: Some(q.name()),
+                ..delta_entry(d, b, q, &thresholds)
+            });
         }
     }
     // Station changes: vector differences, classified like the other vibration measures only
@@ -312,9 +413,10 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
             ),
         ] {
             for (d, b) in hd.iter().zip(hb) {
-                let mut e = entry(&d.minus(b), q.scale, q.unit);
-                e["station"] = json!(sd.name);
-                dstations.push(e);
+                dstations.push(Entry {
+                    station: Some(sd.name.clone()),
+                    ..entry(&d.minus(b), q.scale, q.unit)
+                });
             }
         }
     }
@@ -322,29 +424,30 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         .iter()
         .map(|(f, k)| format!("{f} on blade {k}"))
         .collect();
-    let out = json!({
-        "rotor": rotor.name,
-        "faults": faults_text,
-        "trim": trim_json(&dam),
-        "baseline": result_json(&base),
-        "damaged": result_json(&dam),
-        "delta": {
-            "hub": dhub,
-            "tip": dtip,
-            "stations": dstations,
-            "track": track_json(&dam.track, Some(&base.track)),
+    let out = CaseJson {
+        schema_version: SCHEMA_VERSION,
+        rotor: rotor.name.clone(),
+        faults: faults_text,
+        trim: trim_json(&dam),
+        baseline: result_json(&base),
+        damaged: result_json(&dam),
+        delta: DeltaJson {
+            hub: dhub,
+            tip: dtip,
+            stations: dstations,
+            track: track_json(&dam.track, Some(&base.track)),
         },
-        "status": "converged",
-        "iterations": dam.convergence.trim_iterations,
-        "residual": dam.convergence.trim_residual,
-    });
+        status: "converged",
+        iterations: dam.convergence.trim_iterations,
+        residual: dam.convergence.trim_residual,
+    };
     Ok(match args.format {
         Format::Json => {
             let mut s = serde_json::to_string_pretty(&out).map_err(CliError::io)?;
             s.push('\n');
             s
         }
-        Format::Table => table(&out, &faults),
+        Format::Table => table(&serde_json::to_value(&out).map_err(CliError::io)?, &faults),
     })
 }
 

@@ -3,8 +3,6 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use serde_json::json;
-
 use super::CliError;
 use crate::classify::Thresholds;
 use crate::diagnose::classifier::Verdict;
@@ -14,6 +12,145 @@ use crate::diagnose::record;
 pub enum Format {
     Table,
     Json,
+}
+
+/// The version of the `diagnose` and `evaluate` `--format json` layouts; a change of their
+/// keys or their meaning raises it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// `diagnose --format json`.
+#[derive(serde::Serialize)]
+struct DiagnoseJson<'a> {
+    schema_version: u32,
+    verdict: &'static str,
+    record_size: f64,
+    no_fault_likelihood: f64,
+    calibration_temperature: Option<f64>,
+    warnings: &'a [String],
+    hypotheses: &'a [&'a crate::diagnose::classifier::Hypothesis],
+    combination: Option<&'a crate::diagnose::classifier::Combination>,
+    notes: &'a [String],
+}
+
+/// A bin of a reliability table.
+#[derive(serde::Serialize)]
+struct ReliabilityJson {
+    from: f64,
+    to: f64,
+    records: usize,
+    top_right: Option<f64>,
+}
+
+/// A likelihood calibration.
+#[derive(serde::Serialize)]
+struct CalibrationJson {
+    temperature: f64,
+    records: usize,
+    reliability: Vec<ReliabilityJson>,
+}
+
+impl CalibrationJson {
+    fn of(c: &crate::diagnose::evaluate::Calibration) -> Self {
+        CalibrationJson {
+            temperature: c.temperature,
+            records: c.records,
+            reliability: c
+                .reliability
+                .iter()
+                .map(|&(from, to, records, acc)| ReliabilityJson {
+                    from,
+                    to,
+                    records,
+                    top_right: (!acc.is_nan()).then_some(acc),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A cell of the confusion matrix.
+#[derive(serde::Serialize)]
+struct ConfusionJson<'a> {
+    #[serde(rename = "true")]
+    truth: &'a str,
+    predicted: &'a str,
+    count: usize,
+}
+
+/// A seeded or predicted fault.
+#[derive(serde::Serialize)]
+struct FaultJson<K: serde::Serialize> {
+    kind: K,
+    blade: u32,
+    severity: f64,
+}
+
+/// One scored record.
+#[derive(serde::Serialize)]
+struct OutcomeJson<'a> {
+    fault_name: &'a str,
+    fault_kind: &'a crate::fault::KindSet,
+    blades: &'a [u32],
+    severity: f64,
+    moderate: bool,
+    predicted_kind: &'a crate::diagnose::evaluate::Answer,
+    predicted_blades: &'a [u32],
+    predicted_severity: f64,
+    truth: Vec<FaultJson<crate::fault::FaultKind>>,
+    predicted_parts: Vec<FaultJson<&'a crate::fault::KindSet>>,
+}
+
+impl<'a> OutcomeJson<'a> {
+    fn of(o: &'a crate::diagnose::evaluate::Outcome) -> Self {
+        OutcomeJson {
+            fault_name: &o.fault_name,
+            fault_kind: &o.fault_kind,
+            blades: &o.blades,
+            severity: o.severity,
+            moderate: o.moderate,
+            predicted_kind: &o.predicted_kind,
+            predicted_blades: &o.predicted_blades,
+            predicted_severity: o.predicted_severity,
+            truth: o
+                .truth
+                .iter()
+                .map(|&(kind, blade, severity)| FaultJson {
+                    kind,
+                    blade,
+                    severity,
+                })
+                .collect(),
+            predicted_parts: o
+                .predicted_parts
+                .iter()
+                .map(|(kind, blade, severity)| FaultJson {
+                    kind,
+                    blade: *blade,
+                    severity: *severity,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// `evaluate --format json`.
+#[derive(serde::Serialize)]
+struct EvaluateJson<'a> {
+    schema_version: u32,
+    records: usize,
+    moderate_records: usize,
+    kind_accuracy: f64,
+    family_accuracy: f64,
+    equivalent_accuracy: f64,
+    combined_records: usize,
+    combined_found: f64,
+    calibration: Option<CalibrationJson>,
+    database_calibration: Option<CalibrationJson>,
+    blade_accuracy: f64,
+    median_severity_error: f64,
+    confusion: Vec<ConfusionJson<'a>>,
+    outcomes: Vec<OutcomeJson<'a>>,
+    notes: &'a [String],
 }
 
 #[derive(Debug, clap::Args)]
@@ -322,36 +459,17 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
     Ok(match args.format {
         Format::Json => format!(
             "{}\n",
-            serde_json::to_string_pretty(&json!({
-                "verdict": verdict,
-                "record_size": d.record_size,
-                "no_fault_likelihood": d.no_fault_likelihood,
-                "calibration_temperature": temperature,
-                "warnings": warnings,
-                "hypotheses": top.iter().map(|h| json!({
-                    "fault_name": h.fault_name,
-                    "fault_kind": h.fault_kind,
-                    "blades": h.blades,
-                    "severity": h.severity,
-                    "unit": h.unit,
-                    "distance": h.distance,
-                    "likelihood": h.likelihood,
-                    "advice": h.advice,
-                })).collect::<Vec<_>>(),
-                "combination": d.combination.as_ref().map(|c| json!({
-                    "distance": c.distance,
-                    "parts": c.parts.iter().map(|p| json!({
-                        "fault_name": p.fault_name,
-                        "fault_kind": p.fault_kind,
-                        "blades": p.blades,
-                        "severity": p.severity,
-                        "unit": p.unit,
-                        "size": p.size,
-                        "advice": p.advice,
-                    })).collect::<Vec<_>>(),
-                })),
-                "notes": d.notes,
-            }))
+            serde_json::to_string_pretty(&DiagnoseJson {
+                schema_version: SCHEMA_VERSION,
+                verdict,
+                record_size: d.record_size,
+                no_fault_likelihood: d.no_fault_likelihood,
+                calibration_temperature: temperature,
+                warnings: &warnings,
+                hypotheses: &top,
+                combination: d.combination.as_ref(),
+                notes: &d.notes,
+            })
             .map_err(CliError::io)?
         ),
         Format::Table => {
@@ -537,45 +655,31 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
         }
         Format::Json => format!(
             "{}\n",
-            serde_json::to_string_pretty(&json!({
-                "records": s.records,
-                "moderate_records": s.moderate,
-                "kind_accuracy": s.kind_accuracy,
-                "family_accuracy": s.family_accuracy,
-                "equivalent_accuracy": s.equivalent_accuracy,
-                "combined_records": s.combined,
-                "combined_found": s.combined_found,
-                "calibration": cal.as_ref().map(|c| json!({
-                    "temperature": c.temperature,
-                    "records": c.records,
-                    "reliability": c.reliability.iter().map(|(lo, hi, n, acc)| json!({
-                        "from": lo, "to": hi, "records": n, "top_right": if acc.is_nan() { None } else { Some(acc) },
-                    })).collect::<Vec<_>>(),
-                })),
-                "database_calibration": check.as_ref().map(|c| json!({
-                    "temperature": c.temperature,
-                    "records": c.records,
-                    "reliability": c.reliability.iter().map(|(lo, hi, n, acc)| json!({
-                        "from": lo, "to": hi, "records": n, "top_right": if acc.is_nan() { None } else { Some(acc) },
-                    })).collect::<Vec<_>>(),
-                })),
-                "blade_accuracy": s.blade_accuracy,
-                "median_severity_error": s.median_severity_error,
-                "confusion": s.confusion.iter().map(|((a, b), n)| json!({"true": a, "predicted": b, "count": n})).collect::<Vec<_>>(),
-                "outcomes": outcomes.iter().map(|o| json!({
-                    "fault_name": o.fault_name,
-                    "fault_kind": o.fault_kind,
-                    "blades": o.blades,
-                    "severity": o.severity,
-                    "moderate": o.moderate,
-                    "predicted_kind": o.predicted_kind,
-                    "predicted_blades": o.predicted_blades,
-                    "predicted_severity": o.predicted_severity,
-                    "truth": o.truth.iter().map(|t| json!({"kind": t.0, "blade": t.1, "severity": t.2})).collect::<Vec<_>>(),
-                    "predicted_parts": o.predicted_parts.iter().map(|t| json!({"kind": t.0, "blade": t.1, "severity": t.2})).collect::<Vec<_>>(),
-                })).collect::<Vec<_>>(),
-                "notes": notes,
-            }))
+            serde_json::to_string_pretty(&EvaluateJson {
+                schema_version: SCHEMA_VERSION,
+                records: s.records,
+                moderate_records: s.moderate,
+                kind_accuracy: s.kind_accuracy,
+                family_accuracy: s.family_accuracy,
+                equivalent_accuracy: s.equivalent_accuracy,
+                combined_records: s.combined,
+                combined_found: s.combined_found,
+                calibration: cal.as_ref().map(CalibrationJson::of),
+                database_calibration: check.as_ref().map(CalibrationJson::of),
+                blade_accuracy: s.blade_accuracy,
+                median_severity_error: s.median_severity_error,
+                confusion: s
+                    .confusion
+                    .iter()
+                    .map(|((t, p), &count)| ConfusionJson {
+                        truth: t,
+                        predicted: p,
+                        count,
+                    })
+                    .collect(),
+                outcomes: outcomes.iter().map(OutcomeJson::of).collect(),
+                notes: &notes,
+            })
             .map_err(CliError::io)?
         ),
     })

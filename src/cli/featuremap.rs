@@ -2,8 +2,6 @@
 
 use std::path::PathBuf;
 
-use serde_json::json;
-
 use super::CliError;
 use crate::classify::Thresholds;
 use crate::dataset::read;
@@ -115,28 +113,12 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         return Ok(match args.format {
             Format::Json => format!(
                 "{}\n",
-                serde_json::to_string_pretty(&json!({
-                    "agreement_percent": pct(a.class, a.cells),
-                    "agreement": {
-                        "cells": a.cells,
-                        "class": a.class,
-                        "negligible_both": a.negligible_both,
-                        "signed": a.signed,
-                        "sign": a.sign,
-                        "class_and_sign": a.class_and_sign,
-                    },
-                    "cells": cells.iter().map(|c| json!({
-                        "table": c.table,
-                        "fault_name": c.fault_name,
-                        "quantity": c.quantity,
-                        "ours": c.ours.as_str(),
-                        "ours_change": c.ours_change,
-                        "seed": c.seed,
-                        "seed_sign": c.seed_sign,
-                        "agrees": c.agrees,
-                        "sign_agrees": c.sign_agrees,
-                    })).collect::<Vec<_>>(),
-                }))
+                serde_json::to_string_pretty(&featuremap::CompareJson {
+                    schema_version: featuremap::SCHEMA_VERSION,
+                    agreement_percent: pct(a.class, a.cells),
+                    agreement: a,
+                    cells: &cells,
+                })
                 .map_err(CliError::io)?
             ),
             Format::Md | Format::Csv | Format::Html => {

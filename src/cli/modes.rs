@@ -4,7 +4,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use serde_json::json;
 
 use super::{CliError, pair_faults};
 use crate::plot::{LinePlot, Series, Style};
@@ -82,33 +81,86 @@ struct BladeReport {
     modes: BladeModes,
 }
 
-fn properties_json(b: &BladeReport) -> serde_json::Value {
-    json!({
-        "weight_lb": b.weight_lb,
-        "mass_kg": b.mass_kg,
-        "flap_inertia_kg_m2": b.flap_inertia_kg_m2,
-        "flap_inertia_slug_ft2": kg_m2_to_slug_ft2(b.flap_inertia_kg_m2),
-        "lock_number": b.lock_number,
-    })
+/// The version of the `--format json` layout; a change of its keys or their meaning raises it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+#[derive(serde::Serialize)]
+struct PropertiesJson {
+    weight_lb: f64,
+    mass_kg: f64,
+    flap_inertia_kg_m2: f64,
+    flap_inertia_slug_ft2: f64,
+    lock_number: f64,
 }
 
-fn modes_json(m: &BladeModes) -> serde_json::Value {
-    serde_json::Value::Array(
-        m.modes
-            .iter()
-            .enumerate()
-            .map(|(i, x)| {
-                json!({
-                    "index": i + 1,
-                    "kind": x.kind.as_str(),
-                    "hz": x.hz(),
-                    "per_rev": m.per_rev(i),
-                    "rad_per_s": x.omega_rad_s,
-                    "energy": { "flap": x.energy.flap, "lag": x.energy.lag, "torsion": x.energy.torsion },
-                })
-            })
-            .collect(),
-    )
+fn properties_json(b: &BladeReport) -> PropertiesJson {
+    PropertiesJson {
+        weight_lb: b.weight_lb,
+        mass_kg: b.mass_kg,
+        flap_inertia_kg_m2: b.flap_inertia_kg_m2,
+        flap_inertia_slug_ft2: kg_m2_to_slug_ft2(b.flap_inertia_kg_m2),
+        lock_number: b.lock_number,
+    }
+}
+
+#[derive(serde::Serialize)]
+struct EnergyJson {
+    flap: f64,
+    lag: f64,
+    torsion: f64,
+}
+
+#[derive(serde::Serialize)]
+struct ModeJson {
+    index: usize,
+    kind: &'static str,
+    hz: f64,
+    per_rev: f64,
+    rad_per_s: f64,
+    energy: EnergyJson,
+}
+
+fn modes_json(m: &BladeModes) -> Vec<ModeJson> {
+    m.modes
+        .iter()
+        .enumerate()
+        .map(|(i, x)| ModeJson {
+            index: i + 1,
+            kind: x.kind.as_str(),
+            hz: x.hz(),
+            per_rev: m.per_rev(i),
+            rad_per_s: x.omega_rad_s,
+            energy: EnergyJson {
+                flap: x.energy.flap,
+                lag: x.energy.lag,
+                torsion: x.energy.torsion,
+            },
+        })
+        .collect()
+}
+
+#[derive(serde::Serialize)]
+struct BladeJson<'a> {
+    blade: Option<usize>,
+    faults: &'a [String],
+    properties: PropertiesJson,
+    modes: Vec<ModeJson>,
+}
+
+/// `modes --format json`.
+#[derive(serde::Serialize)]
+struct ModesJson<'a> {
+    schema_version: u32,
+    rotor: &'a str,
+    blades_count: usize,
+    radius_m: f64,
+    rotor_speed_rad_per_s: f64,
+    elements: u32,
+    collective_deg: f64,
+    properties: PropertiesJson,
+    modes: Vec<ModeJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    blades: Option<Vec<BladeJson<'a>>>,
 }
 
 pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
@@ -182,31 +234,28 @@ pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String
 
     Ok(match args.format {
         Format::Json => {
-            let mut v = json!({
-                "rotor": rotor.name,
-                "blades_count": rotor.num_blades(),
-                "radius_m": rotor.radius_m,
-                "rotor_speed_rad_per_s": rotor.omega_rad_s,
-                "elements": args.elements,
-                "collective_deg": args.collective_deg,
-                "properties": properties_json(&reference),
-                "modes": modes_json(&reference.modes),
-            });
-            if !per_blade.is_empty() {
-                v["blades"] = serde_json::Value::Array(
+            let v = ModesJson {
+                schema_version: SCHEMA_VERSION,
+                rotor: &rotor.name,
+                blades_count: rotor.num_blades(),
+                radius_m: rotor.radius_m,
+                rotor_speed_rad_per_s: rotor.omega_rad_s,
+                elements: args.elements,
+                collective_deg: args.collective_deg,
+                properties: properties_json(&reference),
+                modes: modes_json(&reference.modes),
+                blades: (!per_blade.is_empty()).then(|| {
                     per_blade
                         .iter()
-                        .map(|b| {
-                            json!({
-                                "blade": b.blade,
-                                "faults": b.faults,
-                                "properties": properties_json(b),
-                                "modes": modes_json(&b.modes),
-                            })
+                        .map(|b| BladeJson {
+                            blade: b.blade,
+                            faults: &b.faults,
+                            properties: properties_json(b),
+                            modes: modes_json(&b.modes),
                         })
-                        .collect(),
-                );
-            }
+                        .collect()
+                }),
+            };
             let mut s = serde_json::to_string_pretty(&v).map_err(CliError::io)?;
             s.push('\n');
             s

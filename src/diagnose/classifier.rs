@@ -28,7 +28,7 @@ use crate::classify::Thresholds;
 use crate::fault::{DEG_PER_CLICK, FaultKind, KindSet};
 
 /// One hypothesis.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Hypothesis {
     pub fault_name: String,
     pub fault_kind: KindSet,
@@ -55,7 +55,7 @@ pub enum Verdict {
 }
 
 /// One fault of a combination.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Part {
     pub fault_name: String,
     pub fault_kind: KindSet,
@@ -68,7 +68,7 @@ pub struct Part {
 }
 
 /// Combined faults: the record as a non-negative combination of unit signatures.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Combination {
     /// Largest contribution first.
     pub parts: Vec<Part>,

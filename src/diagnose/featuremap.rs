@@ -5,8 +5,6 @@
 //! a significant phase change of a harmonic whose magnitude change is negligible. Rendered as
 //! Markdown, CSV or JSON; `--compare seed000` sets the hover map beside Table 6.
 
-use serde_json::{Value, json};
-
 use super::signatures::{Delta, Signature};
 use crate::classify::Class;
 
@@ -39,7 +37,7 @@ pub struct Row {
 }
 
 /// One harmonic in a cell.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Entry {
     pub harmonic: u32,
     /// For seat vibration: the station.
@@ -275,35 +273,73 @@ pub fn to_csv(rows: &[Row]) -> String {
     s
 }
 
+/// The version of the `--format json` layouts (the map and `--compare`); a change of their
+/// keys or their meaning raises it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// The map as JSON: rows with every entry's numbers.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MapJson<'a> {
+    pub schema_version: u32,
+    pub rows: Vec<RowJson<'a>>,
+}
+
+/// A row of [`MapJson`].
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RowJson<'a> {
+    pub fault_name: &'a str,
+    pub fault_kind: &'a crate::fault::KindSet,
+    pub severity: Option<f64>,
+    pub severity_unit: Option<&'a str>,
+    pub blades: &'a str,
+    pub speed_kt: Option<f64>,
+    pub mu: Option<f64>,
+    pub cells: Vec<CellJson<'a>>,
+}
+
+/// A cell of [`RowJson`]: its column's title, the seed's notation and the entries.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CellJson<'a> {
+    pub quantity: &'static str,
+    pub text: String,
+    pub entries: &'a [Entry],
+}
+
 /// JSON: rows with every entry's numbers.
-pub fn to_json(rows: &[Row]) -> Value {
-    json!(
-        rows.iter()
-            .map(|r| json!({
-                "fault_name": r.fault_name,
-                "fault_kind": r.fault_kind,
-                "severity": r.severity,
-                "severity_unit": r.unit,
-                "blades": r.blades,
-                "speed_kt": r.speed_kt,
-                "mu": r.mu,
-                "cells": COLUMNS.iter().zip(&r.cells).map(|((t, ..), c)| json!({
-                    "quantity": t,
-                    "text": cell_text(c),
-                    "entries": c.iter().map(|e| json!({
-                        "harmonic": e.harmonic,
-                        "station": e.station,
-                        "class": e.class.as_str(),
-                        "phase_class": e.phase_class.as_str(),
-                        "magnitude": e.magnitude,
-                        "steady_change": e.steady_change,
-                        "phase_change_deg": e.phase_change_deg,
-                        "unit": e.unit,
-                    })).collect::<Vec<_>>(),
-                })).collect::<Vec<_>>(),
-            }))
-            .collect::<Vec<_>>()
-    )
+pub fn to_json(rows: &[Row]) -> MapJson<'_> {
+    MapJson {
+        schema_version: SCHEMA_VERSION,
+        rows: rows
+            .iter()
+            .map(|r| RowJson {
+                fault_name: &r.fault_name,
+                fault_kind: &r.fault_kind,
+                severity: r.severity,
+                severity_unit: r.unit.as_deref(),
+                blades: &r.blades,
+                speed_kt: r.speed_kt,
+                mu: r.mu,
+                cells: COLUMNS
+                    .iter()
+                    .zip(&r.cells)
+                    .map(|((t, ..), c)| CellJson {
+                        quantity: t,
+                        text: cell_text(c),
+                        entries: c,
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// `--compare` as JSON: the agreement and every compared cell.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CompareJson<'a> {
+    pub schema_version: u32,
+    pub agreement_percent: f64,
+    pub agreement: Agreement,
+    pub cells: &'a [Compared],
 }
 
 /// Seed 000 Table 6 (hover), as docs/seed_results.md reads it back from the seed's prose: per
@@ -449,7 +485,7 @@ pub const SEED000_FORWARD: [(&str, f64, &[SeedCell]); 6] = [
 ];
 
 /// One compared cell.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Compared {
     /// "Table 6" (hover) or "Tables 7-9" (mu = 0.3).
     pub table: &'static str,
@@ -475,7 +511,7 @@ impl Compared {
 }
 
 /// The counts of a comparison.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Agreement {
     pub cells: usize,
     /// Cells whose classes agree, and of those the ones where both are negligible.
