@@ -298,14 +298,14 @@ fn case_and_feature_map_classes_agree_under_a_thresholds_file() {
     let v = case(Some(ts));
     let columns = rotorfault::diagnose::featuremap::COLUMNS;
     let (mut compared, mut counted) = (0, 0);
-    for (col, (title, source, component, _)) in columns.iter().enumerate() {
-        if *source == "station" {
-            continue;
-        }
+    for (col, (title, q, _)) in columns.iter().enumerate() {
+        let (source, Some(component)) = (q.source, q.component) else {
+            continue; // seat vibration: no class in `case`
+        };
         let entries = v["delta"][source].as_array().unwrap();
         for e in entries
             .iter()
-            .filter(|e| e["component"] == *component && (*source == "hub" || e["blade"] == 1))
+            .filter(|e| e["component"] == component && (source == "hub" || e["blade"] == 1))
         {
             let on_map = cells[col]["entries"]
                 .as_array()

@@ -7,19 +7,21 @@
 
 use super::signatures::{Delta, Signature};
 use crate::classify::Class;
+use crate::classify::quantity::{self, Quantity};
 
-/// The columns: (title, source, component, blade-specific).
-pub const COLUMNS: [(&str, &str, &str, bool); 10] = [
-    ("tip lag", "tip", "lag", true),
-    ("tip flap", "tip", "flap", true),
-    ("tip torsion", "tip", "torsion", true),
-    ("Fx", "hub", "fx", false),
-    ("Fy", "hub", "fy", false),
-    ("Fz", "hub", "fz", false),
-    ("Mx", "hub", "mx", false),
-    ("My", "hub", "my", false),
-    ("Mz", "hub", "mz", false),
-    ("seat 1/rev", "station", "", false),
+/// The columns: (title, quantity, blade-specific). The seat column is every station's 1/rev
+/// velocity.
+pub const COLUMNS: [(&str, &Quantity, bool); 10] = [
+    ("tip lag", &quantity::TIP[1], true),
+    ("tip flap", &quantity::TIP[0], true),
+    ("tip torsion", &quantity::TIP[2], true),
+    ("Fx", &quantity::HUB[0], false),
+    ("Fy", &quantity::HUB[1], false),
+    ("Fz", &quantity::HUB[2], false),
+    ("Mx", &quantity::HUB[3], false),
+    ("My", &quantity::HUB[4], false),
+    ("Mz", &quantity::HUB[5], false),
+    ("seat 1/rev", &quantity::STATION_VELOCITY, false),
 ];
 
 /// One row of a feature map.
@@ -112,19 +114,18 @@ pub fn build(signatures: &[Signature], filter: &Filter) -> Vec<Row> {
             let blade = faulty_blade(s);
             let cells = COLUMNS
                 .iter()
-                .map(|&(_, source, component, per_blade)| {
+                .map(|&(_, q, per_blade)| {
+                    // A station column: every station's 1/rev of the quantity's unit.
+                    let station = q.component.is_none();
                     s.deltas
                         .iter()
-                        .filter(|d| d.key.source == source)
-                        .filter(|d| component.is_empty() || d.key.component == component)
+                        .filter(|d| q.matches(&d.key.source, &d.key.component, &d.key.unit))
                         .filter(|d| !per_blade || d.key.blade == blade)
-                        .filter(|d| {
-                            source != "station" || (d.key.harmonic == 1 && d.key.unit == "in/s")
-                        })
+                        .filter(|d| !station || d.key.harmonic == 1)
                         .filter(|d| counts(d))
                         .map(|d| Entry {
                             harmonic: d.key.harmonic,
-                            station: (source == "station").then(|| d.key.component.clone()),
+                            station: station.then(|| d.key.component.clone()),
                             class: d.class,
                             phase_class: d.phase_class,
                             magnitude: d.change.magnitude(),
