@@ -128,6 +128,7 @@ fn a_balance_weight_on_blade_2_and_a_tab_on_blade_4() {
     expect(&record_of(&[("tab:-0.02in", 4)], 120.0), "tab", &[4], -0.02);
     // The advice undoes the fault: 4.5 lb too much on blade 2 -> remove 4.5 lb there.
     let (_, v, _) = diagnose(&record_of(&[("mass_imbalance:4.5lb", 2)], 40.0));
+    assert_eq!(v["schema_version"], 1);
     let advice = v["hypotheses"][0]["advice"].as_str().unwrap();
     assert!(
         advice.starts_with("balance: remove 4.") && advice.ends_with("blade 2"),
@@ -326,7 +327,7 @@ fn development() -> &'static [rotorfault::diagnose::evaluate::Outcome] {
     static DEV: OnceLock<Vec<rotorfault::diagnose::evaluate::Outcome>> = OnceLock::new();
     DEV.get_or_init(|| {
         let ix = rotorfault::diagnose::store::build(db()).unwrap();
-        let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+        let t = rotorfault::classify::Thresholds::table4();
         let (outcomes, notes) = evaluate(
             &evaluation_campaign("sh60_holdout.toml"),
             &ix,
@@ -375,11 +376,11 @@ fn evaluation_on_the_development_set() {
     ] {
         let mine: Vec<_> = outcomes
             .iter()
-            .filter(|o| o.moderate && !o.is_combined() && o.fault_kind == kind)
+            .filter(|o| o.moderate && !o.is_combined() && o.fault_kind.to_string() == kind)
             .collect();
         assert!(!mine.is_empty());
         for o in &mine {
-            assert_eq!(o.predicted_kind, kind, "{o:?}");
+            assert_eq!(o.predicted_kind.to_string(), kind, "{o:?}");
             assert_eq!(o.predicted_blades, o.blades, "{o:?}");
         }
     }
@@ -433,7 +434,7 @@ fn evaluation_on_the_test_set() {
     };
     use rotorfault::diagnose::raw::Synthesis;
     let ix = rotorfault::diagnose::store::build(db()).unwrap();
-    let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+    let t = rotorfault::classify::Thresholds::table4();
     let test = evaluation_campaign("sh60_test.toml");
     let runs = run_holdout(&test);
     // The likelihood temperature, fitted on the development set (as the default database's).
@@ -487,11 +488,11 @@ fn evaluation_on_the_test_set() {
         for k in ["pitch_link", "tab", "moisture", "trim_mass_loss"] {
             let mine: Vec<_> = outcomes
                 .iter()
-                .filter(|o| o.moderate && !o.is_combined() && o.fault_kind == k)
+                .filter(|o| o.moderate && !o.is_combined() && o.fault_kind.to_string() == k)
                 .collect();
             let ok = mine
                 .iter()
-                .filter(|o| o.predicted_kind == k && o.predicted_blades == o.blades)
+                .filter(|o| o.predicted_kind.to_string() == k && o.predicted_blades == o.blades)
                 .count();
             assert!(ok + 1 >= mine.len(), "{path}: {k} {ok} of {}", mine.len());
         }
@@ -793,6 +794,7 @@ fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
     let svg = dir.path().join("confusion.svg");
     let (code, v, err) = evaluate(&["--svg", svg.to_str().unwrap(), "--format", "json"]);
     assert_eq!(code, Some(0), "{err}");
+    assert_eq!(v["schema_version"], 1, "{v}");
     assert_eq!(v["records"], 2, "{v}");
     assert_eq!(v["kind_accuracy"], 1.0, "{v}");
     let text = std::fs::read_to_string(&svg).unwrap();
@@ -973,7 +975,7 @@ fn garbage_readings_are_errors_naming_the_row_and_the_column() {
 fn the_classifier_never_answers_with_a_non_finite_number() {
     use rotorfault::diagnose::record::{Record, Regime, Track};
     let ix = rotorfault::diagnose::store::build(db()).unwrap();
-    let t = rotorfault::diagnose::thresholds::Thresholds::table4();
+    let t = rotorfault::classify::Thresholds::table4();
     for lag in [1e308, f64::INFINITY, f64::NAN] {
         let rec = Record {
             regimes: vec![Regime {
@@ -1299,7 +1301,7 @@ fn a_crafted_index_with_a_valid_stamp_is_checked_against_the_dataset() {
     let k = ix
         .entries
         .iter()
-        .position(|e| e.fault_kind == "pitch_link")
+        .position(|e| e.fault_kind.single() == Some(rotorfault::fault::FaultKind::PitchLink))
         .unwrap();
     type Craft = Box<dyn Fn(&mut SignatureIndex)>;
     let crafts: Vec<(&str, Craft)> = vec![
@@ -1327,11 +1329,13 @@ fn a_crafted_index_with_a_valid_stamp_is_checked_against_the_dataset() {
         ),
         (
             "relabelled kind",
-            Box::new(move |ix| ix.entries[k].fault_kind = "tab".into()),
+            Box::new(move |ix| ix.entries[k].fault_kind = rotorfault::fault::FaultKind::Tab.into()),
         ),
+        // (A name that is no kind cannot be put in an entry; the decoder refuses one, see
+        // the index's unit tests.)
         (
-            "unknown kind",
-            Box::new(move |ix| ix.entries[k].fault_kind = "bogus".into()),
+            "no kind",
+            Box::new(move |ix| ix.entries[k].fault_kind = Default::default()),
         ),
         (
             "severity",

@@ -17,7 +17,9 @@ pub use device::{SectionDevice, SectionIncrement};
 use crate::rotor::Airfoil;
 
 /// Quasi-steady or indicial unsteady lift.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum AeroKind {
     QuasiSteady,

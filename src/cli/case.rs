@@ -2,42 +2,23 @@
 
 use std::fmt::Write as _;
 
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::{CliError, pair_faults};
 use crate::aero::AeroKind;
 use crate::aero::inflow::InflowKind;
-use crate::case::{
-    CaseResult, CaseSpec, Condition, HUB_COMPONENTS, ModelOptions, Speed, run_comparison,
-};
-use crate::classify::{Class, Measure};
+use crate::campaign::TrimKind;
+use crate::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_comparison};
+use crate::classify::Thresholds;
+use crate::classify::quantity::{self, Quantity};
 use crate::harmonics::Harmonic;
 use crate::rotor::presets;
-use crate::trim::TrimMode;
-use crate::units::{G_M_PER_S2, M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3, wrap_deg};
+use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     Table,
     Json,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TrimArg {
-    Propulsive,
-    Windtunnel,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum AeroArg {
-    QuasiSteady,
-    Unsteady,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum InflowArg {
-    Uniform,
-    Linear,
 }
 
 #[derive(Debug, clap::Args)]
@@ -68,17 +49,17 @@ pub struct CaseArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub ct_sigma: Option<f64>,
     /// Trim: propulsive (free flight) or windtunnel (CT/sigma and zero 1/rev flapping).
-    #[arg(long, value_enum, default_value_t = TrimArg::Propulsive)]
-    pub trim: TrimArg,
+    #[arg(long, value_enum, default_value_t = TrimKind::Propulsive)]
+    pub trim: TrimKind,
     /// Shaft angle for wind-tunnel trim, deg, positive forward tilt.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub shaft_deg: f64,
     /// Aerodynamics.
-    #[arg(long, value_enum, default_value_t = AeroArg::QuasiSteady)]
-    pub aero: AeroArg,
+    #[arg(long, value_enum, default_value_t = AeroKind::QuasiSteady)]
+    pub aero: AeroKind,
     /// Inflow model.
-    #[arg(long, value_enum, default_value_t = InflowArg::Uniform)]
-    pub inflow: InflowArg,
+    #[arg(long, value_enum, default_value_t = InflowKind::Uniform)]
+    pub inflow: InflowKind,
     /// Fault KIND:VALUE[UNIT][@STATION] (repeatable; applies to the --blade that follows).
     #[arg(long = "fault", value_name = "KIND:SEVERITY")]
     pub faults: Vec<String>,
@@ -95,42 +76,58 @@ pub struct CaseArgs {
     /// Fixed-frame azimuth of the blade tracker, deg (180: the nose).
     #[arg(long, default_value_t = 180.0, allow_negative_numbers = true)]
     pub tracker_azimuth_deg: f64,
+    /// Thresholds file for the classes (default: the shipped seed 000 Table 4,
+    /// src/classify/table4.toml), as `featuremap` and `diagnose` take it.
+    #[arg(long, value_name = "FILE")]
+    pub thresholds: Option<std::path::PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
 }
 
-fn hub_unit(c: usize) -> (&'static str, f64, Measure) {
-    if c < 3 {
-        ("lb", 1.0 / N_PER_LBF, Measure::ForceLb)
-    } else {
-        ("lb-in", 1.0 / (N_PER_LBF * M_PER_IN), Measure::MomentLbIn)
-    }
+/// The version of the `--format json` layout; a change of its keys or their meaning raises it.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// One harmonic of a quantity in its unit, with what it belongs to and, for a change, its
+/// classes.
+#[derive(Clone, Debug, serde::Serialize)]
+struct Entry {
+    harmonic: usize,
+    cos: f64,
+    sin: f64,
+    magnitude: f64,
+    phase_deg: f64,
+    unit: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    component: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    blade: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    station: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    class: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    phase_change_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    phase_class: Option<&'static str>,
 }
 
-fn tip_unit(c: usize) -> (&'static str, &'static str, f64, Measure) {
-    match c {
-        0 => ("flap", "in", 1.0 / M_PER_IN, Measure::TipDisplacementIn),
-        1 => ("lag", "in", 1.0 / M_PER_IN, Measure::TipDisplacementIn),
-        _ => (
-            "torsion",
-            "deg",
-            180.0 / std::f64::consts::PI,
-            Measure::TipTorsionDeg,
-        ),
-    }
-}
-
-fn entry(h: &Harmonic, k: f64, unit: &str) -> Value {
+fn entry(h: &Harmonic, k: f64, unit: &'static str) -> Entry {
     let s = h.scaled(k);
-    json!({
-        "harmonic": h.n,
-        "cos": s.cos,
-        "sin": s.sin,
-        "magnitude": s.magnitude(),
-        "phase_deg": s.phase_deg(),
-        "unit": unit,
-    })
+    Entry {
+        harmonic: h.n,
+        cos: s.cos,
+        sin: s.sin,
+        magnitude: s.magnitude(),
+        phase_deg: s.phase_deg(),
+        unit,
+        component: None,
+        blade: None,
+        station: None,
+        class: None,
+        phase_change_deg: None,
+        phase_class: None,
+    }
 }
 
 fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
@@ -147,120 +144,177 @@ fn tips(r: &CaseResult) -> Vec<(usize, usize, &Vec<Harmonic>)> {
 }
 
 /// Station entries: velocity (in/s) and acceleration (g) per station and harmonic.
-fn stations_json(r: &CaseResult) -> Vec<Value> {
+fn stations_json(r: &CaseResult) -> Vec<Entry> {
     let mut out = Vec::new();
     for st in &r.stations {
-        for (hs, unit, k) in [
-            (&st.velocity_m_s, "in/s", 1.0 / M_PER_IN),
-            (&st.acceleration_m_s2, "g", 1.0 / G_M_PER_S2),
+        for (hs, q) in [
+            (&st.velocity_m_s, &quantity::STATION_VELOCITY),
+            (&st.acceleration_m_s2, &quantity::STATION_ACCELERATION),
         ] {
             for h in hs {
-                let mut e = entry(h, k, unit);
-                e["station"] = json!(st.name);
-                out.push(e);
+                out.push(Entry {
+                    station: Some(st.name.clone()),
+                    ..entry(h, q.scale, q.unit)
+                });
             }
         }
     }
     out
 }
 
+/// A track entry: a flap or lag deviation from the blade mean at the tracker, in.
+#[derive(Clone, Debug, serde::Serialize)]
+struct TrackEntry {
+    blade: usize,
+    component: &'static str,
+    value: f64,
+    unit: &'static str,
+}
+
 /// Track entries: flap and lag deviations from the blade mean at the tracker, in.
 fn track_json(
     track: &[crate::case::TrackDeviation],
     base: Option<&[crate::case::TrackDeviation]>,
-) -> Vec<Value> {
+) -> Vec<TrackEntry> {
     let mut out = Vec::new();
     for (i, t) in track.iter().enumerate() {
         for (component, v, b) in [
             ("flap", t.flap_m, base.map(|b| b[i].flap_m)),
             ("lag", t.lag_m, base.map(|b| b[i].lag_m)),
         ] {
-            out.push(json!({
-                "blade": t.blade,
-                "component": component,
-                "value": (v - b.unwrap_or(0.0)) / M_PER_IN,
-                "unit": "in",
-            }));
+            out.push(TrackEntry {
+                blade: t.blade,
+                component,
+                value: (v - b.unwrap_or(0.0)) / M_PER_IN,
+                unit: "in",
+            });
         }
     }
     out
 }
 
-fn result_json(r: &CaseResult) -> Value {
+/// Trim controls and state.
+#[derive(Clone, Debug, serde::Serialize)]
+struct TrimJson {
+    theta0_deg: f64,
+    theta1c_deg: f64,
+    theta1s_deg: f64,
+    alpha_s_deg: f64,
+    phi_s_deg: f64,
+    mu: f64,
+    lambda: f64,
+    ct_over_sigma: f64,
+    thrust_lb: f64,
+}
+
+/// One rotor's result.
+#[derive(Clone, Debug, serde::Serialize)]
+struct ResultJson {
+    trim: TrimJson,
+    hub: Vec<Entry>,
+    tip: Vec<Entry>,
+    stations: Vec<Entry>,
+    track: Vec<TrackEntry>,
+    status: &'static str,
+    iterations: usize,
+    response_iterations: usize,
+    residual: f64,
+    response_residual: f64,
+}
+
+fn result_json(r: &CaseResult) -> ResultJson {
     let mut hub = Vec::new();
-    for (c, hs) in r.hub.iter().enumerate() {
-        let (unit, k, _) = hub_unit(c);
+    for (q, hs) in quantity::HUB.iter().zip(&r.hub) {
         for h in hs {
-            let mut e = entry(h, k, unit);
-            e["component"] = json!(HUB_COMPONENTS[c]);
-            hub.push(e);
+            hub.push(Entry {
+                component: Some(q.name()),
+                ..entry(h, q.scale, q.unit)
+            });
         }
     }
     let mut tip = Vec::new();
     for (b, c, hs) in tips(r) {
-        let (name, unit, k, _) = tip_unit(c);
+        let q = &quantity::TIP[c];
         for h in hs {
-            let mut e = entry(h, k, unit);
-            e["blade"] = json!(b + 1);
-            e["component"] = json!(name);
-            tip.push(e);
+            tip.push(Entry {
+                blade: Some(b + 1),
+                component: Some(q.name()),
+                ..entry(h, q.scale, q.unit)
+            });
         }
     }
-    json!({
-        "trim": trim_json(r),
-        "hub": hub,
-        "tip": tip,
-        "stations": stations_json(r),
-        "track": track_json(&r.track, None),
-        "status": "converged",
-        "iterations": r.convergence.trim_iterations,
-        "response_iterations": r.convergence.response_iterations,
-        "residual": r.convergence.trim_residual,
-        "response_residual": r.convergence.response_residual,
-    })
+    ResultJson {
+        trim: trim_json(r),
+        hub,
+        tip,
+        stations: stations_json(r),
+        track: track_json(&r.track, None),
+        status: "converged",
+        iterations: r.convergence.trim_iterations,
+        response_iterations: r.convergence.response_iterations,
+        residual: r.convergence.trim_residual,
+        response_residual: r.convergence.response_residual,
+    }
 }
 
-fn trim_json(r: &CaseResult) -> Value {
+fn trim_json(r: &CaseResult) -> TrimJson {
     let t = &r.trim;
-    json!({
-        "theta0_deg": t.theta0_deg,
-        "theta1c_deg": t.theta1c_deg,
-        "theta1s_deg": t.theta1s_deg,
-        "alpha_s_deg": t.alpha_s_deg,
-        "phi_s_deg": t.phi_s_deg,
-        "mu": t.mu,
-        "lambda": t.lambda,
-        "ct_over_sigma": t.ct_over_sigma,
-        "thrust_lb": t.thrust_n / N_PER_LBF,
-    })
+    TrimJson {
+        theta0_deg: t.theta0_deg,
+        theta1c_deg: t.theta1c_deg,
+        theta1s_deg: t.theta1s_deg,
+        alpha_s_deg: t.alpha_s_deg,
+        phi_s_deg: t.phi_s_deg,
+        mu: t.mu,
+        lambda: t.lambda,
+        ct_over_sigma: t.ct_over_sigma,
+        thrust_lb: t.thrust_n / N_PER_LBF,
+    }
 }
 
-/// A difference entry: vector difference with its class, and the wrapped phase change (counted
-/// only where both the damaged and the baseline quantity are not negligible: the phase of a
-/// vanishing harmonic means nothing).
-fn delta_entry(d: &Harmonic, b: &Harmonic, k: f64, unit: &str, m: Measure) -> Value {
-    let mut e = entry(&d.minus(b), k, unit);
-    let diff = d.minus(b).scaled(k);
-    let class = m.classify(diff.magnitude());
-    let dphase = if d.n == 0 {
-        0.0
-    } else {
-        wrap_deg(d.phase_deg() - b.phase_deg())
-    };
-    let small = |h: &Harmonic| m.classify(h.scaled(k).magnitude()) == Class::Negligible;
-    let phase_class = if small(d) || small(b) || d.n == 0 {
-        Class::Negligible
-    } else {
-        Measure::PhaseDeg.classify(dphase)
-    };
-    e["class"] = json!(class.as_str());
-    e["phase_change_deg"] = json!(dphase);
-    e["phase_class"] = json!(phase_class.as_str());
-    e
+/// The changes from the baseline.
+#[derive(Clone, Debug, serde::Serialize)]
+struct DeltaJson {
+    hub: Vec<Entry>,
+    tip: Vec<Entry>,
+    stations: Vec<Entry>,
+    track: Vec<TrackEntry>,
+}
+
+/// `case --format json`.
+#[derive(Clone, Debug, serde::Serialize)]
+struct CaseJson {
+    schema_version: u32,
+    rotor: String,
+    faults: Vec<String>,
+    trim: TrimJson,
+    baseline: ResultJson,
+    damaged: ResultJson,
+    delta: DeltaJson,
+    status: &'static str,
+    iterations: usize,
+    residual: f64,
+}
+
+/// A difference entry: vector difference with its class, and the wrapped phase change with
+/// its class, by the one classification of a change ([`Thresholds::classify_change`]: the
+/// phase counts only where both the damaged and the baseline quantity are not negligible).
+fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Entry {
+    let c = t.classify_change(q.measure, q.steady, d, b, q.scale);
+    Entry {
+        class: Some(c.class.as_str()),
+        phase_change_deg: Some(c.phase_change_deg),
+        phase_class: Some(c.phase_class.as_str()),
+        ..entry(&d.minus(b), q.scale, q.unit)
+    }
 }
 
 pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
     let rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
+    let thresholds = match &args.thresholds {
+        Some(p) => Thresholds::load(p).map_err(CliError::config)?,
+        None => *Thresholds::table4(),
+    };
     let faults = pair_faults(&args.faults, &args.blades, matches, rotor.num_blades())?;
     let speed = match (args.speed_kt, args.mu) {
         (Some(v), _) => Speed::Knots(v),
@@ -271,20 +325,9 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
             )));
         }
     };
-    let trim = match args.trim {
-        TrimArg::Propulsive => TrimMode::Propulsive,
-        TrimArg::Windtunnel => TrimMode::WindTunnel {
-            shaft_rad: args.shaft_deg.to_radians(),
-        },
-    };
-    let mut options = ModelOptions::for_aero(match args.aero {
-        AeroArg::QuasiSteady => AeroKind::QuasiSteady,
-        AeroArg::Unsteady => AeroKind::Unsteady,
-    });
-    options.inflow = match args.inflow {
-        InflowArg::Uniform => InflowKind::Uniform,
-        InflowArg::Linear => InflowKind::Linear,
-    };
+    let trim = args.trim.mode(args.shaft_deg.to_radians());
+    let mut options = ModelOptions::for_aero(args.aero);
+    options.inflow = args.inflow;
     options.modes = args.modes as usize;
     if !(args.tracker_azimuth_deg.is_finite() && (0.0..360.0).contains(&args.tracker_azimuth_deg)) {
         return Err(CliError::config(anyhow::anyhow!(
@@ -330,41 +373,46 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
 
     // Differences.
     let mut dhub = Vec::new();
-    for c in 0..6 {
-        let (unit, k, m) = hub_unit(c);
+    for (c, q) in quantity::HUB.iter().enumerate() {
         for (d, b) in dam.hub[c].iter().zip(&base.hub[c]) {
-            let mut e = delta_entry(d, b, k, unit, m);
-            e["component"] = json!(HUB_COMPONENTS[c]);
-            dhub.push(e);
+            dhub.push(Entry {
+                component: Some(q.name()),
+                ..delta_entry(d, b, q, &thresholds)
+            });
         }
     }
     let mut dtip = Vec::new();
     for ((bd, c, hd), (_, _, hb)) in tips(&dam).into_iter().zip(tips(&base)) {
-        let (name, unit, k, m) = tip_unit(c);
+        let q = &quantity::TIP[c];
         for (d, b) in hd.iter().zip(hb) {
-            let mut e = delta_entry(d, b, k, unit, m);
-            e["blade"] = json!(bd + 1);
-            e["component"] = json!(name);
-            dtip.push(e);
+            dtip.push(Entry {
+                blade: Some(bd + 1),
+                component: Some(q.name()),
+                ..delta_entry(d, b, q, &thresholds)
+            });
         }
     }
     // Station changes: vector differences, classified like the other vibration measures only
     // where Table 4 has a class (it has none for seat vibration): the class is omitted.
     let mut dstations = Vec::new();
     for (sd, sb) in dam.stations.iter().zip(&base.stations) {
-        for (hd, hb, unit, k) in [
-            (&sd.velocity_m_s, &sb.velocity_m_s, "in/s", 1.0 / M_PER_IN),
+        for (hd, hb, q) in [
+            (
+                &sd.velocity_m_s,
+                &sb.velocity_m_s,
+                &quantity::STATION_VELOCITY,
+            ),
             (
                 &sd.acceleration_m_s2,
                 &sb.acceleration_m_s2,
-                "g",
-                1.0 / G_M_PER_S2,
+                &quantity::STATION_ACCELERATION,
             ),
         ] {
             for (d, b) in hd.iter().zip(hb) {
-                let mut e = entry(&d.minus(b), k, unit);
-                e["station"] = json!(sd.name);
-                dstations.push(e);
+                dstations.push(Entry {
+                    station: Some(sd.name.clone()),
+                    ..entry(&d.minus(b), q.scale, q.unit)
+                });
             }
         }
     }
@@ -372,29 +420,30 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         .iter()
         .map(|(f, k)| format!("{f} on blade {k}"))
         .collect();
-    let out = json!({
-        "rotor": rotor.name,
-        "faults": faults_text,
-        "trim": trim_json(&dam),
-        "baseline": result_json(&base),
-        "damaged": result_json(&dam),
-        "delta": {
-            "hub": dhub,
-            "tip": dtip,
-            "stations": dstations,
-            "track": track_json(&dam.track, Some(&base.track)),
+    let out = CaseJson {
+        schema_version: SCHEMA_VERSION,
+        rotor: rotor.name.clone(),
+        faults: faults_text,
+        trim: trim_json(&dam),
+        baseline: result_json(&base),
+        damaged: result_json(&dam),
+        delta: DeltaJson {
+            hub: dhub,
+            tip: dtip,
+            stations: dstations,
+            track: track_json(&dam.track, Some(&base.track)),
         },
-        "status": "converged",
-        "iterations": dam.convergence.trim_iterations,
-        "residual": dam.convergence.trim_residual,
-    });
+        status: "converged",
+        iterations: dam.convergence.trim_iterations,
+        residual: dam.convergence.trim_residual,
+    };
     Ok(match args.format {
         Format::Json => {
             let mut s = serde_json::to_string_pretty(&out).map_err(CliError::io)?;
             s.push('\n');
             s
         }
-        Format::Table => table(&out, &faults),
+        Format::Table => table(&serde_json::to_value(&out).map_err(CliError::io)?, &faults),
     })
 }
 

@@ -1,4 +1,4 @@
-//! Diagnostics: seed 000 Table 4 thresholds as configuration ([`thresholds`]), fault signatures
+//! Diagnostics (the Table 4 thresholds they apply are [`crate::classify::thresholds`]): fault signatures
 //! from a dataset ([`signatures`]) and the feature maps of seed 000 Tables 6-9
 //! ([`featuremap`]), reduced measured records ([`record`]) and the nearest-signature
 //! classifier ([`classifier`]). Reading the dataset's files is [`crate::dataset::read`]'s.
@@ -12,22 +12,32 @@ pub mod raw;
 pub mod record;
 pub mod signatures;
 pub mod store;
-pub mod thresholds;
+
+use crate::fault::{FaultKind, KindSet};
 
 /// The sign of a fault's first-moment change when it is one of the centrifugal-imbalance
 /// family (a point mass, moisture taken up, trim mass lost), None otherwise. The family shares
 /// one 1/rev signature up to the radial distribution of the mass change, and one balance
-/// weight corrects each of them.
-pub fn imbalance_sign(kind: &str, severity: f64) -> Option<f64> {
+/// weight corrects each of them. Exhaustive: a new kind must say whether it belongs.
+pub fn imbalance_sign(kind: FaultKind, severity: f64) -> Option<f64> {
     match kind {
-        "mass_imbalance" => Some(severity.signum()),
-        "moisture" => Some(1.0),
-        "trim_mass_loss" => Some(-1.0),
-        _ => None,
+        FaultKind::MassImbalance => Some(severity.signum()),
+        FaultKind::Moisture => Some(1.0),
+        FaultKind::TrimMassLoss => Some(-1.0),
+        FaultKind::PitchLink
+        | FaultKind::Tab
+        | FaultKind::PitchControl
+        | FaultKind::LagDamper
+        | FaultKind::Freeplay
+        | FaultKind::CgShift
+        | FaultKind::StiffnessLoss => None,
     }
 }
 
-/// Whether a fault kind is of the centrifugal-imbalance family ([`imbalance_sign`]).
-pub fn is_imbalance(kind: &str) -> bool {
-    imbalance_sign(kind, 1.0).is_some()
+/// Whether the kinds of a case are one kind of the centrifugal-imbalance family
+/// ([`imbalance_sign`]); a combined case is not.
+pub fn is_imbalance(kinds: &KindSet) -> bool {
+    kinds
+        .single()
+        .is_some_and(|k| imbalance_sign(k, 1.0).is_some())
 }
