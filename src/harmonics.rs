@@ -48,13 +48,25 @@ impl Harmonic {
 /// Harmonics 0..=max_n of samples x_k = X(2 pi k / N), k = 0..N-1 (a DFT bin per harmonic).
 pub fn analyze(samples: &[f64], max_n: usize) -> Vec<Harmonic> {
     let n_s = samples.len();
+    // cos and sin of 2 pi m / N, m = n k mod N: one table instead of a pair per term.
+    let table: Vec<(f64, f64)> = (0..n_s)
+        .map(|m| {
+            let a = 2.0 * PI * m as f64 / n_s as f64;
+            (a.cos(), a.sin())
+        })
+        .collect();
     let mut out = Vec::with_capacity(max_n + 1);
     for n in 0..=max_n {
         let (mut c, mut s) = (0.0, 0.0);
-        for (k, &x) in samples.iter().enumerate() {
-            let a = 2.0 * PI * (n * k) as f64 / n_s as f64;
-            c += x * a.cos();
-            s += x * a.sin();
+        let mut m = 0;
+        for &x in samples {
+            let (cm, sm) = table[m];
+            c += x * cm;
+            s += x * sm;
+            m += n;
+            if m >= n_s {
+                m %= n_s;
+            }
         }
         let scale = if n == 0 || 2 * n == n_s { 1.0 } else { 2.0 } / n_s as f64;
         out.push(Harmonic {

@@ -191,7 +191,8 @@ pub fn post_stall(cl: f64, alpha: f64) -> f64 {
 /// solvers' divergence checks).
 fn wrap_half(a: f64) -> f64 {
     use std::f64::consts::PI;
-    if !a.is_finite() {
+    // Already in (-pi, pi] (nearly always): as it is, without the rounding of the shift.
+    if !a.is_finite() || (a > -PI && a <= PI) {
         return a;
     }
     let x = (a + PI).rem_euclid(2.0 * PI) - PI;
@@ -218,7 +219,8 @@ pub fn angle_of_attack(flow: &SectionFlow, opts: &AeroOptions) -> f64 {
 
 fn lift_slope(flow: &SectionFlow, airfoil: &Airfoil, opts: &AeroOptions) -> f64 {
     if opts.compressibility && !opts.small_angle {
-        let m = (flow.u_t.hypot(flow.u_p) / opts.speed_of_sound_m_s).min(0.9);
+        let m =
+            ((flow.u_t * flow.u_t + flow.u_p * flow.u_p).sqrt() / opts.speed_of_sound_m_s).min(0.9);
         airfoil.lift_slope_per_rad / (1.0 - m * m).sqrt()
     } else {
         airfoil.lift_slope_per_rad
@@ -279,22 +281,19 @@ pub fn section_loads(
     }
     let u2 = flow.u_t * flow.u_t + flow.u_p * flow.u_p;
     let u = u2.sqrt();
-    let (l, d) = (q * u2 * cl, q * u2 * cd);
     let cm = if opts.pitch_rate && flow.u_t > 0.0 && u > 0.0 {
         cm - std::f64::consts::FRAC_PI_4 * flow.chord_m * flow.theta_dot / u
     } else {
         cm
     };
-    // cos phi = U_T/U, sin phi = U_P/U.
-    let (c, s) = if u > 0.0 {
-        (flow.u_t / u, flow.u_p / u)
-    } else {
-        (1.0, 0.0)
-    };
+    // Lift L = q U^2 cl and drag D = q U^2 cd rotated by the inflow angle (cos phi = U_T / U,
+    // sin phi = U_P / U): L cos phi - D sin phi = q U (cl U_T - cd U_P), and so on.
+    let qu = q * u;
+    let f_z = qu * (cl * flow.u_t - cd * flow.u_p);
     SectionLoads {
-        f_z: l * c - d * s,
-        f_t: -(l * s + d * c),
-        m_ea: q * u2 * flow.chord_m * cm + (l * c - d * s) * flow.ac_offset_m,
+        f_z,
+        f_t: -qu * (cl * flow.u_p + cd * flow.u_t),
+        m_ea: q * u2 * flow.chord_m * cm + f_z * flow.ac_offset_m,
         alpha,
         cl,
     }

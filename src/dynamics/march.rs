@@ -112,7 +112,7 @@ pub fn march(
                     for i in 0..ns {
                         let f = &flows_now[i];
                         let (ds, b2) = step_semichords(
-                            f.u_t.hypot(f.u_p),
+                            (f.u_t * f.u_t + f.u_p * f.u_p).sqrt(),
                             f.chord_m,
                             h / blade.omega_rad_s,
                             blade.aero.speed_of_sound_m_s,

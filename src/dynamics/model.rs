@@ -32,12 +32,12 @@ pub const UNSTEADY_SUBSTEPS: usize = 4;
 /// Linear interpolation of a periodic series onto a grid `sub` times finer.
 fn linear_upsample(x: &[f64], sub: usize) -> Vec<f64> {
     let n = x.len();
-    (0..n * sub)
-        .map(|j| {
-            let (i, f) = (j / sub, (j % sub) as f64 / sub as f64);
-            x[i] + f * (x[(i + 1) % n] - x[i])
-        })
-        .collect()
+    let mut out = Vec::with_capacity(n * sub);
+    for i in 0..n {
+        let (a, b) = (x[i], x[if i + 1 == n { 0 } else { i + 1 }]);
+        out.extend((0..sub).map(|s| a + (s as f64 / sub as f64) * (b - a)));
+    }
+    out
 }
 
 /// Mode shapes of all modes at one radius.
@@ -81,11 +81,41 @@ impl Operating {
 
     /// Control pitch (without twist and fault offset) and its psi-derivative at psi.
     pub fn pitch(&self, psi: f64) -> (f64, f64) {
-        let (c, s) = (psi.cos(), psi.sin());
+        self.pitch_at(&Azimuth::new(psi))
+    }
+
+    /// [`Self::pitch`] at an azimuth whose sine and cosine are known.
+    pub fn pitch_at(&self, az: &Azimuth) -> (f64, f64) {
+        let (c, s) = (az.cos, az.sin);
         (
             self.theta0_rad + self.theta1c_rad * c + self.theta1s_rad * s,
             -self.theta1c_rad * s + self.theta1s_rad * c,
         )
+    }
+}
+
+/// An azimuth with its sine and cosine (evaluated once per sample and kept).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Azimuth {
+    pub psi: f64,
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl Azimuth {
+    pub fn new(psi: f64) -> Self {
+        Azimuth {
+            psi,
+            sin: psi.sin(),
+            cos: psi.cos(),
+        }
+    }
+
+    /// The N samples psi_k = 2 pi k / N of a revolution.
+    pub fn grid(n: usize) -> Vec<Azimuth> {
+        (0..n)
+            .map(|k| Azimuth::new(2.0 * std::f64::consts::PI * k as f64 / n as f64))
+            .collect()
     }
 }
 
@@ -108,13 +138,18 @@ pub struct ModalBlade {
     /// Coefficients of the pitch-dependent centrifugal generalized forces (already / Omega^2):
     /// Q_j = cos(th_c) a_j + sin(th_c) b_j + sin(2 th_c) c_j + cos(2 th_c) d_j + e_j.
     pub steady: [Vec<f64>; 5],
-    /// Coriolis tensor G_jab (index (j * M + a) * M + b).
+    /// Coriolis tensor G_jab (index (j * M + a) * M + b), symmetric in (a, b).
     pub coriolis: Vec<f64>,
+    /// G_jab for a <= b only (row j: M (M + 1) / 2 entries, a-major), for the force sum
+    /// sum_ab G_jab q_a q'_b = sum_(a <= b) G_jab (q_a q'_b + q_b q'_a) (diagonal once).
+    coriolis_packed: Vec<f64>,
     pub root: RootRecovery,
     /// Mode shapes at the tip.
     pub tip: StationShapes,
     /// Cached FFT interpolator of the indicial substeps, for one sample count.
     upsample: std::sync::OnceLock<super::upsample::Upsampler>,
+    /// Cached azimuth grid, for one sample count.
+    grid: std::sync::OnceLock<Vec<Azimuth>>,
 }
 
 /// Force-summation coefficients for the root shears (rotating frame, at the hinges).
@@ -374,6 +409,12 @@ impl ModalBlade {
             pitch_offset_rad: increments.pitch_offset_rad,
             devices: increments.devices.clone(),
             steady,
+            coriolis_packed: (0..nm)
+                .flat_map(|j| {
+                    let g = &coriolis[j * nm * nm..(j + 1) * nm * nm];
+                    (0..nm).flat_map(move |a| (a..nm).map(move |b| g[a * nm + b]))
+                })
+                .collect(),
             coriolis,
             root: root_rec,
             tip: StationShapes {
@@ -381,6 +422,7 @@ impl ModalBlade {
                 shapes: (0..nm).map(|j| modes.shape_at(j, tip_r)).collect(),
             },
             upsample: std::sync::OnceLock::new(),
+            grid: std::sync::OnceLock::new(),
         })
     }
 
@@ -394,11 +436,23 @@ impl ModalBlade {
         inc
     }
 
+    /// The azimuth grid of `n` samples (cached for the last count asked).
+    fn grid(&self, n: usize) -> std::borrow::Cow<'_, [Azimuth]> {
+        match self.grid.get() {
+            Some(g) if g.len() == n => std::borrow::Cow::Borrowed(g),
+            _ => {
+                let g = Azimuth::grid(n);
+                let _ = self.grid.set(g.clone());
+                std::borrow::Cow::Owned(g)
+            }
+        }
+    }
+
     /// Section flow at every aerodynamic station for modal state (q, q') at azimuth psi, and the
     /// devices' increments there.
     fn flows(
         &self,
-        psi: f64,
+        az: &Azimuth,
         q: &[f64],
         qp: &[f64],
         op: &Operating,
@@ -407,8 +461,8 @@ impl ModalBlade {
         out.clear();
         let om = self.omega_rad_s;
         let vr = om * self.radius_m;
-        let (th_c, th_c_dot) = op.pitch(psi);
-        let (sp, cp) = (psi.sin(), psi.cos());
+        let (th_c, th_c_dot) = op.pitch_at(az);
+        let (psi, sp, cp) = (az.psi, az.sin, az.cos);
         for st in &self.stations {
             let (mut wp, mut wd, mut vd, mut phi, mut phid) = (0.0, 0.0, 0.0, 0.0, 0.0);
             for (j, sh) in st.shapes.iter().enumerate() {
@@ -469,10 +523,10 @@ impl ModalBlade {
         let mut buf = Vec::with_capacity(ns);
         let mut cl = vec![0.0; n * ns];
         let mut alpha = vec![0.0; n * ns];
+        let grid = self.grid(n);
         for k in 0..n {
-            let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
             self.flows(
-                psi,
+                &grid[k],
                 &q[k * nm..(k + 1) * nm],
                 &qp[k * nm..(k + 1) * nm],
                 op,
@@ -512,7 +566,7 @@ impl ModalBlade {
                 for k in 0..n {
                     let f = &flows[k * ns + i].0;
                     series[k] = cl[k * ns + i];
-                    speed[k] = f.u_t.hypot(f.u_p);
+                    speed[k] = (f.u_t * f.u_t + f.u_p * f.u_p).sqrt();
                 }
                 let fine_cl = u.apply(&series);
                 // The flow speed is smooth: linear interpolation is enough for the steps.
@@ -534,9 +588,8 @@ impl ModalBlade {
         }
         (0..n)
             .map(|k| {
-                let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
                 self.assemble_forces(
-                    psi,
+                    &grid[k],
                     &q[k * nm..(k + 1) * nm],
                     &qp[k * nm..(k + 1) * nm],
                     op,
@@ -560,7 +613,8 @@ impl ModalBlade {
         deficiency: Option<&[f64]>,
     ) -> (AzimuthLoads, Vec<f64>, Vec<SectionFlow>) {
         let mut flows = Vec::with_capacity(self.stations.len());
-        self.flows(psi, q, qp, op, &mut flows);
+        let az = Azimuth::new(psi);
+        self.flows(&az, q, qp, op, &mut flows);
         let mut cl_qs = Vec::with_capacity(flows.len());
         let mut alpha = Vec::with_capacity(flows.len());
         for (i, (f, inc)) in flows.iter().enumerate() {
@@ -573,7 +627,7 @@ impl ModalBlade {
             Some(x) => cl_qs.iter().zip(x).map(|(c, d)| c - d).collect(),
             None => cl_qs.clone(),
         };
-        let loads = self.assemble_forces(psi, q, qp, op, &flows, &cl, &alpha);
+        let loads = self.assemble_forces(&az, q, qp, op, &flows, &cl, &alpha);
         (loads, cl_qs, flows.into_iter().map(|(f, _)| f).collect())
     }
 
@@ -599,8 +653,9 @@ impl ModalBlade {
     /// flap slope, the pitch through the twist, the pitch rate through the twist rate), the
     /// section loads are differenced in the four flow variables at each station (forward
     /// differences, steps 1e-7 of the variable's scale), and the Coriolis and free-play terms
-    /// are differentiated in closed form. Costs about two load evaluations where differencing
-    /// the whole blade in each modal coordinate and rate costs 2 M + 1.
+    /// are differentiated in closed form. Costs about five load evaluations (five section
+    /// evaluations per station, measured by profile on the SH-60 at mu = 0.3) where differencing
+    /// the whole blade in each modal coordinate and rate costs 2 M + 1 (17 with 8 modes).
     pub fn load_jacobian(&self, q: &[f64], qp: &[f64], op: &Operating) -> (Vec<f64>, Vec<f64>) {
         let nm = self.modes;
         let n = q.len() / nm;
@@ -613,17 +668,19 @@ impl ModalBlade {
         // d(f_z, f_t, m_ea) / d(q_a) and / d(q'_a) at one station.
         let mut gq = vec![[0.0; 3]; nm];
         let mut gqp = vec![[0.0; 3]; nm];
+        let grid = self.grid(n);
         for k in 0..n {
-            let psi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let az = &grid[k];
+            let psi = az.psi;
             let (qk, qpk) = (&q[k * nm..(k + 1) * nm], &qp[k * nm..(k + 1) * nm]);
-            self.flows(psi, qk, qpk, op, &mut flows);
-            let u_r = vr * op.mu * psi.cos();
+            self.flows(az, qk, qpk, op, &mut flows);
+            let u_r = vr * op.mu * az.cos;
             let ks = &mut stiff[k * nm * nm..(k + 1) * nm * nm];
             let kd = &mut damp[k * nm * nm..(k + 1) * nm * nm];
             for (i, st) in self.stations.iter().enumerate() {
                 let f0 = flows[i].0;
                 let s0 = self.section_quasi_steady(i, psi, &f0);
-                let speed = f0.u_t.hypot(f0.u_p).max(1e-3 * vr);
+                let speed = (f0.u_t * f0.u_t + f0.u_p * f0.u_p).sqrt().max(1e-3 * vr);
                 let steps = [1e-7 * speed, 1e-7 * speed, 1e-7, 1e-7 * om];
                 let mut ds = [[0.0; 3]; 4];
                 for (v, &h) in steps.iter().enumerate() {
@@ -685,7 +742,7 @@ impl ModalBlade {
     #[allow(clippy::too_many_arguments)]
     fn assemble_forces(
         &self,
-        psi: f64,
+        az: &Azimuth,
         q: &[f64],
         qp: &[f64],
         op: &Operating,
@@ -716,31 +773,40 @@ impl ModalBlade {
                 let q_dyn = 0.5 * self.aero.density_kg_m3 * (flow.u_t.powi(2) + flow.u_p.powi(2));
                 for &d in &st.devices {
                     let dev = &self.devices[d];
-                    let c_h = dev.increments(dev.input(psi, self.omega_rad_s), flow).c_h;
+                    let c_h = dev
+                        .increments(dev.input(az.psi, self.omega_rad_s), flow)
+                        .c_h;
                     out.device_hinge_n_m[d] += w * q_dyn * flow.chord_m.powi(2) * c_h;
                 }
             }
             out.aero_fz_n += w * l.f_z;
             out.aero_ft_n += w * l.f_t;
+            let (fz, ft, m) = (l.f_z * w / om2, l.f_t * w / om2, l.m_ea * w / om2);
             for (j, sh) in st.shapes.iter().enumerate() {
-                out.q[j] += w * (l.f_z * sh.w + l.f_t * sh.v + l.m_ea * sh.phi) / om2;
+                out.q[j] += fz * sh.w + ft * sh.v + m * sh.phi;
             }
         }
-        let (th_c, _) = op.pitch(psi);
+        let (th_c, _) = op.pitch_at(az);
         let th = th_c + self.pitch_offset_rad;
         let (c1, s1, c2, s2) = (th.cos(), th.sin(), (2.0 * th).cos(), (2.0 * th).sin());
-        // Coriolis: Q_j += G_jab (q_a q'_b), as one dot product per mode with the outer product.
-        let mut outer_stack = [0.0f64; 16 * 16];
+        // Coriolis: Q_j += G_jab (q_a q'_b), one dot product per mode with the symmetrized
+        // outer product over a <= b (G is symmetric in a, b).
+        let np = nm * (nm + 1) / 2;
+        let mut outer_stack = [0.0f64; 16 * 17 / 2];
         let mut outer_heap = Vec::new();
         let t: &mut [f64] = if nm <= 16 {
-            &mut outer_stack[..nm * nm]
+            &mut outer_stack[..np]
         } else {
-            outer_heap.resize(nm * nm, 0.0);
+            outer_heap.resize(np, 0.0);
             &mut outer_heap
         };
+        let mut e = 0;
         for a in 0..nm {
-            for b in 0..nm {
-                t[a * nm + b] = q[a] * qp[b];
+            t[e] = q[a] * qp[a];
+            e += 1;
+            for b in a + 1..nm {
+                t[e] = q[a] * qp[b] + q[b] * qp[a];
+                e += 1;
             }
         }
         for j in 0..nm {
@@ -749,7 +815,7 @@ impl ModalBlade {
                 + s2 * self.steady[2][j]
                 + c2 * self.steady[3][j]
                 + self.steady[4][j];
-            out.q[j] += crate::linalg::dot(&self.coriolis[j * nm * nm..(j + 1) * nm * nm], t);
+            out.q[j] += crate::linalg::dot(&self.coriolis_packed[j * np..(j + 1) * np], t);
         }
         // Pitch-link free play: the modes carry the linear control spring K theta; the dead
         // band carries K (theta - clamp(theta)), so the difference K clamp(theta) acts as an

@@ -75,11 +75,15 @@ pub const COLUMN_ACCURACY: f64 = 1e-6;
 /// thousandth of the current residual (at most [`LOOSEST_POINT`]), so that the inner solves are
 /// loose far from trim and tight near it (inexact Newton); convergence is declared only on a
 /// residual evaluated at the inner solve's own tolerance (`Point(0.0)`), re-evaluating at the
-/// same point when the one that passed was looser.
+/// same point when the one that passed was looser. Accuracies at or below `inner_tol` (the
+/// inner solve's own tolerance) are asked as `Point(0.0)`: they are that already, and the point
+/// that passes needs no second look.
+#[allow(clippy::too_many_arguments)]
 pub fn newton<E>(
     x0: &[f64],
     h: &[f64],
     tol: f64,
+    inner_tol: f64,
     max_iterations: usize,
     j0: Option<&[f64]>,
     mut f: impl FnMut(&[f64], Accuracy) -> Result<Vec<f64>, E>,
@@ -95,7 +99,10 @@ pub fn newton<E>(
     };
     let mut r = f(&x, Accuracy::Point(accuracy))?;
     let mut taken = 0;
-    let point = |r: &[f64]| (1e-3 * norm(r)).min(LOOSEST_POINT);
+    let point = |r: &[f64]| {
+        let a = (1e-3 * norm(r)).min(LOOSEST_POINT);
+        if a <= inner_tol { 0.0 } else { a }
+    };
     type Residual<'a, E> = dyn FnMut(&[f64], Accuracy) -> Result<Vec<f64>, E> + 'a;
     let jac = |x: &[f64], r: &[f64], f: &mut Residual<E>| {
         let mut j = vec![0.0; n * n];
@@ -286,6 +293,7 @@ pub fn solve(
         &y0,
         &ysteps,
         opts.tol,
+        opts.periodic.tol,
         opts.max_iterations,
         j0,
         |y, accuracy| {
@@ -311,7 +319,7 @@ pub fn solve(
 mod tests {
     #[test]
     fn newton_solves_a_nonlinear_system() {
-        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 50, None, |x, _| {
+        let out = super::newton(&[1.0, 1.0], &[1e-6, 1e-6], 1e-12, 0.0, 50, None, |x, _| {
             Ok::<_, ()>(vec![x[0] * x[0] + x[1] - 3.0, x[0] - x[1] * x[1] + 1.0])
         })
         .unwrap();
