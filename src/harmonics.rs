@@ -111,4 +111,29 @@ mod tests {
         let direct = 1.5 + 2.0 * (p - 30f64.to_radians()).cos() + 0.5 * (4.0 * p).sin();
         assert!((synthesize(&h, p) - direct).abs() < 1e-12);
     }
+
+    #[test]
+    fn the_trig_table_agrees_with_direct_sums_at_every_order() {
+        // Orders past N/2 and past N alias through the table's index n k mod N exactly as the
+        // direct sum's angles do.
+        let n = 12;
+        let x: Vec<f64> = (0..n).map(|k| ((k * 7 + 3) % 11) as f64 - 4.5).collect();
+        let h = analyze(&x, n + 3);
+        for (order, hk) in h.iter().enumerate() {
+            let (mut c, mut s) = (0.0, 0.0);
+            for (k, &v) in x.iter().enumerate() {
+                let a = 2.0 * PI * (order * k) as f64 / n as f64;
+                c += v * a.cos();
+                s += v * a.sin();
+            }
+            let scale = if order == 0 || 2 * order == n {
+                1.0
+            } else {
+                2.0
+            } / n as f64;
+            assert!((hk.cos - c * scale).abs() < 1e-12, "order {order}");
+            let s = if order == 0 { 0.0 } else { s * scale };
+            assert!((hk.sin - s).abs() < 1e-12, "order {order}");
+        }
+    }
 }

@@ -318,6 +318,22 @@ mod tests {
     }
 
     #[test]
+    fn wrap_half_maps_into_minus_pi_to_pi_by_whole_turns() {
+        use std::f64::consts::PI;
+        // Inside the interval the angle comes back as it is, bit for bit.
+        for a in [0.0, 0.3, -0.3, PI, -PI + 1e-12, 3.0, -3.1] {
+            assert_eq!(wrap_half(a).to_bits(), a.to_bits());
+        }
+        for a in [-PI, 3.5, -3.5, 7.0, -7.0, 20.0 * PI + 0.1, -101.0] {
+            let w = wrap_half(a);
+            assert!(w > -PI && w <= PI, "{a} -> {w}");
+            let turns = (a - w) / (2.0 * PI);
+            assert!((turns - turns.round()).abs() < 1e-12, "{a} -> {w}");
+        }
+        assert!(wrap_half(f64::NAN).is_nan());
+    }
+
+    #[test]
     fn lift_is_a_alpha_at_small_angles() {
         let o = AeroOptions {
             compressibility: false,
