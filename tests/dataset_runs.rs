@@ -432,6 +432,45 @@ fn four_shards_in_separate_processes_equal_the_unsharded_run() {
     }
 }
 
+/// A faulted case run alone (`rotorfault plan --calibrate`, a rerun of one case) starts from
+/// its baseline as the campaign does, so its rows are the campaign's bit for bit, whichever
+/// chunk held it (with 3 cases per file, chunks hold a condition's fault sets without its
+/// baseline row).
+#[test]
+fn a_faulted_case_run_alone_equals_its_campaign_rows_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "a.toml", &forward_campaign("a", 3));
+    let out = dir.path().join("out");
+    let (code, _, err) = run_campaign(&c, &out, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let stored = rows(&out.join("a/data"), Table::Harmonics, &[]);
+    let campaign = rotorfault::campaign::load(&c).unwrap();
+    let faulted: Vec<usize> = (0..campaign.case_count())
+        .filter(|&i| !campaign.case(i).is_baseline())
+        .collect();
+    // One early in its condition's run, one late (another chunk), one at the other speed.
+    for &i in &[faulted[0], faulted[4], faulted[faulted.len() - 1]] {
+        let alone = rotorfault::runner::run_one(&campaign, &campaign.case(i));
+        assert!(!alone.harmonics.is_empty());
+        let id = &alone.harmonics[0].case_id;
+        let kept: Vec<&Vec<(String, String)>> = stored
+            .iter()
+            .filter(|((cid, _), _)| cid == id)
+            .map(|(_, v)| v)
+            .collect();
+        assert_eq!(kept.len(), alone.harmonics.len(), "case {id}");
+        for (h, row) in alone.harmonics.iter().zip(kept) {
+            let get = |name: &str| -> f64 {
+                let v = &row.iter().find(|(n, _)| n == name).unwrap().1;
+                v.parse().unwrap()
+            };
+            assert_eq!(get("harmonic") as u32, h.harmonic, "case {id}");
+            assert_eq!(get("cos").to_bits(), h.cos.to_bits(), "case {id} {h:?}");
+            assert_eq!(get("sin").to_bits(), h.sin.to_bits(), "case {id} {h:?}");
+        }
+    }
+}
+
 #[test]
 fn finalize_reports_a_missing_shard() {
     let dir = tempfile::tempdir().unwrap();
