@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
-use rotorfault::rotor::calibrate::{Factors, Param, S76_TARGETS, SH60_TARGETS, fit};
 use rotorfault::rotor::{file, presets};
+use rotorfault::structure::calibrate::{Factors, Param, S76_TARGETS, SH60_TARGETS, fit};
 use rotorfault::structure::{BeamOptions, DEFAULT_ELEMENTS, ModeOptions};
 
 fn main() -> anyhow::Result<()> {

@@ -4,11 +4,11 @@
 use std::fmt::Write as _;
 
 use rotorfault::fault::{Fault, SEED000_PITCH_CONTROL_PCT};
-use rotorfault::rotor::calibrate::{S76_TARGETS, frequency_of};
 use rotorfault::rotor::{Blade, RootKind, Rotor, presets};
+use rotorfault::structure::calibrate::{S76_TARGETS, frequency_of};
 use rotorfault::structure::reference::{
     CANTILEVER_BETA_L, HINGED_FLAP, HINGED_LAG, TORSION_SPRING, WRIGHT_1982, cable_per_rev,
-    rigid_uniform_per_rev, uniform_blade,
+    rigid_uniform_per_rev,
 };
 use rotorfault::structure::{BladeModes, ModeKind, ModeOptions, blade_modes};
 
@@ -42,7 +42,7 @@ fn main() {
          elements unless stated. Sources: `docs/references.md` section 1.\n\n",
     );
     s.push_str("| case | reference | ours | error | source |\n|---|---:|---:|---:|---|\n");
-    let cant = uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, 50.0, 1e4);
+    let cant = Blade::uniform(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, 50.0, 1e4);
     let m = modes(&cant, 0.0, 20, 12);
     let f = kind(&m, ModeKind::Flap);
     for (i, w) in CANTILEVER_BETA_L.iter().enumerate() {
@@ -71,7 +71,7 @@ fn main() {
             );
         }
     }
-    let cable = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e-7, 1.0, 1e4);
+    let cable = Blade::uniform(RootKind::Articulated, 0.0, 1.0, 1.0, 1e-7, 1.0, 1e4);
     let m = modes(&cable, 1.0, 40, 12);
     let f = kind(&m, ModeKind::Flap);
     for k in 1..=3 {
@@ -84,7 +84,7 @@ fn main() {
         );
     }
     let e = 0.0466;
-    let rigid = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 10.0, 10.0, 1e3);
+    let rigid = Blade::uniform(RootKind::Articulated, e, 1.0, 1.0, 10.0, 10.0, 1e3);
     let m = modes(&rigid, 1.0, 20, 6);
     let (nf, nl) = rigid_uniform_per_rev(e);
     row(
@@ -102,7 +102,7 @@ fn main() {
         "closed form (0.2708)",
     );
     for (e, sv, want) in HINGED_FLAP {
-        let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, sv, 50.0 * sv, 1e4);
+        let b = Blade::uniform(RootKind::Articulated, e, 1.0, 1.0, sv, 50.0 * sv, 1e4);
         let m = modes(&b, 1.0, 20, 16);
         let f = kind(&m, ModeKind::Flap);
         for i in 0..4 {
@@ -116,7 +116,7 @@ fn main() {
         }
     }
     for (sv, want) in HINGED_LAG {
-        let b = uniform_blade(RootKind::Articulated, 0.05, 1.0, 1.0, sv, sv, 1e4);
+        let b = Blade::uniform(RootKind::Articulated, 0.05, 1.0, 1.0, sv, sv, 1e4);
         let m = modes(&b, 1.0, 20, 16);
         let l = kind(&m, ModeKind::Lag);
         for i in 0..3 {
@@ -130,7 +130,7 @@ fn main() {
         }
     }
     for (k, roots) in TORSION_SPRING {
-        let mut b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e3, 1e3, 1.0);
+        let mut b = Blade::uniform(RootKind::Articulated, 0.0, 1.0, 1.0, 1e3, 1e3, 1.0);
         b.root.pitch_link_stiffness_n_per_m = k;
         b.root.pitch_horn_arm_m = 1.0;
         let m = modes(&b, 1.0, 20, 24);

@@ -296,7 +296,7 @@ pub fn run_case_warm(
     let opts = &spec.options;
     let cond = &spec.condition;
     validate(spec)?;
-    let damaged = rotor.with_faults(&spec.faults)?;
+    let damaged = crate::fault::apply(rotor, &spec.faults)?;
     let nb = rotor.num_blades();
     let mut increments = vec![AeroIncrements::default(); nb];
     for (f, k) in &spec.faults {

@@ -33,7 +33,7 @@
 
 use std::fmt;
 
-use crate::rotor::{Blade, PointMass, Section};
+use crate::rotor::{Blade, PointMass, Rotor, Section};
 use crate::units::{KG_PER_LB, M_PER_IN};
 
 /// Degrees of pitch per pitch-link click (seed 001: 11 clicks down = -0.43 deg).
@@ -690,6 +690,23 @@ impl Fault {
         }
         Ok(b)
     }
+}
+
+/// The rotor with faults applied, each `(fault, blade)` with 1-based blade numbers. Faults on
+/// the same blade apply in order.
+pub fn apply(rotor: &Rotor, faults: &[(Fault, usize)]) -> Result<Rotor, FaultError> {
+    let mut r = rotor.clone();
+    for (f, k) in faults {
+        if *k < 1 || *k > r.blades.len() {
+            return Err(FaultError::NoSuchBlade {
+                fault: f.to_string(),
+                blade: *k,
+                blades: r.blades.len(),
+            });
+        }
+        r.blades[k - 1] = f.apply(&r.blades[k - 1], r.radius_m)?;
+    }
+    Ok(r)
 }
 
 /// Applies `f` to the properties over [r1, r2] with step changes at both ends: the table gets

@@ -6,14 +6,14 @@
 //! seat vibration and track.
 //!
 //! ```
-//! use rotorfault::fault::Fault;
+//! use rotorfault::fault::{self, Fault};
 //! use rotorfault::rotor::presets;
 //! use rotorfault::structure::{ModeKind, ModeOptions, blade_modes};
 //!
 //! // The SH-60 preset with 2.74 % moisture absorbed by blade 1 (seed 000).
 //! let rotor = presets::load("sh60").expect("a preset").expect("valid");
 //! let fault: Fault = "moisture:2.74%".parse().expect("fault syntax");
-//! let wet = rotor.with_faults(&[(fault, 1)]).expect("fault applies");
+//! let wet = fault::apply(&rotor, &[(fault, 1)]).expect("fault applies");
 //! let dry = blade_modes(&rotor.blades[0], &ModeOptions::at(rotor.omega_rad_s)).unwrap();
 //! let damp = blade_modes(&wet.blades[0], &ModeOptions::at(rotor.omega_rad_s)).unwrap();
 //! assert_eq!(dry.modes[0].kind, ModeKind::Lag); // first lag, 0.271 /rev
@@ -34,9 +34,10 @@
 //! ## Layout
 //!
 //! - [`rotor`]: blade sections, root hardware, rotor and helicopter; rotor files and presets.
-//! - [`structure`]: rotating-beam finite elements and rotating modes.
-//! - [`fault`]: the fault catalogue, parsed from `KIND:VALUE[UNIT]`, applied to one blade.
-//! - [`aero`]: section loads (quasi-steady, indicial), inflow models.
+//! - [`structure`]: rotating-beam finite elements and rotating modes; the presets' calibration.
+//! - [`fault`]: the fault catalogue, parsed from `KIND:VALUE[UNIT]`, applied to a blade or a
+//!   rotor.
+//! - [`aero`]: airfoils, section loads (quasi-steady, indicial), inflow models, section devices.
 //! - [`dynamics`]: the modal blade model, the harmonic-balance periodic solver, the
 //!   time-marching reference.
 //! - [`trim`], [`loads`]: trim iteration; force summation and hub loads.

@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use rotorfault::rotor::calibrate::{S76_TARGETS, SH60_TARGETS, frequency_of};
 use rotorfault::rotor::{file, presets};
+use rotorfault::structure::calibrate::{S76_TARGETS, SH60_TARGETS, frequency_of};
 use rotorfault::structure::{ModeKind, ModeOptions, blade_modes};
 
 fn opts(omega: f64, count: usize) -> ModeOptions {

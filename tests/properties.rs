@@ -3,8 +3,7 @@
 use proptest::prelude::*;
 use rotorfault::rotor::{Blade, PointMass, Root, RootKind, Section};
 use rotorfault::structure::beam::assemble;
-use rotorfault::structure::lanczos::lowest_eigenpairs;
-use rotorfault::structure::modes::generalized_eigen;
+use rotorfault::structure::lanczos::{generalized_eigen, lowest_eigenpairs};
 use rotorfault::structure::{BeamOptions, ModeKind, ModeOptions, blade_modes};
 
 /// A random articulated blade: 2-6 stations with positive properties, hinge offset 1-8 % (a zero offset has a zero lag frequency),

@@ -12,14 +12,13 @@
 //! neglected terms (0.05 deg or 1 %), measured by the full equation where they matter.
 
 use rotorfault::aero::inflow::{InflowField, Uniform};
-use rotorfault::aero::{AeroIncrements, AeroOptions};
+use rotorfault::aero::{AeroIncrements, AeroOptions, Airfoil};
 use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
 use rotorfault::dynamics::model::{ModalBlade, Operating};
 use rotorfault::dynamics::periodic::{PeriodicOptions, solve};
 use rotorfault::harmonics::analyze;
 use rotorfault::loads::{blade_history, hub_history};
-use rotorfault::rotor::{Airfoil, RootKind, Rotor};
-use rotorfault::structure::reference::uniform_blade;
+use rotorfault::rotor::{Blade, RootKind, Rotor};
 use rotorfault::structure::{ModeOptions, blade_modes};
 use rotorfault::trim::TrimMode;
 
@@ -43,7 +42,7 @@ fn rigid_rotor(twist_deg: f64) -> Rotor {
     // gamma = rho a c R^4 / I, I = m R^3 / 3.
     let m = 3.0 * RHO * A * c * R / GAMMA;
     let s = 1000.0 * m * OMEGA * OMEGA * R.powi(4);
-    let mut b = uniform_blade(RootKind::Articulated, 0.0, R, m, s, s, 1e9);
+    let mut b = Blade::uniform(RootKind::Articulated, 0.0, R, m, s, s, 1e9);
     for sec in &mut b.sections {
         sec.chord_m = c;
         sec.twist_rad = twist_deg.to_radians() * sec.r_m / R;
@@ -416,7 +415,7 @@ fn coriolis_coupling_is_the_rigid_blade_two_beta_beta_dot() {
     let c = chord();
     let m = 3.0 * RHO * A * c * R / GAMMA;
     let s = 10.0 * m * OMEGA * OMEGA * R.powi(4);
-    let b = uniform_blade(RootKind::Articulated, e, R, m, s, s, 1e9);
+    let b = Blade::uniform(RootKind::Articulated, e, R, m, s, s, 1e9);
     let modes = blade_modes(&b, &ModeOptions::at(OMEGA).count(4)).unwrap();
     let mb = ModalBlade::new(
         &b,

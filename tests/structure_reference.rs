@@ -6,11 +6,11 @@
 //! derived hinged-beam and torsion tables carry 4-5 figures, hence 0.2 %; the rigid-blade
 //! closed forms are exact and the elastic correction at S = 10 is about 1e-6.
 
-use rotorfault::rotor::RootKind;
+use rotorfault::rotor::{Blade, RootKind};
 use rotorfault::structure::ModeKind;
 use rotorfault::structure::reference::{
     CANTILEVER_BETA_L, HINGED_FLAP, HINGED_LAG, TORSION_SPRING, WRIGHT_1982, cable_per_rev,
-    rigid_uniform_per_rev, uniform_blade,
+    rigid_uniform_per_rev,
 };
 
 use crate::util::{modes, of_kind, rel};
@@ -19,8 +19,8 @@ use crate::util::{modes, of_kind, rel};
 const MESH: usize = 20;
 
 /// A cantilever whose lag and torsion modes stay out of the way of the flap modes.
-fn cantilever() -> rotorfault::rotor::Blade {
-    uniform_blade(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, 50.0, 1e4)
+fn cantilever() -> Blade {
+    Blade::uniform(RootKind::Hingeless, 0.0, 1.0, 1.0, 1.0, 50.0, 1e4)
 }
 
 #[test]
@@ -57,7 +57,7 @@ fn rotating_cantilever_wright_1982() {
 #[test]
 fn spinning_cable_limit() {
     // EI/(m W^2 L^4) = 1e-7: the bending contribution is below 1e-5 of the tension term.
-    let b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e-7, 1.0, 1e4);
+    let b = Blade::uniform(RootKind::Articulated, 0.0, 1.0, 1.0, 1e-7, 1.0, 1e4);
     let m = modes(&b, 1.0, 40, 12);
     let flap = of_kind(&m, ModeKind::Flap);
     for k in 1..=3 {
@@ -75,7 +75,7 @@ fn rigid_articulated_blade_sh60_offset() {
     // e/R = 0.0466 gives 1.0360 and 0.2708 (docs/references.md), to 0.1 %; a stiff blade (S = 10)
     // meets the exact closed forms to 1e-5, from below (the rigid shape is admissible).
     let e = 0.0466;
-    let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, 10.0, 10.0, 1e3);
+    let b = Blade::uniform(RootKind::Articulated, e, 1.0, 1.0, 10.0, 10.0, 1e3);
     let m = modes(&b, 1.0, MESH, 6);
     let flap = of_kind(&m, ModeKind::Flap);
     let lag = of_kind(&m, ModeKind::Lag);
@@ -97,7 +97,7 @@ fn rigid_articulated_blade_sh60_offset() {
 #[test]
 fn hinged_uniform_beam_table() {
     for (e, s, want) in HINGED_FLAP {
-        let b = uniform_blade(RootKind::Articulated, e, 1.0, 1.0, s, 50.0 * s, 1e4);
+        let b = Blade::uniform(RootKind::Articulated, e, 1.0, 1.0, s, 50.0 * s, 1e4);
         let m = modes(&b, 1.0, MESH, 16);
         let flap = of_kind(&m, ModeKind::Flap);
         for i in 0..4 {
@@ -112,7 +112,7 @@ fn hinged_uniform_beam_table() {
     }
     // Lag with the same EI as flap: w_lag^2 = w_flap^2 - W^2 exactly.
     for (s, want) in HINGED_LAG {
-        let b = uniform_blade(RootKind::Articulated, 0.05, 1.0, 1.0, s, s, 1e4);
+        let b = Blade::uniform(RootKind::Articulated, 0.05, 1.0, 1.0, s, s, 1e4);
         let m = modes(&b, 1.0, MESH, 16);
         let lag = of_kind(&m, ModeKind::Lag);
         let flap = of_kind(&m, ModeKind::Flap);
@@ -133,7 +133,7 @@ fn hinged_uniform_beam_table() {
 fn torsion_with_root_spring() {
     // Unit GJ, Ip, L and W; the spring is the control system (pitch link k times arm^2).
     for (k, roots) in TORSION_SPRING {
-        let mut b = uniform_blade(RootKind::Articulated, 0.0, 1.0, 1.0, 1e3, 1e3, 1.0);
+        let mut b = Blade::uniform(RootKind::Articulated, 0.0, 1.0, 1.0, 1e3, 1e3, 1.0);
         b.root.pitch_link_stiffness_n_per_m = k;
         b.root.pitch_horn_arm_m = 1.0;
         let m = modes(&b, 1.0, MESH, 24);

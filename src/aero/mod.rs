@@ -8,13 +8,13 @@
 //! perpendicular and drag parallel to the resultant; resolved into the blade frame they give
 //! F_z = L cos phi - D sin phi (up) and F_t = -(L sin phi + D cos phi) (toward the leading edge).
 
+pub mod airfoil;
 pub mod device;
 pub mod indicial;
 pub mod inflow;
 
+pub use airfoil::Airfoil;
 pub use device::{SectionDevice, SectionIncrement};
-
-use crate::rotor::Airfoil;
 
 /// Quasi-steady or indicial unsteady lift.
 #[derive(

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use super::CliError;
 use crate::classify::Thresholds;
 use crate::diagnose::classifier::Verdict;
-use crate::diagnose::record;
+use crate::diagnose::{limits, record};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -382,17 +382,17 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                 args.record.display()
             ))
         })?;
-        if !(speed.is_finite() && (0.0..=record::MAX_SPEED_KT).contains(&speed)) {
+        if !(speed.is_finite() && (0.0..=limits::MAX_SPEED_KT).contains(&speed)) {
             return Err(CliError::config(anyhow::anyhow!(
                 "--speed-kt {speed}: must lie in [0, {}] kt",
-                record::MAX_SPEED_KT
+                limits::MAX_SPEED_KT
             )));
         }
         let psi_t = args.tach_azimuth_deg;
-        if !(psi_t.is_finite() && psi_t.abs() <= record::MAX_PHASE_DEG) {
+        if !(psi_t.is_finite() && psi_t.abs() <= limits::MAX_PHASE_DEG) {
             return Err(CliError::config(anyhow::anyhow!(
                 "--tach-azimuth-deg {psi_t}: must lie in [-{m}, {m}] deg",
-                m = record::MAX_PHASE_DEG
+                m = limits::MAX_PHASE_DEG
             )));
         }
         let raw = crate::diagnose::raw::parse(&args.record, &bytes).map_err(classify)?;

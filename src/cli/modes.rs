@@ -184,8 +184,7 @@ pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String
             dir.display()
         )));
     }
-    let damaged = rotor
-        .with_faults(&faults)
+    let damaged = crate::fault::apply(&rotor, &faults)
         .map_err(|e| CliError::config(anyhow::anyhow!("--fault {e}")))?;
     let opts = ModeOptions {
         beam: BeamOptions {

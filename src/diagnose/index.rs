@@ -14,6 +14,7 @@
 
 use std::collections::BTreeMap;
 
+use super::limits::{MAX_BLADES, MAX_CHANGE, MAX_HARMONIC, MAX_SPEED_KT};
 use super::signatures::Signature;
 use crate::fault::KindSet;
 use crate::hash::Fnv64;
@@ -61,10 +62,6 @@ pub enum IndexError {
     #[error("signature index: {0}")]
     Invalid(String),
 }
-
-/// Largest |change| an index may hold, in/s or in: a hundred times the largest of the shipped
-/// datasets (8 in/s, 6 in); beyond it a number is damage, not physics.
-pub const MAX_CHANGE: f64 = 1000.0;
 
 impl SignatureIndex {
     /// The index of `sigs`: the faulted cases with a severity and a speed, and their seat
@@ -238,13 +235,12 @@ impl SignatureIndex {
     }
 
     /// Checks every field against what a dataset can give: the blade count within
-    /// 1..=[`MAX_BLADES`](super::record::MAX_BLADES) (0: no track), each entry's blades within
+    /// 1..=[`MAX_BLADES`] (0: no track), each entry's blades within
     /// 1..=nb, its fault kinds (a [`KindSet`], parsed when decoded) not empty and its unit one
     /// of theirs, severity finite, speed within the records' range, every change NaN
     /// (not measured) or finite within +/-[`MAX_CHANGE`], the vibration keys sorted, distinct,
-    /// named and of harmonics 1..=[`MAX_HARMONIC`](super::record::MAX_HARMONIC).
+    /// named and of harmonics 1..=[`MAX_HARMONIC`].
     pub fn validate(&self) -> Result<(), String> {
-        use super::record::{MAX_BLADES, MAX_HARMONIC, MAX_SPEED_KT};
         if self.nb > MAX_BLADES {
             return Err(format!("blade count {} above {MAX_BLADES}", self.nb));
         }

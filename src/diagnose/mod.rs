@@ -7,6 +7,7 @@ pub mod classifier;
 pub mod evaluate;
 pub mod featuremap;
 pub mod index;
+pub mod limits;
 pub mod nnls;
 pub mod raw;
 pub mod record;

@@ -19,10 +19,10 @@ use super::DynamicsError;
 use crate::aero::device::SectionDevice;
 use crate::aero::inflow::{Inflow, InflowField};
 use crate::aero::{
-    AeroIncrements, AeroKind, AeroOptions, SectionFlow, SectionIncrement, cl_quasi_steady,
+    AeroIncrements, AeroKind, AeroOptions, Airfoil, SectionFlow, SectionIncrement, cl_quasi_steady,
     section_loads,
 };
-use crate::rotor::{Airfoil, Blade};
+use crate::rotor::Blade;
 use crate::structure::modes::{BladeModes, ShapeAt};
 
 /// Fine steps per harmonic-balance sample for the indicial recursion (and the marching

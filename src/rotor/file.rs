@@ -62,7 +62,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{Airfoil, Blade, Helicopter, PointMass, Root, RootKind, Rotor, Section};
+use super::{Blade, Helicopter, PointMass, Root, RootKind, Rotor, Section};
+use crate::aero::Airfoil;
 use crate::input::{Checker, InputError, KeyPath, TomlSource};
 use crate::units::{G_M_PER_S2, deg_to_rad};
 

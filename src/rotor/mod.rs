@@ -13,29 +13,11 @@
 //!   cyclic plus twist, positive nose up.
 //! - `ei_flap` bends about the chord line (out-of-plane), `ei_lag` about the normal to it.
 
-pub mod calibrate;
 pub mod file;
 pub mod presets;
 
+use crate::aero::Airfoil;
 use crate::units::RHO_SEA_LEVEL_KG_PER_M3;
-
-/// Airfoil section coefficients (quasi-steady, per radian).
-///
-/// Cl = cl0 + lift_slope * alpha (limited to [cl_min, cl_max] by [`crate::aero::stall_limit`],
-/// the flat plate's past 30-60 deg by [`crate::aero::post_stall`]);
-/// Cd = cd0 + cd1 * alpha + cd2 * alpha^2; Cm about the aerodynamic centre = cm0.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Airfoil {
-    pub name: String,
-    pub lift_slope_per_rad: f64,
-    pub cl0: f64,
-    pub cd0: f64,
-    pub cd1_per_rad: f64,
-    pub cd2_per_rad2: f64,
-    pub cm0: f64,
-    pub cl_max: f64,
-    pub cl_min: f64,
-}
 
 /// Properties of the blade at one spanwise station. Between stations properties vary linearly.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -139,6 +121,50 @@ pub struct Blade {
 }
 
 impl Blade {
+    /// A uniform blade from `start` to `tip` (chord 0.1, unit polar inertia, no offsets, no
+    /// root springs or damper): the blade of the beam's reference cases (`structure::reference`).
+    pub fn uniform(
+        kind: RootKind,
+        start: f64,
+        tip: f64,
+        mass_kg_per_m: f64,
+        ei_flap: f64,
+        ei_lag: f64,
+        gj: f64,
+    ) -> Blade {
+        let sec = |r: f64| Section {
+            r_m: r,
+            mass_kg_per_m,
+            ei_flap_n_m2: ei_flap,
+            ei_lag_n_m2: ei_lag,
+            gj_n_m2: gj,
+            polar_inertia_kg_m: 1.0,
+            cg_offset_m: 0.0,
+            ac_offset_m: 0.0,
+            chord_m: 0.1,
+            twist_rad: 0.0,
+            airfoil: 0,
+        };
+        Blade {
+            sections: vec![sec(start), sec(tip)],
+            point_masses: vec![],
+            root: Root {
+                kind,
+                flap_hinge_m: start,
+                lag_hinge_m: start,
+                flap_spring_n_m_per_rad: 0.0,
+                lag_spring_n_m_per_rad: 0.0,
+                precone_rad: 0.0,
+                lag_damper_n_s_per_m: 0.0,
+                lag_damper_arm_m: 0.0,
+                pitch_link_stiffness_n_per_m: 0.0,
+                pitch_horn_arm_m: 0.0,
+                delta3_rad: 0.0,
+                pitch_link_freeplay_m: 0.0,
+            },
+        }
+    }
+
     /// Tip radius (the last station).
     pub fn tip_m(&self) -> f64 {
         self.sections.last().map_or(0.0, |s| s.r_m)
@@ -316,26 +342,6 @@ impl Rotor {
         self.num_blades() as f64 * c / (std::f64::consts::PI * self.radius_m)
     }
 
-    /// The rotor with faults applied, each `(fault, blade)` with 1-based blade numbers. Faults
-    /// on the same blade apply in order.
-    pub fn with_faults(
-        &self,
-        faults: &[(crate::fault::Fault, usize)],
-    ) -> Result<Rotor, crate::fault::FaultError> {
-        let mut r = self.clone();
-        for (f, k) in faults {
-            if *k < 1 || *k > r.blades.len() {
-                return Err(crate::fault::FaultError::NoSuchBlade {
-                    fault: f.to_string(),
-                    blade: *k,
-                    blades: r.blades.len(),
-                });
-            }
-            r.blades[k - 1] = f.apply(&r.blades[k - 1], r.radius_m)?;
-        }
-        Ok(r)
-    }
-
     /// True when all blades have the same description.
     pub fn blades_identical(&self) -> bool {
         self.blades.windows(2).all(|w| w[0] == w[1])
@@ -347,7 +353,7 @@ mod tests {
     use super::*;
 
     fn uniform_blade(e: f64, r: f64, m: f64) -> Blade {
-        crate::structure::reference::uniform_blade(RootKind::Articulated, e, r, m, 1.0, 1.0, 1.0)
+        Blade::uniform(RootKind::Articulated, e, r, m, 1.0, 1.0, 1.0)
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The lowest eigenpairs of K x = lambda M x by shift-invert Lanczos, checked by a Sturm count.
 //!
 //! A blade model has about 120 degrees of freedom but the response needs only its lowest 8-13
-//! modes. The dense solver ([`super::modes::generalized_eigen`]) computes all of them
+//! modes. The dense solver ([`generalized_eigen`]) computes all of them
 //! (1.6 ms for the SH-60 blade); this path factors K + s M once (Cholesky, s a small positive
 //! shift so that zero-frequency rigid modes are allowed), runs Lanczos on the operator
 //! (K + s M)^-1 M with full M-orthogonalization, and keeps the Ritz pairs whose residual bound
@@ -14,7 +14,6 @@
 use faer::{Mat, Side};
 
 use super::StructureError;
-use super::modes::generalized_eigen;
 use crate::linalg::{dot, sub_scaled};
 
 /// Relative Ritz residual accepted as converged.
@@ -166,6 +165,41 @@ pub fn lowest_eigenpairs(
     let (vals, vecs) = generalized_eigen(k, m, n)?;
     let cols = Mat::<f64>::from_fn(n, want, |i, j| vecs[(i, j)]);
     Ok((vals[..want].to_vec(), cols))
+}
+
+/// Solves K x = lambda M x for symmetric K and symmetric positive-definite M (row-major
+/// n x n), densely with faer: M = L L^T, C = L^-1 K L^-T (symmetric), C y = lambda y,
+/// x = L^-T y. Returns the eigenvalues ascending and the M-orthonormal eigenvectors as columns.
+pub fn generalized_eigen(
+    k: &[f64],
+    m: &[f64],
+    n: usize,
+) -> Result<(Vec<f64>, Mat<f64>), StructureError> {
+    let mm = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (m[i * n + j] + m[j * n + i]));
+    let llt = mm
+        .llt(Side::Lower)
+        .map_err(|_| StructureError::MassNotPositiveDefinite)?;
+    let l = llt.L();
+    // X = L^-1 K, then C = L^-1 X^T = L^-1 K L^-T.
+    let mut x = Mat::<f64>::from_fn(n, n, |i, j| k[i * n + j]);
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
+    let mut c = x.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c.as_mut(), faer::Par::Seq);
+    let cs = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
+    let evd = cs
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| StructureError::Eigen(format!("{e:?}")))?;
+    let values: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();
+    let mut vecs = evd.U().to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        l.transpose(),
+        vecs.as_mut(),
+        faer::Par::Seq,
+    );
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(StructureError::Eigen("non-finite eigenvalue".into()));
+    }
+    Ok((values, vecs))
 }
 
 fn lanczos(k: &[f64], m: &[f64], n: usize, want: usize) -> Option<(Vec<f64>, Mat<f64>)> {

@@ -1,10 +1,13 @@
 //! Blade structural dynamics: rotating-beam finite elements and rotating natural modes.
 //!
-//! [`beam`] assembles mass, stiffness and damping matrices of one blade; [`modes`] solves the
-//! generalized eigenproblem and labels the modes; [`shape`] holds the element shape functions.
+//! [`beam`] assembles mass, stiffness and damping matrices of one blade; [`lanczos`] solves the
+//! generalized eigenproblem for its lowest modes; [`modes`] labels them; [`shape`] holds the
+//! element shape functions; [`calibrate`] fits a blade's scale factors to target frequencies
+//! (the presets' provenance); [`reference`](mod@reference) holds independent reference cases.
 //! Pure numerics: no I/O, no printing.
 
 pub mod beam;
+pub mod calibrate;
 pub mod lanczos;
 pub mod modes;
 pub mod reference;

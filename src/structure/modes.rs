@@ -1,10 +1,7 @@
-//! Rotating natural modes: K phi = omega^2 M phi, solved with faer by Cholesky reduction.
-//!
-//! M = L L^T, C = L^-1 K L^-T (symmetric), C y = lambda y, phi = L^-T y. The modes come out
+//! Rotating natural modes: K phi = omega^2 M phi, the lowest ones by [`super::lanczos`]
+//! (shift-invert Lanczos, with the dense Cholesky reduction as its fallback). The modes come out
 //! M-orthonormal (phi_i^T M phi_j = delta_ij) with eigenvalues ascending. Each mode is labelled
 //! flap, lag or torsion by the largest share of its kinetic energy in the w, v and phi dofs.
-
-use faer::{Mat, Side};
 
 use super::StructureError;
 use super::beam::{BeamMatrices, BeamOptions, DofKind, assemble};
@@ -162,40 +159,6 @@ fn energy_share(m: &BeamMatrices, shape: &[f64]) -> EnergyShare {
         lag: l / s,
         torsion: t / s,
     }
-}
-
-/// Solves K x = lambda M x for symmetric K and symmetric positive-definite M (row-major
-/// n x n). Returns the eigenvalues ascending and the M-orthonormal eigenvectors as columns.
-pub fn generalized_eigen(
-    k: &[f64],
-    m: &[f64],
-    n: usize,
-) -> Result<(Vec<f64>, Mat<f64>), StructureError> {
-    let mm = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (m[i * n + j] + m[j * n + i]));
-    let llt = mm
-        .llt(Side::Lower)
-        .map_err(|_| StructureError::MassNotPositiveDefinite)?;
-    let l = llt.L();
-    // X = L^-1 K, then C = L^-1 X^T = L^-1 K L^-T.
-    let mut x = Mat::<f64>::from_fn(n, n, |i, j| k[i * n + j]);
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, x.as_mut(), faer::Par::Seq);
-    let mut c = x.transpose().to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c.as_mut(), faer::Par::Seq);
-    let cs = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
-    let evd = cs
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| StructureError::Eigen(format!("{e:?}")))?;
-    let values: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();
-    let mut vecs = evd.U().to_owned();
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
-        l.transpose(),
-        vecs.as_mut(),
-        faer::Par::Seq,
-    );
-    if values.iter().any(|v| !v.is_finite()) {
-        return Err(StructureError::Eigen("non-finite eigenvalue".into()));
-    }
-    Ok((values, vecs))
 }
 
 /// One curve of a fan plot: a mode followed across rotor speeds.

@@ -1,55 +1,10 @@
 //! Independent reference cases for the beam model, as data with their sources
-//! (`docs/references.md` section 1), and the uniform blades they describe.
+//! (`docs/references.md` section 1), on the uniform blades of [`crate::rotor::Blade::uniform`].
 //!
 //! Every case is a uniform beam of unit length, unit mass per length and unit (or stated)
 //! bending stiffness, so frequencies in rad/s are the non-dimensional omega sqrt(m L^4/EI) and
 //! the rotation speed is W sqrt(m L^4/EI). The integration tests and the validation report
 //! (`cargo run --release --example validation`) both read these tables.
-
-use crate::rotor::{Blade, Root, RootKind, Section};
-
-/// A uniform blade from `start` to `tip` (unit chord 0.1, unit polar inertia, no offsets).
-pub fn uniform_blade(
-    kind: RootKind,
-    start: f64,
-    tip: f64,
-    mass_kg_per_m: f64,
-    ei_flap: f64,
-    ei_lag: f64,
-    gj: f64,
-) -> Blade {
-    let sec = |r: f64| Section {
-        r_m: r,
-        mass_kg_per_m,
-        ei_flap_n_m2: ei_flap,
-        ei_lag_n_m2: ei_lag,
-        gj_n_m2: gj,
-        polar_inertia_kg_m: 1.0,
-        cg_offset_m: 0.0,
-        ac_offset_m: 0.0,
-        chord_m: 0.1,
-        twist_rad: 0.0,
-        airfoil: 0,
-    };
-    Blade {
-        sections: vec![sec(start), sec(tip)],
-        point_masses: vec![],
-        root: Root {
-            kind,
-            flap_hinge_m: start,
-            lag_hinge_m: start,
-            flap_spring_n_m_per_rad: 0.0,
-            lag_spring_n_m_per_rad: 0.0,
-            precone_rad: 0.0,
-            lag_damper_n_s_per_m: 0.0,
-            lag_damper_arm_m: 0.0,
-            pitch_link_stiffness_n_per_m: 0.0,
-            pitch_horn_arm_m: 0.0,
-            delta3_rad: 0.0,
-            pitch_link_freeplay_m: 0.0,
-        },
-    }
-}
 
 /// Non-rotating clamped-free beam: beta_n L (Thomson, Theory of Vibration, App. D).
 pub const CANTILEVER_BETA_L: [f64; 3] = [1.8751, 4.6941, 7.8548];

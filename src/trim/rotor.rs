@@ -9,12 +9,12 @@
 
 use std::sync::Arc;
 
-use crate::aero::{AeroIncrements, AeroOptions};
+use crate::aero::{AeroIncrements, AeroOptions, Airfoil};
 use crate::dynamics::DynamicsError;
 use crate::dynamics::model::{ModalBlade, Operating};
 use crate::dynamics::periodic::{self, ForceJacobian, PeriodicOptions, PeriodicSolution};
 use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
-use crate::rotor::{Airfoil, Blade, RootKind, Rotor};
+use crate::rotor::{Blade, RootKind, Rotor};
 use crate::structure::{ModeOptions, StructureError, blade_modes};
 
 /// Why the rotor could not be built or evaluated.

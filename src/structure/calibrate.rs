@@ -6,8 +6,8 @@
 //! Levenberg-Marquardt on the logarithms of the factors (so they stay positive) with residuals
 //! relative to each target frequency, and a finite-difference Jacobian.
 
-use super::Blade;
-use crate::structure::{BladeModes, ModeKind, ModeOptions, StructureError, blade_modes};
+use super::{BladeModes, ModeKind, ModeOptions, StructureError, blade_modes};
+use crate::rotor::Blade;
 
 /// Multiplicative factors applied to a blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
