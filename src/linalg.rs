@@ -1,7 +1,10 @@
-//! Small dense linear algebra shared by the solvers: SIMD-friendly dot and axpy, and LU with
-//! partial pivoting for the small systems (harmonic blocks, Newton and trim steps, normal
-//! equations). Large and structured problems go to faer or to the banded kernels of
-//! [`crate::structure::lanczos`].
+//! Small dense linear algebra shared by the solvers: SIMD-friendly dot and axpy, and a typed
+//! LU with partial pivoting on faer for the small systems (harmonic blocks, Newton and trim
+//! steps, normal equations) that says when a matrix is singular. Large and structured problems
+//! go to faer directly or to the banded kernels of [`crate::structure::lanczos`].
+
+use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::{ColMut, MatRef};
 
 /// Dot product with four independent accumulators (lets the compiler use SIMD).
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -30,53 +33,32 @@ pub fn sub_scaled(y: &mut [f64], c: f64, x: &[f64]) {
     }
 }
 
-/// LU factors with partial pivoting of a dense row-major n x n matrix.
+/// LU factors with partial pivoting of a dense row-major n x n matrix (faer's), for the small
+/// systems of the solvers: a matrix with a vanishing pivot is refused, not factored.
 #[derive(Clone, Debug)]
-pub struct Lu {
-    n: usize,
-    a: Vec<f64>,
-    piv: Vec<usize>,
-}
+pub struct Lu(PartialPivLu<f64>);
 
 impl Lu {
-    /// Factors `a`; None when a pivot vanishes (singular to working precision).
-    pub fn new(mut a: Vec<f64>, n: usize) -> Option<Self> {
-        let mut piv = (0..n).collect::<Vec<_>>();
-        for k in 0..n {
-            let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))?;
-            if a[p * n + k].is_nan() || a[p * n + k].abs() < 1e-300 {
-                return None;
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-                piv.swap(k, p);
-            }
-            let d = a[k * n + k];
-            for i in (k + 1)..n {
-                let f = a[i * n + k] / d;
-                a[i * n + k] = f;
-                for j in (k + 1)..n {
-                    a[i * n + j] -= f * a[k * n + j];
-                }
-            }
+    /// Factors `a`; None when a pivot vanishes (below 1e-300 in magnitude, or not a number):
+    /// singular to working precision. faer factors such a matrix without complaint (a zero or
+    /// NaN pivot on U's diagonal, then infinities or NaN in every solution), so the pivots are
+    /// checked here.
+    pub fn new(a: &[f64], n: usize) -> Option<Self> {
+        let lu = MatRef::from_row_major_slice(a, n, n).partial_piv_lu();
+        let u = lu.U();
+        if (0..n).any(|k| {
+            let pivot = u[(k, k)];
+            pivot.is_nan() || pivot.abs() < 1e-300
+        }) {
+            return None;
         }
-        Some(Lu { n, a, piv })
+        Some(Lu(lu))
     }
 
     /// Solves A x = b.
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
-        let n = self.n;
-        let mut x: Vec<f64> = self.piv.iter().map(|&p| b[p]).collect();
-        for i in 0..n {
-            let s = dot(&self.a[i * n..i * n + i], &x[..i]);
-            x[i] -= s;
-        }
-        for i in (0..n).rev() {
-            let s = dot(&self.a[i * n + i + 1..(i + 1) * n], &x[i + 1..]);
-            x[i] = (x[i] - s) / self.a[i * n + i];
-        }
+        let mut x = b.to_vec();
+        self.0.solve_in_place(ColMut::from_slice_mut(&mut x));
         x
     }
 }
@@ -91,11 +73,14 @@ mod tests {
         let a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
         let x_true = [1.0, 2.0, 3.0];
         let b: Vec<f64> = (0..3).map(|i| dot(&a[3 * i..3 * i + 3], &x_true)).collect();
-        let x = Lu::new(a, 3).unwrap().solve(&b);
+        let x = Lu::new(&a, 3).unwrap().solve(&b);
         for i in 0..3 {
             assert!((x[i] - x_true[i]).abs() < 1e-14, "{x:?}");
         }
-        assert!(Lu::new(vec![1.0, 2.0, 2.0, 4.0], 2).is_none());
+        assert!(Lu::new(&[1.0, 2.0, 2.0, 4.0], 2).is_none());
+        assert!(Lu::new(&[0.0; 9], 3).is_none());
+        assert!(Lu::new(&[1.0, f64::NAN, 0.0, 1.0], 2).is_none());
+        assert!(Lu::new(&[1.0, 0.0, 0.0, 1e-301], 2).is_none());
     }
 
     #[test]

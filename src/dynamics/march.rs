@@ -78,7 +78,7 @@ pub fn march(
         }
         kmat[r * m + r] += 1.0 + 0.25 * h * h * blade.lambda[r];
     }
-    let lu = crate::linalg::Lu::new(kmat, m).ok_or(DynamicsError::Singular { harmonic: 0 })?;
+    let lu = crate::linalg::Lu::new(&kmat, m).ok_or(DynamicsError::Singular { harmonic: 0 })?;
     let mut prev_rev: Option<Vec<f64>> = None;
     let mut last_change = f64::NAN;
     let ind = blade.aero.indicial;

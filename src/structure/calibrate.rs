@@ -197,7 +197,7 @@ pub fn fit(
                 a[p * np + p] = a[p * np + p] * (1.0 + lambda) + 1e-12;
             }
             // A singular step (a target insensitive to every factor) raises the damping.
-            let Some(lu) = crate::linalg::Lu::new(a, np) else {
+            let Some(lu) = crate::linalg::Lu::new(&a, np) else {
                 lambda *= 10.0;
                 continue;
             };

@@ -137,7 +137,7 @@ pub fn newton<E>(
         }
         it += 1;
         let neg: Vec<f64> = r.iter().map(|v| -v).collect();
-        let dx = match crate::linalg::Lu::new(j.clone(), n) {
+        let dx = match crate::linalg::Lu::new(&j, n) {
             Some(lu) => lu.solve(&neg),
             None => break,
         };

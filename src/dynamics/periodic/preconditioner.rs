@@ -59,7 +59,7 @@ impl Preconditioner {
         let low = if coupled > 0 {
             let d = HarmonicLayout::new(m, coupled).dim();
             let a = coupled_block(blade, jac, coupled);
-            Some(Lu::new(a, d).ok_or(DynamicsError::Singular { harmonic: 0 })?)
+            Some(Lu::new(&a, d).ok_or(DynamicsError::Singular { harmonic: 0 })?)
         } else {
             None
         };
@@ -107,7 +107,7 @@ fn harmonic_block(
     k: usize,
 ) -> Result<Lu, DynamicsError> {
     let size = if k == 0 { blade.modes } else { 2 * blade.modes };
-    Lu::new(harmonic_matrix(blade, jac, coriolis, k), size)
+    Lu::new(&harmonic_matrix(blade, jac, coriolis, k), size)
         .ok_or(DynamicsError::Singular { harmonic: k })
 }
 
