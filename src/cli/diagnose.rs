@@ -1,12 +1,15 @@
 //! `rotorfault diagnose`: a reduced measured record against a signature database.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::CliError;
 use crate::classify::Thresholds;
 use crate::diagnose::classifier::Verdict;
-use crate::diagnose::{limits, record};
+use crate::diagnose::database::{self, DatabaseError, DefaultStep};
+use crate::diagnose::limits;
+use crate::diagnose::measured::{self, MeasuredError, RawRegime};
+use crate::diagnose::record::RecordError;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -216,85 +219,74 @@ pub struct DiagnoseArgs {
     pub format: Format,
 }
 
-/// The embedded default database's campaign.
-const DEFAULT_DB_CAMPAIGN: &str = include_str!("../../campaigns/sh60_signatures.toml");
-/// The hold-out campaign its likelihoods are calibrated on.
-const DEFAULT_HOLDOUT_CAMPAIGN: &str = include_str!("../../campaigns/sh60_holdout.toml");
-
-/// The default signature database: built from the embedded campaign on first use into the
-/// cache directory, keyed by the crate version and git commit; reused once finalized.
+/// The default signature database, built, finalized and calibrated on first use (saying so on
+/// stderr).
 fn default_db() -> Result<PathBuf, CliError> {
     use std::io::Write as _;
-    let base = std::env::var_os("XDG_CACHE_HOME")
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
-        .ok_or_else(|| {
-            CliError::config(anyhow::anyhow!(
-                "no --db and no cache directory (set XDG_CACHE_HOME or HOME)"
-            ))
-        })?;
-    let (version, commit) = crate::dataset::code_version();
-    let key = format!(
-        "{version}-{}",
-        commit.map_or("unknown", |c| &c[..c.len().min(12)])
-    );
-    let out = base.join("rotorfault").join(key);
-    let c = crate::campaign::parse_str(
-        std::path::Path::new("<embedded sh60_signatures.toml>"),
-        DEFAULT_DB_CAMPAIGN,
-    )
-    .map_err(CliError::config)?;
-    let layout = crate::dataset::Layout::new(&out, &c.name);
-    if !layout.success().exists() {
-        let _ = writeln!(
-            std::io::stderr(),
-            "building the default signature database ({} cases, once) in {}",
-            c.case_count(),
-            layout.root.display()
-        );
-        let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-        crate::runner::run_shard(
-            &c,
-            &layout,
-            crate::runner::Shard::WHOLE,
-            jobs,
-            crate::runner::Existing::Force,
-            &|_| {},
-        )
-        .map_err(|e| CliError::io(anyhow::anyhow!("{e}")))?;
-        crate::dataset::finalize::finalize(&layout.root)
-            .map_err(|e| CliError::io(anyhow::anyhow!("{e}")))?;
+    database::default_database(&mut |step| {
+        let line = match step {
+            DefaultStep::Building { cases, dir } => format!(
+                "building the default signature database ({cases} cases, once) in {}",
+                dir.display()
+            ),
+            DefaultStep::Calibrating { cases } => format!(
+                "calibrating its likelihoods on the hold-out campaign ({cases} cases, once)"
+            ),
+        };
+        let _ = writeln!(std::io::stderr(), "{line}");
+    })
+    .map_err(|e| match e {
+        DatabaseError::NoCacheDirectory => CliError::config(anyhow::anyhow!(
+            "no --db and no cache directory (set XDG_CACHE_HOME or HOME)"
+        )),
+        e => database_error(e),
+    })
+}
+
+/// A database error: exit 2 when it is the user's to fix, 3 when a retry may help.
+fn database_error(e: DatabaseError) -> CliError {
+    if e.is_permanent() {
+        CliError::config(e)
+    } else {
+        CliError::io(e)
     }
-    if !layout.root.join(CALIBRATION_FILE).exists() {
-        // Calibrate its likelihoods on the embedded hold-out campaign, once.
-        let h = crate::campaign::parse_str(
-            std::path::Path::new("<embedded sh60_holdout.toml>"),
-            DEFAULT_HOLDOUT_CAMPAIGN,
-        )
-        .map_err(CliError::config)?;
-        let _ = writeln!(
-            std::io::stderr(),
-            "calibrating its likelihoods on the hold-out campaign ({} cases, once)",
-            h.case_count()
-        );
-        let ix = load_db(&layout.root)?;
-        let (outcomes, _) = crate::diagnose::evaluate::evaluate(
-            &h,
-            &ix,
-            Thresholds::table4(),
-            &crate::diagnose::evaluate::EvalOptions::default(),
-        );
-        if let Some(c) = crate::diagnose::evaluate::calibrate(&outcomes) {
-            let p = layout.root.join(CALIBRATION_FILE);
-            crate::atomic::write_atomic(&p, c.to_toml(&h.name).as_bytes())
-                .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
-        }
+}
+
+/// A record that is missing, unreadable, special or too large is the user's to fix (exit 2);
+/// another read failure may pass (exit 3).
+fn record_error(e: RecordError) -> CliError {
+    match e {
+        RecordError::Io { ref error, .. } if !crate::input::is_permanent(error) => CliError::io(e),
+        other => CliError::config(other),
     }
-    Ok(layout.root)
+}
+
+/// A measured record that cannot be read, in the words of the flags that describe it.
+fn measured_error(e: MeasuredError) -> CliError {
+    let flags = match e {
+        MeasuredError::Record(e) => return record_error(e),
+        MeasuredError::NoSpeed { file } => format!(
+            "{}: a raw record needs --speed-kt (its flight regime)",
+            file.display()
+        ),
+        MeasuredError::Speed { speed_kt } => format!(
+            "--speed-kt {speed_kt}: must lie in [0, {}] kt",
+            limits::MAX_SPEED_KT
+        ),
+        MeasuredError::TachAzimuth { deg } => format!(
+            "--tach-azimuth-deg {deg}: must lie in [-{m}, {m}] deg",
+            m = limits::MAX_PHASE_DEG
+        ),
+        MeasuredError::TachAzimuthWithAzimuth { file } => format!(
+            "{}: the record has an azimuth channel (blade 1's azimuth); --tach-azimuth-deg applies to tach records only",
+            file.display()
+        ),
+    };
+    CliError::config(anyhow::anyhow!(flags))
 }
 
 /// The thresholds file, or the shipped Table 4.
-fn thresholds(path: Option<&std::path::Path>) -> Result<Thresholds, CliError> {
+fn thresholds(path: Option<&Path>) -> Result<Thresholds, CliError> {
     match path {
         Some(p) => Thresholds::load(p).map_err(CliError::config),
         None => Ok(*Thresholds::table4()),
@@ -302,8 +294,9 @@ fn thresholds(path: Option<&std::path::Path>) -> Result<Thresholds, CliError> {
 }
 
 /// The signature index of a database (built once from its Parquet files and cached beside
-/// them as `signatures.rfidx`); a cache that cannot be written is said on stderr.
-fn load_db(db: &std::path::Path) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
+/// them as `signatures.rfidx`), with a warning for a dataset that was not finalized and a note
+/// when the cache cannot be written.
+fn load_db(db: &Path) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
     use crate::diagnose::store::{Provenance, load_index};
     use std::io::Write as _;
     super::warn_if_incomplete(db);
@@ -326,126 +319,21 @@ fn blade_list(blades: &[u32]) -> String {
         .join(",")
 }
 
-/// The likelihood calibration file in a database directory.
-pub const CALIBRATION_FILE: &str = "calibration.toml";
-
-/// The database's calibration temperature, if it has been calibrated.
-fn calibration(db: &std::path::Path) -> Result<Option<f64>, CliError> {
-    #[derive(serde::Deserialize)]
-    #[allow(dead_code)]
-    struct File {
-        temperature: f64,
-        holdout: Option<String>,
-        records: Option<usize>,
-    }
-    let p = db.join(CALIBRATION_FILE);
-    let text = match crate::input::read_text(&p, crate::input::FileKind::Toml) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) if crate::input::is_permanent(&e) => {
-            return Err(CliError::config(anyhow::anyhow!("{}: {e}", p.display())));
-        }
-        Err(e) => return Err(CliError::io(anyhow::anyhow!("{}: {e}", p.display()))),
-    };
-    let f: File = toml::from_str(&text)
-        .map_err(|e| CliError::config(anyhow::anyhow!("{}: {e}", p.display())))?;
-    if !(f.temperature.is_finite() && f.temperature > 0.0) {
-        return Err(CliError::config(anyhow::anyhow!(
-            "{}: temperature {} must be a positive number",
-            p.display(),
-            f.temperature
-        )));
-    }
-    Ok(Some(f.temperature))
-}
-
 pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
-    use crate::input::{FileKind, is_permanent, read_file};
     let t = thresholds(args.thresholds.as_deref())?;
-    // A file that is missing, unreadable, special or too large is the user's to fix (exit 2);
-    // another read failure may pass (exit 3).
-    let classify = |e: record::RecordError| match e {
-        record::RecordError::Io { ref error, .. } if !is_permanent(error) => CliError::io(e),
-        other => CliError::config(other),
+    let regime = RawRegime {
+        speed_kt: args.speed_kt,
+        tach_azimuth_deg: args.tach_azimuth_deg,
     };
-    let bytes = read_file(&args.record, FileKind::Record).map_err(|error| {
-        classify(record::RecordError::Io {
-            file: args.record.clone(),
-            error,
-        })
-    })?;
-    let is_raw = crate::diagnose::raw::is_raw(&bytes);
-    let rec = if is_raw {
-        let speed = args.speed_kt.ok_or_else(|| {
-            CliError::config(anyhow::anyhow!(
-                "{}: a raw record needs --speed-kt (its flight regime)",
-                args.record.display()
-            ))
-        })?;
-        if !(speed.is_finite() && (0.0..=limits::MAX_SPEED_KT).contains(&speed)) {
-            return Err(CliError::config(anyhow::anyhow!(
-                "--speed-kt {speed}: must lie in [0, {}] kt",
-                limits::MAX_SPEED_KT
-            )));
-        }
-        let psi_t = args.tach_azimuth_deg;
-        if !(psi_t.is_finite() && psi_t.abs() <= limits::MAX_PHASE_DEG) {
-            return Err(CliError::config(anyhow::anyhow!(
-                "--tach-azimuth-deg {psi_t}: must lie in [-{m}, {m}] deg",
-                m = limits::MAX_PHASE_DEG
-            )));
-        }
-        let raw = crate::diagnose::raw::parse(&args.record, &bytes).map_err(classify)?;
-        if matches!(
-            raw.reference,
-            crate::diagnose::raw::Reference::AzimuthDeg(_)
-        ) && args.tach_azimuth_deg != 0.0
-        {
-            return Err(CliError::config(anyhow::anyhow!(
-                "{}: the record has an azimuth channel (blade 1's azimuth); --tach-azimuth-deg applies to tach records only",
-                args.record.display()
-            )));
-        }
-        let regime =
-            crate::diagnose::raw::reduce(&args.record, &raw, speed, args.tach_azimuth_deg, 8)
-                .map_err(classify)?;
-        record::Record {
-            regimes: vec![regime],
-        }
-    } else {
-        record::parse(&args.record, &bytes).map_err(classify)?
-    };
+    let measured = measured::read(&args.record, &regime).map_err(measured_error)?;
     let db = match &args.db {
         Some(p) => p.clone(),
         None => default_db()?,
     };
     let ix = load_db(&db)?;
-    let mut rec = rec;
-    if is_raw {
-        // A raw record is reduced to harmonics 1..=8 of every channel: keep those the database
-        // has (of the channels it knows; others are refused below), then check them as a
-        // reduced record's readings are checked.
-        for g in &mut rec.regimes {
-            g.vibration.retain(|v| {
-                let known = ix.vib_keys.iter().any(|k| k.0 == v.sensor);
-                !known
-                    || ix
-                        .vib_keys
-                        .iter()
-                        .any(|k| k.0 == v.sensor && k.1 == v.harmonic)
-            });
-            record::check_regime(&args.record, g).map_err(CliError::config)?;
-        }
-    }
-    rec.check_against(&ix).map_err(|m| {
-        CliError::config(record::RecordError::Invalid {
-            file: args.record.clone(),
-            line: None,
-            message: m,
-        })
-    })?;
+    let rec = measured.fit_to(&ix).map_err(CliError::config)?;
     let warnings = rec.warnings();
-    let temperature = calibration(&db)?;
+    let temperature = database::read_calibration(&db).map_err(database_error)?;
     let d =
         crate::diagnose::classifier::diagnose_calibrated(&rec, &ix, &t, temperature.unwrap_or(1.0))
             .map_err(CliError::config)?;
@@ -617,7 +505,7 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
     };
     // The database's own calibration (fitted on another hold-out set), read before any
     // --calibrate replaces it: its reliability on these records is an out-of-sample check.
-    let db_temperature = calibration(&args.db)?;
+    let db_temperature = database::read_calibration(&args.db).map_err(database_error)?;
     let (outcomes, notes) = evaluate(&holdout, &ix, &t, &opts);
     let s = score(&outcomes, ix.nb);
     let cal = crate::diagnose::evaluate::calibrate(&outcomes);
@@ -628,9 +516,7 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
                 "--calibrate: no scored record to calibrate on"
             ))
         })?;
-        let p = args.db.join(CALIBRATION_FILE);
-        crate::atomic::write_atomic(&p, c.to_toml(&holdout.name).as_bytes())
-            .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
+        database::write_calibration(&args.db, c, &holdout.name).map_err(database_error)?;
     }
     if let Some(p) = &args.svg {
         crate::atomic::write_atomic(p, crate::diagnose::evaluate::to_svg(&s).as_bytes())
