@@ -6,8 +6,8 @@
 //! Levenberg-Marquardt on the logarithms of the factors (so they stay positive) with residuals
 //! relative to each target frequency, and a finite-difference Jacobian.
 
-use super::Blade;
-use crate::structure::{BladeModes, ModeKind, ModeOptions, StructureError, blade_modes};
+use super::{BladeModes, ModeKind, ModeOptions, StructureError, blade_modes};
+use crate::rotor::Blade;
 
 /// Multiplicative factors applied to a blade.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,7 +197,7 @@ pub fn fit(
                 a[p * np + p] = a[p * np + p] * (1.0 + lambda) + 1e-12;
             }
             // A singular step (a target insensitive to every factor) raises the damping.
-            let Some(lu) = crate::linalg::Lu::new(a, np) else {
+            let Some(lu) = crate::linalg::Lu::new(&a, np) else {
                 lambda *= 10.0;
                 continue;
             };
