@@ -9,8 +9,11 @@
 //! what it does), which a refused process quotes. The locks are the operating system's
 //! (`flock` on Unix, through [`std::fs::File::try_lock`]): they end with the process however it
 //! ends, so a killed run leaves nothing to clean up. The lock files stay (deleting one would
-//! race with its next holder). A lock file is opened without following a symlink and must be
-//! a regular file with one link, so a planted name cannot redirect the holder's write.
+//! race with its next holder). A lock that the lock file says this very process holds is
+//! retried for half a second before it is called busy: a child being spawned on another thread
+//! shares the descriptor, and the lock, until its exec. A lock file is opened without following
+//! a symlink and must be a regular file with one link, so a planted name cannot redirect the
+//! holder's write.
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Write};
@@ -124,6 +127,35 @@ fn describe(f: &mut File, what: &str) {
     });
 }
 
+/// Tries the lock (shared or exclusive) on `f`, the file at `path`. When it is held and the file
+/// names this very process as the holder, the holder may be a child this process is spawning
+/// on another thread: between fork and exec the child shares the lock file's descriptor (it
+/// closes on exec), and with it the lock. So retry for up to half a second before calling the
+/// lock busy; a lock another process holds is refused at once.
+fn try_lock_file(f: &File, path: &Path, shared: bool) -> Result<(), TryLockError> {
+    let me = format!("pid {} on host ", std::process::id());
+    for _ in 0..50 {
+        let r = if shared {
+            f.try_lock_shared()
+        } else {
+            f.try_lock()
+        };
+        match r {
+            Err(TryLockError::WouldBlock)
+                if holder_of(path).is_some_and(|h| h.starts_with(&me)) =>
+            {
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+            other => return other,
+        }
+    }
+    if shared {
+        f.try_lock_shared()
+    } else {
+        f.try_lock()
+    }
+}
+
 fn busy(root: &Path, holder: Option<String>) -> LockError {
     LockError::Busy {
         dir: root.to_path_buf(),
@@ -157,7 +189,7 @@ fn shard_holders(root: &Path) -> Vec<String> {
 pub fn exclusive(root: &Path, what: &str) -> Result<RunLock, LockError> {
     let path = dir_lock_path(root);
     let mut f = open(&path)?;
-    match f.try_lock() {
+    match try_lock_file(&f, &path, false) {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => {
             let shards = shard_holders(root);
@@ -178,14 +210,14 @@ pub fn exclusive(root: &Path, what: &str) -> Result<RunLock, LockError> {
 pub fn shard(root: &Path, shard: usize, count: usize, what: &str) -> Result<RunLock, LockError> {
     let path = dir_lock_path(root);
     let d = open(&path)?;
-    match d.try_lock_shared() {
+    match try_lock_file(&d, &path, true) {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => return Err(busy(root, holder_of(&path))),
         Err(TryLockError::Error(error)) => return Err(LockError::Io { path, error }),
     }
     let path = shard_lock_path(root, shard, count);
     let mut f = open(&path)?;
-    match f.try_lock() {
+    match try_lock_file(&f, &path, false) {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => return Err(busy(root, holder_of(&path))),
         Err(TryLockError::Error(error)) => return Err(LockError::Io { path, error }),
@@ -266,6 +298,20 @@ mod tests {
         let e = exclusive(d.path(), "x").unwrap_err().to_string();
         assert!(e.contains("sharded runs") && e.contains("shard 0"), "{e}");
         drop(s0);
+    }
+
+    #[test]
+    fn a_lock_this_process_is_letting_go_of_is_waited_for_briefly() {
+        // What a child forked by another thread does (holds the descriptor until its exec),
+        // played by a thread that lets the lock go after 100 ms.
+        let d = tempfile::tempdir().unwrap();
+        let a = exclusive(d.path(), "first").unwrap();
+        let t = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(100));
+            drop(a);
+        });
+        assert!(exclusive(d.path(), "second").is_ok());
+        t.join().unwrap();
     }
 
     #[cfg(unix)]
