@@ -86,7 +86,7 @@ impl Indicial {
     fn half_decays(&self, ds: f64, beta2: f64) -> (f64, f64) {
         let b2 = if self.compressible { beta2 } else { 1.0 };
         let h = -0.5 * b2 * ds.max(0.0);
-        ((self.b1 * h).exp(), (self.b2 * h).exp())
+        (exp_small(self.b1 * h), exp_small(self.b2 * h))
     }
 
     /// One step of seed 002 Eq. (6): the states (X1, X2) after `ds` semichords with a
@@ -103,6 +103,48 @@ impl Indicial {
             e2 * e2 * x.1 + self.a2 * d_cl * e2,
         )
     }
+}
+
+/// e^x, for the decay factors of the recursion: arguments in [-1/4, 1/4] (all of them on the
+/// SH-60, where a fine step is at most about 0.9 semichords, so b_i beta^2 ds / 2 <= 0.24) by
+/// the Taylor polynomial of degree 12 (truncation below 3e-18 relative there, so the result is
+/// e^x to the rounding of its evaluation: 2 ulp at worst, measured), evaluated by Estrin's scheme
+/// for a short dependency chain; others by `f64::exp`. About twice as fast as the library's
+/// exp here, where the recursion's exponentials were a tenth of an unsteady case.
+pub fn exp_small(x: f64) -> f64 {
+    if !(-0.25..=0.25).contains(&x) {
+        return x.exp();
+    }
+    // Coefficients 1/k!, k = 0..=12.
+    const C: [f64; 13] = [
+        1.0,
+        1.0,
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+        1.0 / 479001600.0,
+    ];
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p01 = C[0] + C[1] * x;
+    let p23 = C[2] + C[3] * x;
+    let p45 = C[4] + C[5] * x;
+    let p67 = C[6] + C[7] * x;
+    let p89 = C[8] + C[9] * x;
+    let p1011 = C[10] + C[11] * x;
+    let p0_3 = p01 + p23 * x2;
+    let p4_7 = p45 + p67 * x2;
+    let p8_11 = p89 + p1011 * x2;
+    let p8_12 = p8_11 + C[12] * x4;
+    (p0_3 + p4_7 * x4) + p8_12 * x8
 }
 
 /// Semichords travelled by a section of `chord_m` at flow speed `u_m_s` over `dt_s`, and
@@ -130,6 +172,21 @@ mod tests {
             (re - 0.5900).abs() < 5e-5 && (im + 0.1627).abs() < 5e-5,
             "{re} {im}"
         );
+    }
+
+    #[test]
+    fn exp_small_is_exp_to_a_few_ulp() {
+        let ulp = |v: f64| f64::from_bits(v.to_bits() + 1) - v;
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -0.3 + 0.6 * i as f64 / 200_000.0;
+            let (a, b) = (exp_small(x), x.exp());
+            worst = worst.max((a - b).abs() / ulp(b));
+        }
+        // Rounding in the five-deep evaluation: about 2.5 ulp at most (2 measured).
+        assert!(worst <= 3.0, "{worst} ulp");
+        assert_eq!(exp_small(-3.0), (-3.0f64).exp());
+        assert_eq!(exp_small(0.0), 1.0);
     }
 
     #[test]

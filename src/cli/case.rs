@@ -61,7 +61,7 @@ pub struct CaseArgs {
     #[arg(long, value_enum, default_value_t = InflowKind::Uniform)]
     pub inflow: InflowKind,
     /// Fault KIND:VALUE[UNIT][@STATION] (repeatable; applies to the --blade that follows).
-    #[arg(long = "fault", value_name = "KIND:SEVERITY")]
+    #[arg(long = "fault", value_name = "KIND:SEVERITY", long_help = super::fault_help())]
     pub faults: Vec<String>,
     /// Blade (1-based) of the preceding --fault (default 1).
     #[arg(long = "blade", value_name = "K")]

@@ -259,7 +259,8 @@ fn write_stdout(s: &str) -> std::io::Result<()> {
 pub fn fault_help() -> String {
     let kinds: Vec<String> = FaultKind::ALL.iter().map(|k| k.help_line()).collect();
     format!(
-        "Fault KIND:VALUE[UNIT][@STATION] (repeatable; the first unit is the default): {}",
+        "Fault KIND:VALUE[UNIT][@STATION], repeatable, each on the --blade that follows it (the \
+         first unit listed is the default): {}",
         kinds.join("; ")
     )
 }

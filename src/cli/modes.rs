@@ -41,7 +41,7 @@ pub struct ModesArgs {
     /// mass_imbalance:5lb@41.5in (repeatable; each applies to the --blade that follows it).
     /// Kinds: moisture, trim_mass_loss, mass_imbalance, pitch_link, tab, pitch_control,
     /// lag_damper, freeplay, cg_shift, stiffness_loss.
-    #[arg(long = "fault", value_name = "KIND:SEVERITY")]
+    #[arg(long = "fault", value_name = "KIND:SEVERITY", long_help = super::fault_help())]
     pub faults: Vec<String>,
 
     /// Blade (1-based) that carries the preceding --fault (default 1).
