@@ -109,8 +109,8 @@ impl Indicial {
 /// SH-60, where a fine step is at most about 0.9 semichords, so b_i beta^2 ds / 2 <= 0.24) by
 /// the Taylor polynomial of degree 12 (truncation below 3e-18 relative there, so the result is
 /// e^x to the rounding of its evaluation: 2 ulp at worst, measured), evaluated by Estrin's scheme
-/// for a short dependency chain; others by `f64::exp`. About twice as fast as the library's
-/// exp here, where the recursion's exponentials were a tenth of an unsteady case.
+/// for a short dependency chain; others by `f64::exp`. Measured: an unsteady comparison at
+/// mu = 0.3 4.5 % faster than with the library's exp (whose calls were 13 % of it).
 pub fn exp_small(x: f64) -> f64 {
     if !(-0.25..=0.25).contains(&x) {
         return x.exp();
