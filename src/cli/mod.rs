@@ -197,8 +197,8 @@ const MAX_LINE: usize = 800;
 const MAX_LINES: usize = 200;
 
 /// A message fit for a terminal: control characters (but newlines and tabs) and bidirectional
-/// overrides escaped as `\u{..}`, lines over [`MAX_LINE`] characters cut in the middle, and
-/// at most [`MAX_LINES`] lines.
+/// overrides escaped as `\u{..}`, lines over `MAX_LINE` characters cut in the middle, and
+/// at most `MAX_LINES` lines.
 pub fn clean_message(s: &str) -> String {
     let lines: Vec<&str> = s.split('\n').collect();
     let mut out = String::with_capacity(s.len().min(MAX_LINE * 4));

@@ -15,7 +15,6 @@ use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
 use arrow::array::{Array, StringArray};
-use serde_json::json;
 
 use super::io::{self, DatasetError, FileFacts, keys};
 use super::{ChunkId, Layout, SCHEMA_VERSION, Table};
@@ -51,6 +50,38 @@ pub struct Manifest {
     pub shard_count: usize,
     pub status_counts: BTreeMap<String, usize>,
     pub json: serde_json::Value,
+}
+
+/// `manifest.json`: what a finalized dataset holds (schema version [`SCHEMA_VERSION`]).
+#[derive(Clone, Debug, serde::Serialize)]
+struct ManifestDoc {
+    schema_version: &'static str,
+    campaign_name: String,
+    campaign_hash: String,
+    crate_version: String,
+    git_commit: Option<String>,
+    plan_cases: usize,
+    shard_count: usize,
+    cases_per_file: usize,
+    status_counts: BTreeMap<String, usize>,
+    tables: BTreeMap<String, ManifestTable>,
+}
+
+/// One table of the manifest: its rows, files and a glob for readers.
+#[derive(Clone, Debug, serde::Serialize)]
+struct ManifestTable {
+    rows: usize,
+    files: Vec<ManifestFile>,
+    glob: String,
+}
+
+/// One Parquet file of the manifest, with its size and SHA-256.
+#[derive(Clone, Debug, serde::Serialize)]
+struct ManifestFile {
+    path: String,
+    rows: usize,
+    bytes: u64,
+    sha256: String,
 }
 
 /// Removes `p` if it is there; a directory in its place is an error, not removed.
@@ -282,42 +313,49 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
         });
     }
 
-    let mut table_json = serde_json::Map::new();
+    let mut table_docs = BTreeMap::new();
     for &t in &tables {
-        let mut files: Vec<serde_json::Value> = Vec::new();
+        let mut files = Vec::new();
         for f in expected
             .iter()
             .filter_map(|(c, _)| facts.get(&(t.name(), *c)))
         {
-            files.push(json!({
-                "path": format!("data/{}/{}", t.name(), f.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()),
-                "rows": f.rows,
-                "bytes": f.bytes,
-                "sha256": sha256_file(&f.path)?,
-            }));
+            let name = f
+                .path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            files.push(ManifestFile {
+                path: format!("data/{}/{name}", t.name()),
+                rows: f.rows,
+                bytes: f.bytes,
+                sha256: sha256_file(&f.path)?,
+            });
         }
-        let rows: usize = expected
-            .iter()
-            .filter_map(|(c, _)| facts.get(&(t.name(), *c)))
-            .map(|f| f.rows)
-            .sum();
-        table_json.insert(
-            t.name().into(),
-            json!({ "rows": rows, "files": files, "glob": format!("data/{}/*.parquet", t.name()) }),
+        let rows: usize = files.iter().map(|f| f.rows).sum();
+        table_docs.insert(
+            t.name().to_string(),
+            ManifestTable {
+                rows,
+                files,
+                glob: format!("data/{}/*.parquet", t.name()),
+            },
         );
     }
-    let manifest = json!({
-        "schema_version": SCHEMA_VERSION,
-        "campaign_name": get(keys::CAMPAIGN_NAME),
-        "campaign_hash": hash,
-        "crate_version": get(keys::CRATE_VERSION),
-        "git_commit": first.get(keys::GIT_COMMIT),
-        "plan_cases": plan_cases,
-        "shard_count": shard_count,
-        "cases_per_file": per_file,
-        "status_counts": status_counts,
-        "tables": table_json,
-    });
+    let doc = ManifestDoc {
+        schema_version: SCHEMA_VERSION,
+        campaign_name: get(keys::CAMPAIGN_NAME),
+        campaign_hash: hash.clone(),
+        crate_version: get(keys::CRATE_VERSION),
+        git_commit: first.get(keys::GIT_COMMIT).map(str::to_string),
+        plan_cases,
+        shard_count,
+        cases_per_file: per_file,
+        status_counts: status_counts.clone(),
+        tables: table_docs,
+    };
+    // Through a value, whose map orders the keys (the file's layout since schema version 1).
+    let manifest = serde_json::to_value(&doc).unwrap_or_default();
     let mut text = serde_json::to_string_pretty(&manifest).unwrap_or_default();
     text.push('\n');
     let w =

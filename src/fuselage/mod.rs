@@ -1,6 +1,6 @@
 //! The modal fuselage: a rigid body plus elastic modes, driven by the fixed-frame hub loads,
 //! and the vibration it gives at named response stations. Pure numerics; the file format is in
-//! [`file`], shipped models in [`presets`].
+//! [`file`](self::file), shipped models in [`presets`].
 //!
 //! Coordinates: the hub frame of the crate (origin at the hub centre, x aft, y starboard, z
 //! up). The hub loads are the force the rotor puts on the airframe at the hub and the moment

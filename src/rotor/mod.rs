@@ -1,8 +1,8 @@
 //! Rotor description: blade sections, root hardware, rotor and helicopter.
 //!
 //! These are plain, validated values in SI units. They are built from a rotor file
-//! ([`file`]) or a shipped preset ([`presets`]); faults ([`crate::fault`]) turn one blade into a
-//! damaged one by returning a modified [`Blade`]. Every blade of a rotor carries its own
+//! ([`file`](self::file)) or a shipped preset ([`presets`]); faults ([`crate::fault`]) turn one blade into a
+//! damaged one by returning a modified [`Blade`] (`fault::apply`). Every blade of a rotor carries its own
 //! sections, so dissimilar blades are the normal case, not a special one.
 //!
 //! Section conventions (rotating blade frame: x outboard along the elastic axis, y toward the
