@@ -471,6 +471,120 @@ fn a_faulted_case_run_alone_equals_its_campaign_rows_bit_for_bit() {
     }
 }
 
+/// `docs/batch/slurm_array.sh` as Slurm runs it when failed tasks 1 and 3 of a 4-shard run are
+/// resubmitted (`sbatch --array=1,3 ... 4`): the environment Slurm sets for task 3, the
+/// script's own `rotorfault run`, and shard 3 of 4 written, not shard 1.
+#[test]
+fn the_slurm_script_runs_the_resubmitted_task_s_own_shard() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "r.toml", &forward_campaign("r", 3));
+    let out = dir.path().join("out");
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_rotorfault"));
+    let path = format!(
+        "{}:{}",
+        bin.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let o = Command::new("bash")
+        .arg(crate::util::repo("docs/batch/slurm_array.sh"))
+        .args([c.to_str().unwrap(), out.to_str().unwrap(), "4"])
+        .env("PATH", path)
+        .env("SLURM_ARRAY_TASK_ID", "3")
+        .env("SLURM_ARRAY_TASK_MIN", "1")
+        .env("SLURM_ARRAY_TASK_MAX", "3")
+        .env("SLURM_ARRAY_TASK_STEP", "2")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .env("SLURM_CPUS_PER_TASK", "1")
+        .env("SLURM_JOB_ID", "1")
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{so}\n{se}");
+    assert!(format!("{so}{se}").contains("shard 3/4"), "{so}\n{se}");
+    // Without the count the binary refuses such an array rather than guess.
+    let (code, _, err) = {
+        let o = Command::new(bin)
+            .args(["run", c.to_str().unwrap(), "--out"])
+            .arg(dir.path().join("other"))
+            .args(["--progress", "none"])
+            .env("SLURM_ARRAY_TASK_ID", "3")
+            .env("SLURM_ARRAY_TASK_MIN", "1")
+            .env("SLURM_ARRAY_TASK_MAX", "3")
+            .env("SLURM_ARRAY_TASK_COUNT", "2")
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::new(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--shard-count"), "{err}");
+}
+
+/// `docs/batch/slurm_submit.sh` against a stand-in `sbatch` that records its arguments: the
+/// array 0-(N-1) of the array script with the shard count, then a finalize of the campaign's
+/// own directory that depends on the whole array.
+#[test]
+fn the_slurm_submit_script_submits_the_array_then_its_finalize() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "sub.toml", &forward_campaign("subm", 3));
+    let stub = dir.path().join("bin");
+    std::fs::create_dir(&stub).unwrap();
+    let log = dir.path().join("sbatch.log");
+    let sbatch = stub.join("sbatch");
+    std::fs::write(
+        &sbatch,
+        format!(
+            "#!/bin/bash\nprintf '%s\\n' \"$*\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((4000 + n));cluster\"\n",
+            log.display(),
+            log.display()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&sbatch, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_rotorfault"));
+    let path = format!(
+        "{}:{}:{}",
+        stub.display(),
+        bin.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let o = Command::new("bash")
+        .arg(crate::util::repo("docs/batch/slurm_submit.sh"))
+        .args([c.to_str().unwrap(), "/shared/out", "8"])
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{so}\n{se}");
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let calls: Vec<&str> = calls.lines().collect();
+    assert_eq!(calls.len(), 2, "{calls:?}");
+    assert!(calls[0].contains("--array=0-7"), "{calls:?}");
+    assert!(
+        calls[0].contains("slurm_array.sh") && calls[0].ends_with("/shared/out 8"),
+        "{calls:?}"
+    );
+    assert!(calls[1].contains("--dependency=afterok:4001"), "{calls:?}");
+    assert!(
+        calls[1].contains("rotorfault finalize '/shared/out/subm'"),
+        "{calls:?}"
+    );
+    assert!(
+        so.contains("array job 4001") && so.contains("finalize job 4002"),
+        "{so}"
+    );
+}
+
 #[test]
 fn finalize_reports_a_missing_shard() {
     let dir = tempfile::tempdir().unwrap();

@@ -311,17 +311,43 @@ fn shard_from(
                 .map_err(|_| CliError::config(anyhow::anyhow!("{k}={v:?} is not an integer"))),
         }
     };
-    let slurm = match num("SLURM_ARRAY_TASK_ID")? {
-        Some(id) => {
-            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-            let step = num("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
-            Some(((id - min) / step, "SLURM_ARRAY_TASK_ID"))
-        }
-        None => None,
-    };
+    // Slurm: the task id is the shard index as it is. An array's own MIN, STEP and COUNT
+    // describe the tasks submitted, not the shards: a resubmission of failed tasks
+    // (`sbatch --array=3,7` of an 8-shard run) has MIN 3 and COUNT 2, and must still run shards
+    // 3 and 7 of 8. So COUNT is the shard count only for a whole array 0..COUNT-1 in steps of
+    // one; any other array needs --shard-count.
+    let slurm = num("SLURM_ARRAY_TASK_ID")?.map(|id| (id, "SLURM_ARRAY_TASK_ID"));
     let count = match count {
         Some(c) => Some(c as usize),
-        None if slurm.is_some() => num("SLURM_ARRAY_TASK_COUNT")?.map(|c| c as usize),
+        None if slurm.is_some() => {
+            let (min, max, step) = (
+                num("SLURM_ARRAY_TASK_MIN")?,
+                num("SLURM_ARRAY_TASK_MAX")?,
+                num("SLURM_ARRAY_TASK_STEP")?,
+            );
+            match num("SLURM_ARRAY_TASK_COUNT")? {
+                Some(c)
+                    if c > 0
+                        && min.unwrap_or(0) == 0
+                        && max.is_none_or(|m| m == c - 1)
+                        && step.unwrap_or(1) == 1 =>
+                {
+                    Some(c as usize)
+                }
+                Some(c) => {
+                    let shown = |v: Option<i64>| v.map_or("unset".to_string(), |v| v.to_string());
+                    return Err(CliError::config(anyhow::anyhow!(
+                        "SLURM_ARRAY_TASK_ID is the shard index, but this array is not the whole \
+                         0..N-1 (SLURM_ARRAY_TASK_MIN {}, MAX {}, STEP {}, COUNT {c}: a \
+                         resubmission of some tasks?): give --shard-count N, the run's shard count",
+                        shown(min),
+                        shown(max),
+                        shown(step)
+                    )));
+                }
+                None => None,
+            }
+        }
         None => None,
     };
     let Some(count) = count else {
@@ -582,14 +608,42 @@ mod tests {
     fn shard_index_comes_from_the_scheduler() {
         let s = shard_from(None, None, &env(&[])).ok().unwrap();
         assert_eq!(s, Shard::WHOLE);
-        // Slurm array 1-4: task 3 is shard 2 of 4.
+        // A whole Slurm array 0-3 (`sbatch --array=0-3`): task 3 is shard 3 of 4.
         let v = [
             ("SLURM_ARRAY_TASK_ID", "3"),
-            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_MAX", "3"),
+            ("SLURM_ARRAY_TASK_STEP", "1"),
             ("SLURM_ARRAY_TASK_COUNT", "4"),
         ];
         let s = shard_from(None, None, &env(&v)).ok().unwrap();
-        assert_eq!(s, Shard { index: 2, count: 4 });
+        assert_eq!(s, Shard { index: 3, count: 4 });
+        // Failed tasks 3 and 7 of an 8-shard run resubmitted (`sbatch --array=3,7`): what Slurm
+        // sets for the second; the task id is the shard, the count must be given.
+        let v = [
+            ("SLURM_ARRAY_TASK_ID", "7"),
+            ("SLURM_ARRAY_TASK_MIN", "3"),
+            ("SLURM_ARRAY_TASK_MAX", "7"),
+            ("SLURM_ARRAY_TASK_STEP", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+        ];
+        let s = shard_from(None, Some(8), &env(&v)).ok().unwrap();
+        assert_eq!(s, Shard { index: 7, count: 8 });
+        let e = match shard_from(None, None, &env(&v)) {
+            Err(CliError::Config(e)) => e.to_string(),
+            other => panic!("{other:?}"),
+        };
+        assert!(e.contains("--shard-count") && e.contains("MIN 3"), "{e}");
+        // An array 1-4 is not shards 0-3: refused without the count, and with it task 4 of 4
+        // is outside the run.
+        let v = [
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        assert!(shard_from(None, None, &env(&v)).is_err());
+        assert!(shard_from(None, Some(4), &env(&v)).is_err());
         let s = shard_from(None, Some(8), &env(&[("JOB_COMPLETION_INDEX", "7")]))
             .ok()
             .unwrap();
