@@ -585,6 +585,34 @@ fn the_slurm_submit_script_submits_the_array_then_its_finalize() {
     );
 }
 
+/// `--out s3://bucket/x` used to write a local directory `./s3:` and print a query for the
+/// bucket: object-store URLs are refused, with the reason, before anything is written.
+#[test]
+fn an_object_store_url_is_refused_not_written_as_a_local_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = crate::util::repo("campaigns/smoke.toml");
+    let bin = env!("CARGO_BIN_EXE_rotorfault");
+    for args in [
+        vec!["run", c.to_str().unwrap(), "--out", "s3://bucket/x"],
+        vec!["finalize", "gs://bucket/x/smoke"],
+        vec!["featuremap", "az://container/x/smoke"],
+    ] {
+        let o = Command::new(bin)
+            .args(&args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("object storage"), "{args:?}: {err}");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?} wrote"
+        );
+    }
+}
+
 #[test]
 fn finalize_reports_a_missing_shard() {
     let dir = tempfile::tempdir().unwrap();

@@ -57,8 +57,9 @@ pub struct PlanArgs {
 pub struct RunArgs {
     /// The campaign file (TOML).
     pub campaign: PathBuf,
-    /// Output directory; the dataset goes to OUT/NAME/data/{cases,harmonics}/*.parquet.
-    #[arg(long, default_value = "out")]
+    /// Output directory; the dataset goes to OUT/NAME/data/{cases,harmonics}/*.parquet. A local
+    /// or mounted path (object-store URLs are refused).
+    #[arg(long, default_value = "out", value_parser = super::local_path)]
     pub out: PathBuf,
     /// Worker threads (default: this machine's cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
@@ -119,6 +120,7 @@ Exit 1 when shards are missing or files disagree or changed (the message lists t
 DIR is not a run directory, is in use by a run, or cannot be written; 3 on an I/O error.")]
 pub struct FinalizeArgs {
     /// The run directory OUT/NAME.
+    #[arg(value_parser = super::local_path)]
     pub dir: PathBuf,
     /// Check the files against manifest.json (sizes and SHA-256) without writing anything.
     #[arg(long)]

@@ -200,7 +200,7 @@ pub struct DiagnoseArgs {
     /// campaigns/sh60_holdout.toml, and cached under $XDG_CACHE_HOME/rotorfault or
     /// ~/.cache/rotorfault, keyed by the code version). A DB/calibration.toml written by
     /// `evaluate --calibrate` sets the likelihood temperature.
-    #[arg(long)]
+    #[arg(long, value_parser = super::local_path)]
     pub db: Option<PathBuf>,
     /// Thresholds file (default: the shipped seed 000 Table 4).
     #[arg(long)]
@@ -437,7 +437,7 @@ Example:
       --svg confusion.svg")]
 pub struct EvaluateArgs {
     /// The signature database: a run directory OUT/NAME.
-    #[arg(long)]
+    #[arg(long, value_parser = super::local_path)]
     pub db: PathBuf,
     /// The hold-out campaign file.
     #[arg(long)]

@@ -39,6 +39,7 @@ Examples:
   rotorfault featuremap out/ganguli1995_hover --format html > table6.html")]
 pub struct FeaturemapArgs {
     /// A run directory OUT/NAME (or its data/ directory).
+    #[arg(value_parser = super::local_path)]
     pub dataset: PathBuf,
     /// Keep cases at this flight speed, kt.
     #[arg(long, conflicts_with = "mu")]

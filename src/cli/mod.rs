@@ -255,6 +255,31 @@ fn write_stdout(s: &str) -> std::io::Result<()> {
     }
 }
 
+/// A dataset or output path from the command line: local (or a mounted bucket). An
+/// object-store URL (`s3://`, `gs://`, `az://`, any `scheme://`) is refused here rather than
+/// taken as a relative directory named `s3:`; `file://` gives its path.
+pub fn local_path(s: &str) -> Result<std::path::PathBuf, String> {
+    if let Some((scheme, rest)) = s.split_once("://") {
+        let is_scheme = scheme
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic())
+            && scheme
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c));
+        if is_scheme {
+            if scheme.eq_ignore_ascii_case("file") {
+                return Ok(std::path::PathBuf::from(rest));
+            }
+            return Err(format!(
+                "{scheme}:// is object storage, which this version does not read or write; give \
+                 a local path, or mount the bucket (s3fs, gcsfuse, rclone mount) and give its path"
+            ));
+        }
+    }
+    Ok(std::path::PathBuf::from(s))
+}
+
 /// Help text listing the fault kinds and their units.
 pub fn fault_help() -> String {
     let kinds: Vec<String> = FaultKind::ALL.iter().map(|k| k.help_line()).collect();
@@ -329,6 +354,24 @@ pub fn pair_faults(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn object_store_urls_are_refused_and_local_paths_kept() {
+        for url in ["s3://b/x", "gs://b", "az://c/d", "S3://b", "hdfs+x://n/p"] {
+            assert!(
+                local_path(url).unwrap_err().contains("object storage"),
+                "{url}"
+            );
+        }
+        for (arg, path) in [
+            ("out", "out"),
+            ("/scratch/rf", "/scratch/rf"),
+            ("./a://b", "./a://b"),
+            ("file:///tmp/x", "/tmp/x"),
+        ] {
+            assert_eq!(local_path(arg).unwrap(), std::path::PathBuf::from(path));
+        }
+    }
 
     #[test]
     fn errors_a_retry_cannot_mend_exit_2() {
