@@ -613,6 +613,30 @@ fn an_object_store_url_is_refused_not_written_as_a_local_directory() {
     }
 }
 
+/// The Kubernetes files fit together: the shard job and the finalize job mount the claim the
+/// claim file defines, ReadWriteMany; the finalize reads the directory the shards write; the
+/// shard count is the job's completions.
+#[test]
+fn the_kubernetes_files_share_one_read_write_many_claim() {
+    let read =
+        |f: &str| std::fs::read_to_string(crate::util::repo(&format!("docs/batch/{f}"))).unwrap();
+    let (claim, shards, fin) = (
+        read("k8s_data_claim.yaml"),
+        read("k8s_indexed_job.yaml"),
+        read("k8s_finalize_job.yaml"),
+    );
+    assert!(
+        claim.contains("kind: PersistentVolumeClaim") && claim.contains("name: rotorfault-data")
+    );
+    assert!(claim.contains("accessModes: [ReadWriteMany]"));
+    for job in [&shards, &fin] {
+        assert!(job.contains("claimName: rotorfault-data"));
+        assert!(job.contains("mountPath: /data"));
+    }
+    assert!(shards.contains("--out /data/out") && fin.contains("\"/data/out/training_grid\""));
+    assert!(shards.contains("completions: 16") && shards.contains("--shard-count 16"));
+}
+
 #[test]
 fn finalize_reports_a_missing_shard() {
     let dir = tempfile::tempdir().unwrap();

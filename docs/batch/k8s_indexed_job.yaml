@@ -2,11 +2,13 @@
 # one shared volume. The shard index comes from JOB_COMPLETION_INDEX (set by Kubernetes for
 # completionMode: Indexed); the shard count is given with --shard-count and must equal
 # `completions`. A replacement pod for the same index (which may run beside the old one) writes
-# the same files, and --resume keeps the complete ones.
+# the same files, and --resume keeps the complete ones. The volume is the ReadWriteMany claim
+# of k8s_data_claim.yaml, with the campaign file already on it (see there).
 #
+#   kubectl apply -f docs/batch/k8s_data_claim.yaml      # once; then copy the campaign onto it
 #   kubectl apply -f docs/batch/k8s_indexed_job.yaml
 #   kubectl wait --for=condition=complete job/rotorfault-training-grid --timeout=2h
-#   kubectl run finalize --rm -i --image=... -- rotorfault finalize /data/out/training_grid
+#   kubectl apply -f docs/batch/k8s_finalize_job.yaml    # mounts the same claim
 apiVersion: batch/v1
 kind: Job
 metadata:
