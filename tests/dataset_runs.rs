@@ -637,6 +637,95 @@ fn the_kubernetes_files_share_one_read_write_many_claim() {
     assert!(shards.contains("completions: 16") && shards.contains("--shard-count 16"));
 }
 
+/// `docs/batch/aws_batch_submit.sh` against a stand-in `aws` that records its arguments: an
+/// array job of N children, then a finalize depending on the array; and the array's container
+/// command, run as a child would run it (AWS_BATCH_JOB_ARRAY_INDEX=2), writes shard 2 of 4.
+#[test]
+fn the_aws_batch_script_submits_an_array_whose_children_run_their_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "aws.toml", &forward_campaign("awsb", 3));
+    let out = dir.path().join("out");
+    let stub = dir.path().join("bin");
+    std::fs::create_dir(&stub).unwrap();
+    let log = dir.path().join("aws.log");
+    let aws = stub.join("aws");
+    std::fs::write(
+        &aws,
+        format!(
+            "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done >> '{l}'\necho '---' >> '{l}'\necho \"job-$(grep -c -- '^---$' '{l}')\"\n",
+            l = log.display()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&aws, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_rotorfault"));
+    let path = format!(
+        "{}:{}:{}",
+        stub.display(),
+        bin.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let script = crate::util::repo("docs/batch/aws_batch_submit.sh");
+    let o = Command::new("bash")
+        .arg(&script)
+        .args(["q", c.to_str().unwrap(), out.to_str().unwrap(), "4"])
+        .env("PATH", &path)
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "{so}\n{se}");
+    assert!(
+        so.contains("array job job-1") && so.contains("finalize job job-2"),
+        "{so}"
+    );
+    let text = std::fs::read_to_string(&log).unwrap();
+    let calls: Vec<Vec<&str>> = text
+        .split("---\n")
+        .filter(|c| !c.is_empty())
+        .map(|c| c.lines().collect())
+        .collect();
+    assert_eq!(calls.len(), 2, "{calls:?}");
+    let arg = |call: &[&str], flag: &str| -> String {
+        let i = call.iter().position(|a| *a == flag).expect(flag);
+        call[i + 1].to_string()
+    };
+    assert_eq!(arg(&calls[0], "--array-properties"), "size=4");
+    assert_eq!(arg(&calls[1], "--depends-on"), "jobId=job-1");
+    let command = |call: &[&str]| -> String {
+        let v: serde_json::Value =
+            serde_json::from_str(&arg(call, "--container-overrides")).unwrap();
+        assert_eq!(v["command"][0], "/bin/sh");
+        v["command"][2].as_str().unwrap().to_string()
+    };
+    assert!(command(&calls[1]).contains(&format!("finalize '{}/awsb'", out.display())));
+    // Child 2 of the array, as Batch runs it.
+    let o = Command::new("/bin/sh")
+        .args(["-c", &command(&calls[0])])
+        .env("PATH", &path)
+        .env("AWS_BATCH_JOB_ARRAY_INDEX", "2")
+        .output()
+        .unwrap();
+    let all = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success(), "{all}");
+    assert!(all.contains("shard 2/4"), "{all}");
+    // One shard is no array.
+    let o = Command::new("bash")
+        .arg(&script)
+        .args(["q", c.to_str().unwrap(), out.to_str().unwrap(), "1"])
+        .env("PATH", &path)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
 #[test]
 fn finalize_reports_a_missing_shard() {
     let dir = tempfile::tempdir().unwrap();
