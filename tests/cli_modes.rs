@@ -371,3 +371,23 @@ fn fan_plot_into_a_missing_directory_is_refused_and_creates_nothing() {
     );
     assert!(!dir.path().join("missing").exists());
 }
+
+/// `--version` says the crate version, the commit the build saw (when it saw a checkout) and the
+/// build date.
+#[test]
+fn version_names_the_commit_and_the_build_date() {
+    let o = run(&["--version"]);
+    assert!(o.status.success());
+    let v = String::from_utf8_lossy(&o.stdout).trim().to_string();
+    let prefix = format!("rotorfault {} (", env!("CARGO_PKG_VERSION"));
+    assert!(v.starts_with(&prefix) && v.ends_with(')'), "{v}");
+    let date = v.rsplit("built ").next().unwrap().trim_end_matches(')');
+    let parts: Vec<&str> = date.split('-').collect();
+    assert!(
+        parts.len() == 3 && parts.iter().all(|p| p.chars().all(|c| c.is_ascii_digit())),
+        "{v}"
+    );
+    if let (_, Some(commit)) = rotorfault::dataset::code_version() {
+        assert!(v.contains(&format!("commit {}", &commit[..12])), "{v}");
+    }
+}

@@ -33,9 +33,23 @@ Conventions: rotation counter-clockwise from above; psi = 0 with blade 1 over th
 frame x aft, y starboard, z up; harmonics X = X0 + sum(Xnc cos n psi + Xns sin n psi), phase =
 atan2(Xns, Xnc).";
 
+/// `--version`: the crate version, the git commit the build saw (when it saw one) and the build
+/// date, e.g. "0.1.0 (commit 0a225240e660, built 2026-12-15)".
+static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
+    let (crate_version, commit) = crate::dataset::code_version();
+    let date = option_env!("ROTORFAULT_BUILD_DATE").unwrap_or("on an unknown date");
+    match commit {
+        Some(c) => format!(
+            "{crate_version} (commit {}, built {date})",
+            &c[..c.len().min(12)]
+        ),
+        None => format!("{crate_version} (built {date})"),
+    }
+});
+
 /// rotorfault: seeded-fault rotor dynamics and fault diagnosis for helicopter HUMS.
 #[derive(Debug, Parser)]
-#[command(name = "rotorfault", version, about, long_about = None, after_help = AFTER_HELP)]
+#[command(name = "rotorfault", version = VERSION.as_str(), about, long_about = None, after_help = AFTER_HELP)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
