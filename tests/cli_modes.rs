@@ -391,3 +391,23 @@ fn version_names_the_commit_and_the_build_date() {
         assert!(v.contains(&format!("commit {}", &commit[..12])), "{v}");
     }
 }
+
+/// `--progress bar` with stderr not a terminal (a batch job's log) used to print nothing: it
+/// says so and writes log lines instead.
+#[test]
+fn a_bar_off_a_terminal_becomes_log_lines() {
+    let dir = tempdir();
+    let out = dir.path().join("out");
+    let o = run(&[
+        "run",
+        crate::util::repo("campaigns/smoke.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--progress",
+        "bar",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("not a terminal"), "{err}");
+    assert!(err.contains("progress: 10/10 cases"), "{err}");
+}

@@ -22,8 +22,11 @@ pub enum Format {
 pub enum ProgressArg {
     /// A bar on a terminal, log lines otherwise.
     Auto,
+    /// A bar; off a terminal (where a bar cannot be drawn) log lines, said once.
     Bar,
+    /// A line at most every 10 s, and at the end.
     Log,
+    /// Nothing until the summary.
     None,
 }
 
@@ -397,7 +400,14 @@ impl Reporter {
         let (bar, log) = match mode {
             ProgressArg::Auto if terminal => (true, false),
             ProgressArg::Auto => (false, true),
-            ProgressArg::Bar => (true, false),
+            ProgressArg::Bar if terminal => (true, false),
+            ProgressArg::Bar => {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "progress: stderr is not a terminal, so log lines instead of a bar"
+                );
+                (false, true)
+            }
             ProgressArg::Log => (false, true),
             ProgressArg::None => (false, false),
         };
