@@ -19,8 +19,8 @@ fn main() {
     if let Some(c) = commit.filter(|c| !c.is_empty()) {
         println!("cargo:rustc-env=ROTORFAULT_GIT_COMMIT={c}");
     }
-    // The build date for `--version`: SOURCE_DATE_EPOCH when set (reproducible builds), else
-    // now. UTC, YYYY-MM-DD.
+    // The build time for `--version` (formatted by the crate): SOURCE_DATE_EPOCH when set
+    // (reproducible builds), else now.
     println!("cargo:rerun-if-env-changed=SOURCE_DATE_EPOCH");
     let secs = std::env::var("SOURCE_DATE_EPOCH")
         .ok()
@@ -30,19 +30,5 @@ fn main() {
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs())
         });
-    println!("cargo:rustc-env=ROTORFAULT_BUILD_DATE={}", civil_date(secs));
-}
-
-/// Unix seconds as YYYY-MM-DD (proleptic Gregorian; H. Hinnant's civil-from-days).
-fn civil_date(secs: u64) -> String {
-    let z = (secs / 86_400) as i64 + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}-{m:02}-{d:02}")
+    println!("cargo:rustc-env=ROTORFAULT_BUILD_EPOCH={secs}");
 }

@@ -471,6 +471,47 @@ fn a_faulted_case_run_alone_equals_its_campaign_rows_bit_for_bit() {
     }
 }
 
+/// PATH with `dirs` first, then the directory of the binary under test, then the caller's.
+fn path_with(dirs: &[&Path]) -> String {
+    let bin = Path::new(env!("CARGO_BIN_EXE_rotorfault"));
+    let mut parts: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+    parts.push(bin.parent().unwrap().display().to_string());
+    parts.push(std::env::var("PATH").unwrap_or_default());
+    parts.join(":")
+}
+
+/// A stand-in command `name` (bash running `body`) in `dir`/bin, executable; returns that bin.
+fn stub_command(dir: &Path, name: &str, body: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let f = bin.join(name);
+    std::fs::write(&f, format!("#!/bin/bash\n{body}")).unwrap();
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o755)).unwrap();
+    bin
+}
+
+/// Runs `docs/batch/SCRIPT` by bash with `args`, PATH `path` and `env`: exit code, stdout, stderr.
+fn run_script(
+    script: &str,
+    args: &[&str],
+    path: &str,
+    env: &[(&str, &str)],
+) -> (Option<i32>, String, String) {
+    let o = Command::new("bash")
+        .arg(crate::util::repo(&format!("docs/batch/{script}")))
+        .args(args)
+        .env("PATH", path)
+        .envs(env.iter().copied())
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
 /// `docs/batch/slurm_array.sh` as Slurm runs it when failed tasks 1 and 3 of a 4-shard run are
 /// resubmitted (`sbatch --array=1,3 ... 4`): the environment Slurm sets for task 3, the
 /// script's own `rotorfault run`, and shard 3 of 4 written, not shard 1.
@@ -480,29 +521,22 @@ fn the_slurm_script_runs_the_resubmitted_task_s_own_shard() {
     let c = write(dir.path(), "r.toml", &forward_campaign("r", 3));
     let out = dir.path().join("out");
     let bin = std::path::Path::new(env!("CARGO_BIN_EXE_rotorfault"));
-    let path = format!(
-        "{}:{}",
-        bin.parent().unwrap().display(),
-        std::env::var("PATH").unwrap_or_default()
+    let path = path_with(&[]);
+    let (code, so, se) = run_script(
+        "slurm_array.sh",
+        &[c.to_str().unwrap(), out.to_str().unwrap(), "4"],
+        &path,
+        &[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "3"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ("SLURM_CPUS_PER_TASK", "1"),
+            ("SLURM_JOB_ID", "1"),
+        ],
     );
-    let o = Command::new("bash")
-        .arg(crate::util::repo("docs/batch/slurm_array.sh"))
-        .args([c.to_str().unwrap(), out.to_str().unwrap(), "4"])
-        .env("PATH", path)
-        .env("SLURM_ARRAY_TASK_ID", "3")
-        .env("SLURM_ARRAY_TASK_MIN", "1")
-        .env("SLURM_ARRAY_TASK_MAX", "3")
-        .env("SLURM_ARRAY_TASK_STEP", "2")
-        .env("SLURM_ARRAY_TASK_COUNT", "2")
-        .env("SLURM_CPUS_PER_TASK", "1")
-        .env("SLURM_JOB_ID", "1")
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr),
-    );
-    assert!(o.status.success(), "{so}\n{se}");
+    assert_eq!(code, Some(0), "{so}\n{se}");
     assert!(format!("{so}{se}").contains("shard 3/4"), "{so}\n{se}");
     // Without the count the binary refuses such an array rather than guess.
     let (code, _, err) = {
@@ -533,39 +567,23 @@ fn the_slurm_script_runs_the_resubmitted_task_s_own_shard() {
 fn the_slurm_submit_script_submits_the_array_then_its_finalize() {
     let dir = tempfile::tempdir().unwrap();
     let c = write(dir.path(), "sub.toml", &forward_campaign("subm", 3));
-    let stub = dir.path().join("bin");
-    std::fs::create_dir(&stub).unwrap();
     let log = dir.path().join("sbatch.log");
-    let sbatch = stub.join("sbatch");
-    std::fs::write(
-        &sbatch,
-        format!(
-            "#!/bin/bash\nprintf '%s\\n' \"$*\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((4000 + n));cluster\"\n",
-            log.display(),
-            log.display()
+    let stub = stub_command(
+        dir.path(),
+        "sbatch",
+        &format!(
+            "printf '%s\\n' \"$*\" >> '{l}'\nn=$(wc -l < '{l}')\necho \"$((4000 + n));cluster\"\n",
+            l = log.display()
         ),
-    )
-    .unwrap();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&sbatch, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_rotorfault"));
-    let path = format!(
-        "{}:{}:{}",
-        stub.display(),
-        bin.parent().unwrap().display(),
-        std::env::var("PATH").unwrap_or_default()
     );
-    let o = Command::new("bash")
-        .arg(crate::util::repo("docs/batch/slurm_submit.sh"))
-        .args([c.to_str().unwrap(), "/shared/out", "8"])
-        .env("PATH", path)
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr),
+    let path = path_with(&[&stub]);
+    let (code, so, se) = run_script(
+        "slurm_submit.sh",
+        &[c.to_str().unwrap(), "/shared/out", "8"],
+        &path,
+        &[],
     );
-    assert!(o.status.success(), "{so}\n{se}");
+    assert_eq!(code, Some(0), "{so}\n{se}");
     let calls = std::fs::read_to_string(&log).unwrap();
     let calls: Vec<&str> = calls.lines().collect();
     assert_eq!(calls.len(), 2, "{calls:?}");
@@ -645,39 +663,24 @@ fn the_aws_batch_script_submits_an_array_whose_children_run_their_shards() {
     let dir = tempfile::tempdir().unwrap();
     let c = write(dir.path(), "aws.toml", &forward_campaign("awsb", 3));
     let out = dir.path().join("out");
-    let stub = dir.path().join("bin");
-    std::fs::create_dir(&stub).unwrap();
     let log = dir.path().join("aws.log");
-    let aws = stub.join("aws");
-    std::fs::write(
-        &aws,
-        format!(
-            "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done >> '{l}'\necho '---' >> '{l}'\necho \"job-$(grep -c -- '^---$' '{l}')\"\n",
+    let stub = stub_command(
+        dir.path(),
+        "aws",
+        &format!(
+            "for a in \"$@\"; do printf '%s\\n' \"$a\"; done >> '{l}'\necho '---' >> '{l}'\necho \"job-$(grep -c -- '^---$' '{l}')\"\n",
             l = log.display()
         ),
-    )
-    .unwrap();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&aws, std::fs::Permissions::from_mode(0o755)).unwrap();
-    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_rotorfault"));
-    let path = format!(
-        "{}:{}:{}",
-        stub.display(),
-        bin.parent().unwrap().display(),
-        std::env::var("PATH").unwrap_or_default()
     );
-    let script = crate::util::repo("docs/batch/aws_batch_submit.sh");
-    let o = Command::new("bash")
-        .arg(&script)
-        .args(["q", c.to_str().unwrap(), out.to_str().unwrap(), "4"])
-        .env("PATH", &path)
-        .output()
-        .unwrap();
-    let (so, se) = (
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr),
+    let path = path_with(&[&stub]);
+    let args = |n| [c.to_str().unwrap(), out.to_str().unwrap(), n];
+    let (code, so, se) = run_script(
+        "aws_batch_submit.sh",
+        &[&["q"][..], &args("4")].concat(),
+        &path,
+        &[],
     );
-    assert!(o.status.success(), "{so}\n{se}");
+    assert_eq!(code, Some(0), "{so}\n{se}");
     assert!(
         so.contains("array job job-1") && so.contains("finalize job job-2"),
         "{so}"
@@ -717,13 +720,13 @@ fn the_aws_batch_script_submits_an_array_whose_children_run_their_shards() {
     assert!(o.status.success(), "{all}");
     assert!(all.contains("shard 2/4"), "{all}");
     // One shard is no array.
-    let o = Command::new("bash")
-        .arg(&script)
-        .args(["q", c.to_str().unwrap(), out.to_str().unwrap(), "1"])
-        .env("PATH", &path)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    let (code, _, _) = run_script(
+        "aws_batch_submit.sh",
+        &[&["q"][..], &args("1")].concat(),
+        &path,
+        &[],
+    );
+    assert_eq!(code, Some(2));
 }
 
 #[test]

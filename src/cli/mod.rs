@@ -37,7 +37,12 @@ atan2(Xns, Xnc).";
 /// date, e.g. "0.1.0 (commit 0a225240e660, built 2026-12-15)".
 static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     let (crate_version, commit) = crate::dataset::code_version();
-    let date = option_env!("ROTORFAULT_BUILD_DATE").unwrap_or("on an unknown date");
+    let date = option_env!("ROTORFAULT_BUILD_EPOCH")
+        .and_then(|s| s.parse::<u64>().ok())
+        .map_or_else(
+            || "on an unknown date".to_string(),
+            |secs| crate::dataset::lock::utc(secs)[..10].to_string(),
+        );
     match commit {
         Some(c) => format!(
             "{crate_version} (commit {}, built {date})",

@@ -134,13 +134,15 @@ fn describe(f: &mut File, what: &str) {
 /// lock busy; a lock another process holds is refused at once.
 fn try_lock_file(f: &File, path: &Path, shared: bool) -> Result<(), TryLockError> {
     let me = format!("pid {} on host ", std::process::id());
-    for _ in 0..50 {
-        let r = if shared {
+    let attempt = || {
+        if shared {
             f.try_lock_shared()
         } else {
             f.try_lock()
-        };
-        match r {
+        }
+    };
+    for _ in 0..50 {
+        match attempt() {
             Err(TryLockError::WouldBlock)
                 if holder_of(path).is_some_and(|h| h.starts_with(&me)) =>
             {
@@ -149,11 +151,7 @@ fn try_lock_file(f: &File, path: &Path, shared: bool) -> Result<(), TryLockError
             other => return other,
         }
     }
-    if shared {
-        f.try_lock_shared()
-    } else {
-        f.try_lock()
-    }
+    attempt()
 }
 
 fn busy(root: &Path, holder: Option<String>) -> LockError {
@@ -252,7 +250,7 @@ pub fn utc_now() -> String {
 }
 
 /// Unix seconds as `YYYY-MM-DDTHH:MM:SSZ` (the proleptic Gregorian calendar).
-fn utc(secs: u64) -> String {
+pub fn utc(secs: u64) -> String {
     let days = (secs / 86_400) as i64;
     let rem = secs % 86_400;
     // Civil from days (H. Hinnant's algorithm).

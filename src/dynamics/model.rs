@@ -436,7 +436,7 @@ impl ModalBlade {
         inc
     }
 
-    /// The azimuth grid of `n` samples (cached for the last count asked).
+    /// The azimuth grid of `n` samples (cached for the first count asked; others computed).
     fn grid(&self, n: usize) -> std::borrow::Cow<'_, [Azimuth]> {
         match self.grid.get() {
             Some(g) if g.len() == n => std::borrow::Cow::Borrowed(g),
