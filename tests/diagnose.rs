@@ -818,6 +818,88 @@ fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
     let (code, _, err) = evaluate(&["--svg", bad.to_str().unwrap()]);
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("c.svg"), "{err}");
+    // The robustness study: each axis's neutral point is the plain evaluation above, the
+    // figure has a panel per axis, and a value off an axis is refused before anything runs.
+    let fig = dir.path().join("robustness.svg");
+    let (code, v, err) = evaluate(&[
+        "--sweep",
+        "noise=1,3",
+        "--sweep",
+        "speed-offset=0,-4",
+        "--sweep-svg",
+        fig.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let axes = v["axes"].as_array().unwrap();
+    assert_eq!(axes.len(), 2, "{v}");
+    assert_eq!(axes[0]["axis"], "noise", "{v}");
+    assert_eq!(axes[1]["axis"], "speed-offset", "{v}");
+    for a in axes {
+        let p = a["points"].as_array().unwrap();
+        assert_eq!(p.len(), 2, "{v}");
+        let neutral = &p[0];
+        assert_eq!(neutral["moderate_records"], 2, "{v}");
+        assert_eq!(neutral["kind_accuracy"], 1.0, "{v}");
+        assert_eq!(neutral["blade_accuracy"], 1.0, "{v}");
+        assert_eq!(p[1]["moderate_records"], 2, "{v}");
+    }
+    let text = std::fs::read_to_string(&fig).unwrap();
+    assert_eq!(text.matches("<svg").count(), 3, "{text}");
+    assert!(text.contains(">noise</text>") && text.contains(">speed-offset</text>"));
+    assert!(!text.contains("NaN"), "{text}");
+    for bad in ["speed", "weight-offset=2", "noise=x"] {
+        let (code, _, err) = evaluate(&["--sweep", bad]);
+        assert_eq!(code, Some(2), "{bad}: {err}");
+        assert!(err.contains("--sweep"), "{bad}: {err}");
+    }
+    // Sweeping replaces the calibration and the confusion matrix: asking for both is refused.
+    let (code, _, err) = evaluate(&["--sweep", "noise", "--calibrate"]);
+    assert_eq!(code, Some(2), "{err}");
+}
+
+/// A campaign given in advance ratio (the main job's own kind of dataset) serves as a
+/// signature database: its cases record the speed the trim flew (mu times the tip speed), and
+/// a record at that speed is diagnosed against it. Before, its `speed_kt` was null and no
+/// signature came out of it.
+#[test]
+fn a_campaign_given_in_advance_ratio_serves_as_the_database() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = dir.path().join("mini_mu.toml");
+    std::fs::write(
+        &c,
+        "name = \"mini_mu\"\nrotor = \"sh60\"\nfuselage = \"sh60\"\n\
+         [conditions]\nmu = [0.2]\nweight_lb = [19000]\n\
+         [model]\naero = \"quasi-steady\"\ninflow = \"linear\"\n\
+         [[fault]]\nkind = \"pitch_link\"\nunit = \"clicks\"\nseverity = [-10, 10]\nblades = [1, 2, 3, 4]\n",
+    )
+    .unwrap();
+    let ds = run_campaign_ok(&c, dir.path(), "mini_mu");
+    let rotor = presets::load("sh60").unwrap().unwrap();
+    let kt = 0.2 * rotor.tip_speed_m_s() / rotorfault::units::M_PER_S_PER_KT;
+    let cases = rotorfault::dataset::read::cases(&ds).unwrap();
+    assert_eq!(cases.len(), 9);
+    for case in &cases {
+        let v = case.speed_kt.expect("a speed for every case");
+        assert!((v - kt).abs() < 1e-9, "{v} vs {kt}");
+    }
+    let f = dir.path().join("r.json");
+    std::fs::write(&f, record_of(&[("pitch_link:6clicks", 3)], kt).to_string()).unwrap();
+    let out = run(&[
+        "diagnose",
+        f.to_str().unwrap(),
+        "--db",
+        ds.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let p = &v["primary"];
+    assert_eq!(p["fault_name"], "pitch_link", "{v}");
+    assert_eq!(p["blades"], json!([3]), "{v}");
 }
 
 /// Writes `bytes` to a fresh `DIR/name` and runs `diagnose` on it against the database with

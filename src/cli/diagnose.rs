@@ -850,7 +850,9 @@ Example:
   rotorfault run campaigns/sh60_signatures.toml
   rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_holdout.toml --calibrate
   rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_test.toml \\
-      --svg confusion.svg")]
+      --svg confusion.svg
+  rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_test.toml \\
+      --sweep all --sweep-svg robustness.svg      # accuracy against each mismatch")]
 pub struct EvaluateArgs {
     /// The signature database: a run directory OUT/NAME.
     #[arg(long, value_parser = super::local_path)]
@@ -906,10 +908,57 @@ pub struct EvaluateArgs {
     #[arg(long)]
     pub no_weight: bool,
     /// The rotor's expected blade-to-blade differences, standard deviations
-    /// MASS_LB,PITCH_DEG,TAB_IN (default 0.2,0.02,0.002 without --baseline, 0.02,0.002,0.0002
+    /// MASS_LB,PITCH_DEG,TAB_IN (default 0.8,0.08,0.008 without --baseline, 0.05,0.005,0.0005
     /// with it).
     #[arg(long, value_parser = parse_nuisance)]
     pub nuisance: Option<crate::diagnose::classifier::Nuisance>,
+    /// Robustness study: evaluate again with the records moved along an axis, one value at a
+    /// time: AXIS=V1,V2,... or AXIS alone for its default values, or `all` for every axis at
+    /// its defaults; repeatable. Axes: speed-offset (kt), weight-offset (fraction),
+    /// dissimilarity (factor), noise (factor on every sensor noise), tach-jitter (fraction,
+    /// always through the raw path). Replaces the single evaluation's output by one table per
+    /// axis.
+    #[arg(long, value_parser = parse_sweep, conflicts_with_all = ["calibrate", "svg"])]
+    pub sweep: Vec<Vec<crate::diagnose::robustness::Sweep>>,
+    /// With --sweep: also write the accuracy against every swept axis as an SVG figure to this
+    /// file.
+    #[arg(long, requires = "sweep")]
+    pub sweep_svg: Option<PathBuf>,
+}
+
+/// `--sweep AXIS=V1,V2,...`, `--sweep AXIS` (its default values) or `--sweep all`.
+fn parse_sweep(s: &str) -> Result<Vec<crate::diagnose::robustness::Sweep>, String> {
+    use crate::diagnose::robustness::{Axis, Sweep};
+    let s = s.trim();
+    if s == "all" {
+        return Ok(Axis::ALL
+            .iter()
+            .map(|&axis| Sweep {
+                axis,
+                values: axis.default_values(),
+            })
+            .collect());
+    }
+    let (name, values) = s.split_once('=').unwrap_or((s, ""));
+    let axis: Axis = name.trim().parse()?;
+    let values = if values.trim().is_empty() {
+        axis.default_values()
+    } else {
+        values
+            .split(',')
+            .map(|x| {
+                let v: f64 = x
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("{x:?} is not a number"))?;
+                axis.check(v).map(|()| v)
+            })
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    if values.len() > 50 {
+        return Err(format!("{}: at most 50 values", axis.name()));
+    }
+    Ok(vec![Sweep { axis, values }])
 }
 
 /// `--nuisance MASS_LB,PITCH_DEG,TAB_IN`: three positive numbers.
@@ -999,6 +1048,9 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
             },
             ..EvalOptions::default()
         };
+    if !args.sweep.is_empty() {
+        return sweep(args, &holdout, &ix, &t, &opts);
+    }
     // The database's own calibration (fitted on another hold-out set), read before any
     // --calibrate replaces it: its reliability on these records is an out-of-sample check.
     let db_temperature = database::read_calibration(&args.db).map_err(database_error)?;
@@ -1064,5 +1116,91 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
             })
             .map_err(CliError::io)?
         ),
+    })
+}
+
+/// `evaluate --sweep`: the robustness study's tables (or JSON) and figure.
+fn sweep(
+    args: &EvaluateArgs,
+    holdout: &crate::campaign::Campaign,
+    ix: &crate::diagnose::index::SignatureIndex,
+    t: &crate::classify::Thresholds,
+    opts: &crate::diagnose::evaluate::EvalOptions,
+) -> Result<String, CliError> {
+    use crate::diagnose::robustness;
+    let sweeps: Vec<robustness::Sweep> = args.sweep.iter().flatten().cloned().collect();
+    let curves = robustness::sweep(holdout, ix, t, opts, &sweeps);
+    if let Some(p) = &args.sweep_svg {
+        let db = args.db.file_name().map_or_else(
+            || args.db.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let title = format!(
+            "Diagnosis of {} against {db}, one mismatch at a time",
+            holdout.name
+        );
+        crate::atomic::write_atomic(p, robustness::to_svg(&curves, &title).as_bytes())
+            .map_err(|e| CliError::io(anyhow::anyhow!("{}: {e}", p.display())))?;
+    }
+    Ok(match args.format {
+        Format::Table => robustness::to_markdown(&curves),
+        Format::Json => {
+            #[derive(serde::Serialize)]
+            struct PointJson {
+                value: f64,
+                moderate_records: usize,
+                right_correction: f64,
+                kind_accuracy: f64,
+                family_accuracy: f64,
+                blade_accuracy: f64,
+                freeplay_records: usize,
+                freeplay_found: f64,
+                single_called_combined: f64,
+                failed_cases: usize,
+            }
+            #[derive(serde::Serialize)]
+            struct CurveJson {
+                axis: robustness::Axis,
+                label: &'static str,
+                points: Vec<PointJson>,
+            }
+            #[derive(serde::Serialize)]
+            struct SweepJson {
+                schema_version: u32,
+                holdout: String,
+                axes: Vec<CurveJson>,
+            }
+            let j = SweepJson {
+                schema_version: SCHEMA_VERSION,
+                holdout: holdout.name.clone(),
+                axes: curves
+                    .iter()
+                    .map(|c| CurveJson {
+                        axis: c.axis,
+                        label: c.axis.label(),
+                        points: c
+                            .points
+                            .iter()
+                            .map(|p| PointJson {
+                                value: p.value,
+                                moderate_records: p.scores.moderate,
+                                right_correction: p.scores.equivalent_accuracy,
+                                kind_accuracy: p.scores.kind_accuracy,
+                                family_accuracy: p.scores.family_accuracy,
+                                blade_accuracy: p.scores.blade_accuracy,
+                                freeplay_records: p.scores.freeplay,
+                                freeplay_found: p.scores.freeplay_found,
+                                single_called_combined: p.scores.single_called_combined,
+                                failed_cases: p.failed_cases,
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+            };
+            format!(
+                "{}\n",
+                serde_json::to_string_pretty(&j).map_err(CliError::io)?
+            )
+        }
     })
 }

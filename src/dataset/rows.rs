@@ -160,7 +160,11 @@ pub fn case_rows(
         rotor: campaign.rotor_spec.clone(),
         fuselage: campaign.fuselage_spec.clone(),
         tracker_azimuth_deg: campaign.model.tracker_azimuth_deg,
-        speed_kt: cond.speed_kt(),
+        // The speed the trim flew: given, or the advance ratio times the rotor's tip speed.
+        speed_kt: cond.speed_kt().or_else(|| {
+            cond.mu()
+                .map(|mu| mu * campaign.rotor.tip_speed_m_s() / crate::units::M_PER_S_PER_KT)
+        }),
         mu_input: cond.mu(),
         weight_lb,
         ct_over_sigma_target: cond.ct_over_sigma,

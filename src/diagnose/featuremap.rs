@@ -155,9 +155,10 @@ fn label(r: &Row) -> String {
         (Some(v), Some(u)) => format!(" {v}{u}"),
         _ => String::new(),
     };
-    let cond = match (r.speed_kt, r.mu) {
-        (Some(v), _) => format!(", {v} kt"),
-        (_, Some(m)) => format!(", mu {m}"),
+    // As the campaign gave it: the advance ratio when given (its speed is derived from it).
+    let cond = match (r.mu, r.speed_kt) {
+        (Some(m), _) => format!(", mu {m}"),
+        (_, Some(v)) => format!(", {v} kt"),
         _ => String::new(),
     };
     format!("{}{sev} (blade {}{cond})", r.fault_name, r.blades)

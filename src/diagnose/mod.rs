@@ -20,6 +20,7 @@ pub mod nnls;
 pub mod raw;
 pub mod record;
 pub mod regimes;
+pub mod robustness;
 pub mod rtb;
 pub mod signatures;
 pub mod store;

@@ -63,6 +63,19 @@ pub fn load_index(dir: &Path) -> Result<(SignatureIndex, Provenance), DatasetErr
 /// dataset's files are not what they claim, an error.
 pub fn build(dir: &Path) -> Result<SignatureIndex, DatasetError> {
     let cases = read::cases(dir)?;
+    // A signature is placed by its speed: cases without one would silently drop out.
+    if let Some(c) = cases
+        .iter()
+        .find(|c| c.speed_kt.is_none() && c.status == "converged")
+    {
+        return Err(DatasetError::Mismatch {
+            path: read::data_dir(dir),
+            message: format!(
+                "case {} has no speed_kt: a dataset given in advance ratio by an earlier build; run its campaign again to use it as a signature database",
+                c.case_id
+            ),
+        });
+    }
     let harm = read::harmonics_where(dir, |source, _, unit| {
         source == "track" || (source == "station" && unit == "in/s")
     })?;

@@ -85,6 +85,12 @@ fn fmt_tick(v: f64, step: f64) -> String {
 impl LinePlot {
     /// Renders the plot as an SVG document.
     pub fn to_svg(&self) -> String {
+        self.to_svg_with_id("area")
+    }
+
+    /// [`Self::to_svg`] with `id` as the id of its clip path, so that several plots can be
+    /// panels of one document ([`grid`]) without two elements of the same id.
+    pub fn to_svg_with_id(&self, id: &str) -> String {
         let (x0, x1) = self.x_range;
         let (y0, y1) = self.y_range;
         let pw = W - ML - MR;
@@ -154,7 +160,7 @@ impl LinePlot {
         // Clip series to the plot area.
         let _ = writeln!(
             s,
-            r#"<defs><clipPath id="area"><rect x="{ML}" y="{MT}" width="{pw}" height="{ph}"/></clipPath></defs><g clip-path="url(#area)">"#
+            r#"<defs><clipPath id="{id}"><rect x="{ML}" y="{MT}" width="{pw}" height="{ph}"/></clipPath></defs><g clip-path="url(#{id})">"#
         );
         let mut legend = Vec::new();
         let mut ci = 0;
@@ -226,6 +232,45 @@ impl LinePlot {
         s.push_str("</svg>\n");
         s
     }
+}
+
+/// Several SVG documents (each with `width` and `height` attributes, as every plot of this
+/// module has) as panels of one, `cols` to a row in the order given, under a title. The panels
+/// keep their own coordinates (nested `svg` elements placed by `x` and `y`).
+pub fn grid(title: &str, panels: &[String], cols: usize) -> String {
+    let cols = cols.max(1);
+    let size = |p: &str, attr: &str| -> f64 {
+        p.split_once(&format!(" {attr}=\""))
+            .and_then(|(_, rest)| rest.split_once('"'))
+            .and_then(|(v, _)| v.parse().ok())
+            .unwrap_or(0.0)
+    };
+    let (pw, ph) = panels.iter().fold((0.0f64, 0.0f64), |(w, h), p| {
+        (w.max(size(p, "width")), h.max(size(p, "height")))
+    });
+    let rows = panels.len().div_ceil(cols);
+    let top = 36.0;
+    let (w, h) = (
+        pw * cols.min(panels.len()).max(1) as f64,
+        top + ph * rows as f64,
+    );
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n<text x=\"{}\" y=\"24\" text-anchor=\"middle\" font-size=\"17\">{}</text>\n",
+        w / 2.0,
+        esc(title)
+    );
+    for (i, p) in panels.iter().enumerate() {
+        let (x, y) = (pw * (i % cols) as f64, top + ph * (i / cols) as f64);
+        // The panel's root element, placed.
+        let _ = writeln!(
+            s,
+            "{}",
+            p.trim()
+                .replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{y}\" "), 1)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
 }
 
 /// A matrix of counts drawn as shaded cells (a confusion matrix: rows true, columns predicted),
