@@ -722,6 +722,71 @@ fn the_signature_index_is_cached_checked_and_rebuilt_when_stale() {
     }
 }
 
+/// An index this user has checked (or built) is not checked against the dataset again: the
+/// record of it, named by the SHA-256 of its bytes, lives in the user's own directory. Shown by
+/// damaging a cases file behind the fingerprint's back (same size, same modification time):
+/// with the record the index is used as cached; without it the check reads the damaged file and
+/// fails. An index with other bytes (relabelled, with a valid stamp and checksum) has no record
+/// and is checked, so rebuilt.
+#[test]
+fn an_index_this_user_checked_is_not_checked_again_and_a_crafted_one_still_is() {
+    use rotorfault::diagnose::index::SignatureIndex;
+    use rotorfault::diagnose::store::{INDEX_FILE, Provenance, load_index, load_index_trusting};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("db");
+    copy_tree(db(), &dir);
+    let _ = std::fs::remove_file(dir.join(INDEX_FILE));
+    let verified = tmp.path().join("verified");
+    let (fresh, how) = load_index_trusting(&dir, Some(&verified)).unwrap();
+    assert!(matches!(how, Provenance::Built(_)), "{how:?}");
+    assert_eq!(std::fs::read_dir(&verified).unwrap().count(), 1);
+    let (_, how) = load_index_trusting(&dir, Some(&verified)).unwrap();
+    assert!(matches!(how, Provenance::Cached(_)), "{how:?}");
+
+    // Relabelled, re-stamped and re-summed: checked, found wrong, rebuilt.
+    let f = dir.join(INDEX_FILE);
+    let (mut forged, fp, version) =
+        SignatureIndex::from_bytes(&std::fs::read(&f).unwrap()).unwrap();
+    let e = forged
+        .entries
+        .iter_mut()
+        .find(|e| e.fault_name == "pitch_link")
+        .unwrap();
+    e.fault_kind = "tab".parse().unwrap();
+    e.unit = "in".into();
+    std::fs::write(&f, forged.to_bytes(fp, &version)).unwrap();
+    let (again, how) = load_index_trusting(&dir, Some(&verified)).unwrap();
+    assert!(matches!(how, Provenance::Built(_)), "{how:?}");
+    assert_eq!(again, fresh);
+
+    // A cases file damaged with its size and modification time kept.
+    let part = std::fs::read_dir(dir.join("data/cases"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let meta = std::fs::metadata(&part).unwrap();
+    std::fs::write(&part, vec![b'x'; meta.len() as usize]).unwrap();
+    std::fs::File::options()
+        .write(true)
+        .open(&part)
+        .unwrap()
+        .set_modified(meta.modified().unwrap())
+        .unwrap();
+    let (cached, how) = load_index_trusting(&dir, Some(&verified)).unwrap();
+    assert!(matches!(how, Provenance::Cached(_)), "{how:?}");
+    assert_eq!(cached, fresh);
+    // Without the user's record the check reads the damaged file: an error, not an answer.
+    let e = load_index(&dir).unwrap_err().to_string();
+    assert!(
+        e.contains(&part.file_name().unwrap().to_string_lossy().to_string()),
+        "{e}"
+    );
+    let other = tmp.path().join("someone_else");
+    assert!(load_index_trusting(&dir, Some(&other)).is_err());
+}
+
 /// A record over several speeds (each regime simulated with the same faults).
 fn record_over(faults: &[(&str, usize)], speeds: &[f64]) -> Value {
     let regimes: Vec<Value> = speeds

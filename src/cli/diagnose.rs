@@ -589,10 +589,11 @@ fn thresholds(path: Option<&Path>) -> Result<Thresholds, CliError> {
 /// them as `signatures.rfidx`), with a warning for a dataset that was not finalized and a note
 /// when the cache cannot be written.
 fn load_db(db: &Path) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
-    use crate::diagnose::store::{Provenance, load_index};
+    use crate::diagnose::store::{Provenance, load_index_trusting};
     use std::io::Write as _;
     super::warn_if_incomplete(db);
-    let (ix, how) = load_index(db).map_err(CliError::config)?;
+    let verified = crate::diagnose::database::verified_dir();
+    let (ix, how) = load_index_trusting(db, verified.as_deref()).map_err(CliError::config)?;
     if let Provenance::NotCached(why) = how {
         let _ = writeln!(
             std::io::stderr(),
@@ -623,7 +624,9 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         Some(p) => p.clone(),
         None => default_db()?,
     };
-    let ix = load_db(&db)?;
+    // Left to the process's exit to free: dropping 10,000 entries one by one costs
+    // milliseconds of a diagnosis that takes a few tens.
+    let ix = std::mem::ManuallyDrop::new(load_db(&db)?);
     let mut rec = measured.fit_to(&ix).map_err(CliError::config)?;
     let mut warnings = rec.warnings();
     if let Some(b) = &args.baseline {

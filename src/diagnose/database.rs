@@ -70,14 +70,26 @@ pub enum DefaultStep {
     Calibrating { cases: usize },
 }
 
+/// `$XDG_CACHE_HOME`, or `~/.cache`.
+fn cache_home() -> Option<PathBuf> {
+    std::env::var_os("XDG_CACHE_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+}
+
+/// The user's record of signature indexes checked against their datasets
+/// ([`super::store::load_index_trusting`]): `$XDG_CACHE_HOME/rotorfault/verified-indexes`, or
+/// `~/.cache/...`; None without either variable (every index is then checked).
+pub fn verified_dir() -> Option<PathBuf> {
+    cache_home().map(|b| b.join("rotorfault").join("verified-indexes"))
+}
+
 /// The cache directory of the default database: `$XDG_CACHE_HOME/rotorfault/KEY`, or
 /// `~/.cache/rotorfault/KEY`, where KEY is the crate version and the first 12 characters of
 /// the git commit (`unknown` without one).
 pub fn default_location() -> Result<PathBuf, DatabaseError> {
-    let base = std::env::var_os("XDG_CACHE_HOME")
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
-        .ok_or(DatabaseError::NoCacheDirectory)?;
+    let base = cache_home().ok_or(DatabaseError::NoCacheDirectory)?;
     let (version, commit) = crate::dataset::code_version();
     let key = format!(
         "{version}-{}",

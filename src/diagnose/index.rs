@@ -216,9 +216,8 @@ impl SignatureIndex {
                 1 => Some(r.u32()?),
                 _ => return Err(IndexError::Corrupt),
             };
-            let mut pair = || -> Result<[f64; 2], IndexError> { Ok([r.f64()?, r.f64()?]) };
-            let vib = (0..nk).map(|_| pair()).collect::<Result<_, _>>()?;
-            let track = (0..nb).map(|_| pair()).collect::<Result<_, _>>()?;
+            let vib = r.pairs(nk)?;
+            let track = r.pairs(nb as usize)?;
             entries.push(IndexEntry {
                 fault_name,
                 fault_kind,
@@ -407,6 +406,18 @@ impl<'a> Reader<'a> {
     }
     fn f64(&mut self) -> Result<f64, IndexError> {
         Ok(f64::from_bits(self.u64()?))
+    }
+    /// `n` pairs of numbers, read in one piece.
+    fn pairs(&mut self, n: usize) -> Result<Vec<[f64; 2]>, IndexError> {
+        let b = self.take(n.checked_mul(16).ok_or(IndexError::Corrupt)?)?;
+        let f = |c: &[u8]| {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(c);
+            f64::from_le_bytes(a)
+        };
+        Ok(b.chunks_exact(16)
+            .map(|c| [f(&c[..8]), f(&c[8..])])
+            .collect())
     }
     fn string(&mut self) -> Result<String, IndexError> {
         let n = self.u32()? as usize;

@@ -39,20 +39,63 @@ fn code_version() -> String {
 /// and the code version, and agrees with the dataset ([`agrees_with_dataset`]); otherwise it is
 /// rebuilt (a FIFO or anything else in its place is replaced).
 pub fn load_index(dir: &Path) -> Result<(SignatureIndex, Provenance), DatasetError> {
+    load_index_trusting(dir, None)
+}
+
+/// [`load_index`], skipping the check against the dataset for an index this user has already
+/// checked: `verified` is a directory of the user's own (the CLI's is
+/// [`super::database::verified_dir`]) holding one small file per index that passed
+/// [`agrees_with_dataset`] or was built here, named by the SHA-256 of the index file's bytes.
+/// An index anyone else wrote or changed has other bytes, so it is checked as
+/// [`load_index`] checks it; the record is kept only when the check passes. A `verified`
+/// directory that cannot be created or written to costs only the speed.
+///
+/// Why: the check decodes the whole `cases` table, one file per 64 cases (122 ms of a
+/// 10,000-case diagnosis), while hashing the index costs a few milliseconds.
+pub fn load_index_trusting(
+    dir: &Path,
+    verified: Option<&Path>,
+) -> Result<(SignatureIndex, Provenance), DatasetError> {
     let fingerprint = read::fingerprint(dir)?;
     let version = code_version();
     let file = dir.join(INDEX_FILE);
+    let record = |bytes: &[u8]| {
+        verified.map(|d| {
+            use sha2::Digest as _;
+            d.join(format!("{:x}", sha2::Sha256::digest(bytes)))
+        })
+    };
+    let remember = |r: Option<PathBuf>| {
+        if let Some(r) = r
+            && r.parent()
+                .is_some_and(|d| std::fs::create_dir_all(d).is_ok())
+        {
+            // Best effort: without the record the next load checks again.
+            let _ = crate::atomic::write_atomic(&r, dir.display().to_string().as_bytes());
+        }
+    };
     if let Ok(bytes) = crate::input::read_file(&file, crate::input::FileKind::SignatureIndex)
-        && let Ok((ix, fp, v)) = SignatureIndex::from_bytes(&bytes)
+        // Hashed while it decodes.
+        && let (Ok((ix, fp, v)), r) =
+            rayon::join(|| SignatureIndex::from_bytes(&bytes), || record(&bytes))
         && fp == fingerprint
         && v == version
-        && agrees_with_dataset(dir, &ix)?.is_ok()
     {
-        return Ok((ix, Provenance::Cached(file)));
+        if r.as_ref().is_some_and(|r| r.is_file()) {
+            return Ok((ix, Provenance::Cached(file)));
+        }
+        if agrees_with_dataset(dir, &ix)?.is_ok() {
+            remember(r);
+            return Ok((ix, Provenance::Cached(file)));
+        }
     }
     let ix = build(dir)?;
-    let provenance = match crate::atomic::write_atomic(&file, &ix.to_bytes(fingerprint, &version)) {
-        Ok(()) => Provenance::Built(file),
+    let bytes = ix.to_bytes(fingerprint, &version);
+    let provenance = match crate::atomic::write_atomic(&file, &bytes) {
+        Ok(()) => {
+            remember(record(&bytes));
+            Provenance::Built(file)
+        }
         Err(e) => Provenance::NotCached(format!("{}: {e}", file.display())),
     };
     Ok((ix, provenance))
