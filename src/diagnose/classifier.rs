@@ -720,6 +720,16 @@ impl<'a> Metric<'a> {
         self.s.iter().map(|c| crate::linalg::dot(c, u)).collect()
     }
 
+    /// `u` with its projection S u and K^-1 S u, so that Q of two of them is two dot products.
+    fn proj(&self, u: Vec<f64>) -> Proj {
+        let su = self.project(&u);
+        let n = su.len();
+        let ks = (0..n)
+            .map(|i| crate::linalg::dot(&self.kinv[i * n..(i + 1) * n], &su))
+            .collect();
+        Proj { x: u, s: su, ks }
+    }
+
     /// Q(u, v) from u, v and their projections.
     fn q(&self, u: &[f64], v: &[f64], su: &[f64], sv: &[f64]) -> f64 {
         let n = self.s.len();
@@ -735,22 +745,45 @@ impl<'a> Metric<'a> {
     }
 
     /// min over z of Q(u - F z), F the columns `free`: the residual and z.
-    fn fit(&self, u: &[f64], free: &[&[f64]]) -> Option<(f64, Vec<f64>)> {
+    fn fit(&self, u: &Proj, free: &[&Proj]) -> Option<(f64, Vec<f64>)> {
         let k = free.len();
-        let su = self.project(u);
-        let sf: Vec<Vec<f64>> = free.iter().map(|f| self.project(f)).collect();
         let mut a = vec![0.0; k * k];
         let mut b = vec![0.0; k];
         for i in 0..k {
-            b[i] = self.q(free[i], u, &sf[i], &su);
+            b[i] = free[i].q(u);
             for j in 0..k {
-                a[i * k + j] = self.q(free[i], free[j], &sf[i], &sf[j]);
+                a[i * k + j] = free[i].q(free[j]);
             }
             a[i * k + i] += 1e-12;
         }
         let z = crate::linalg::Lu::new(&a, k)?.solve(&b);
-        let r = self.q(u, u, &su, &su) - crate::linalg::dot(&z, &b);
+        let r = u.q(u) - crate::linalg::dot(&z, &b);
         z.iter().all(|v| v.is_finite()).then_some((r.max(0.0), z))
+    }
+}
+
+/// A vector in the nuisance metric with what Q needs of it: S x and K^-1 S x.
+#[derive(Clone)]
+struct Proj {
+    x: Vec<f64>,
+    s: Vec<f64>,
+    ks: Vec<f64>,
+}
+
+impl Proj {
+    /// Q(self, other) = x . y - (S x) . K^-1 (S y).
+    fn q(&self, o: &Proj) -> f64 {
+        crate::linalg::dot(&self.x, &o.x) - crate::linalg::dot(&self.s, &o.ks)
+    }
+
+    /// self + c o (every part is linear in x).
+    fn plus(&self, c: f64, o: &Proj) -> Proj {
+        let f = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a + c * b).collect();
+        Proj {
+            x: f(&self.x, &o.x),
+            s: f(&self.s, &o.s),
+            ks: f(&self.ks, &o.ks),
+        }
     }
 }
 
@@ -1225,6 +1258,8 @@ fn beside_adjustments(
     counts: &dyn Fn(&[f64]) -> bool,
 ) -> Option<(usize, f64, f64, Vec<f64>)> {
     let mut best: Option<(usize, f64, f64, Vec<f64>)> = None;
+    // Every adjustable column projected once.
+    let cols: Vec<Proj> = adj.iter().map(|a| metric.proj(a.c.values.clone())).collect();
     for (i, f) in found.iter().enumerate().take(BESIDE_TOP) {
         let own = |a: &AdjColumn| {
             f.h.blades == [a.c.blade]
@@ -1233,8 +1268,8 @@ fn beside_adjustments(
         };
         for w in f.pts.windows(2) {
             let ((sa, fa), (sb, fb)) = (&w[0], &w[1]);
-            let u: Vec<f64> = rf.iter().zip(fa).map(|(r, a)| r - a).collect();
-            let v: Vec<f64> = fb.iter().zip(fa).map(|(b, a)| b - a).collect();
+            let u = metric.proj(rf.iter().zip(fa).map(|(r, a)| r - a).collect());
+            let v = metric.proj(fb.iter().zip(fa).map(|(b, a)| b - a).collect());
             // Greedy: the best first adjustment, then the best second one.
             let mut chosen: Vec<usize> = Vec::new();
             let mut current: Option<(f64, f64, Vec<f64>)> = None; // (residual, x, z)
@@ -1247,17 +1282,16 @@ fn beside_adjustments(
                     {
                         continue;
                     }
-                    let mut cols: Vec<&[f64]> = vec![&v];
-                    cols.extend(chosen.iter().map(|&c| adj[c].c.values.as_slice()));
-                    cols.push(&a.c.values);
-                    let Some((mut res, mut z)) = metric.fit(&u, &cols) else {
+                    let mut free: Vec<&Proj> = vec![&v];
+                    free.extend(chosen.iter().map(|&c| &cols[c]));
+                    free.push(&cols[j]);
+                    let Some((mut res, mut z)) = metric.fit(&u, &free) else {
                         continue;
                     };
                     let mut x = z[0];
                     if !(0.0..=1.0).contains(&x) {
                         x = x.clamp(0.0, 1.0);
-                        let ux: Vec<f64> = u.iter().zip(&v).map(|(u, v)| u - x * v).collect();
-                        let Some((r2, z2)) = metric.fit(&ux, &cols[1..]) else {
+                        let Some((r2, z2)) = metric.fit(&u.plus(-x, &v), &free[1..]) else {
                             continue;
                         };
                         res = r2;
@@ -1287,7 +1321,7 @@ fn beside_adjustments(
             }
             let d = (res + extra).sqrt();
             if best.as_ref().is_none_or(|b| d < b.2) {
-                let point = fa.iter().zip(&v).map(|(a, v)| a + x * v).collect();
+                let point = fa.iter().zip(&v.x).map(|(a, v)| a + x * v).collect();
                 best = Some((i, sa + x * (sb - sa), d, point));
             }
         }
