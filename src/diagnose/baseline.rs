@@ -59,6 +59,7 @@ pub fn change_since(record: &Record, baseline: &Record) -> Result<Record, Baseli
     }
     Ok(Record {
         regimes,
+        since_baseline: true,
         ..record.clone()
     })
 }

@@ -201,12 +201,24 @@ impl<'a> Space<'a> {
     fn record(
         &self,
         g: &Regime,
+        since_baseline: bool,
         extra: &mut f64,
         unknown: &mut Vec<String>,
     ) -> (Vec<f64>, Vec<bool>) {
         let mut r = vec![0.0; self.len()];
         let mut m = vec![false; self.len()];
         for v in &g.vibration {
+            // The rotor's own blade-passage harmonics (k Nb/rev) are what every healthy
+            // rotor of identical blades transmits, at a level the database's model does not
+            // claim to know: an absolute reading of them is no fault evidence. Their change
+            // since a baseline is.
+            if !since_baseline && self.ix.nb > 0 && v.harmonic.is_multiple_of(self.ix.nb) {
+                unknown.push(format!(
+                    "sensor {} at {}/rev: the rotor's own blade-passage vibration, not compared without a baseline (--baseline compares its change)",
+                    v.sensor, v.harmonic
+                ));
+                continue;
+            }
             let p = v.phase_deg.to_radians();
             // v(psi) = A cos(n psi - phase): cos = A cos(phase), sin = A sin(phase).
             let (re, im) = (
@@ -862,7 +874,7 @@ pub fn diagnose_with(
     let (r, m): (Vec<_>, Vec<_>) = record
         .regimes
         .iter()
-        .map(|g| space.record(g, &mut extra, &mut unknown))
+        .map(|g| space.record(g, record.since_baseline, &mut extra, &mut unknown))
         .unzip();
     space.activate(&m);
     let rec = Masked { r, m };

@@ -347,6 +347,9 @@ pub struct Record {
     /// What the reading did that the record does not say itself (defaults used, conversions,
     /// a ground run compared with hover), one sentence each.
     pub notes: Vec<String>,
+    /// The readings are changes since a healthy record of the same aircraft
+    /// ([`super::baseline::change_since`]), not absolute levels.
+    pub since_baseline: bool,
 }
 
 impl Regime {
@@ -1474,6 +1477,7 @@ impl Resolved {
             date: self.date,
             conventions: self.conventions,
             notes: self.notes,
+            since_baseline: false,
         }
     }
 }
