@@ -1802,3 +1802,211 @@ fn density_altitude_and_rotor_speed_are_compared_at_the_same_mu_and_loading() {
     );
     assert!(h.distance < u.distance, "stated {h:?}, unstated {u:?}");
 }
+
+/// Issue 17 item 7: the readings an RT&B solution predicts (what the charts draw as "after")
+/// are the search's own. Records simulated from single adjustable faults (a pitch link, a
+/// balance weight, a trim tab; one and two regimes) and from faults that are not adjustments
+/// (freeplay, a pitch control stiffness loss, a trim mass lost: repaired first): the measured
+/// readings come back as given, every predicted reading is under its moderate limit whenever
+/// the solution says it is within limits, and the largest predicted reading over its limit
+/// (the root of a vibration's cos and sin squared, a blade's flap or lag alone, over the
+/// moderate threshold) is the solution's `largest_after`.
+#[test]
+fn the_readings_predicted_after_the_solution_are_the_searchs_own() {
+    use rotorfault::diagnose::classifier::diagnose;
+    use rotorfault::diagnose::record::{Record, Regime};
+    let ix = rotorfault::diagnose::store::build(db()).unwrap();
+    let t = rotorfault::classify::Thresholds::table4();
+    let cases: [(&str, usize, &[f64]); 7] = [
+        ("pitch_link:-10clicks", 3, &[80.0]),
+        ("mass_imbalance:2.5lb", 2, &[40.0, 120.0]),
+        ("tab:0.02in", 4, &[60.0]),
+        ("pitch_link:6clicks", 1, &[0.0, 100.0]),
+        ("freeplay:0.03in", 2, &[100.0]),
+        ("pitch_control:30%", 3, &[80.0, 140.0]),
+        ("trim_mass_loss:75%", 4, &[40.0]),
+    ];
+    let (mut within, mut repaired) = (0, 0);
+    for (fault, blade, speeds) in cases {
+        let rec = Record {
+            regimes: speeds
+                .iter()
+                .map(|&kt| {
+                    Regime::from_case(
+                        &simulate(&[(fault, blade)], kt),
+                        kt,
+                        &["copilot_vertical", "pilot_vertical"],
+                    )
+                })
+                .collect(),
+            ..Record::default()
+        };
+        let d = diagnose(&rec, &ix, t).unwrap();
+        let tb = d
+            .adjustments
+            .as_ref()
+            .unwrap_or_else(|| panic!("{fault}: {:?}", d.verdict));
+        repaired += usize::from(tb.after_repair);
+        // The largest reading over its limit, from the predicted readings.
+        let mut largest = 0.0f64;
+        let p = &tb.predicted;
+        assert_eq!(p.vibration_limit_in_s, 0.15, "{fault}");
+        assert_eq!(p.track_limit_in, 0.25, "{fault}");
+        assert_eq!(p.regimes.len(), rec.regimes.len(), "{fault}");
+        for (g, pg) in rec.regimes.iter().zip(&p.regimes) {
+            assert_eq!(pg.vibration.len(), g.vibration.len(), "{fault}");
+            for (v, pv) in g.vibration.iter().zip(&pg.vibration) {
+                assert_eq!((&pv.sensor, pv.harmonic), (&v.sensor, v.harmonic));
+                assert_eq!(pv.before.magnitude_in_s, v.magnitude_in_s);
+                assert_eq!(pv.before.phase_deg, v.phase_deg);
+                assert!(pv.after.phase_deg.abs() <= 180.0, "{pv:?}");
+                largest = largest.max(pv.after.magnitude_in_s / 0.15);
+                if tb.within_limits {
+                    assert!(pv.after.magnitude_in_s < 0.15, "{fault}: {pv:?}");
+                }
+            }
+            assert_eq!(pg.track.len(), g.track.len(), "{fault}");
+            for (tr, pt) in g.track.iter().zip(&pg.track) {
+                assert_eq!(pt.blade, tr.blade);
+                assert_eq!(pt.flap_before_in, tr.flap_in);
+                assert_eq!(pt.lag_before_in, Some(tr.lag_in));
+                let lag = pt.lag_after_in.unwrap();
+                largest = largest
+                    .max(pt.flap_after_in.abs() / 0.25)
+                    .max(lag.abs() / 0.25);
+                if tb.within_limits {
+                    assert!(pt.flap_after_in.abs() < 0.25, "{fault}: {pt:?}");
+                    assert!(lag.abs() < 0.25, "{fault}: {pt:?}");
+                }
+            }
+        }
+        assert!((p.largest_after() - largest).abs() <= 1e-12 * largest.max(1.0));
+        eprintln!(
+            "{fault}: {:?} {:?}, after repair {}, {} adjustment(s), within limits {}, largest {:.4} before, {:.4} after ({largest:.4} predicted)",
+            d.verdict,
+            d.primary.as_ref().map(|h| &h.fault_name),
+            tb.after_repair,
+            tb.adjustments.len(),
+            tb.within_limits,
+            tb.largest_before,
+            tb.largest_after
+        );
+        assert!(
+            (largest - tb.largest_after).abs() <= 1e-9 * tb.largest_after.max(1.0),
+            "{fault}: {largest} against {}",
+            tb.largest_after
+        );
+        if tb.within_limits {
+            within += 1;
+            assert!(tb.largest_after < 1.0, "{fault}");
+            if tb.largest_before >= 1.0 {
+                assert!(!tb.adjustments.is_empty(), "{fault}");
+            }
+        }
+    }
+    // The check is not vacuous: solutions within limits, of the whole record and after a
+    // repair.
+    assert!(
+        within >= 5 && repaired >= 2,
+        "{within} within limits, {repaired} repaired"
+    );
+}
+
+/// Issue 17 item 7: `diagnose --svg DIR` writes per regime of the shipped example (hover and
+/// 120 kt, 1/rev at two seats, track in mm) a clock chart and a track chart that parse as
+/// SVG, each with its dashed limit and a before and an after vector per seat (a bar per blade
+/// and series in the track chart), in table and JSON output alike, stdout unchanged; a
+/// missing directory, or a file for one, is exit 2 naming it, before any work.
+#[test]
+fn diagnose_writes_clock_and_track_charts_per_regime() {
+    let csv = example("sh60_hand_written.csv");
+    let (code, plain, err) = diagnose_file(&csv, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let (_, plain_json, _) = diagnose_file(&csv, &["--format", "json"]);
+    for format in ["table", "json"] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().to_str().unwrap();
+        let (code, out, err) = diagnose_file(&csv, &["--svg", d, "--format", format]);
+        assert_eq!(code, Some(0), "{err}");
+        assert_eq!(
+            &out,
+            if format == "json" {
+                &plain_json
+            } else {
+                &plain
+            }
+        );
+        let mut names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            [
+                "120kt-polar.svg",
+                "120kt-track.svg",
+                "hover-polar.svg",
+                "hover-track.svg"
+            ]
+        );
+        for name in &names {
+            let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
+            let low = text.to_lowercase();
+            assert!(!low.contains("nan") && !low.contains("inf"), "{name}");
+            let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(doc.root_element().tag_name().name(), "svg");
+            let class = |c: &str| {
+                doc.descendants()
+                    .filter(|n| n.attribute("class") == Some(c))
+                    .count()
+            };
+            let texts: String = doc.descendants().filter_map(|n| n.text()).collect();
+            assert!(texts.contains(if name.starts_with("hover") {
+                "hover"
+            } else {
+                "120kt"
+            }));
+            if name.ends_with("-polar.svg") {
+                assert_eq!(class("limit"), 1, "{name}");
+                // A and B, before and after.
+                assert_eq!(class("vector"), 4, "{name}");
+                assert!(texts.contains("limit 0.15 in/s"), "{name}: {texts}");
+                assert!(texts.contains("A before: 0.2"), "{name}: {texts}");
+            } else {
+                // Flap and lag, +/- the limit in each, 4 blades x before and after.
+                assert_eq!(class("limit"), 4, "{name}");
+                assert_eq!(class("bar"), 16, "{name}");
+                assert!(texts.contains("mm from the blade mean"), "{name}: {texts}");
+                assert!(texts.contains("limit ±6.35 mm"), "{name}: {texts}");
+            }
+        }
+        // The hover clock chart shows channel A's reading at the record's 4:55.
+        let text = std::fs::read_to_string(dir.path().join("hover-polar.svg")).unwrap();
+        assert!(text.contains("A before: 0.26 in/s at 4:55"), "{text}");
+    }
+    // A missing directory, or a file where the directory should be: exit 2, nothing written.
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("charts");
+    let (code, out, err) = diagnose_file(&csv, &["--svg", missing.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("--svg") && err.contains("no such directory"),
+        "{err}"
+    );
+    assert!(!missing.exists());
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let (code, _, err) = diagnose_file(&csv, &["--svg", file.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("not a directory"), "{err}");
+    // --help says what it writes.
+    let (code, help, _) = crate::util::rf(&["diagnose", "--help"]);
+    assert_eq!(code, Some(0));
+    assert!(
+        help.contains("--svg <DIR>") && help.contains("REGIME-polar.svg"),
+        "{help}"
+    );
+    assert!(help.contains("REGIME-track.svg"), "{help}");
+}

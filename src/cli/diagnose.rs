@@ -468,8 +468,14 @@ nearest hypothesis is far; \"combined faults\" when no single fault comes within
 and a non-negative combination of signatures (at most three faults, each making some seat
 vibration at least moderate or some track significant) explains the record. Exit 0 with an answer, 2 for a bad record or database.
 
+With --svg DIR (an existing directory), also writes per regime REGIME-polar.svg, each seat's
+1/rev on a clock chart (12:00 the tach, at the top; the limit a dashed circle), measured and
+predicted after the advised repair and adjustments, and REGIME-track.svg, each blade's track
+before and after with the limit (a missing directory is exit 2).
+
 Examples:
   rotorfault diagnose record.csv            # the embedded SH-60 database (built once, cached)
+  rotorfault diagnose record.csv --svg charts  # and its charts, in charts/
   rotorfault run campaigns/yang_sh60_speed_sweep.toml
   rotorfault diagnose record.csv --db out/yang_sh60_speed_sweep")]
 pub struct DiagnoseArgs {
@@ -509,6 +515,16 @@ pub struct DiagnoseArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Also write SVG charts into this directory (which must exist), per regime REGIME
+    /// (its name, spaces and other characters a file name should not have left out):
+    /// REGIME-polar.svg, the 1/rev seat vibration on a clock chart as the phase meter shows it
+    /// (12:00 the tach at the top, in/s from the centre), measured and predicted after the
+    /// advised repair and adjustments, with the limit circle; REGIME-track.svg, each blade's
+    /// flap and lag from the blade mean (in the record's mm or in), before and after, with the
+    /// limit. A regime without 1/rev vibration has no polar chart, one without track no track
+    /// chart. With --format table or json alike; the output is unchanged.
+    #[arg(long, value_name = "DIR", value_parser = super::local_path)]
+    pub svg: Option<PathBuf>,
 }
 
 /// The default signature database, built, finalized and calibrated on first use (saying so on
@@ -612,6 +628,21 @@ fn blade_list(blades: &[u32]) -> String {
 }
 
 pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
+    // The charts go into an existing directory: none is created (a typo would otherwise leave
+    // one), and it is checked before any work.
+    if let Some(dir) = &args.svg
+        && !dir.is_dir()
+    {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--svg {}: {} (the charts go into an existing directory)",
+            dir.display(),
+            if dir.exists() {
+                "not a directory"
+            } else {
+                "no such directory"
+            }
+        )));
+    }
     let t = thresholds(args.thresholds.as_deref())?;
     let regime = RawRegime {
         speed_kt: args.speed_kt,
@@ -658,6 +689,13 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
         Verdict::Combined => "combined faults",
         Verdict::UnlikeAnything => "unlike anything in the database",
     };
+    if let Some(dir) = &args.svg {
+        for (name, svg) in charts(&rec, &d, verdict, &t, args.baseline.is_some()) {
+            let p = dir.join(name);
+            crate::atomic::write_atomic(&p, svg.as_bytes())
+                .map_err(|e| CliError::io(anyhow::anyhow!("writing {}: {e}", p.display())))?;
+        }
+    }
     let top: Vec<_> = d.hypotheses.iter().take(args.top).collect();
     Ok(match args.format {
         Format::Json => format!(
@@ -697,6 +735,270 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
                 )
         }
     })
+}
+
+/// A regime's name as a file name's stem: letters, digits, `-`, `_` and `.` kept, white space
+/// left out, anything else `_`; no leading `.`; at most 64 characters; `regime` if nothing is
+/// left. So it never names a path outside the directory it is joined to.
+fn file_stem(label: &str) -> String {
+    let s: String = label
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let s: String = s.trim_start_matches('.').chars().take(64).collect();
+    if s.is_empty() { "regime".into() } else { s }
+}
+
+/// The SVG charts of a diagnosis, (file name, text), per regime of the record: its 1/rev clock
+/// chart and its track bar chart, measured and as the RT&B solution predicts (the library's
+/// [`crate::diagnose::classifier::Prediction`]), converted to the record's own conventions:
+/// phases to the phase meter's clock (from the tach), track to the record's unit and to the
+/// blade mean. With a baseline the record is the change since it, and the titles say so.
+fn charts(
+    rec: &crate::diagnose::record::Record,
+    d: &crate::diagnose::classifier::Diagnosis,
+    verdict: &str,
+    t: &Thresholds,
+    baseline: bool,
+) -> Vec<(String, String)> {
+    use crate::classify::Measure;
+    use crate::plot::bars::{BarChart, BarPanel, BarSeries};
+    use crate::plot::okabe_ito;
+    use crate::plot::polar::{ClockChart, ClockSeries, ClockVector};
+    let c = &rec.conventions;
+    let tb = d.adjustments.as_ref();
+    let (vib_limit, track_limit) = match tb {
+        Some(tb) => (
+            tb.predicted.vibration_limit_in_s,
+            tb.predicted.track_limit_in,
+        ),
+        None => (
+            t.pair(Measure::StationVelocityInS).0,
+            t.pair(Measure::TipDisplacementIn).0,
+        ),
+    };
+    let after_name = match tb {
+        Some(tb) if tb.after_repair => "after repair and adjustments",
+        Some(_) => "after the adjustments",
+        None => "after",
+    };
+    // What "after" is: the repair and the adjustments, as the table lists them.
+    let mut about = Vec::new();
+    match tb {
+        Some(tb) => {
+            if tb.after_repair
+                && let Some(h) = &d.primary
+            {
+                about.push(format!("repair: {}", h.advice));
+            }
+            if tb.adjustments.is_empty() {
+                about.push("no adjustment needed".into());
+            }
+            for (k, a) in tb.adjustments.iter().enumerate() {
+                about.push(format!("{}. {}", k + 1, a.advice));
+            }
+            if !tb.within_limits {
+                about.push("adjustments alone cannot bring every reading under its limit".into());
+            }
+        }
+        None => about.push(format!("verdict: {verdict}; no RT&B solution")),
+    }
+    let of = |aircraft: &Option<String>| {
+        let mut s = String::new();
+        if baseline {
+            s.push_str(", change since the baseline");
+        }
+        if let Some(a) = aircraft {
+            s.push_str(&format!(", {a}"));
+        }
+        s
+    };
+    let mut used: Vec<String> = Vec::new();
+    let mut out = Vec::new();
+    for (i, g) in rec.regimes.iter().enumerate() {
+        let label = g.label();
+        let mut stem = file_stem(&label);
+        if used.contains(&stem) {
+            let mut k = 2;
+            while used.contains(&format!("{stem}-{k}")) {
+                k += 1;
+            }
+            stem = format!("{stem}-{k}");
+        }
+        used.push(stem.clone());
+        let predicted = tb.and_then(|tb| tb.predicted.regimes.get(i));
+        // The 1/rev clock chart.
+        let name_of = |sensor: &str| c.channel_of(sensor).unwrap_or(sensor).to_string();
+        let mut before = Vec::new();
+        let mut after = Vec::new();
+        let mut notes = Vec::new();
+        for v in g.vibration.iter().filter(|v| v.harmonic == 1) {
+            let hours = c.clock_hours(v.phase_deg, 1);
+            before.push(ClockVector {
+                label: name_of(&v.sensor),
+                hours,
+                magnitude: v.magnitude_in_s,
+            });
+            if let Some(ch) = c.channel_of(&v.sensor) {
+                notes.push(format!("{ch} = {}", v.sensor));
+            }
+            notes.push(format!(
+                "{} before: {:.2} in/s at {}",
+                name_of(&v.sensor),
+                v.magnitude_in_s,
+                show_clock(hours)
+            ));
+            if let Some(p) = predicted.and_then(|p| {
+                p.vibration
+                    .iter()
+                    .find(|p| p.sensor == v.sensor && p.harmonic == 1)
+            }) {
+                let hours = c.clock_hours(p.after.phase_deg, 1);
+                after.push(ClockVector {
+                    label: name_of(&v.sensor),
+                    hours,
+                    magnitude: p.after.magnitude_in_s,
+                });
+                notes.push(format!(
+                    "{} after: {:.2} in/s at {}",
+                    name_of(&v.sensor),
+                    p.after.magnitude_in_s,
+                    show_clock(hours)
+                ));
+            }
+        }
+        if !before.is_empty() {
+            notes.extend(about.iter().cloned());
+            notes.push("clock: from the tach, with the rotor".into());
+            notes.push(format!(
+                "tach at blade 1 azimuth {} deg",
+                crate::input::show_number(c.tach_azimuth_deg)
+            ));
+            let mut series = vec![ClockSeries {
+                name: "before (measured)".into(),
+                color: okabe_ito::VERMILION.into(),
+                filled: true,
+                vectors: before,
+            }];
+            if tb.is_some() {
+                series.push(ClockSeries {
+                    name: after_name.into(),
+                    color: okabe_ito::BLUE.into(),
+                    filled: false,
+                    vectors: after,
+                });
+            }
+            let chart = ClockChart {
+                title: format!("{label}: 1/rev seat vibration{}", of(&rec.aircraft)),
+                unit: "in/s".into(),
+                limit: Some((
+                    vib_limit,
+                    format!(
+                        "limit {} in/s (moderate)",
+                        crate::input::show_number(vib_limit)
+                    ),
+                )),
+                series,
+                notes,
+            };
+            out.push((format!("{stem}-polar.svg"), chart.to_svg()));
+        }
+        // The track bar chart.
+        if g.track.is_empty() {
+            continue;
+        }
+        let unit = rec.track_unit;
+        let per = unit.in_per_unit();
+        // Per blade, in: flap and lag, before and after (None: not measured, or no solution).
+        struct Row {
+            blade: u32,
+            flap: (Option<f64>, Option<f64>),
+            lag: (Option<f64>, Option<f64>),
+        }
+        let rows: Vec<Row> = match predicted {
+            Some(p) => p
+                .track
+                .iter()
+                .map(|t| Row {
+                    blade: t.blade,
+                    flap: (Some(t.flap_before_in), Some(t.flap_after_in)),
+                    lag: (t.lag_before_in, t.lag_after_in),
+                })
+                .collect(),
+            None => g
+                .track
+                .iter()
+                .map(|t| Row {
+                    blade: t.blade,
+                    flap: (Some(t.flap_in), None),
+                    lag: (t.lag_measured.then_some(t.lag_in), None),
+                })
+                .collect(),
+        };
+        // Relative to the mean of the blades shown, in the record's unit.
+        let centred = |v: Vec<Option<f64>>| -> Vec<Option<f64>> {
+            let given: Vec<f64> = v.iter().flatten().copied().collect();
+            let mean = given.iter().sum::<f64>() / given.len().max(1) as f64;
+            v.into_iter().map(|x| x.map(|x| (x - mean) / per)).collect()
+        };
+        let series = |b: Vec<Option<f64>>, a: Vec<Option<f64>>| {
+            let mut s = vec![BarSeries {
+                name: "before (measured)".into(),
+                color: okabe_ito::VERMILION.into(),
+                values: centred(b),
+            }];
+            if tb.is_some() {
+                s.push(BarSeries {
+                    name: after_name.into(),
+                    color: okabe_ito::BLUE.into(),
+                    values: centred(a),
+                });
+            }
+            s
+        };
+        let categories: Vec<String> = rows.iter().map(|r| format!("blade {}", r.blade)).collect();
+        let limit = track_limit / per;
+        let mut panels = vec![BarPanel {
+            title: "flap (blade height, up +)".into(),
+            categories: categories.clone(),
+            series: series(
+                rows.iter().map(|r| r.flap.0).collect(),
+                rows.iter().map(|r| r.flap.1).collect(),
+            ),
+            limit: Some(limit),
+        }];
+        if rows.iter().any(|r| r.lag.0.is_some()) {
+            panels.push(BarPanel {
+                title: "lag (lead +)".into(),
+                categories,
+                series: series(
+                    rows.iter().map(|r| r.lag.0).collect(),
+                    rows.iter().map(|r| r.lag.1).collect(),
+                ),
+                limit: Some(limit),
+            });
+        }
+        let chart = BarChart {
+            title: format!("{label}: blade track{}", of(&rec.aircraft)),
+            y_label: format!("{} from the blade mean", unit.symbol()),
+            limit_label: format!(
+                "limit ±{} {} (moderate)",
+                crate::input::show_number((limit * 100.0).round() / 100.0),
+                unit.symbol()
+            ),
+            panels,
+            notes: about.clone(),
+        };
+        out.push((format!("{stem}-track.svg"), chart.to_svg()));
+    }
+    out
 }
 
 /// The answer as a technician reads it: the verdict in words, what to do, then the evidence.
@@ -1065,4 +1367,117 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
             .map_err(CliError::io)?
         ),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regime names become file names that stay inside the directory: no separator, no
+    /// leading dot, white space left out, nothing empty.
+    #[test]
+    fn regime_names_are_safe_file_stems() {
+        assert_eq!(file_stem("120 kt"), "120kt");
+        assert_eq!(file_stem("hover"), "hover");
+        assert_eq!(file_stem("80.5 kt"), "80.5kt");
+        assert_eq!(file_stem("../../etc/passwd"), "_.._etc_passwd");
+        assert_eq!(file_stem(".."), "regime");
+        assert_eq!(file_stem("a/b\\c:d"), "a_b_c_d");
+        assert_eq!(file_stem("   "), "regime");
+        assert_eq!(file_stem("vitesse été"), "vitesse_t_");
+        assert_eq!(file_stem(&"x".repeat(300)).len(), 64);
+        for s in ["../x", "/abs", "..", ".hidden", "a/../../b"] {
+            let p = Path::new("/dir").join(format!("{}-polar.svg", file_stem(s)));
+            assert_eq!(p.parent(), Some(Path::new("/dir")), "{s}");
+        }
+    }
+
+    /// Without an RT&B solution the charts show what was measured only; a regime without 1/rev
+    /// vibration has no clock chart, one without track no track chart; two regimes of one file
+    /// name get distinct ones; track in the record's mm, from the blade mean.
+    #[test]
+    fn charts_per_regime_as_the_record_has_them() {
+        use crate::diagnose::classifier::Diagnosis;
+        use crate::diagnose::record::{Record, Regime, Track, TrackUnit, Vibration};
+        let vib = |harmonic| Vibration {
+            sensor: "copilot_vertical".into(),
+            harmonic,
+            magnitude_in_s: 0.3,
+            phase_deg: 90.0,
+        };
+        let track: Vec<Track> = (1..=4)
+            .map(|b| Track {
+                blade: b,
+                flap_in: if b == 2 { 0.4 } else { 0.0 },
+                lag_in: 0.0,
+                lag_measured: false,
+            })
+            .collect();
+        let rec = Record {
+            regimes: vec![
+                Regime {
+                    speed_kt: 80.0,
+                    name: Some("80 kt".into()),
+                    vibration: vec![vib(1)],
+                    ..Regime::default()
+                },
+                Regime {
+                    speed_kt: 80.0,
+                    vibration: vec![vib(1)],
+                    track: track.clone(),
+                    ..Regime::default()
+                },
+                Regime {
+                    speed_kt: 0.0,
+                    name: Some("hover".into()),
+                    vibration: vec![vib(2)],
+                    track,
+                    ..Regime::default()
+                },
+            ],
+            track_unit: TrackUnit::Mm,
+            ..Record::default()
+        };
+        let d = Diagnosis {
+            verdict: Verdict::NoFault,
+            record_size: 0.5,
+            no_fault_distance: 0.5,
+            no_fault_likelihood: 1.0,
+            hypotheses: Vec::new(),
+            primary: None,
+            adjustments: None,
+            combination: None,
+            regimes: Vec::new(),
+            notes: Vec::new(),
+        };
+        let out = charts(&rec, &d, "no fault", Thresholds::table4(), false);
+        let changed = charts(&rec, &d, "no fault", Thresholds::table4(), true);
+        assert!(
+            changed[0]
+                .1
+                .contains("80 kt: 1/rev seat vibration, change since the baseline")
+        );
+        let names: Vec<&str> = out.iter().map(|c| c.0.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "80kt-polar.svg",
+                "80kt-2-polar.svg",
+                "80kt-2-track.svg",
+                "hover-track.svg"
+            ]
+        );
+        let polar = &out[0].1;
+        assert_eq!(polar.matches("class=\"vector\"").count(), 1, "{polar}");
+        assert!(!polar.contains("after"), "{polar}");
+        assert!(polar.contains("no RT&amp;B solution"), "{polar}");
+        // The tach at blade 1 over the tail: 90 deg is 3:00; the station by its sh60 channel.
+        assert!(polar.contains("A before: 0.30 in/s at 3:00"), "{polar}");
+        assert!(polar.contains("A = copilot_vertical"), "{polar}");
+        let track = &out[2].1;
+        assert_eq!(track.matches("class=\"bar\"").count(), 4, "{track}");
+        assert!(track.contains("mm from the blade mean") && track.contains("±6.35 mm"));
+        // Blade 2 is 0.4 in high, 0.3 in above the mean: 7.6 mm.
+        assert!(track.contains(">7.6<"), "{track}");
+    }
 }

@@ -258,6 +258,75 @@ impl<'a> Space<'a> {
     }
 }
 
+impl Space<'_> {
+    /// The record's readings, measured and as `after` (flattened over the record's masked
+    /// components, as [`Masked::rhs`], scaled) gives them, unscaled.
+    fn predict(&self, rec: &Masked, record: &Record, after: &[f64]) -> Prediction {
+        let nv = self.ix.vib_keys.len();
+        let mut next = after.iter().copied();
+        let regimes = record
+            .regimes
+            .iter()
+            .zip(rec.m.iter())
+            .map(|(g, m)| {
+                // This regime's components, in the order of `flatten`.
+                let mut u = vec![f64::NAN; self.len()];
+                for &j in &self.active {
+                    if m[j] {
+                        u[j] = next.next().unwrap_or(f64::NAN);
+                    }
+                }
+                let vibration = g
+                    .vibration
+                    .iter()
+                    .filter_map(|v| {
+                        let i = self
+                            .ix
+                            .vib_keys
+                            .iter()
+                            .position(|k| k.0 == v.sensor && k.1 == v.harmonic)?;
+                        let (re, im) = (u[2 * i] * self.sv, u[2 * i + 1] * self.sv);
+                        Some(VibrationPrediction {
+                            sensor: v.sensor.clone(),
+                            harmonic: v.harmonic,
+                            before: Phasor {
+                                magnitude_in_s: v.magnitude_in_s,
+                                phase_deg: v.phase_deg,
+                            },
+                            // (re, im) = (A cos phase, -A sin phase).
+                            after: Phasor {
+                                magnitude_in_s: re.hypot(im),
+                                phase_deg: (-im).atan2(re).to_degrees(),
+                            },
+                        })
+                    })
+                    .collect();
+                let track = g
+                    .track
+                    .iter()
+                    .filter(|t| (1..=self.ix.nb).contains(&t.blade))
+                    .map(|t| {
+                        let j = 2 * nv + 2 * (t.blade as usize - 1);
+                        TrackPrediction {
+                            blade: t.blade,
+                            flap_before_in: t.flap_in,
+                            flap_after_in: u[j] * self.st,
+                            lag_before_in: t.lag_measured.then_some(t.lag_in),
+                            lag_after_in: t.lag_measured.then_some(u[j + 1] * self.st),
+                        }
+                    })
+                    .collect();
+                RegimePrediction { vibration, track }
+            })
+            .collect();
+        Prediction {
+            vibration_limit_in_s: self.sv,
+            track_limit_in: self.st,
+            regimes,
+        }
+    }
+}
+
 fn zero_nan(x: f64) -> f64 {
     if x.is_nan() { 0.0 } else { x }
 }
@@ -561,6 +630,93 @@ pub struct TrackAndBalance {
     /// "before" is after the primary fault is repaired.
     pub largest_before: f64,
     pub largest_after: f64,
+    /// The record's readings as measured and as predicted after the repair (when
+    /// `after_repair`) and the adjustments, for charts; not part of the JSON answer.
+    #[serde(skip)]
+    pub predicted: Prediction,
+}
+
+/// A harmonic reading as a magnitude and a phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Phasor {
+    /// Velocity amplitude, in/s.
+    pub magnitude_in_s: f64,
+    /// Phase in blade 1's azimuth, deg, (-180, 180]: the convention a record is converted to
+    /// when read ([`super::record::Vibration::phase_deg`]; v(psi) = A cos(n psi - phase)).
+    pub phase_deg: f64,
+}
+
+/// One seat-vibration reading of a regime, measured and predicted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VibrationPrediction {
+    /// The station, as the record's reading names it.
+    pub sensor: String,
+    /// The harmonic, n/rev.
+    pub harmonic: u32,
+    /// As the record gives it.
+    pub before: Phasor,
+    /// Predicted after the advised repair and adjustments.
+    pub after: Phasor,
+}
+
+/// One blade's track, measured and predicted, in (as [`super::record::Track`]: flap up, lag
+/// lead).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackPrediction {
+    /// Blade number, 1 to the rotor's blade count.
+    pub blade: u32,
+    /// The flap as the record gives it.
+    pub flap_before_in: f64,
+    /// The flap predicted after the advised repair and adjustments.
+    pub flap_after_in: f64,
+    /// The lag as the record gives it, when it measures it.
+    pub lag_before_in: Option<f64>,
+    /// The lag predicted after, when the record measures it.
+    pub lag_after_in: Option<f64>,
+}
+
+/// A regime's readings, measured and predicted: those the RT&B search compares (a reading the
+/// database has no counterpart for is in neither list).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RegimePrediction {
+    /// Its seat-vibration readings, in the order of the record's regime.
+    pub vibration: Vec<VibrationPrediction>,
+    /// Its blades' track, in the order of the record's regime.
+    pub track: Vec<TrackPrediction>,
+}
+
+/// The readings of a record, as measured and as predicted after an RT&B solution, in physical
+/// units: the RT&B search's own readings after it (the record's scaled readings less the
+/// repaired fault's signature, less each adjustment's size times its influence), unscaled.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Prediction {
+    /// The limit of a vibration reading (the moderate station velocity of the thresholds),
+    /// in/s: the RT&B search's.
+    pub vibration_limit_in_s: f64,
+    /// The limit of a blade's flap or lag (the moderate tip displacement), in.
+    pub track_limit_in: f64,
+    /// One per regime of the record, in its order.
+    pub regimes: Vec<RegimePrediction>,
+}
+
+impl Prediction {
+    /// The largest predicted reading over its limit (a vibration's magnitude, a blade's flap
+    /// or lag alone), as [`TrackAndBalance::largest_after`] measures it; 0 without readings.
+    pub fn largest_after(&self) -> f64 {
+        let mut m = 0.0f64;
+        for g in &self.regimes {
+            for v in &g.vibration {
+                m = m.max(v.after.magnitude_in_s / self.vibration_limit_in_s);
+            }
+            for t in &g.track {
+                m = m.max(t.flap_after_in.abs() / self.track_limit_in);
+                if let Some(l) = t.lag_after_in {
+                    m = m.max(l.abs() / self.track_limit_in);
+                }
+            }
+        }
+        m
+    }
 }
 
 /// Whether faults of this kind and unit are corrected by an adjustment, and its resolution
@@ -1135,6 +1291,7 @@ pub fn diagnose_with(
     let solve = |residual: &[f64], after_repair: bool| {
         let s = super::rtb::solve(residual, &reading_ids, &candidates);
         TrackAndBalance {
+            predicted: space.predict(&rec, record, &s.after),
             after_repair,
             adjustments: s
                 .adjustments
@@ -1307,6 +1464,24 @@ fn all_finite(d: &Diagnosis) -> Result<(), DiagnoseError> {
             ("severity", h.severity),
         ]);
     }
+    if let Some(tb) = &d.adjustments {
+        bad.extend([
+            ("largest reading before", tb.largest_before),
+            ("largest reading after", tb.largest_after),
+        ]);
+        for g in &tb.predicted.regimes {
+            for v in &g.vibration {
+                bad.extend([
+                    ("predicted vibration", v.after.magnitude_in_s),
+                    ("predicted phase", v.after.phase_deg),
+                ]);
+            }
+            for t in &g.track {
+                bad.push(("predicted flap", t.flap_after_in));
+                bad.extend(t.lag_after_in.map(|l| ("predicted lag", l)));
+            }
+        }
+    }
     if let Some(c) = &d.combination {
         bad.push(("combination distance", c.distance));
         for p in &c.parts {
@@ -1318,5 +1493,148 @@ fn all_finite(d: &Diagnosis) -> Result<(), DiagnoseError> {
             "the {what} came out as {v}, not a finite number: the record or the database holds values out of range"
         ))),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnose::index::IndexEntry;
+    use crate::diagnose::record::{Track, Vibration};
+
+    /// Per click of pitch link on blade 1: (cos, sin) at the two seats, in/s, and each blade's
+    /// (flap, lag), in.
+    const VIB: [[f64; 2]; 2] = [[0.03, 0.04], [-0.02, 0.01]];
+    const TRACK: [[f64; 2]; 4] = [
+        [0.03, -0.012],
+        [-0.01, 0.004],
+        [-0.01, 0.004],
+        [-0.01, 0.004],
+    ];
+
+    /// A database of one fault, a pitch link on blade 1, exactly linear in its severity, at two
+    /// speeds.
+    fn linear_index() -> SignatureIndex {
+        let mut entries = Vec::new();
+        for speed_kt in [0.0, 100.0] {
+            for sev in [-16.0, -8.0, 8.0, 16.0] {
+                entries.push(IndexEntry {
+                    fault_name: "pitch_link".into(),
+                    fault_kind: KindSet::from(FaultKind::PitchLink),
+                    blades: vec![1],
+                    severity: sev,
+                    unit: "clicks".into(),
+                    speed_kt,
+                    weight_lb: None,
+                    draw: None,
+                    vib: VIB.iter().map(|v| [sev * v[0], sev * v[1]]).collect(),
+                    track: TRACK.iter().map(|t| [sev * t[0], sev * t[1]]).collect(),
+                });
+            }
+        }
+        SignatureIndex {
+            nb: 4,
+            vib_keys: vec![("copilot_vertical".into(), 1), ("pilot_vertical".into(), 1)],
+            entries,
+        }
+    }
+
+    /// The record of `clicks` of pitch link on blade 1 at 50 kt, as a record is read: each
+    /// seat's 1/rev as a magnitude and the phase atan2(sin, cos).
+    fn record(clicks: f64) -> Record {
+        let sensors = ["copilot_vertical", "pilot_vertical"];
+        Record {
+            regimes: vec![Regime {
+                speed_kt: 50.0,
+                vibration: VIB
+                    .iter()
+                    .zip(sensors)
+                    .map(|(v, sensor)| Vibration {
+                        sensor: sensor.into(),
+                        harmonic: 1,
+                        magnitude_in_s: clicks * v[0].hypot(v[1]),
+                        phase_deg: v[1].atan2(v[0]).to_degrees(),
+                    })
+                    .collect(),
+                track: TRACK
+                    .iter()
+                    .enumerate()
+                    .map(|(b, t)| Track {
+                        blade: b as u32 + 1,
+                        flap_in: clicks * t[0],
+                        lag_in: clicks * t[1],
+                        lag_measured: true,
+                    })
+                    .collect(),
+                ..Regime::default()
+            }],
+            ..Record::default()
+        }
+    }
+
+    /// 4.3 clicks of pitch link, whose signature is exactly linear: the RT&B solution corrects
+    /// 4 whole clicks, and the readings it predicts are the 0.3 click left, each in the phase
+    /// of the reading measured (the convention a record is read in, back again), each blade's
+    /// track 0.3 clicks' worth; the largest of them over its limit is `largest_after`.
+    #[test]
+    fn the_predicted_readings_are_what_the_adjustments_leave() {
+        let t = Thresholds::table4();
+        let rec = record(4.3);
+        let d = diagnose(&rec, &linear_index(), t).unwrap();
+        let tb = d.adjustments.as_ref().expect("an RT&B solution");
+        assert!(tb.within_limits && !tb.after_repair, "{tb:?}");
+        assert_eq!(tb.adjustments.len(), 1, "{tb:?}");
+        let a = &tb.adjustments[0];
+        assert_eq!((a.kind, a.blade), (FaultKind::PitchLink, 1));
+        assert!((a.corrects - 4.0).abs() < 1e-9, "{a:?}");
+        let p = &tb.predicted;
+        assert_eq!(
+            (p.vibration_limit_in_s, p.track_limit_in),
+            (
+                t.pair(Measure::StationVelocityInS).0,
+                t.pair(Measure::TipDisplacementIn).0
+            )
+        );
+        let g = &p.regimes[0];
+        assert_eq!(g.vibration.len(), 2);
+        for (v, measured) in g.vibration.iter().zip(&rec.regimes[0].vibration) {
+            assert_eq!(v.sensor, measured.sensor);
+            assert_eq!(v.before.magnitude_in_s, measured.magnitude_in_s);
+            let want = measured.magnitude_in_s * 0.3 / 4.3;
+            assert!((v.after.magnitude_in_s - want).abs() < 1e-9, "{v:?}");
+            assert!(
+                crate::units::wrap_deg(v.after.phase_deg - measured.phase_deg).abs() < 1e-6,
+                "{v:?}"
+            );
+        }
+        assert_eq!(g.track.len(), 4);
+        for (tr, want) in g.track.iter().zip(TRACK) {
+            assert!((tr.flap_before_in - 4.3 * want[0]).abs() < 1e-12);
+            assert!((tr.flap_after_in - 0.3 * want[0]).abs() < 1e-9, "{tr:?}");
+            assert!(
+                (tr.lag_after_in.unwrap() - 0.3 * want[1]).abs() < 1e-9,
+                "{tr:?}"
+            );
+        }
+        // The copilot seat's 0.015 in/s is the largest: a tenth of its limit.
+        assert!(
+            (tb.largest_after - 0.1).abs() < 1e-9,
+            "{}",
+            tb.largest_after
+        );
+        assert!((p.largest_after() - tb.largest_after).abs() < 1e-12);
+        // A lag not measured is not predicted either.
+        let mut rec = record(4.3);
+        for t in &mut rec.regimes[0].track {
+            (t.lag_in, t.lag_measured) = (0.0, false);
+        }
+        let d = diagnose(&rec, &linear_index(), t).unwrap();
+        let tb = d.adjustments.expect("an RT&B solution");
+        assert!(
+            tb.predicted.regimes[0]
+                .track
+                .iter()
+                .all(|t| t.lag_before_in.is_none() && t.lag_after_in.is_none())
+        );
     }
 }

@@ -324,6 +324,33 @@ impl Conventions {
         }
     }
 
+    /// The phase from the tach, deg in [0, 360), of an n/rev reading at `phase_deg` in blade
+    /// 1's azimuth: the inverse of the conversion a record's phases get when read (phase =
+    /// phase_tach + n psi_t), so a reading given at 75 deg from the tach is 75 deg again.
+    pub fn tach_phase_deg(&self, phase_deg: f64, harmonic: u32) -> f64 {
+        let p = (phase_deg - f64::from(harmonic) * self.tach_azimuth_deg).rem_euclid(360.0);
+        // rem_euclid of a tiny negative number rounds to 360.
+        if p >= 360.0 { 0.0 } else { p }
+    }
+
+    /// The clock angle, hours in [0, 12), at which an RT&B phase meter shows an n/rev reading
+    /// at `phase_deg` in blade 1's azimuth (12 hours a turn of the harmonic's phase from the
+    /// tach, the clock running with the rotor): the inverse of reading `phase_clock`, so a
+    /// reading given at 2:30 is at 2.5 h again ([`show_clock`] writes it as h:mm).
+    pub fn clock_hours(&self, phase_deg: f64, harmonic: u32) -> f64 {
+        let h = self.tach_phase_deg(phase_deg, harmonic) / 30.0;
+        if h >= 12.0 { 0.0 } else { h }
+    }
+
+    /// The RT&B channel name a station is read from, when the channel map names one (the first
+    /// such channel).
+    pub fn channel_of(&self, station: &str) -> Option<&str> {
+        self.channels
+            .iter()
+            .find(|(_, v)| v.eq_ignore_ascii_case(station))
+            .map(|(k, _)| k.as_str())
+    }
+
     /// The station a record's sensor name is: its channel's (names compared without regard to
     /// case), or the name itself.
     pub fn station<'a>(&'a self, sensor: &'a str) -> &'a str {
@@ -331,6 +358,35 @@ impl Conventions {
             .iter()
             .find(|(k, _)| k.eq_ignore_ascii_case(sensor))
             .map_or(sensor, |(_, v)| v.as_str())
+    }
+}
+
+/// The length unit a record gives its blade track in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackUnit {
+    /// Inches (`flap_in`, `lag_in`), and a record without track.
+    #[default]
+    In,
+    /// Millimetres (`flap_mm`, `lag_mm`).
+    Mm,
+}
+
+impl TrackUnit {
+    /// Inches per one of this unit.
+    pub fn in_per_unit(self) -> f64 {
+        match self {
+            TrackUnit::In => 1.0,
+            TrackUnit::Mm => 1.0 / 25.4,
+        }
+    }
+
+    /// The unit's symbol.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            TrackUnit::In => "in",
+            TrackUnit::Mm => "mm",
+        }
     }
 }
 
@@ -344,6 +400,9 @@ pub struct Record {
     pub date: Option<String>,
     /// The conventions its phases and channels were read with.
     pub conventions: Conventions,
+    /// The unit its track is given in: mm when every track row gives its flap in mm, else in
+    /// ([`Track`] holds inches either way).
+    pub track_unit: TrackUnit,
     /// What the reading did that the record does not say itself (defaults used, conversions,
     /// a ground run compared with hover), one sentence each.
     pub notes: Vec<String>,
@@ -1473,6 +1532,7 @@ impl Resolved {
             aircraft: self.tail_number,
             date: self.date,
             conventions: self.conventions,
+            track_unit: TrackUnit::In,
             notes: self.notes,
         }
     }
@@ -1641,14 +1701,16 @@ fn vibration(
     })
 }
 
-/// A track reading: the flap in in or mm (one of them), the lag likewise or not measured.
+/// A track reading: the flap in in or mm (one of them), the lag likewise or not measured;
+/// with whether the flap is given in mm.
 fn track(
     file: &Path,
     at: &At,
     b: u32,
     flap: (Option<f64>, Option<f64>),
     lag: (Option<f64>, Option<f64>),
-) -> Result<Track, RecordError> {
+) -> Result<(Track, bool), RecordError> {
+    let mm = flap.1.is_some();
     let b = blade(file, at, b)?;
     let flap_in = match flap {
         (Some(v), None) => track_value(file, at, "flap_in", v, false)?,
@@ -1667,12 +1729,24 @@ fn track(
         (Some(_), Some(_)) => return Err(at.whole(file, "give lag_in or lag_mm, not both")),
         (None, None) => None,
     };
-    Ok(Track {
-        blade: b,
-        flap_in,
-        lag_in: lag_in.unwrap_or(0.0),
-        lag_measured: lag_in.is_some(),
-    })
+    Ok((
+        Track {
+            blade: b,
+            flap_in,
+            lag_in: lag_in.unwrap_or(0.0),
+            lag_measured: lag_in.is_some(),
+        },
+        mm,
+    ))
+}
+
+/// The unit of a record's track, from whether each track row gives its flap in mm.
+fn track_unit(mm: &[bool]) -> TrackUnit {
+    if !mm.is_empty() && mm.iter().all(|&m| m) {
+        TrackUnit::Mm
+    } else {
+        TrackUnit::In
+    }
 }
 
 /// Two regimes at one speed must both be named, differently.
@@ -1985,6 +2059,7 @@ pub fn parse_json_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Recor
     let mut renamed = Vec::new();
     let mut regimes: Vec<Regime> = Vec::new();
     let mut places = Vec::new();
+    let mut mm = Vec::new();
     for (gi, g) in j.regimes.into_iter().enumerate() {
         let gp = format!("regimes[{gi}]");
         let at = At::Path(gp.clone());
@@ -2025,7 +2100,7 @@ pub fn parse_json_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Recor
         }
         for (i, t) in g.track.into_iter().enumerate() {
             let at = At::Path(format!("{gp}.track[{i}]"));
-            let reading = track(
+            let (reading, in_mm) = track(
                 file,
                 &at,
                 t.blade,
@@ -2034,12 +2109,15 @@ pub fn parse_json_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Recor
             )?;
             seen.track(file, &at, &label, &reading)?;
             regime.track.push(reading);
+            mm.push(in_mm);
         }
         regimes.push(regime);
         places.push(at);
     }
     distinct(file, &regimes, &places)?;
-    check(file, r.into_record(regimes, &renamed))
+    let mut record = r.into_record(regimes, &renamed);
+    record.track_unit = track_unit(&mm);
+    check(file, record)
 }
 
 /// The columns of a reduced CSV record.
@@ -2166,6 +2244,7 @@ pub fn parse_csv_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Record
         track: Vec<(At, Track)>,
     }
     let mut groups: Vec<Group> = Vec::new();
+    let mut mm = Vec::new();
     for rec in &rows {
         let line = rec.position().map(|p| p.line());
         let at = At::Line(line);
@@ -2266,7 +2345,7 @@ pub fn parse_csv_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Record
             )?;
             groups[gi].vibration.push((at, reading));
         } else if kind.eq_ignore_ascii_case("track") {
-            let reading = track(
+            let (reading, in_mm) = track(
                 file,
                 &at,
                 whole("blade", "a blade number")?,
@@ -2274,6 +2353,7 @@ pub fn parse_csv_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Record
                 (num("lag_in")?, num("lag_mm")?),
             )?;
             groups[gi].track.push((at, reading));
+            mm.push(in_mm);
         } else {
             return Err(at.whole(
                 file,
@@ -2307,7 +2387,9 @@ pub fn parse_csv_with(file: &Path, bytes: &[u8], o: &Overrides) -> Result<Record
         places.push(gr.first);
     }
     distinct(file, &regimes, &places)?;
-    check(file, r.into_record(regimes, &renamed))
+    let mut record = r.into_record(regimes, &renamed);
+    record.track_unit = track_unit(&mm);
+    check(file, record)
 }
 
 #[cfg(test)]

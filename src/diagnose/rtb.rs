@@ -52,6 +52,26 @@ pub struct Solution {
     pub largest_after: f64,
     /// Every reading under its limit after the adjustments.
     pub within_limits: bool,
+    /// The readings after the adjustments ([`apply`]: `residual` less each adjustment's size
+    /// times its candidate's values), flattened and scaled as `residual` is; the largest of
+    /// them is `largest_after`.
+    pub after: Vec<f64>,
+}
+
+/// The readings `residual` after `adjustments` (candidate, size of the fault it corrects):
+/// `residual` less each size times its candidate's values, in the order given.
+pub fn apply(
+    residual: &[f64],
+    candidates: &[&Candidate],
+    adjustments: &[(usize, f64)],
+) -> Vec<f64> {
+    let mut after = residual.to_vec();
+    for &(j, size) in adjustments {
+        for (a, v) in after.iter_mut().zip(&candidates[j].values) {
+            *a -= size * v;
+        }
+    }
+    after
 }
 
 /// Largest reading over its limit: the root of the sum of its components' squares.
@@ -106,6 +126,7 @@ pub fn solve(residual: &[f64], reading: &[usize], candidates: &[&Candidate]) -> 
             largest_before: before,
             largest_after: before,
             within_limits: true,
+            after: residual.to_vec(),
         };
     }
     let mut after = residual.to_vec();
@@ -197,6 +218,7 @@ pub fn solve(residual: &[f64], reading: &[usize], candidates: &[&Candidate]) -> 
         }
         if let Some((_, l, adjustments)) = found {
             return Solution {
+                after: apply(residual, candidates, &adjustments),
                 adjustments,
                 largest_before: before,
                 largest_after: l,
@@ -205,6 +227,7 @@ pub fn solve(residual: &[f64], reading: &[usize], candidates: &[&Candidate]) -> 
         }
     }
     Solution {
+        after: apply(residual, candidates, &best_fallback.1),
         adjustments: best_fallback.1,
         largest_before: before,
         largest_after: best_fallback.0,
@@ -302,6 +325,7 @@ mod tests {
         ];
         let s = solve(&[0.5, 0.2, 0.3, 0.1], &reading, &refs(&c));
         assert!(s.within_limits && s.adjustments.is_empty());
+        assert_eq!(s.after, vec![0.5, 0.2, 0.3, 0.1]);
         // Pitch link fault of 4 clicks.
         let r: Vec<f64> = c[0].values.iter().map(|v| 4.0 * v).collect();
         let s = solve(&r, &reading, &refs(&c));
@@ -373,6 +397,9 @@ mod tests {
                     "case {case}"
                 ),
             }
+            // The readings after are the search's own: their largest is largest_after.
+            assert_eq!(largest(&s.after, &reading), s.largest_after, "case {case}");
+            assert_eq!(s.after, apply(&r, &refs(&c), &s.adjustments), "case {case}");
             if s.within_limits {
                 let mut x = r.clone();
                 for &(j, size) in &s.adjustments {

@@ -1,8 +1,12 @@
-//! Small self-contained SVG line plots (fan plots, trends against speed).
+//! Small self-contained SVG line plots (fan plots, trends against speed), count matrices, RT&B
+//! clock charts ([`polar`]) and bar charts ([`bars`]).
 //!
 //! The output is plain SVG 1.1 text with no fonts or scripts to fetch, so it renders the same in
 //! a browser, an image viewer or a Markdown preview. Pure: builds a `String`; writing the file
 //! is the caller's business.
+
+pub mod bars;
+pub mod polar;
 
 use std::fmt::Write as _;
 
@@ -43,6 +47,16 @@ const PALETTE: [&str; 12] = [
     "#bcbd22", "#7f7f7f", "#393b79", "#ad494a",
 ];
 
+/// Colour-blind-safe colours (Okabe and Ito's palette) and a neutral grey for reference lines.
+pub mod okabe_ito {
+    /// Vermilion: what was measured ("before").
+    pub const VERMILION: &str = "#D55E00";
+    /// Blue: what is predicted ("after").
+    pub const BLUE: &str = "#0072B2";
+    /// Grey of limits and reference lines (not in the palette; distinct from all of it).
+    pub const GREY: &str = "#666666";
+}
+
 const W: f64 = 720.0;
 const H: f64 = 520.0;
 const ML: f64 = 70.0;
@@ -51,7 +65,7 @@ const MT: f64 = 40.0;
 const MB: f64 = 55.0;
 
 /// "Nice" tick spacing for a range, about `n` ticks.
-fn tick_step(lo: f64, hi: f64, n: f64) -> f64 {
+pub(crate) fn tick_step(lo: f64, hi: f64, n: f64) -> f64 {
     let raw = ((hi - lo) / n).abs().max(f64::MIN_POSITIVE);
     let mag = 10f64.powf(raw.log10().floor());
     let f = raw / mag;
@@ -67,19 +81,51 @@ fn tick_step(lo: f64, hi: f64, n: f64) -> f64 {
     nice * mag
 }
 
-fn esc(s: &str) -> String {
+/// Text escaped for SVG element content or a double-quoted attribute value.
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
-fn fmt_tick(v: f64, step: f64) -> String {
+/// `text` broken at spaces into lines of at most `width` characters (a longer word is a line
+/// of its own); continuation lines are indented by two spaces.
+pub(crate) fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let indent = if lines.is_empty() { 0 } else { 2 };
+        if !line.is_empty() && indent + line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    for l in lines.iter_mut().skip(1) {
+        l.insert_str(0, "  ");
+    }
+    lines
+}
+
+/// A tick value with as many decimals as its step needs.
+pub(crate) fn fmt_tick(v: f64, step: f64) -> String {
     let decimals = if step >= 1.0 {
         0
     } else {
         (-step.log10().floor()) as usize
     };
-    format!("{v:.decimals$}")
+    let s = format!("{v:.decimals$}");
+    // A value that rounds to zero is "0", not "-0".
+    match s.strip_prefix('-') {
+        Some(z) if z.chars().all(|c| c == '0' || c == '.') => z.to_string(),
+        _ => s,
+    }
 }
 
 impl LinePlot {
@@ -373,10 +419,27 @@ mod tests {
     }
 
     #[test]
+    fn notes_wrap_at_spaces() {
+        assert_eq!(wrap("short", 10), vec!["short"]);
+        assert_eq!(
+            wrap("adjust the pitch link of blade 2", 14),
+            vec!["adjust the", "  pitch link", "  of blade 2"]
+        );
+        assert_eq!(wrap("", 10), vec![""]);
+        assert_eq!(
+            wrap("averyveryverylongword x", 5),
+            vec!["averyveryverylongword", "  x"]
+        );
+    }
+
+    #[test]
     fn tick_steps_are_nice() {
         assert_eq!(tick_step(0.0, 8.0, 8.0), 1.0);
         assert_eq!(tick_step(0.0, 2.0, 8.0), 0.2);
         assert_eq!(tick_step(0.0, 100.0, 8.0), 10.0);
+        assert_eq!(fmt_tick(-0.02, 1.0), "0");
+        assert_eq!(fmt_tick(-0.0, 0.1), "0.0");
+        assert_eq!(fmt_tick(-0.2, 0.1), "-0.2");
     }
 
     #[test]
