@@ -296,7 +296,9 @@ impl Space<'_> {
                             .ix
                             .vib_keys
                             .iter()
-                            .position(|k| k.0 == v.sensor && k.1 == v.harmonic)?;
+                            .position(|k| k.0 == v.sensor && k.1 == v.harmonic)
+                            // Only what was compared (not a blade-passage harmonic left out).
+                            .filter(|&i| m[2 * i])?;
                         let (re, im) = (u[2 * i] * self.sv, u[2 * i + 1] * self.sv);
                         Some(VibrationPrediction {
                             sensor: v.sensor.clone(),
