@@ -78,9 +78,77 @@ impl Lu {
     }
 }
 
+/// Solves the dense row-major n x n system A x = b for n up to 4 (Gaussian elimination with
+/// partial pivoting, on the stack), larger n through [`Lu`]; None when a pivot vanishes, as
+/// [`Lu::new`] refuses it. For the tiny systems of the classifier's refits, where faer's
+/// factorization costs more in allocation than in arithmetic.
+pub fn solve_small(a: &[f64], b: &[f64], n: usize) -> Option<Vec<f64>> {
+    const MAX: usize = 4;
+    if n > MAX {
+        return Lu::new(a, n).map(|lu| lu.solve(b));
+    }
+    let (mut m, mut x) = ([0.0; MAX * MAX], [0.0; MAX]);
+    m[..n * n].copy_from_slice(&a[..n * n]);
+    x[..n].copy_from_slice(&b[..n]);
+    for k in 0..n {
+        let p = (k..n)
+            .max_by(|&i, &j| m[i * n + k].abs().total_cmp(&m[j * n + k].abs()))
+            .unwrap_or(k);
+        let pivot = m[p * n + k];
+        if pivot.is_nan() || pivot.abs() < 1e-300 {
+            return None;
+        }
+        if p != k {
+            for j in 0..n {
+                m.swap(k * n + j, p * n + j);
+            }
+            x.swap(k, p);
+        }
+        for i in k + 1..n {
+            let f = m[i * n + k] / pivot;
+            for j in k..n {
+                m[i * n + j] -= f * m[k * n + j];
+            }
+            x[i] -= f * x[k];
+        }
+    }
+    for k in (0..n).rev() {
+        let mut v = x[k];
+        for j in k + 1..n {
+            v -= m[k * n + j] * x[j];
+        }
+        x[k] = v / m[k * n + k];
+    }
+    Some(x[..n].to_vec())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The small solver against faer's LU on random systems of every size it handles (and one
+    /// above, which it hands to the LU), and a singular one refused by both.
+    #[test]
+    fn the_small_solver_agrees_with_the_lu() {
+        let mut rng = crate::hash::SplitMix64::new(7);
+        for n in 1..=5 {
+            for _ in 0..200 {
+                let a: Vec<f64> = (0..n * n).map(|_| rng.normal()).collect();
+                let b: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+                let want = Lu::new(&a, n).unwrap().solve(&b);
+                let got = solve_small(&a, &b, n).unwrap();
+                let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for (g, w) in got.iter().zip(&want) {
+                    assert!((g - w).abs() <= 1e-9 * scale, "n {n}: {got:?} vs {want:?}");
+                }
+            }
+        }
+        let singular = [1.0, 2.0, 2.0, 4.0];
+        assert!(Lu::new(&singular, 2).is_none());
+        assert!(solve_small(&singular, &[1.0, 1.0], 2).is_none());
+        // A zero first pivot needs the row exchange.
+        assert_eq!(solve_small(&[0.0, 1.0, 1.0, 0.0], &[2.0, 3.0], 2), Some(vec![3.0, 2.0]));
+    }
 
     #[test]
     fn lu_solves_a_system_that_needs_pivoting() {

@@ -926,7 +926,7 @@ impl<'a> Metric<'a> {
             }
             a[i * k + i] += 1e-12;
         }
-        let z = crate::linalg::Lu::new(&a, k)?.solve(&b);
+        let z = crate::linalg::solve_small(&a, &b, k)?;
         let r = u.q(u) - crate::linalg::dot(&z, &b);
         z.iter().all(|v| v.is_finite()).then_some((r.max(0.0), z))
     }
