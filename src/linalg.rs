@@ -147,7 +147,10 @@ mod tests {
         assert!(Lu::new(&singular, 2).is_none());
         assert!(solve_small(&singular, &[1.0, 1.0], 2).is_none());
         // A zero first pivot needs the row exchange.
-        assert_eq!(solve_small(&[0.0, 1.0, 1.0, 0.0], &[2.0, 3.0], 2), Some(vec![3.0, 2.0]));
+        assert_eq!(
+            solve_small(&[0.0, 1.0, 1.0, 0.0], &[2.0, 3.0], 2),
+            Some(vec![3.0, 2.0])
+        );
     }
 
     #[test]

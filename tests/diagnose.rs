@@ -929,11 +929,22 @@ fn evaluate_from_the_command_line_writes_the_confusion_matrix_svg() {
     assert_eq!(code, Some(0), "{err}");
     assert_eq!(v["kind_accuracy"], 1.0, "{v}");
     assert_eq!(v["blade_accuracy"], 1.0, "{v}");
-    // An unwritable picture path is an I/O error (exit 3), never a panic.
+    // A picture into a directory that does not exist is the user's error (exit 2, as
+    // `modes --fan-plot` and `diagnose --svg`), said before the hold-out runs; never a panic.
     let bad = dir.path().join("no/such/dir/c.svg");
-    let (code, _, err) = evaluate(&["--svg", bad.to_str().unwrap()]);
-    assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("c.svg"), "{err}");
+    for flag in ["--svg", "--sweep-svg"] {
+        let extra: &[&str] = if flag == "--svg" {
+            &[]
+        } else {
+            &["--sweep", "noise=1"]
+        };
+        let (code, _, err) = evaluate(&[&[flag, bad.to_str().unwrap()], extra].concat());
+        assert_eq!(code, Some(2), "{flag}: {err}");
+        assert!(
+            err.contains("c.svg") && err.contains("does not exist"),
+            "{err}"
+        );
+    }
     // The robustness study: each axis's neutral point is the plain evaluation above, the
     // figure has a panel per axis, and a value off an axis is refused before anything runs.
     let fig = dir.path().join("robustness.svg");

@@ -1323,6 +1323,11 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
             limits::MAX_SPEED_KT
         )));
     }
+    for (flag, p) in [("--svg", &args.svg), ("--sweep-svg", &args.sweep_svg)] {
+        if let Some(p) = p {
+            super::existing_parent(flag, p)?;
+        }
+    }
     let holdout = crate::campaign::load(&args.holdout).map_err(CliError::config)?;
     let holdout = crate::diagnose::evaluate::mismatched(
         &holdout,

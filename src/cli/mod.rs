@@ -269,6 +269,22 @@ pub(crate) fn warn_if_incomplete(dir: &std::path::Path) {
     }
 }
 
+/// A picture file named by `flag` goes into an existing directory: none is created (a typo
+/// would otherwise leave a directory, at the filesystem root for /nonexistent/x.svg), and a
+/// missing one is the user's error (exit 2), said before any work is done.
+pub(crate) fn existing_parent(flag: &str, path: &std::path::Path) -> Result<(), CliError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        return Err(CliError::config(anyhow::anyhow!(
+            "{flag} {}: the directory {} does not exist (create it first)",
+            path.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 /// Writes the command's output; a closed pipe (`| head`) is not an error.
 fn write_stdout(s: &str) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();

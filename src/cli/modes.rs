@@ -172,17 +172,8 @@ pub(super) fn run(args: &ModesArgs, matches: &clap::ArgMatches) -> Result<String
         )));
     }
     let faults = pair_faults(&args.faults, &args.blades, matches, rotor.num_blades())?;
-    // The fan plot goes into an existing directory: none is created (a typo would otherwise
-    // leave a directory, at the filesystem root for /nonexistent/x.svg).
-    if let Some(path) = &args.fan_plot
-        && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        return Err(CliError::config(anyhow::anyhow!(
-            "--fan-plot {}: the directory {} does not exist (create it first)",
-            path.display(),
-            dir.display()
-        )));
+    if let Some(path) = &args.fan_plot {
+        super::existing_parent("--fan-plot", path)?;
     }
     let damaged = crate::fault::apply(&rotor, &faults)
         .map_err(|e| CliError::config(anyhow::anyhow!("--fault {e}")))?;
