@@ -148,7 +148,7 @@ fn convert_round_trips_between_csv_parquet_and_uff58() {
         );
         assert!(b == d, "58b -> Parquet -> 58b changed the file");
         assert_eq!(read(&p("b.uff")), read(&p("c.parquet")));
-        // ASCII to 12 digits of the CSV's values; time from record 7 (the CSV's microsecond
+        // ASCII to 12 digits of the CSV's values; time from record 7 (the CSV's
         // times put on an even grid).
         close(&csv, &read(&p("a.uff")), 2e-6, 1e-11);
         assert_eq!(read(&p("a.uff")).channels, read(&p("b.uff")).channels);

@@ -76,8 +76,9 @@ impl Format {
         }
     }
 
-    /// How closely the format keeps a record: CSV prints times to 1e-6 s, accelerations to
-    /// 1e-7 g and the reference to 1e-4 ([`Raw::to_csv`]); Parquet's Float64 columns and 58b's
+    /// How closely the format keeps a record: CSV keeps times exactly (the shortest text that
+    /// reads back to the same number) and prints accelerations to 1e-7 g and the reference to
+    /// 1e-4 ([`Raw::to_csv`]); Parquet's Float64 columns and 58b's
     /// doubles are exact; UFF58 ASCII has 12 significant digits (E20.12); both UFF forms give
     /// time as record 7's start and increment (7 significant digits: a start within 0.1 % of an
     /// increment, a time scale within 1e-6) over a time axis even to 0.1 % of an increment.
@@ -87,7 +88,7 @@ impl Format {
             Format::Csv => Precision {
                 accel: (0.5e-7, 1e-15),
                 reference: (0.5e-4, 1e-15),
-                time: (0.5e-6, 1e-15, 0.0),
+                time: (0.0, 0.0, 0.0),
             },
             Format::Parquet => Precision {
                 accel: (0.0, 0.0),

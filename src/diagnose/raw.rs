@@ -891,7 +891,8 @@ pub fn synthesize(
 }
 
 impl Raw {
-    /// The record as CSV in the format [`parse_csv`] reads (channels in g).
+    /// The record as CSV in the format [`parse_csv`] reads (channels in g): times exact,
+    /// accelerations to 1e-7 g, the reference to 1e-4.
     pub fn to_csv(&self) -> String {
         use std::fmt::Write as _;
         let (name, r) = match &self.reference {
@@ -904,7 +905,9 @@ impl Raw {
         }
         let _ = writeln!(s, ",{name}");
         for (i, t) in self.time_s.iter().enumerate() {
-            let _ = write!(s, "{t:.6}");
+            // Shortest text that reads back to the same number: a time axis is kept exactly
+            // (at 1,024 Hz, six decimals moved samples by up to 0.5 us).
+            let _ = write!(s, "{t}");
             for (_, v) in &self.channels {
                 let _ = write!(s, ",{:.7}", v[i]);
             }
