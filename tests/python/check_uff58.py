@@ -8,7 +8,7 @@
     precision; pyuff reads it, and its names, units, times and values are compared sample for
     sample with the CSV: binary exactly, ASCII to 12 significant digits.
 
-    python3 tests/python/check_uff58.py ./target/debug/rotorfault
+    python3 tests/python/check_uff58.py ./target/release/rotorfault
 
 Run by .ci/run with the packages of tests/python/requirements.txt. Every check is counted and
 the run goes on after a failure; each failure is printed, the last line is
