@@ -347,3 +347,50 @@ fn case_and_feature_map_classes_agree_under_a_thresholds_file() {
     assert_eq!(fx1(&v), "negligible");
     assert_eq!(fx1(&case(None)), "significant");
 }
+
+/// `--compare seed000` in every format says the same cells: CSV a row per cell with the same
+/// agreement count as the JSON, HTML a titled page naming the dataset with a row per cell
+/// (before, CSV and HTML printed the Markdown table).
+#[test]
+fn the_seed000_comparison_in_csv_and_html() {
+    let (_dir, ds) = hover_dataset();
+    let v = compare_seed000(&ds);
+    let agree = v["agreement"]["class"].as_u64().unwrap() as usize;
+    let text = |format: &str| {
+        let out = run(&[
+            "featuremap",
+            ds.to_str().unwrap(),
+            "--compare",
+            "seed000",
+            "--format",
+            format,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let csv = text("csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("seed 000,fault,quantity,ours,seed,class agrees,sign (ours / seed)")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 30, "{csv}");
+    assert!(!csv.contains("|---"), "{csv}");
+    assert_eq!(rows.iter().filter(|r| r.contains(",yes,")).count(), agree);
+    let html = text("html");
+    assert!(html.starts_with("<!DOCTYPE html>"), "{html}");
+    assert!(
+        html.contains("<title>") && html.contains("ganguli1995_hover"),
+        "{html}"
+    );
+    assert_eq!(html.matches("<tr").count(), 31, "a header and 30 cells");
+    assert!(
+        html.contains(&format!("class agreement: {agree} of 30 cells")),
+        "{html}"
+    );
+}

@@ -99,73 +99,25 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
             )));
         }
         let a = featuremap::Agreement::of(&cells);
-        let pct = |k: usize, n: usize| {
-            if n == 0 {
-                0.0
-            } else {
-                100.0 * k as f64 / n as f64
-            }
-        };
-        let sign = |s: Option<i8>| match s {
-            Some(1) => "+",
-            Some(_) => "-",
-            None => "",
-        };
         return Ok(match args.format {
             Format::Json => format!(
                 "{}\n",
                 serde_json::to_string_pretty(&featuremap::CompareJson {
                     schema_version: featuremap::SCHEMA_VERSION,
-                    agreement_percent: pct(a.class, a.cells),
+                    agreement_percent: if a.cells == 0 {
+                        0.0
+                    } else {
+                        100.0 * a.class as f64 / a.cells as f64
+                    },
                     agreement: a,
                     cells: &cells,
                 })
                 .map_err(CliError::io)?
             ),
-            Format::Md | Format::Csv | Format::Html => {
-                let mut s = String::from(
-                    "| seed 000 | fault | quantity | ours | seed | class agrees | sign (ours / seed) |\n|---|---|---|---|---|---|---|\n",
-                );
-                for c in &cells {
-                    let signs = match (c.ours_change, c.seed_sign) {
-                        (Some(x), Some(_)) => format!(
-                            "{} / {} ({})",
-                            if x >= 0.0 { "+" } else { "-" },
-                            sign(c.seed_sign),
-                            if c.sign_agrees == Some(true) {
-                                "agrees"
-                            } else {
-                                "opposite"
-                            }
-                        ),
-                        _ => String::new(),
-                    };
-                    s.push_str(&format!(
-                        "| {} | {} | {} | {} | {}{} | {} | {signs} |\n",
-                        c.table,
-                        c.fault_name,
-                        c.quantity,
-                        c.ours.symbol(),
-                        sign(c.seed_sign),
-                        c.seed,
-                        if c.agrees { "yes" } else { "no" }
-                    ));
-                }
-                s.push_str(&format!(
-                    "\nclass agreement: {} of {} cells ({:.0} %), {} of them negligible in both\n\
-                     sign agreement: {} of the {} cells where both give a sign\n\
-                     class and sign agree: {} of {} cells ({:.0} %)\n",
-                    a.class,
-                    a.cells,
-                    pct(a.class, a.cells),
-                    a.negligible_both,
-                    a.sign,
-                    a.signed,
-                    a.class_and_sign,
-                    a.cells,
-                    pct(a.class_and_sign, a.cells),
-                ));
-                s
+            Format::Md => featuremap::comparison_to_markdown(&cells),
+            Format::Csv => featuremap::comparison_to_csv(&cells),
+            Format::Html => {
+                featuremap::comparison_to_html(&cells, &args.dataset.display().to_string())
             }
         });
     }

@@ -570,6 +570,146 @@ fn our_cell(r: &Row, col: usize, n: u32, phase: bool) -> (Class, Option<f64>) {
         })
 }
 
+/// The comparison's columns, as every text form shows them.
+const COMPARISON_COLUMNS: [&str; 7] = [
+    "seed 000",
+    "fault",
+    "quantity",
+    "ours",
+    "seed",
+    "class agrees",
+    "sign (ours / seed)",
+];
+
+/// One comparison cell's columns ([`COMPARISON_COLUMNS`]).
+fn comparison_row(c: &Compared) -> [String; 7] {
+    let sign = |s: Option<i8>| match s {
+        Some(1) => "+",
+        Some(_) => "-",
+        None => "",
+    };
+    let signs = match (c.ours_change, c.seed_sign) {
+        (Some(x), Some(_)) => format!(
+            "{} / {} ({})",
+            if x >= 0.0 { "+" } else { "-" },
+            sign(c.seed_sign),
+            if c.sign_agrees == Some(true) {
+                "agrees"
+            } else {
+                "opposite"
+            }
+        ),
+        _ => String::new(),
+    };
+    [
+        c.table.to_string(),
+        c.fault_name.clone(),
+        c.quantity.to_string(),
+        c.ours.symbol().to_string(),
+        format!("{}{}", sign(c.seed_sign), c.seed),
+        if c.agrees { "yes" } else { "no" }.to_string(),
+        signs,
+    ]
+}
+
+/// The agreement as three sentences.
+fn agreement_text(a: &Agreement) -> [String; 3] {
+    let pct = |k: usize, n: usize| {
+        if n == 0 {
+            0.0
+        } else {
+            100.0 * k as f64 / n as f64
+        }
+    };
+    [
+        format!(
+            "class agreement: {} of {} cells ({:.0} %), {} of them negligible in both",
+            a.class,
+            a.cells,
+            pct(a.class, a.cells),
+            a.negligible_both
+        ),
+        format!(
+            "sign agreement: {} of the {} cells where both give a sign",
+            a.sign, a.signed
+        ),
+        format!(
+            "class and sign agree: {} of {} cells ({:.0} %)",
+            a.class_and_sign,
+            a.cells,
+            pct(a.class_and_sign, a.cells)
+        ),
+    ]
+}
+
+/// The comparison with seed 000 as a Markdown table and the agreement under it.
+pub fn comparison_to_markdown(cells: &[Compared]) -> String {
+    let mut s = format!(
+        "| {} |\n|{}\n",
+        COMPARISON_COLUMNS.join(" | "),
+        "---|".repeat(COMPARISON_COLUMNS.len())
+    );
+    for c in cells {
+        s.push_str(&format!("| {} |\n", comparison_row(c).join(" | ")));
+    }
+    s.push('\n');
+    for line in agreement_text(&Agreement::of(cells)) {
+        s.push_str(&line);
+        s.push('\n');
+    }
+    s
+}
+
+/// The comparison with seed 000 as CSV, a row per cell (the agreement is the share of
+/// `class agrees` = yes, for whoever reads it).
+pub fn comparison_to_csv(cells: &[Compared]) -> String {
+    let line = |f: &[String]| f.iter().map(|x| csv_field(x)).collect::<Vec<_>>().join(",");
+    let mut s = line(&COMPARISON_COLUMNS.map(String::from));
+    s.push('\n');
+    for c in cells {
+        s.push_str(&line(&comparison_row(c)));
+        s.push('\n');
+    }
+    s
+}
+
+/// The comparison with seed 000 as a self-contained HTML page titled with `dataset`: the
+/// agreement, then the table, cells that disagree shaded.
+pub fn comparison_to_html(cells: &[Compared], dataset: &str) -> String {
+    let title = format!("{dataset}: feature map against seed 000");
+    let mut s = format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title>\n\
+         <style>body{{font-family:sans-serif}}table{{border-collapse:collapse}}\
+         td,th{{border:1px solid #999;padding:3px 6px;font-size:13px}}\
+         .no{{background:#f4a582}}</style></head><body>\n<h1>{t}</h1>\n",
+        t = html_escape(&title)
+    );
+    for line in agreement_text(&Agreement::of(cells)) {
+        s.push_str(&format!("<p>{}</p>\n", html_escape(&line)));
+    }
+    s.push_str("<table>\n<tr>");
+    for h in COMPARISON_COLUMNS {
+        s.push_str(&format!("<th>{}</th>", html_escape(h)));
+    }
+    s.push_str("</tr>\n");
+    for c in cells {
+        s.push_str(if c.agrees {
+            "<tr>"
+        } else {
+            "<tr class=\"no\">"
+        });
+        for f in comparison_row(c) {
+            s.push_str(&format!("<td>{}</td>", html_escape(&f)));
+        }
+        s.push_str("</tr>\n");
+    }
+    s.push_str(
+        "</table>\n<p>Classes: - negligible, o moderate, &#9679; significant (seed 000 Table 4); \
+         shaded rows disagree in class.</p>\n</body></html>\n",
+    );
+    s
+}
+
 /// Our maps beside seed 000: hover rows (speed 0 or mu 0) against Table 6, mu = 0.3 rows
 /// against the cells of Tables 7-9 the seed's prose names; every cell, in class and, where
 /// the seed gives a sign to a steady change, in sign. Rows of the seed severities only; a
