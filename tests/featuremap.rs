@@ -17,22 +17,27 @@ fn hover_dataset() -> (tempfile::TempDir, PathBuf) {
     (dir, ds)
 }
 
-/// `featuremap DS --compare seed000 --format json`, which must succeed.
-fn compare_seed000(ds: &std::path::Path) -> serde_json::Value {
+/// `featuremap DS --compare seed000 --format FORMAT`, which must succeed: its output.
+fn compare_seed000_as(ds: &std::path::Path, format: &str) -> String {
     let out = run(&[
         "featuremap",
         ds.to_str().unwrap(),
         "--compare",
         "seed000",
         "--format",
-        "json",
+        format,
     ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_slice(&out.stdout).unwrap()
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// `featuremap DS --compare seed000 --format json`, which must succeed.
+fn compare_seed000(ds: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&compare_seed000_as(ds, "json")).unwrap()
 }
 
 #[test]
@@ -356,23 +361,7 @@ fn the_seed000_comparison_in_csv_and_html() {
     let (_dir, ds) = hover_dataset();
     let v = compare_seed000(&ds);
     let agree = v["agreement"]["class"].as_u64().unwrap() as usize;
-    let text = |format: &str| {
-        let out = run(&[
-            "featuremap",
-            ds.to_str().unwrap(),
-            "--compare",
-            "seed000",
-            "--format",
-            format,
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
-    };
-    let csv = text("csv");
+    let csv = compare_seed000_as(&ds, "csv");
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
@@ -382,7 +371,7 @@ fn the_seed000_comparison_in_csv_and_html() {
     assert_eq!(rows.len(), 30, "{csv}");
     assert!(!csv.contains("|---"), "{csv}");
     assert_eq!(rows.iter().filter(|r| r.contains(",yes,")).count(), agree);
-    let html = text("html");
+    let html = compare_seed000_as(&ds, "html");
     assert!(html.starts_with("<!DOCTYPE html>"), "{html}");
     assert!(
         html.contains("<title>") && html.contains("ganguli1995_hover"),
