@@ -900,20 +900,6 @@ impl<'a> Metric<'a> {
         Proj { x: u, s: su, ks }
     }
 
-    /// Q(u, v) from u, v and their projections.
-    fn q(&self, u: &[f64], v: &[f64], su: &[f64], sv: &[f64]) -> f64 {
-        let n = self.s.len();
-        let mut corr = 0.0;
-        for i in 0..n {
-            let mut row = 0.0;
-            for j in 0..n {
-                row += self.kinv[i * n + j] * sv[j];
-            }
-            corr += su[i] * row;
-        }
-        crate::linalg::dot(u, v) - corr
-    }
-
     /// min over z of Q(u - F z), F the columns `free`: the residual and z.
     fn fit(&self, u: &Proj, free: &[&Proj]) -> Option<(f64, Vec<f64>)> {
         let k = free.len();
@@ -1173,8 +1159,8 @@ pub fn diagnose_with(
         });
     }
     let metric = Metric::new(&adj);
-    let sr = metric.project(&rf);
-    let no_fault_distance = (metric.q(&rf, &rf, &sr, &sr).max(0.0) + extra).sqrt();
+    let r = metric.proj(rf.clone());
+    let no_fault_distance = (r.q(&r).max(0.0) + extra).sqrt();
 
     // Single hypotheses: best point on any segment between neighbouring severities, in the
     // nuisance metric; one per (fault, blades), the nearest draw.
@@ -1188,14 +1174,9 @@ pub fn diagnose_with(
         let mut best: Option<(f64, f64, Vec<f64>)> = None;
         for w in tg.pts.windows(2) {
             let ((sa, fa), (sb, fb)) = (&w[0], &w[1]);
-            let u: Vec<f64> = rf.iter().zip(fa).map(|(r, a)| r - a).collect();
-            let v: Vec<f64> = fb.iter().zip(fa).map(|(b, a)| b - a).collect();
-            let (su, sv) = (metric.project(&u), metric.project(&v));
-            let (uu, uv, vv) = (
-                metric.q(&u, &u, &su, &su),
-                metric.q(&u, &v, &su, &sv),
-                metric.q(&v, &v, &sv, &sv),
-            );
+            let u = metric.proj(rf.iter().zip(fa).map(|(r, a)| r - a).collect());
+            let v = metric.proj(fb.iter().zip(fa).map(|(b, a)| b - a).collect());
+            let (uu, uv, vv) = (u.q(&u), u.q(&v), v.q(&v));
             let x = if vv > 1e-300 {
                 (uv / vv).clamp(0.0, 1.0)
             } else {
@@ -1203,7 +1184,7 @@ pub fn diagnose_with(
             };
             let d = (uu - 2.0 * x * uv + x * x * vv).max(0.0) + extra;
             if best.as_ref().is_none_or(|b| d < b.0) {
-                let point = fa.iter().zip(&v).map(|(a, v)| a + x * v).collect();
+                let point = fa.iter().zip(&v.x).map(|(a, v)| a + x * v).collect();
                 best = Some((d, sa + x * (sb - sa), point));
             }
         }
