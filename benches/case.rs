@@ -48,17 +48,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| run_case(black_box(&fwd_st)).expect("converges"))
     });
     // The preset with the shipped SC1095 C81 table for its section.
-    let text = presets::text("sh60").expect("preset");
-    let a = text.find("\n[[airfoil]]").expect("airfoil") + 1;
-    let b = text.find("\n[[blade]]").expect("blade") + 1;
-    let with_table = format!(
-        "{}[[airfoil]]\nname = \"SC1095\"\nc81 = \"sc1095\"\n\n{}",
-        &text[..a],
-        &text[b..]
-    );
-    let table_rotor =
-        rotorfault::rotor::file::parse_str(std::path::Path::new("sh60_c81.toml"), &with_table)
-            .expect("rotor with the table");
+    let table_rotor = presets::sh60_with_c81().expect("rotor with the table");
     for (name, kind) in [
         ("mu03_one_faulty_blade_c81_unsteady", AeroKind::Unsteady),
         (

@@ -164,6 +164,13 @@ pub struct TrimState {
     pub ct: f64,
     pub ct_over_sigma: f64,
     pub thrust_n: f64,
+    /// Main-rotor shaft power -Mz Omega, W.
+    pub main_rotor_power_w: f64,
+    /// Fuselage pitch attitude, nose up, deg (the shaft tilt on the airframe minus alpha_s;
+    /// with an airframe only: without one the shaft's installation is unknown).
+    pub pitch_attitude_deg: Option<f64>,
+    /// The airframe's loads at trim (with an airframe in propulsive trim).
+    pub airframe: Option<crate::airframe::AirframeLoads>,
 }
 
 /// Convergence record of a case.
@@ -393,6 +400,8 @@ pub fn run_case_warm(
                 weight_n: weight.unwrap_or(0.0),
                 flat_plate_area_m2: heli.map_or(0.0, |h| h.flat_plate_area_m2),
                 cg_m: heli.map_or([0.0; 3], |h| h.cg_m),
+                airframe: heli.and_then(|h| h.airframe.clone()),
+                hingeless: damaged.blades[0].root.kind == RootKind::Hingeless,
             })
         }
     };
@@ -415,10 +424,11 @@ pub fn run_case_warm(
     // cyclic and no shaft tilt, every blade's response is constant in its own azimuth, and the
     // periodic solve needs only a few samples. The outputs are then expanded to the full grid.
     let propulsive = matches!(cond.trim, TrimMode::Propulsive);
+    // An airframe (a tail rotor's side force, a fuselage's download off the CG) breaks it too.
     let cg_on_axis = rotor
         .helicopter
         .as_ref()
-        .is_none_or(|h| h.cg_m[0] == 0.0 && h.cg_m[1] == 0.0);
+        .is_none_or(|h| h.cg_m[0] == 0.0 && h.cg_m[1] == 0.0 && h.airframe.is_none());
     // A device whose input varies with azimuth (a flap schedule) breaks the symmetry.
     let axisymmetric = setup.mu_guess() == 0.0
         && (!propulsive || cg_on_axis)
@@ -477,7 +487,14 @@ pub fn run_case_warm(
         (e.histories, e.hub) = model.expand_axisymmetric(&op, opts.periodic.n_azimuth)?;
     }
     let (alpha_s, phi_s) = problem.shaft_angles(&x);
-    let fz = e.hub.loads[2].iter().sum::<f64>() / e.hub.loads[2].len() as f64;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let fz = mean(&e.hub.loads[2]);
+    let airframe = problem.airframe_loads(&x, &e);
+    let tilt = rotor
+        .helicopter
+        .as_ref()
+        .and_then(|h| h.airframe.as_ref())
+        .map(|a| a.shaft_tilt_rad);
     let trim = TrimState {
         theta0_deg: x[0].to_degrees(),
         theta1c_deg: x[1].to_degrees(),
@@ -489,6 +506,11 @@ pub fn run_case_warm(
         ct: fz / norm_force,
         ct_over_sigma: fz / norm_force / sigma,
         thrust_n: fz,
+        main_rotor_power_w: -mean(&e.hub.loads[5]) * omega,
+        pitch_attitude_deg: tilt
+            .filter(|_| propulsive)
+            .map(|t| (t - alpha_s).to_degrees()),
+        airframe,
     };
     let psi_t = opts.tracker_azimuth_deg.to_radians();
     let flaps: Vec<&[f64]> = e

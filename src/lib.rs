@@ -41,6 +41,8 @@
 //! - [`dynamics`]: the modal blade model, the harmonic-balance periodic solver, the
 //!   time-marching reference.
 //! - [`trim`], [`loads`]: trim iteration; force summation and hub loads.
+//! - [`airframe`]: the airframe's aerodynamics in free-flight trim (fuselage, stabilator,
+//!   tail rotor); airframe files and the shipped UH-60A.
 //! - [`case`]: `run_case`, the one seam between the physics and what drives it.
 //! - [`harmonics`], [`classify`]: harmonic analysis in the project's convention; Table 4.
 //! - [`plot`]: small SVG line plots (fan plots).
@@ -56,6 +58,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod aero;
+pub mod airframe;
 pub mod atomic;
 pub mod campaign;
 pub mod case;

@@ -6,10 +6,21 @@
 //! frame (x aft, y starboard, z up) e_r = (cos psi_k, sin psi_k, 0), e_t = (-sin psi_k,
 //! cos psi_k, 0). The root force a blade puts on the hub is
 //! F = F_r e_r + F_t e_t + F_z e_z with
-//! - F_r = Omega^2 int m x dx + 2 Omega int m v_dot dx (centrifugal, radial Coriolis);
+//! - F_r = Omega^2 int m (x + u) dx + 2 Omega int m v_dot dx - int m u_ddot dx
+//!   - int (f_z w' + f_t v') dx (centrifugal with the foreshortening
+//!   u = -1/2 int (w'^2 + v'^2), radial Coriolis, the foreshortening's inertia, the
+//!   aerodynamic forces' tilt on the deflected blade);
 //! - F_t = int f_t dx - int m (v_ddot - e_g sin(th) phi_ddot) dx + Omega^2 int m v dx
-//!   + Omega^2 int m e_g cos(th) dx + the Coriolis force of flapping;
-//! - F_z = int f_z dx - int m (w_ddot + e_g cos(th) phi_ddot) dx.
+//!   + Omega^2 int m e_g cos(th) dx (1 + th'^2) + Omega^2 int m e_g sin(th) dx th''
+//!   + the Coriolis force of flapping;
+//! - F_z = int f_z dx - int m (w_ddot + e_g cos(th) phi_ddot) dx
+//!   + Omega^2 int m e_g (sin(th) th'^2 - cos(th) th'') dx;
+//!
+//! with th the pitch (control plus twist) and th', th'' the control pitch's azimuthal
+//! derivatives: the chordwise CG at e_g moves with the cyclic pitch. Complete to second order,
+//! these make the mean hub force of any periodic motion the mean aerodynamic force (the
+//! inertia of a periodic motion averages to nothing in the fixed frame; test
+//! `the_mean_hub_force_is_the_mean_aerodynamic_force`).
 //!
 //! The moment about the hub centre is e_flap e_r x F_z e_z + e_lag e_r x F_t e_t plus the
 //! moments the hinge springs and the lag damper carry: M = -(e F_z + k_flap beta) e_t +
@@ -71,7 +82,7 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
             &sol.qpp[k * m..(k + 1) * m],
         );
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let (th_c, _) = op.pitch(psi);
+        let (th_c, th_c_dot) = op.pitch(psi);
         let th = th_c + blade.pitch_offset_rad;
         let mut cor = 0.0;
         for a in 0..m {
@@ -79,12 +90,33 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
                 cor += rr.coriolis[a * m + b] * q[a] * qp[b];
             }
         }
-        let f_r = rr.centrifugal_n + 2.0 * om2 * dot(&rr.rv, qp);
-        let f_t =
-            f[k].aero_ft_n - om2 * dot(&rr.rt, qpp) + om2 * dot(&rr.rv, q) + th.cos() * rr.cg_cos_n
-                - th.sin() * rr.cg_sin_n
-                + om2 * cor;
-        let f_z = f[k].aero_fz_n - om2 * dot(&rr.rz, qpp);
+        // The chordwise CG offset turns with the control pitch: Omega^2 int m e_g cos and sin
+        // of (pitch + twist) are its centrifugal force (in-plane) and its vertical lever, and
+        // the cyclic pitch moves it (theta' and theta'' per radian of azimuth), with the
+        // inertia and radial Coriolis force of that motion.
+        let (th_dot, th_ddot) = (th_c_dot, op.theta0_rad - th_c);
+        let cg_c = th.cos() * rr.cg_cos_n - th.sin() * rr.cg_sin_n;
+        let cg_s = th.sin() * rr.cg_cos_n + th.cos() * rr.cg_sin_n;
+        let f_t = f[k].aero_ft_n - om2 * dot(&rr.rt, qpp)
+            + om2 * dot(&rr.rv, q)
+            + cg_c * (1.0 + th_dot * th_dot)
+            + cg_s * th_ddot
+            + om2 * cor;
+        let f_z = f[k].aero_fz_n - om2 * dot(&rr.rz, qpp) + cg_s * th_dot * th_dot - cg_c * th_ddot;
+        // The radial foreshortening u = -1/2 int (w'^2 + v'^2) of the deflected blade: its
+        // centrifugal force Omega^2 int m u = -Omega^2 q.G.q / 2 and its inertia
+        // -int m u_ddot = Omega^2 (q''.G.q + q'.G.q'), with G = coriolis / 2.
+        let (mut qgq, mut accel) = (0.0, 0.0);
+        for a in 0..m {
+            for b in 0..m {
+                let g = 0.5 * rr.coriolis[a * m + b];
+                qgq += g * q[a] * q[b];
+                accel += g * (qpp[a] * q[b] + qp[a] * qp[b]);
+            }
+        }
+        let f_r = rr.centrifugal_n + 2.0 * om2 * dot(&rr.rv, qp) + f[k].aero_fr_n - 0.5 * om2 * qgq
+            + om2 * accel
+            - 2.0 * cg_s * th_dot;
         let beta = dot(&rr.flap_slope, q);
         let zeta = dot(&rr.lag_slope, q);
         let zeta_dot = om * dot(&rr.lag_slope, qp);
@@ -158,5 +190,90 @@ impl HubHistory {
     /// Harmonics 0..=max_n of each component.
     pub fn harmonics(&self, max_n: usize) -> [Vec<Harmonic>; 6] {
         std::array::from_fn(|c| analyze(&self.loads[c], max_n))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::AeroOptions;
+    use crate::aero::inflow::{InflowField, InflowKind};
+    use crate::dynamics::periodic::{PeriodicOptions, solve};
+    use crate::structure::ModeOptions;
+
+    /// In the fixed frame the inertia of a periodic motion averages to nothing (every point
+    /// of the rotor returns to where it was, with the velocity it had), so the mean hub force
+    /// is the mean of the blades' aerodynamic forces, exactly, whatever the motion. SH-60 at
+    /// mu = 0.3 with 6.6 deg of cyclic (a tilted, coned, elastic rotor): the hub sum of the
+    /// root shears against the hub sum of the aerodynamic forces alone, rotated the same way.
+    /// Before the radial foreshortening terms, the tilt of the aerodynamic forces and the
+    /// kinematics of the pitching chordwise CG were in the shears, the in-plane means differed
+    /// by 3,051 N (7 % of the thrust; a trimmed SH-60's power then varied by 60 % with
+    /// 0.25 m of CG travel). With the blade's chordwise CG offsets removed the kinematics are
+    /// complete to second order and the means agree to rounding (1e-9 of the thrust); with the
+    /// preset's (up to 1.5 cm) they agree to 3.5 N, 8e-5 of the thrust: the coupling of the
+    /// offset with the elastic twist is linearized about the modes' collective (bound 2e-4).
+    #[test]
+    fn the_mean_hub_force_is_the_mean_aerodynamic_force() {
+        let rotor = crate::rotor::presets::load("sh60").unwrap().unwrap();
+        let op = Operating {
+            mu: 0.3,
+            theta0_rad: 10f64.to_radians(),
+            theta1c_rad: (-0.3f64).to_radians(),
+            theta1s_rad: (-6.6f64).to_radians(),
+            inflow: InflowField::momentum(InflowKind::Linear, 0.0057, 0.3, 8f64.to_radians()),
+        };
+        let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
+        mo.beam.collective_rad = op.theta0_rad;
+        for (offsets, bound) in [(false, 1e-9), (true, 2e-4)] {
+            let mut b = rotor.blades[0].clone();
+            if !offsets {
+                for s in b.sections.iter_mut() {
+                    s.cg_offset_m = 0.0;
+                }
+            }
+            let modes = crate::structure::modes::blade_modes(&b, &mo).unwrap();
+            let blade = crate::dynamics::model::ModalBlade::new(
+                &b,
+                &modes,
+                rotor.radius_m,
+                4,
+                &rotor.airfoils,
+                &AeroOptions::default(),
+                &Default::default(),
+                16,
+            )
+            .unwrap();
+            let popts = PeriodicOptions {
+                n_azimuth: 64,
+                tol: 1e-10,
+                ..PeriodicOptions::default()
+            };
+            let (sol, _) = solve(&blade, &op, &popts, None, None).unwrap();
+            let h = blade_history(&blade, &sol, &op);
+            let hinge = (b.root.flap_hinge_m, b.root.lag_hinge_m);
+            let hub = hub_history(&[&h, &h, &h, &h], &[hinge; 4]);
+            // The aerodynamic forces alone as root "shears".
+            let f = blade.forces_periodic(&sol.q, &sol.qp, &op);
+            let aero = BladeHistory {
+                f_r_n: f.iter().map(|a| a.aero_fr_n).collect(),
+                f_t_n: f.iter().map(|a| a.aero_ft_n).collect(),
+                f_z_n: f.iter().map(|a| a.aero_fz_n).collect(),
+                m_flap_n_m: vec![0.0; 64],
+                m_lag_n_m: vec![0.0; 64],
+                ..Default::default()
+            };
+            let air = hub_history(&[&aero, &aero, &aero, &aero], &[hinge; 4]);
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            let thrust = mean(&hub.loads[2]);
+            assert!(thrust > 3.0e4, "{thrust}");
+            for c in 0..3 {
+                let (a, b) = (mean(&hub.loads[c]), mean(&air.loads[c]));
+                assert!(
+                    (a - b).abs() < bound * thrust,
+                    "offsets {offsets}, component {c}: hub {a} N, aero {b} N"
+                );
+            }
+        }
     }
 }

@@ -19,6 +19,8 @@ pub const N_PER_LBF: f64 = KG_PER_LB * G_M_PER_S2;
 pub const KG_PER_SLUG: f64 = N_PER_LBF / M_PER_FT;
 /// Metres per second per knot (exact: 1852 m per hour).
 pub const M_PER_S_PER_KT: f64 = 1852.0 / 3600.0;
+/// Watts per mechanical horsepower (550 ft lbf/s, exact).
+pub const W_PER_HP: f64 = 550.0 * M_PER_FT * N_PER_LBF;
 /// Sea-level standard air density, kg/m^3 (ISA).
 pub const RHO_SEA_LEVEL_KG_PER_M3: f64 = 1.225;
 

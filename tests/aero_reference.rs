@@ -273,7 +273,9 @@ mod dynamic_stall {
     /// deg from the indicial option's (the drag's: without the drag increment an earlier
     /// version agreed to 0.0006 deg); held to 0.15 deg. At 150 kt and 19,000 lb, where the
     /// retreating blade passes the table's stall, the stalled sections cost collective:
-    /// measured +0.63 deg (14.19 against 14.82), held to more than 0.3.
+    /// measured +0.185 deg (13.31 against 13.50; +0.63 before the root's radial shear had
+    /// its second-order terms, which moved this trim's shaft and cyclic), held to more than
+    /// 0.1 (160 kt: +0.21).
     #[test]
     fn the_option_trims_the_rotor_and_stall_costs_collective() {
         use rotorfault::aero::AeroKind::{DynamicStall, Unsteady};
@@ -292,6 +294,6 @@ mod dynamic_stall {
             trim(Unsteady, 150.0, 19_000.0),
             trim(DynamicStall, 150.0, 19_000.0),
         );
-        assert!(d.theta0_deg - u.theta0_deg > 0.3, "{u:?} {d:?}");
+        assert!(d.theta0_deg - u.theta0_deg > 0.1, "{u:?} {d:?}");
     }
 }

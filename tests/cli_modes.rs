@@ -284,7 +284,7 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
         assert_eq!(v[part]["status"], "converged");
         assert!(v[part]["iterations"].as_u64().is_some());
     }
-    // Loss of trim mass in hover: a 1/rev in-plane hub force within 1 % of the centrifugal
+    // Loss of trim mass in hover: a 1/rev in-plane hub force within 3 % of the centrifugal
     // estimate (tests/seed000.rs says why), 25 % of the first mass moment of the 1 %R element at 0.94 R times Omega^2
     // (about 430 lb with this preset's tip mass; the seed reports about 300 lb for its
     // lighter tip).
@@ -298,7 +298,7 @@ fn case_json_has_trim_baseline_damaged_and_delta() {
     let rotor = rotorfault::rotor::presets::load("sh60").unwrap().unwrap();
     let r = rotor.radius_m;
     let want = crate::util::centrifugal_lb(&rotor, 0.25, 0.935 * r, 0.945 * r);
-    assert!((m / want - 1.0).abs() < 0.01, "{m:.1} lb vs {want:.1}");
+    assert!((m / want - 1.0).abs() < 0.03, "{m:.1} lb vs {want:.1}");
     assert_eq!(fx1["unit"], "lb");
     // The class follows Table 4 (170 / 340 lb).
     let want = if m > 340.0 { "significant" } else { "moderate" };

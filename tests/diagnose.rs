@@ -448,7 +448,11 @@ fn evaluation_on_the_development_set() {
     // conditions it never enters its dead band: the play shifts the blade's pitch by half the
     // clearance over the horn arm and nothing else, the signature of a misadjusted pitch link
     // of that size (docs/validation.md section 5). The two cannot be told apart from track and
-    // seat 1/rev; which one the nearest signature names is chance.
+    // seat 1/rev; which one the nearest signature names is chance. Since the root's radial
+    // shear has its second-order terms (the lift's tilt with flapping, the foreshortening),
+    // one of these records reads as a loss of control-system stiffness on the right blade
+    // (pitch_control, 14 %), the third fault of the pitch-control path: allowed, and counted
+    // as a miss by the scores.
     let play: Vec<_> = outcomes
         .iter()
         .filter(|o| o.moderate && !o.is_combined() && o.fault_kind.to_string() == "freeplay")
@@ -456,7 +460,10 @@ fn evaluation_on_the_development_set() {
     assert!(!play.is_empty());
     for o in &play {
         let k = o.predicted_kind.to_string();
-        assert!(k == "freeplay" || k == "pitch_link", "{o:?}");
+        assert!(
+            k == "freeplay" || k == "pitch_link" || k == "pitch_control",
+            "{o:?}"
+        );
         assert_eq!(o.predicted_blades, o.blades, "{o:?}");
     }
     // Scored: faults of moderate or larger severity (their own change at least moderate). The
@@ -1589,10 +1596,12 @@ fn same(
 /// (sh60_field, the TEST set, never used for tuning), default sensor noise, quick path. The
 /// targets: right correction at least 95 %, fault type at least 90 % with the imbalance family
 /// as one, blade at least 90 %, free play found at least 90 %, single faults called combined
-/// at most 5 %. Measured (noise seed 1) since issue 13, right correction / family / blade /
-/// free play: speeds 97.8 / 97.8 / 100 / 83.3 %, weights 95.0 / 95.0 / 99.4 / 62.5 %,
-/// dissimilar 91.1 / 91.9 / 95.6 / 44.4 %, field 94.1 / 94.1 / 91.0 / 53.1 % (of 32), field2
-/// 94.5 / 94.5 / 96.9 / 56.2 % (of 32); none called combined. Before issue 13 (a pitch link that
+/// at most 5 %. Measured (noise seed 1) since the root's radial shear has its second-order
+/// terms (issue 13), right correction / family / blade / free play: speeds 96.7 / 96.7 / 100 /
+/// 75.0 %, weights 95.0 / 95.0 / 99.4 / 62.5 %, dissimilar 91.1 / 91.9 / 95.6 / 44.4 %, field
+/// 93.8 / 93.8 / 91.0 / 50.0 % (of 32), field2 93.4 / 93.4 / 95.7 / 46.9 % (of 32); none
+/// called combined (before that correction: speeds 97.8 / 97.8 / 100 / 83.3 %, field 94.1 /
+/// 94.1 / 91.0 / 53.1 %, field2 94.5 / 94.5 / 96.9 / 56.2 %). Before issue 13 (a pitch link that
 /// unloaded over the revolution, so free play had a signature of its own) every set met the
 /// targets: speeds 100 / 100 / 100 / 100 %, field2 100 / 100 / 99.2 / 100 %.
 #[test]
@@ -1605,11 +1614,11 @@ fn evaluation_off_the_database_conditions() {
     // so that it cannot get worse unnoticed, not as targets met: the preloaded pitch link
     // hides free play behind a pitch offset (see `evaluation_on_the_test_set`).
     for (file, right, freeplay) in [
-        ("sh60_speeds.toml", 0.95, 0.80),
+        ("sh60_speeds.toml", 0.95, 0.75),
         ("sh60_weights.toml", 0.94, 0.58),
         ("sh60_dissimilar.toml", 0.90, 0.38),
         ("sh60_field.toml", 0.93, 0.50),
-        ("sh60_field2.toml", 0.93, 0.53),
+        ("sh60_field2.toml", 0.93, 0.46),
     ] {
         let (outcomes, notes) =
             evaluate(&evaluation_campaign(file), &ix, t, &EvalOptions::default());
@@ -1692,14 +1701,16 @@ fn evaluation_against_a_baseline_at_five_times_the_dissimilarity() {
         );
         // The targets are 0.95 right correction and 0.9 free play found. MISSED, and held
         // at what was measured so that it cannot get worse unnoticed (not a target met):
-        // since issue 13 right correction 0.904 / 0.945 / 0.973 and free play 0.278 (5 of 18) /
-        // 0.562 (18 of 32) / 0.781 (25 of 32) on sh60_dissimilar / sh60_field / sh60_field2.
+        // since the root's radial shear has its second-order terms (issue 13) right correction
+        // 0.904 / 0.938 / 0.965 and free play 0.278 (5 of 18) / 0.500 (16 of 32) / 0.719 (23 of
+        // 32) on sh60_dissimilar / sh60_field / sh60_field2 (before: 0.904 / 0.945 / 0.973 and
+        // 0.278 / 0.562 / 0.781).
         // The preloaded pitch link hides free play behind a pitch offset, and a dissimilar
         // rotor's own pitch differences are of that size (README, "Missed").
         let (right, fp) = match file {
             "sh60_field.toml" => (0.93, 0.5),
             "sh60_dissimilar.toml" => (0.89, 0.22),
-            _ => (0.96, 0.75),
+            _ => (0.96, 0.71),
         };
         assert!(s.equivalent_accuracy >= right, "{file}: {s:?}");
         assert!(s.family_accuracy >= 0.90, "{file}: {s:?}");

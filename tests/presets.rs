@@ -219,14 +219,17 @@ fn a_rotor_file_names_a_c81_table_for_its_section() {
     assert!(e.contains("missing cl0"), "{e}");
 }
 
-/// The propulsive trim beside UH-60A level-flight tests (issue 13, defect 4; docs/validation.md
-/// section 9): at the flight test's 16,000 lb and 5,250 ft, with GenHel's equivalent flat-plate
-/// area (2.29 m^2) the shaft's forward tilt is within 1 deg of the flight test's (3 deg shaft
-/// tilt less the measured pitch attitude) from 96 to 163 kt (measured 0.0, 0.9, 0.5, 0.7 deg;
-/// the flight test's pitch attitude is read to about 0.1 deg, and a trim without the airframe's
-/// lift, moment and stabilator cannot claim better), and the preset's 3.4 m^2 tilts it at least
-/// 1 deg more forward there (measured 1.2-2.7): the excess issue 13 reported. A comparison with
-/// flight data, not a verification: the rotor is the seeds' SH-60 and the airframe a flat plate.
+/// Propulsive trim beside UH-60A level-flight tests (issue 13, defect 4; docs/validation.md
+/// section 9): the SH-60 rotor with the SC1095 table on GenHel's UH-60A airframe at the flight
+/// test's weight, CG and density altitude, the stabilator at its measured incidence. The
+/// fuselage pitch attitude lies within 2 deg of the flight test's at 50-163 kt (measured
+/// 1.6 deg at most; the digitized attitude is read to about 0.1 deg: the bound is a
+/// comparison's, not a reference's precision), and
+/// at 50-72 kt, where the airframe sits in the rotor's wash, the flat plate alone is at least
+/// 2.5 deg more nose-up than the test (measured 3.1-4.4): the airframe model's fuselage moment
+/// and stabilator are what bring it there. Power: within 10 % at 50-72 kt, short by at most
+/// 35 % above (measured 32 % at 163 kt: the seeds' SH-60 blade, a representative table). A
+/// comparison with flight data, not a verification.
 #[test]
 fn the_trim_beside_uh60a_level_flight_tests() {
     use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
@@ -239,11 +242,15 @@ fn the_trim_beside_uh60a_level_flight_tests() {
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
     assert_eq!(rows.len(), 9);
-    // ISA density at 5,250 ft.
-    let rho = 1.225 * (1.0 - 2.255_77e-5 * 5250.0 * 0.3048f64).powf(4.255_9);
-    let tilt = |kt: f64, area: f64| {
-        let mut rotor = rotorfault::rotor::presets::load("sh60").unwrap().unwrap();
-        rotor.helicopter.as_mut().unwrap().flat_plate_area_m2 = area;
+    let rho = rotorfault::units::isa_density_kg_m3(5250.0 * 0.3048).unwrap();
+    let trim = |kt: f64, stab: f64, airframe: bool| {
+        let mut rotor =
+            rotorfault::rotor::presets::sh60_on_uh60a_airframe(351.0, 231.5, Some(stab)).unwrap();
+        if !airframe {
+            let h = rotor.helicopter.as_mut().unwrap();
+            h.airframe = None;
+            h.flat_plate_area_m2 = 24.6 * 0.3048 * 0.3048;
+        }
         let mut condition =
             Condition::propulsive(Speed::Knots(kt), 16_000.0 * rotorfault::units::N_PER_LBF);
         condition.density_kg_m3 = rho;
@@ -254,14 +261,28 @@ fn the_trim_beside_uh60a_level_flight_tests() {
             faults: vec![],
             options: ModelOptions::default(),
         };
-        run_case(&spec).unwrap().trim.alpha_s_deg
+        let t = run_case(&spec).unwrap().trim;
+        (
+            3.0 - t.alpha_s_deg,
+            t.main_rotor_power_w / rotorfault::units::W_PER_HP,
+        )
     };
-    let genhel = 24.6 * 0.3048 * 0.3048;
-    for r in rows.iter().filter(|r| r[0] > 90.0) {
-        let (kt, flight) = (r[0], 3.0 - r[4]);
-        let ours = tilt(kt, genhel);
-        assert!((ours - flight).abs() < 1.0, "{kt} kt: {ours} vs {flight}");
-        let preset = tilt(kt, 3.4);
-        assert!(preset - flight > 1.0, "{kt} kt: {preset} vs {flight}");
+    for r in rows.iter().filter(|r| r[0] > 40.0) {
+        let (kt, pitch, stab, hp) = (r[0], r[4], r[7], r[8]);
+        let (ours, power) = trim(kt, stab, true);
+        assert!(
+            (ours - pitch).abs() < 2.0,
+            "{kt} kt: pitch {ours} vs {pitch}"
+        );
+        let short = 1.0 - power / hp;
+        let bound = if kt < 80.0 { 0.10 } else { 0.35 };
+        assert!(short.abs() < bound, "{kt} kt: power {power} vs {hp}");
+        if kt < 80.0 {
+            let (plate, _) = trim(kt, stab, false);
+            assert!(
+                plate - pitch > 2.5,
+                "{kt} kt: flat plate {plate} vs {pitch}"
+            );
+        }
     }
 }

@@ -144,15 +144,18 @@ fn hover_signatures_follow_physics() {
         rotor.radius_m,
     );
     // The centrifugal estimates (tests/util.rs): a mass change's first moment times Omega^2,
-    // a radial force turning with the blade. In hover nothing else makes a 1/rev in-plane hub
-    // force, so the model must reproduce them up to the blade's lag and flap response to the
-    // changed load, which the estimate leaves out (measured: moisture 2084.2 lb against
-    // 2084.1, trim-mass loss 433.6 against 433.3, 0.07 %): held to 1 %.
+    // a radial force turning with the blade. In hover nothing else of first order makes a
+    // 1/rev in-plane hub force, so the model must reproduce them up to what the estimate
+    // leaves out: the blade's lag and flap response to the changed load, and the second-order
+    // terms of the radial shear a faulty blade's own coning changes (the lift's tilt with the
+    // coning and the foreshortening's centrifugal force; before they were in the shear the
+    // estimate held to 0.07 %). Measured: moisture 2105.0 lb against 2084.1 (1.0 %),
+    // trim-mass loss 442.2 against 433.3 (2.1 %, the lighter tip cones more): held to 3 %.
     // Moisture: 2.74 % of the distributed mass (2,000-odd lb; seed 000: about 2,400 lb).
     let m = fx1_lb(&case(0.0, Some("moisture:2.74%")), &base);
     let want = crate::util::centrifugal_lb(&rotor, 0.0274, root, tip);
     assert!(
-        (m / want - 1.0).abs() < 0.01,
+        (m / want - 1.0).abs() < 0.03,
         "moisture Fx1 {m:.1} lb vs {want:.1}"
     );
     // Loss of trim mass: 25 % of the 1 %R element at 0.94 R (seed 000: about 300 lb, for its
@@ -160,7 +163,7 @@ fn hover_signatures_follow_physics() {
     let t = fx1_lb(&case(0.0, Some("trim_mass_loss:25%")), &base);
     let want = crate::util::centrifugal_lb(&rotor, 0.25, 0.935 * r, 0.945 * r);
     assert!(
-        (t / want - 1.0).abs() < 0.01,
+        (t / want - 1.0).abs() < 0.03,
         "trim mass Fx1 {t:.1} lb vs {want:.1}"
     );
     // Lag damper: no lag velocity in hover, so nothing changes (to solver round-off).

@@ -112,15 +112,7 @@ pub fn centrifugal_lb(rotor: &rotorfault::rotor::Rotor, fraction: f64, r1: f64, 
         / rotorfault::units::N_PER_LBF
 }
 
-/// The SH-60 preset's text with its SC1095 polar replaced by the shipped SC1095 C81 table
-/// (`[[airfoil]] c81 = "sc1095"`).
+/// The SH-60 preset's text with the shipped SC1095 C81 table (the library's).
 pub fn sh60_text_with_c81() -> String {
-    let text = rotorfault::rotor::presets::text("sh60").unwrap();
-    let a = text.find("\n[[airfoil]]").unwrap() + 1;
-    let b = text.find("\n[[blade]]").unwrap() + 1;
-    format!(
-        "{}[[airfoil]]\nname = \"SC1095\"\nc81 = \"sc1095\"\n\n{}",
-        &text[..a],
-        &text[b..]
-    )
+    rotorfault::rotor::presets::sh60_text_with_c81()
 }

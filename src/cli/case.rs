@@ -13,7 +13,7 @@ use crate::classify::Thresholds;
 use crate::classify::quantity::{self, Quantity};
 use crate::harmonics::Harmonic;
 use crate::rotor::presets;
-use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3};
+use crate::units::{M_PER_IN, N_PER_LBF, RHO_SEA_LEVEL_KG_PER_M3, W_PER_HP};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -205,6 +205,19 @@ struct TrimJson {
     lambda: f64,
     ct_over_sigma: f64,
     thrust_lb: f64,
+    main_rotor_power_hp: f64,
+    /// With an airframe: fuselage pitch attitude (nose up), its angle of attack, the
+    /// stabilator's incidence, the tail rotor's thrust and power.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pitch_attitude_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fuselage_alpha_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stabilator_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tail_rotor_thrust_lb: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tail_rotor_power_hp: Option<f64>,
 }
 
 /// One rotor's result.
@@ -269,6 +282,12 @@ fn trim_json(r: &CaseResult) -> TrimJson {
         lambda: t.lambda,
         ct_over_sigma: t.ct_over_sigma,
         thrust_lb: t.thrust_n / N_PER_LBF,
+        main_rotor_power_hp: t.main_rotor_power_w / W_PER_HP,
+        pitch_attitude_deg: t.pitch_attitude_deg,
+        fuselage_alpha_deg: t.airframe.map(|a| a.fuselage_alpha_deg),
+        stabilator_deg: t.airframe.map(|a| a.stabilator_incidence_deg),
+        tail_rotor_thrust_lb: t.airframe.map(|a| a.tail_rotor_thrust_n / N_PER_LBF),
+        tail_rotor_power_hp: t.airframe.map(|a| a.tail_rotor_power_w / W_PER_HP),
     }
 }
 
@@ -502,7 +521,15 @@ fn table(v: &Value, faults: &[(crate::fault::Fault, usize)]) -> String {
         "phi_s_deg",
         "ct_over_sigma",
         "thrust_lb",
+        "main_rotor_power_hp",
+        "pitch_attitude_deg",
+        "stabilator_deg",
+        "tail_rotor_thrust_lb",
+        "tail_rotor_power_hp",
     ] {
+        if v["baseline"]["trim"].get(key).is_none() {
+            continue;
+        }
         let _ = writeln!(
             s,
             "{key:<14} {:>10.4} {:>10.4}",

@@ -259,6 +259,11 @@ pub struct AzimuthLoads {
     /// Integrated aerodynamic forces on the blade (normal up, in-plane lead), N.
     pub aero_fz_n: f64,
     pub aero_ft_n: f64,
+    /// The radial (outboard) share of the aerodynamic forces on the deflected blade, N: the
+    /// section's normal and in-plane forces act normal to the deflected elastic axis, so its
+    /// slopes w', v' tilt them by -f_z w' - f_t v' (the tilt of the lift with the flapping
+    /// that makes the rotor's thrust follow its tip-path plane).
+    pub aero_fr_n: f64,
     /// Hinge moment of each device (order of [`ModalBlade::devices`]), N m.
     pub device_hinge_n_m: Vec<f64>,
 }
@@ -1070,6 +1075,12 @@ impl ModalBlade {
             }
             out.aero_fz_n += w * l.f_z;
             out.aero_ft_n += w * l.f_t;
+            let (mut wp, mut vp) = (0.0, 0.0);
+            for (j, sh) in st.shapes.iter().enumerate() {
+                wp += sh.wp * q[j];
+                vp += sh.vp * q[j];
+            }
+            out.aero_fr_n -= w * (l.f_z * wp + l.f_t * vp);
             let (fz, ft, m) = (l.f_z * w / om2, l.f_t * w / om2, l.m_ea * w / om2);
             for (j, sh) in st.shapes.iter().enumerate() {
                 out.q[j] += fz * sh.w + ft * sh.v + m * sh.phi;

@@ -13,7 +13,11 @@
 //! [helicopter]                      # optional; needed by free-flight trim
 //! gross_mass_kg = 7257.0
 //! cg_m = [0.0, 0.0, -1.8]           # relative to the hub, x aft, y starboard, z up
-//! flat_plate_area_m2 = 2.2
+//! flat_plate_area_m2 = 2.2         # drag area beyond the airframe's components (all of it
+//!                                   # without an airframe)
+//! airframe = "uh60a"                # optional: fuselage, stabilator and tail rotor
+//!                                   # aerodynamics, shipped (uh60a) or a file beside this one
+//!                                   # (crate::airframe::file)
 //!
 //! [root]
 //! kind = "articulated"              # or "hingeless" (cantilever at flap_hinge_m)
@@ -141,6 +145,9 @@ struct RawHelicopter {
     gross_mass_kg: f64,
     cg_m: [f64; 3],
     flat_plate_area_m2: f64,
+    /// A shipped airframe by name, or an airframe file (relative to the rotor file).
+    #[serde(default)]
+    airframe: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -365,8 +372,22 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
                 let k = hp.key("cg_m").index(i);
                 c.within(&k, c.finite(&k, x)?, bounds::CG_M, "m")?;
             }
+            let airframe = match &h.airframe {
+                None => None,
+                Some(name) => Some(
+                    match crate::airframe::file::load_shipped(name) {
+                        Some(r) => r,
+                        None => {
+                            let dir = src.file.parent().unwrap_or(Path::new("."));
+                            crate::airframe::file::load(&dir.join(name))
+                        }
+                    }
+                    .map_err(|e| src.error(&hp.key("airframe"), e.to_string()))?,
+                ),
+            };
             let k = hp.key("flat_plate_area_m2");
             Some(Helicopter {
+                airframe,
                 gross_weight_n: m * G_M_PER_S2,
                 cg_m: h.cg_m,
                 flat_plate_area_m2: c.within(

@@ -306,7 +306,11 @@ pub struct Helicopter {
     pub gross_weight_n: f64,
     /// Centre of gravity relative to the hub, hub frame (x aft, y starboard, z up), m.
     pub cg_m: [f64; 3],
+    /// Equivalent flat-plate drag area, m^2: the whole airframe's without an `airframe`,
+    /// what its components leave out (hub, gear, antennas) with one.
     pub flat_plate_area_m2: f64,
+    /// The airframe's aerodynamics (fuselage, stabilator, tail rotor) in free-flight trim.
+    pub airframe: Option<crate::airframe::Airframe>,
 }
 
 /// A rotor: blade count, radius, speed, each blade's own description and the airfoils.

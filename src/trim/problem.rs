@@ -11,9 +11,12 @@
 //!   phi_s and the total inflow ratio lambda, from force equilibrium with weight and drag,
 //!   zero pitching and rolling moment about the CG, and Glauert's momentum inflow for the
 //!   rotor's own thrust (the inflow is an unknown, so the coupling of the inflow to the loads
-//!   lives in the residual).
+//!   lives in the residual). With an airframe ([`crate::airframe`]) its fuselage, stabilator
+//!   and tail-rotor loads join the balance, the tail rotor's thrust closing the yaw about the
+//!   CG in closed form.
 
 use crate::aero::inflow::{InflowField, InflowModel, InflowPoint};
+use crate::airframe::{Airframe, AirframeLoads, AirframeState};
 use crate::dynamics::model::Operating;
 use crate::harmonics::analyze;
 
@@ -35,6 +38,11 @@ pub trait TrimProblem {
     fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>);
     /// Shaft pitch (forward tilt) and roll (starboard down) at `x`, rad.
     fn shaft_angles(&self, x: &[f64]) -> (f64, f64);
+    /// The airframe's loads at `x` with the rotor's loads `e`, for the report (none: the
+    /// problem has no airframe).
+    fn airframe_loads(&self, _x: &[f64], _e: &Evaluation) -> Option<AirframeLoads> {
+        None
+    }
 }
 
 /// What the trim knows of the rotor and the flight condition.
@@ -148,17 +156,7 @@ impl TrimProblem for WindTunnel {
             self.inflow.update(&at);
         }
         // Blade-average 1/rev flapping (hinge angle; tip flap / R for hingeless).
-        let (mut b1c, mut b1s) = (0.0, 0.0);
-        for h in &e.histories {
-            let series: Vec<f64> = if self.hingeless {
-                h.tip_flap_m.iter().map(|w| w / s.radius_m).collect()
-            } else {
-                h.beta_rad.clone()
-            };
-            let hh = analyze(&series, 1);
-            b1c += hh[1].cos / s.num_blades as f64;
-            b1s += hh[1].sin / s.num_blades as f64;
-        }
+        let (b1c, b1s) = first_harmonic_flapping(e, self.hingeless, s.radius_m);
         vec![fz / (s.ct_target * s.norm_force_n) - 1.0, b1c, b1s]
     }
     fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>) {
@@ -169,30 +167,96 @@ impl TrimProblem for WindTunnel {
     }
 }
 
+/// Blade-average first-harmonic flapping (cosine, sine), rad: the hinge angle, or tip flap
+/// over R for cantilevered blades.
+fn first_harmonic_flapping(e: &Evaluation, hingeless: bool, radius_m: f64) -> (f64, f64) {
+    let nb = e.histories.len() as f64;
+    let (mut b1c, mut b1s) = (0.0, 0.0);
+    for h in &e.histories {
+        let series: Vec<f64> = if hingeless {
+            h.tip_flap_m.iter().map(|w| w / radius_m).collect()
+        } else {
+            h.beta_rad.clone()
+        };
+        let hh = analyze(&series, 1);
+        b1c += hh[1].cos / nb;
+        b1s += hh[1].sin / nb;
+    }
+    (b1c, b1s)
+}
+
 /// Propulsive (free-flight) trim.
 #[derive(Debug)]
 pub struct Propulsive {
     pub setup: TrimSetup,
     pub inflow: Box<dyn InflowModel>,
     pub weight_n: f64,
-    /// Fuselage equivalent flat-plate area, m^2.
+    /// Equivalent flat-plate area, m^2 (beyond the airframe's components, if any).
     pub flat_plate_area_m2: f64,
     /// Centre of gravity relative to the hub, shaft frame, m.
     pub cg_m: [f64; 3],
+    /// The airframe's aerodynamics (fuselage, stabilator, tail rotor), if modelled.
+    pub airframe: Option<Airframe>,
+    /// Cantilevered blades: first-harmonic flapping is tip flap over R (the rotor wash's
+    /// flapping argument).
+    pub hingeless: bool,
 }
 
 impl Propulsive {
-    /// Fuselage drag D = rho V^2 f / 2, N.
+    /// Flat-plate drag D = rho V^2 f / 2, N.
     fn drag_n(&self) -> f64 {
         let s = &self.setup;
         0.5 * s.density_kg_m3 * s.speed_m_s * s.speed_m_s * self.flat_plate_area_m2
+    }
+
+    /// The free stream (air relative to the aircraft) in the shaft frame at shaft pitch `al`
+    /// and roll `ph`, per unit speed: earth x (aft) through the shaft rotation.
+    fn stream(al: f64, ph: f64) -> [f64; 3] {
+        [al.cos(), ph.sin() * al.sin(), -ph.cos() * al.sin()]
+    }
+
+    /// The airframe's loads at unknowns `x` with the rotor's loads `e` (none without an
+    /// airframe): its angle of attack from the attitude, the rotor's wash from the inflow and
+    /// flapping, the tail rotor's thrust from the yaw balance about the CG.
+    fn airframe_at(&self, x: &[f64], e: Option<&Evaluation>) -> Option<AirframeLoads> {
+        let af = self.airframe.as_ref()?;
+        let s = &self.setup;
+        let (al, ph, lam) = (x[3], x[4], x[5]);
+        let mu = s.mu_at(al);
+        let u = Self::stream(al, ph);
+        let (a1, yaw) = match e {
+            Some(e) => {
+                let (b1c, _) = first_harmonic_flapping(e, self.hingeless, s.radius_m);
+                let (fx, fy) = (mean(&e.hub.loads[0]), mean(&e.hub.loads[1]));
+                let r = [-self.cg_m[0], -self.cg_m[1]];
+                // beta = beta0 - a1 cos psi - b1 sin psi: a1 = -beta1c (disc aft).
+                (-b1c, mean(&e.hub.loads[5]) + r[0] * fy - r[1] * fx)
+            }
+            None => (0.0, 0.0),
+        };
+        let lambda_i = lam - mu * al.tan();
+        Some(af.loads(&AirframeState {
+            density_kg_m3: s.density_kg_m3,
+            airspeed_m_s: s.speed_m_s,
+            air_shaft_m_s: [s.speed_m_s * u[0], s.speed_m_s * u[1], s.speed_m_s * u[2]],
+            induced_m_s: lambda_i * s.tip_speed_m_s,
+            skew_rad: mu.atan2(lam),
+            flapping_a1_rad: a1,
+            cg_m: self.cg_m,
+            yaw_to_balance_n_m: yaw,
+        }))
     }
 }
 
 impl TrimProblem for Propulsive {
     fn initial_guess(&self) -> Vec<f64> {
         let s = &self.setup;
-        let alpha0 = (self.drag_n() / self.weight_n).atan();
+        let lambda_h = self.inflow.mean_inflow(s.ct_target, 0.0, 0.0);
+        // The airframe's drag at a level attitude, with the hover inflow.
+        let airframe_drag = self
+            .airframe_at(&[0.0, 0.0, 0.0, 0.0, 0.0, lambda_h], None)
+            .map_or(0.0, |l| l.force_n[0]);
+        let alpha0 = ((self.drag_n() + airframe_drag) / self.weight_n).atan();
         let phi0 = 0.0;
         let lambda0 = self.inflow.mean_inflow(s.ct_target, s.mu_guess(), alpha0);
         let [th75, theta1c0, theta1s0] = s.rigid_blade_controls(lambda0);
@@ -233,12 +297,10 @@ impl TrimProblem for Propulsive {
         let gx = -w * al.sin();
         let gy = w * ph.sin() * al.cos();
         let gz = -w * al.cos() * ph.cos();
-        let (dx, dy, dz) = (
-            drag * al.cos(),
-            drag * ph.sin() * al.sin(),
-            -drag * ph.cos() * al.sin(),
-        );
+        let u = Self::stream(al, ph);
+        let (dx, dy, dz) = (drag * u[0], drag * u[1], drag * u[2]);
         let rxf = [r[1] * fz - r[2] * fy, r[2] * fx - r[0] * fz];
+        let af = self.airframe_at(x, Some(e)).unwrap_or_default();
         let ct = fz / s.norm_force_n;
         if !column {
             self.inflow.update(&InflowPoint {
@@ -249,11 +311,11 @@ impl TrimProblem for Propulsive {
             });
         }
         vec![
-            (fx + gx + dx) / w,
-            (fy + gy + dy) / w,
-            (fz + gz + dz) / w,
-            (mx + rxf[0]) / (w * s.radius_m),
-            (my + rxf[1]) / (w * s.radius_m),
+            (fx + gx + dx + af.force_n[0]) / w,
+            (fy + gy + dy + af.force_n[1]) / w,
+            (fz + gz + dz + af.force_n[2]) / w,
+            (mx + rxf[0] + af.moment_n_m[0]) / (w * s.radius_m),
+            (my + rxf[1] + af.moment_n_m[1]) / (w * s.radius_m),
             lam - self.inflow.mean_inflow(ct, mu, al),
         ]
     }
@@ -262,5 +324,8 @@ impl TrimProblem for Propulsive {
     }
     fn shaft_angles(&self, x: &[f64]) -> (f64, f64) {
         (x[3], x[4])
+    }
+    fn airframe_loads(&self, x: &[f64], e: &Evaluation) -> Option<AirframeLoads> {
+        self.airframe_at(x, Some(e))
     }
 }
