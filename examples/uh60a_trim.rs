@@ -102,7 +102,10 @@ fn main() {
     println!(
         "\nWith the airframe the pitch attitude is within 1.6 deg of the flight test's from 50 to \
          163 kt; with the flat plate alone it is 1.1-4.4 deg too nose-up at every speed: the fuselage's nose-down moment in the rotor's wash and the \
-         stabilator set the attitude. The flat-plate comparison of the previous version of this \
+         stabilator set the attitude. Collective (blade pitch at 0.75 R; the flight test's from \
+         its stick position through GenHel's rigging and twist, an assumption of stick travel \
+         included) is within 1.1 deg to 118 kt and 1.3 and 2.4 deg low at 140 and 163 kt, with \
+         the power. The flat-plate comparison of the previous version of this \
          section (the shaft within 0.9 deg above 96 kt) was made with the hub loads' radial \
          shear missing its second-order terms (below) and with the CG on the shaft: both hid \
          the airframe's share. Power is within 6 % at 50-72 kt and 10-32 % short from 96 to \

@@ -6,8 +6,8 @@
 //! frame (x aft, y starboard, z up) e_r = (cos psi_k, sin psi_k, 0), e_t = (-sin psi_k,
 //! cos psi_k, 0). The root force a blade puts on the hub is
 //! F = F_r e_r + F_t e_t + F_z e_z with
-//! - F_r = Omega^2 int m (x + u) dx + 2 Omega int m v_dot dx - int m u_ddot dx
-//!   - int (f_z w' + f_t v') dx (centrifugal with the foreshortening
+//! - F_r = Omega^2 int m (x + u) dx + 2 Omega int m v_dot dx - int m u_ddot dx -
+//!   int (f_z w' + f_t v') dx (centrifugal with the foreshortening
 //!   u = -1/2 int (w'^2 + v'^2), radial Coriolis, the foreshortening's inertia, the
 //!   aerodynamic forces' tilt on the deflected blade);
 //! - F_t = int f_t dx - int m (v_ddot - e_g sin(th) phi_ddot) dx + Omega^2 int m v dx
