@@ -276,4 +276,53 @@ mod tests {
             }
         }
     }
+
+    /// The thrust follows the tip-path plane: in hover with cyclic pitch (no free stream, so
+    /// no profile-drag H-force to speak of), the mean in-plane hub force is the thrust times
+    /// the disc's tilt, F_x = -T beta_1c and F_y = -T beta_1s to first order in the tilt (the
+    /// hinge angle's first harmonics, blade average; SH-60, 10 deg collective, 2 deg of each
+    /// cyclic). Half of it is the lift's tilt with the flapping blade (-f_z w' in the radial
+    /// shear), half the lift's turn into the plane of rotation by the flapping velocity (in
+    /// f_t). Measured 1.057 and 1.062 of T times the tilt in x and y (first order in e/R,
+    /// 4.7 % here, and the blade's bending, which tilt the lift a little more than the hinge
+    /// angle): held to 10 %. Without the first half the in-plane force was 0.46 and 0.55 of
+    /// it.
+    #[test]
+    fn in_hover_the_thrust_tilts_with_the_tip_path_plane() {
+        let rotor = crate::rotor::presets::load("sh60").unwrap().unwrap();
+        let op = Operating {
+            mu: 0.0,
+            theta0_rad: 10f64.to_radians(),
+            theta1c_rad: 2f64.to_radians(),
+            theta1s_rad: (-2f64).to_radians(),
+            inflow: InflowField::momentum(InflowKind::Uniform, 0.0065, 0.0, 0.0),
+        };
+        let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
+        mo.beam.collective_rad = op.theta0_rad;
+        let blade = crate::dynamics::model::sh60_modal_blade(&AeroOptions::default(), &mo);
+        let popts = PeriodicOptions {
+            n_azimuth: 64,
+            tol: 1e-10,
+            ..PeriodicOptions::default()
+        };
+        let (sol, _) = solve(&blade, &op, &popts, None, None).unwrap();
+        let h = blade_history(&blade, &sol, &op);
+        let b = &rotor.blades[0];
+        let hub = hub_history(
+            &[&h, &h, &h, &h],
+            &[(b.root.flap_hinge_m, b.root.lag_hinge_m); 4],
+        );
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let t = mean(&hub.loads[2]);
+        let beta = crate::harmonics::analyze(&h.beta_rad, 1);
+        let (fx, fy) = (mean(&hub.loads[0]), mean(&hub.loads[1]));
+        let (ex, ey) = (-t * beta[1].cos, -t * beta[1].sin);
+        let tilt = (ex * ex + ey * ey).sqrt();
+        assert!(tilt > 0.02 * t, "{tilt} {t}");
+        let off = ((fx - ex).powi(2) + (fy - ey).powi(2)).sqrt();
+        assert!(
+            off < 0.10 * tilt,
+            "F ({fx}, {fy}) N against T tilt ({ex}, {ey}) N"
+        );
+    }
 }

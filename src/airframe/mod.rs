@@ -21,7 +21,9 @@
 //!   ([`RotorWash`]; none: no wash);
 //! - fuselage: D/q, L/q and M/q (wind axes, nose-up moment) against the angle of attack of
 //!   its washed air, at its reference point; sideslip is not modelled (the trim flies with
-//!   none);
+//!   none); tables run over +/-90 deg, and air from behind (the wash turned forward near
+//!   hover) is read at the angle +/-180 (an assumption for a fuselage, which is not the same
+//!   from behind);
 //! - stabilator: the local free stream scaled by the square root of a dynamic-pressure ratio
 //!   and turned down by the fuselage's downwash (both against the fuselage's angle of
 //!   attack), plus the rotor wash; lift and drag coefficients against its own angle of attack
@@ -233,9 +235,25 @@ pub fn pitch(a: f64, v: [f64; 3]) -> [f64; 3] {
     [c * v[0] + s * v[2], v[1], -s * v[0] + c * v[2]]
 }
 
+/// The flow angle of `air` (airframe frame), deg, air from below positive, as the tables read
+/// it: within +/-90 deg. Air from behind (the rotor's wash turned forward at low speed) is read
+/// at the angle its chord line makes with the flow from the other edge (the angle +/-180), as
+/// for a section that is the same seen from either edge; the force's directions follow the
+/// air itself ([`drag_and_lift`]), which makes that reading consistent (a section's force in
+/// reversed flow is its force at the wrapped angle, turned with the flow).
+fn table_angle_deg(flow_deg: f64) -> f64 {
+    if flow_deg > 90.0 {
+        flow_deg - 180.0
+    } else if flow_deg < -90.0 {
+        flow_deg + 180.0
+    } else {
+        flow_deg
+    }
+}
+
 /// Air loads in the x-z plane of a component: drag along the air's direction, lift normal
-/// to it (up), from the air velocity `air` (airframe frame) and the coefficients as
-/// areas (D/q, L/q); returns the force and the flow angle (rad, air from below positive).
+/// to it (the drag's direction turned 90 deg towards +z for air from the front), from the air
+/// velocity `air` (airframe frame) and the coefficients as areas (D/q, L/q).
 fn drag_and_lift(rho: f64, air: [f64; 3], d_m2: f64, l_m2: f64) -> [f64; 3] {
     let q = 0.5 * rho * (air[0] * air[0] + air[1] * air[1] + air[2] * air[2]);
     let a = air[2].atan2(air[0]);
@@ -284,11 +302,11 @@ impl Airframe {
         };
         // The fuselage's angle of attack (with its own wash) also sets the stabilator's
         // interference; without a fuselage, the free stream's.
-        let mut alpha_wf_deg = air[2].atan2(air[0]).to_degrees();
+        let mut alpha_wf_deg = table_angle_deg(air[2].atan2(air[0]).to_degrees());
         if let Some(f) = &self.fuselage {
             let a = Self::washed(f.wash.as_ref(), air, s);
             let q = 0.5 * rho * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-            alpha_wf_deg = a[2].atan2(a[0]).to_degrees();
+            alpha_wf_deg = table_angle_deg(a[2].atan2(a[0]).to_degrees());
             let force = drag_and_lift(
                 rho,
                 a,
@@ -307,7 +325,7 @@ impl Airframe {
             let local = [kq * air[0], kq * air[1], kq * (air[2] - eps * air[0])];
             let a = Self::washed(h.wash.as_ref(), local, s);
             let incidence = h.incidence_deg.at(s.airspeed_m_s);
-            let alpha = a[2].atan2(a[0]).to_degrees() + incidence;
+            let alpha = table_angle_deg(a[2].atan2(a[0]).to_degrees() + incidence);
             let force = drag_and_lift(
                 rho,
                 a,
@@ -539,5 +557,42 @@ mod tests {
         let (kx, kz) = w.at(45.0, 0.0);
         assert!((kx - 1.5).abs() < 1e-12 && (kz - 1.0).abs() < 1e-12);
         assert_eq!(w.at(200.0, 20.0).0, 3.0);
+    }
+
+    #[test]
+    fn air_from_behind_is_read_from_the_other_edge() {
+        assert_eq!(table_angle_deg(-135.0), 45.0);
+        assert_eq!(table_angle_deg(100.0), -80.0);
+        assert_eq!(table_angle_deg(30.0), 30.0);
+        // A stabilator (cl 0.1 per deg, no drag) in air from behind, 5 deg from below: read at
+        // -5 deg, its lift turned with the flow, it carries the force of its mirror image in
+        // air from the front, 5 deg from below: the same lift up, the x share mirrored.
+        let plate = |air: [f64; 3]| {
+            let af = Airframe {
+                name: "p".into(),
+                shaft_tilt_rad: 0.0,
+                fuselage: None,
+                stabilator: Some(Stabilator {
+                    position_m: [0.0, 0.0, 0.0],
+                    area_m2: 1.0,
+                    cl: curve(&[-10.0, 10.0], &[-1.0, 1.0]),
+                    cd: Curve::constant(0.0),
+                    incidence_deg: Curve::constant(0.0),
+                    q_ratio: Curve::constant(1.0),
+                    downwash_deg: Curve::constant(0.0),
+                    wash: None,
+                }),
+                tail_rotor: None,
+            };
+            let mut s = state(30.0);
+            s.air_shaft_m_s = air;
+            af.loads(&s).force_n
+        };
+        let a = 5f64.to_radians();
+        let front = plate([30.0 * a.cos(), 0.0, 30.0 * a.sin()]);
+        let behind = plate([-30.0 * a.cos(), 0.0, 30.0 * a.sin()]);
+        // Mirror x: the force's x flips, its z stays.
+        assert!((front[0] + behind[0]).abs() < 1e-9 && (front[2] - behind[2]).abs() < 1e-9);
+        assert!(front[2] > 0.0);
     }
 }

@@ -93,9 +93,10 @@ row with its status and message. An unsharded run finalizes itself (manifest.jso
 _SUCCESS beside data/).
 
 Sharding: case i of the plan belongs to shard i mod N. Without --shard-index the index comes
-from SLURM_ARRAY_TASK_ID (minus SLURM_ARRAY_TASK_MIN, divided by SLURM_ARRAY_TASK_STEP),
-JOB_COMPLETION_INDEX (Kubernetes Indexed Jobs) or AWS_BATCH_JOB_ARRAY_INDEX, in that order;
-without --shard-count the count comes from SLURM_ARRAY_TASK_COUNT. Shards write disjoint,
+from SLURM_ARRAY_TASK_ID (as it is: the task id is the shard), JOB_COMPLETION_INDEX
+(Kubernetes Indexed Jobs) or AWS_BATCH_JOB_ARRAY_INDEX, in that order; without --shard-count
+the count comes from SLURM_ARRAY_TASK_COUNT, but only for a whole array 0..N-1 in steps of one:
+a resubmission of some tasks (sbatch --array=3,7 of an 8-shard run) needs --shard-count 8. Shards write disjoint,
 deterministically named files into the same OUT/NAME/data, so a retried or duplicated task
 rewrites the same files. Run `rotorfault finalize OUT/NAME` when all shards are done.
 
