@@ -201,6 +201,24 @@ mod tests {
     use crate::dynamics::periodic::{PeriodicOptions, solve};
     use crate::structure::ModeOptions;
 
+    /// The periodic response of `blade` at `op` (64 azimuths, tight tolerance), its history
+    /// and the hub sum of four such blades with hinges `hinge`.
+    fn four_identical(
+        blade: &ModalBlade,
+        op: &Operating,
+        hinge: (f64, f64),
+    ) -> (PeriodicSolution, BladeHistory, HubHistory) {
+        let popts = PeriodicOptions {
+            n_azimuth: 64,
+            tol: 1e-10,
+            ..PeriodicOptions::default()
+        };
+        let (sol, _) = solve(blade, op, &popts, None, None).unwrap();
+        let h = blade_history(blade, &sol, op);
+        let hub = hub_history(&[&h, &h, &h, &h], &[hinge; 4]);
+        (sol, h, hub)
+    }
+
     /// In the fixed frame the inertia of a periodic motion averages to nothing (every point
     /// of the rotor returns to where it was, with the velocity it had), so the mean hub force
     /// is the mean of the blades' aerodynamic forces, exactly, whatever the motion. SH-60 at
@@ -244,15 +262,8 @@ mod tests {
                 16,
             )
             .unwrap();
-            let popts = PeriodicOptions {
-                n_azimuth: 64,
-                tol: 1e-10,
-                ..PeriodicOptions::default()
-            };
-            let (sol, _) = solve(&blade, &op, &popts, None, None).unwrap();
-            let h = blade_history(&blade, &sol, &op);
             let hinge = (b.root.flap_hinge_m, b.root.lag_hinge_m);
-            let hub = hub_history(&[&h, &h, &h, &h], &[hinge; 4]);
+            let (sol, _, hub) = four_identical(&blade, &op, hinge);
             // The aerodynamic forces alone as root "shears".
             let f = blade.forces_periodic(&sol.q, &sol.qp, &op);
             let aero = BladeHistory {
@@ -300,18 +311,8 @@ mod tests {
         let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
         mo.beam.collective_rad = op.theta0_rad;
         let blade = crate::dynamics::model::sh60_modal_blade(&AeroOptions::default(), &mo);
-        let popts = PeriodicOptions {
-            n_azimuth: 64,
-            tol: 1e-10,
-            ..PeriodicOptions::default()
-        };
-        let (sol, _) = solve(&blade, &op, &popts, None, None).unwrap();
-        let h = blade_history(&blade, &sol, &op);
         let b = &rotor.blades[0];
-        let hub = hub_history(
-            &[&h, &h, &h, &h],
-            &[(b.root.flap_hinge_m, b.root.lag_hinge_m); 4],
-        );
+        let (_, h, hub) = four_identical(&blade, &op, (b.root.flap_hinge_m, b.root.lag_hinge_m));
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let t = mean(&hub.loads[2]);
         let beta = crate::harmonics::analyze(&h.beta_rad, 1);
