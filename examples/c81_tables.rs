@@ -197,11 +197,7 @@ fn table(s: &Section) -> C81Table {
                 values.push([c.0, c.1, c.2][k]);
             }
         }
-        Table2 {
-            mach: MACH.to_vec(),
-            alpha_deg: alpha.clone(),
-            values,
-        }
+        Table2::new(MACH.to_vec(), alpha.clone(), values)
     };
     C81Table {
         title: s.title.to_string(),

@@ -150,9 +150,28 @@ pub struct Table2 {
     pub alpha_deg: Vec<f64>,
     /// Alpha-major: the value at `alpha_deg[i]`, `mach[j]` is `values[i * mach.len() + j]`.
     pub values: Vec<f64>,
+    /// Where to start looking for an angle's interval (built by [`Table2::new`]); only a hint:
+    /// [`Table2::at`] corrects it, so a table whose angles were changed after it was built
+    /// still reads right.
+    alpha_index: GridIndex,
+    /// The same for the Mach numbers.
+    mach_index: GridIndex,
 }
 
 impl Table2 {
+    /// A table from its Mach numbers, angles (deg) and alpha-major values (see the fields).
+    pub fn new(mach: Vec<f64>, alpha_deg: Vec<f64>, values: Vec<f64>) -> Table2 {
+        let alpha_index = GridIndex::new(&alpha_deg);
+        let mach_index = GridIndex::new(&mach);
+        Table2 {
+            mach,
+            alpha_deg,
+            values,
+            alpha_index,
+            mach_index,
+        }
+    }
+
     /// The value at an angle (deg) and Mach number, interpolated bilinearly. The angle is
     /// wrapped into [-180, 180] by whole turns (angles already in it are used as they are); the
     /// Mach number is clamped to the table's range (the end columns hold beyond it: no
@@ -169,8 +188,8 @@ impl Table2 {
             return f64::NAN;
         }
         let a = wrap_deg(alpha_deg);
-        let (i, t) = bracket(&self.alpha_deg, a);
-        let (j, s) = bracket(&self.mach, mach);
+        let (i, t) = self.alpha_index.bracket(&self.alpha_deg, a);
+        let (j, s) = self.mach_index.bracket(&self.mach, mach);
         let v = |i: usize, j: usize| self.values.get(i * nm + j).copied().unwrap_or(f64::NAN);
         let i1 = (i + 1).min(na - 1);
         let j1 = (j + 1).min(nm - 1);
@@ -210,6 +229,75 @@ fn bracket(xs: &[f64], x: f64) -> (usize, f64) {
     let (a, b) = (xs[k], xs[k + 1]);
     let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
     (k, if t.is_finite() { t } else { 0.0 })
+}
+
+/// A uniform binning of a sorted grid: `start[b]` is the last node at or below the start of
+/// bin `b`, so that an interval is found by one division and a step or two instead of a binary
+/// search (the table lookup was half the cost of a case with tables). The bins are no wider
+/// than the grid's smallest spacing, capped at [`GridIndex::MAX_BINS`].
+#[derive(Clone, Debug, Default, PartialEq)]
+struct GridIndex {
+    lo: f64,
+    bins_per_unit: f64,
+    start: Vec<u32>,
+}
+
+impl GridIndex {
+    const MAX_BINS: usize = 8192;
+
+    fn new(xs: &[f64]) -> GridIndex {
+        let n = xs.len();
+        let (Some(&lo), Some(&hi)) = (xs.first(), xs.last()) else {
+            return GridIndex::default();
+        };
+        let h = xs
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let span_ok = (hi - lo).is_finite() && hi - lo > 0.0;
+        if n < 3 || !span_ok || h.is_nan() || h <= 0.0 || !h.is_finite() {
+            return GridIndex::default();
+        }
+        let bins = ((hi - lo) / h).ceil().clamp(1.0, Self::MAX_BINS as f64) as usize;
+        let bins_per_unit = bins as f64 / (hi - lo);
+        let mut start = Vec::with_capacity(bins);
+        let mut k = 0usize;
+        for b in 0..bins {
+            let x = lo + b as f64 / bins_per_unit;
+            while k + 2 < n && xs[k + 1] <= x {
+                k += 1;
+            }
+            start.push(k as u32);
+        }
+        GridIndex {
+            lo,
+            bins_per_unit,
+            start,
+        }
+    }
+
+    /// [`bracket`]'s answer, found from the bin of `x` and corrected by walking.
+    fn bracket(&self, xs: &[f64], x: f64) -> (usize, f64) {
+        let n = xs.len();
+        if self.start.is_empty() || n < 3 || x <= xs[0] || x >= xs[n - 1] {
+            return bracket(xs, x);
+        }
+        let b = ((x - self.lo) * self.bins_per_unit) as usize;
+        let mut k = self
+            .start
+            .get(b.min(self.start.len() - 1))
+            .map_or(0, |&k| k as usize)
+            .min(n - 2);
+        while k > 0 && xs[k] > x {
+            k -= 1;
+        }
+        while k + 2 < n && xs[k + 1] <= x {
+            k += 1;
+        }
+        let (a, c) = (xs[k], xs[k + 1]);
+        let t = ((x - a) / (c - a)).clamp(0.0, 1.0);
+        (k, if t.is_finite() { t } else { 0.0 })
+    }
 }
 
 /// An airfoil's C81 table: lift, drag and quarter-chord pitching moment coefficients.
@@ -266,6 +354,17 @@ impl C81Table {
             self.drag.at(a, mach),
             self.moment.at(a, mach),
         )
+    }
+
+    /// cl alone, as [`C81Table::coefficients`] gives it.
+    pub fn lift_at(&self, alpha_rad: f64, mach: f64) -> f64 {
+        self.lift.at(alpha_rad.to_degrees(), mach)
+    }
+
+    /// (cd, cm) alone, as [`C81Table::coefficients`] gives them.
+    pub fn drag_moment_at(&self, alpha_rad: f64, mach: f64) -> (f64, f64) {
+        let a = alpha_rad.to_degrees();
+        (self.drag.at(a, mach), self.moment.at(a, mach))
     }
 
     /// Parses a table from its text (any of the variants of the module documentation);
@@ -771,11 +870,7 @@ impl<'a> Parser<'a> {
             row_lines.push(ln);
         }
         self.cover(b, &alpha, &row_lines)?;
-        Ok(Table2 {
-            mach: mach_v,
-            alpha_deg: alpha,
-            values,
-        })
+        Ok(Table2::new(mach_v, alpha, values))
     }
 
     /// The angles reach -180 and 180 deg.
@@ -1000,11 +1095,7 @@ impl<'a> Parser<'a> {
                 }
             }
             self.cover(b, &alpha, &lines)?;
-            tables.push(Table2 {
-                mach,
-                alpha_deg: alpha,
-                values,
-            });
+            tables.push(Table2::new(mach, alpha, values));
         }
         if let Some(&(ln, _)) = tokens.get(pos) {
             return Err(self.err(

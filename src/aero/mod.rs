@@ -224,7 +224,7 @@ pub fn cl_quasi_steady(
     let alpha = angle_of_attack(flow, opts);
     if let (Some(t), false) = (&airfoil.table, opts.small_angle) {
         // The table covers every angle (reversed flow included) and its own compressibility.
-        let (cl, _, _) = t.coefficients(alpha - inc.d_alpha0_rad, section_mach(flow, opts));
+        let cl = t.lift_at(alpha - inc.d_alpha0_rad, section_mach(flow, opts));
         return (cl + inc.d_cl, alpha);
     }
     let (alpha, camber) = if opts.small_angle {
@@ -407,7 +407,7 @@ pub fn section_loads(
     let (cd, cm) = match table {
         // The table's drag and moment at the device-shifted angle (its lift came that way).
         Some(t) => {
-            let (_, cd, cm) = t.coefficients(alpha - inc.d_alpha0_rad, section_mach(flow, opts));
+            let (cd, cm) = t.drag_moment_at(alpha - inc.d_alpha0_rad, section_mach(flow, opts));
             (cd + inc.d_cd, cm + inc.d_cm)
         }
         None => (
@@ -702,11 +702,7 @@ mod pitch_rate_tests {
                 cm.push(foil.cm0);
             }
         }
-        let t = |values| c81::Table2 {
-            mach: mach.clone(),
-            alpha_deg: alpha_deg.clone(),
-            values,
-        };
+        let t = |values| c81::Table2::new(mach.clone(), alpha_deg.clone(), values);
         c81::C81Table {
             title: "sampled".into(),
             lift: t(cl),

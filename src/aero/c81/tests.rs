@@ -10,14 +10,16 @@ fn tol(x: f64) -> f64 {
 /// A closed-form polar over -180..180 deg: flat-plate-like lift pi sin 2a with a
 /// Prandtl-Glauert factor, drag 0.01 + 1.8 sin^2 a, moment -0.1 sin 2a (1 + M).
 fn closed_form(mach: &[f64], alpha: &[f64]) -> C81Table {
-    let mk = |f: &dyn Fn(f64, f64) -> f64| Table2 {
-        mach: mach.to_vec(),
-        alpha_deg: alpha.to_vec(),
-        values: alpha
-            .iter()
-            .flat_map(|&a| mach.iter().map(move |&m| (a, m)))
-            .map(|(a, m)| f(a.to_radians(), m))
-            .collect(),
+    let mk = |f: &dyn Fn(f64, f64) -> f64| {
+        Table2::new(
+            mach.to_vec(),
+            alpha.to_vec(),
+            alpha
+                .iter()
+                .flat_map(|&a| mach.iter().map(move |&m| (a, m)))
+                .map(|(a, m)| f(a.to_radians(), m))
+                .collect(),
+        )
     };
     C81Table {
         title: "closed form".into(),
@@ -456,11 +458,7 @@ fn random_table() -> impl Strategy<Value = C81Table> {
                 let mut alpha = vec![-180.0];
                 alpha.extend(a.into_iter().map(|k| -180.0 + k as f64 / 10.0));
                 alpha.push(180.0);
-                Table2 {
-                    mach,
-                    alpha_deg: alpha,
-                    values: v,
-                }
+                Table2::new(mach, alpha, v)
             })
     });
     (one.clone(), one.clone(), one, "[ -~]{0,40}").prop_map(|(lift, drag, moment, title)| {
@@ -483,5 +481,38 @@ proptest! {
         prop_assert_eq!(back.title.as_str(), want.trim_end());
         assert_close(&t, &back);
         prop_assert_eq!(back.to_c81_string(), text);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+    /// The binned lookup finds the interval the binary search finds, on grids with spacings
+    /// from 1e-6 to 100 deg (more bins than the cap included), at nodes, between them and
+    /// outside, and still when the angles were changed after the index was built.
+    #[test]
+    fn the_binned_lookup_is_the_binary_search(
+        steps in prop::collection::vec((0u8..4, 1u32..1000), 2..80),
+        probes in prop::collection::vec(-1.2f64..1.2, 1..40),
+        shift in -5.0f64..5.0,
+    ) {
+        let mut xs = vec![-180.0];
+        for (scale, k) in steps {
+            let h = f64::from(k) * [1e-6, 1e-3, 0.1, 0.1][scale as usize];
+            xs.push(xs[xs.len() - 1] + h);
+        }
+        let idx = GridIndex::new(&xs);
+        let (lo, hi) = (xs[0], xs[xs.len() - 1]);
+        let mut stale = xs.clone();
+        for x in stale.iter_mut().skip(1) {
+            *x += shift.abs();
+        }
+        for p in probes {
+            let x = lo + (p + 0.1) / 1.2 * (hi - lo);
+            prop_assert_eq!(idx.bracket(&xs, x), bracket(&xs, x), "x = {}", x);
+            prop_assert_eq!(idx.bracket(&stale, x), bracket(&stale, x), "stale, x = {}", x);
+            for &node in &xs {
+                prop_assert_eq!(idx.bracket(&xs, node), bracket(&xs, node));
+            }
+        }
     }
 }
