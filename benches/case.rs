@@ -2,8 +2,9 @@
 //! hover with one faulty blade <= 5 ms; mu = 0.3 one faulty blade quasi-steady <= 30 ms,
 //! unsteady <= 60 ms (one core). And of the comparison a dataset row and `rotorfault case`
 //! compute (`run_comparison`: the baseline, then the damaged rotor from it): hover <= 4 ms,
-//! mu = 0.3 quasi-steady <= 10 ms, unsteady <= 25 ms. And the mu = 0.3 case with C81 tables:
-//! dynamic stall at most 2x the indicial option (issue 13).
+//! mu = 0.3 quasi-steady <= 10 ms, unsteady <= 25 ms. And the mu = 0.3 case with the preset's
+//! C81 table: dynamic stall at most 2x the indicial option (issue 13). The preset is the
+//! default model: the SC1095 table on the UH-60A airframe.
 
 use std::hint::black_box;
 
@@ -47,23 +48,23 @@ fn bench(c: &mut Criterion) {
     g.bench_function("mu03_one_faulty_blade_quasi_steady_with_stations", |b| {
         b.iter(|| run_case(black_box(&fwd_st)).expect("converges"))
     });
-    // The preset with the shipped SC1095 C81 table for its section.
-    let table_rotor = presets::sh60_with_c81().expect("rotor with the table");
-    for (name, kind) in [
-        ("mu03_one_faulty_blade_c81_unsteady", AeroKind::Unsteady),
-        (
-            "mu03_one_faulty_blade_c81_dynamic_stall",
-            AeroKind::DynamicStall,
-        ),
-    ] {
-        let s = CaseSpec {
-            rotor: table_rotor.clone(),
-            ..spec(0.3, kind)
-        };
-        g.bench_function(name, |b| {
-            b.iter(|| run_case(black_box(&s)).expect("converges"))
-        });
-    }
+    // The preset reads its section from the shipped SC1095 C81 table; the thin-airfoil polar
+    // it carried before (issue 13) shows what the table costs.
+    let polar = CaseSpec {
+        rotor: rotorfault::rotor::file::parse_str(
+            std::path::Path::new("<sh60 with the polar>"),
+            &presets::sh60_text_with_polar(),
+        )
+        .expect("valid"),
+        ..spec(0.3, AeroKind::QuasiSteady)
+    };
+    g.bench_function("mu03_one_faulty_blade_quasi_steady_polar", |b| {
+        b.iter(|| run_case(black_box(&polar)).expect("converges"))
+    });
+    let fwd_ds = spec(0.3, AeroKind::DynamicStall);
+    g.bench_function("mu03_one_faulty_blade_dynamic_stall", |b| {
+        b.iter(|| run_case(black_box(&fwd_ds)).expect("converges"))
+    });
     let fwd_u = spec(0.3, AeroKind::Unsteady);
     g.bench_function("mu03_one_faulty_blade_unsteady", |b| {
         b.iter(|| run_case(black_box(&fwd_u)).expect("converges"))

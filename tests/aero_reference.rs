@@ -238,10 +238,11 @@ mod dynamic_stall {
         );
     }
 
-    /// The SH-60 preset with the shipped SC1095 C81 table for its section.
+    /// The SH-60 preset (its SC1095 C81 table) without the airframe, so that its hover trim
+    /// is axisymmetric (no cyclic: the steady flow in which the option must reduce to the
+    /// indicial one).
     fn sh60_with_table() -> rotorfault::rotor::Rotor {
-        let t = crate::util::sh60_text_with_c81();
-        rotorfault::rotor::file::parse_str(std::path::Path::new("r.toml"), &t).unwrap()
+        rotorfault::rotor::presets::sh60_rotor_alone().unwrap()
     }
 
     fn trim(

@@ -76,10 +76,12 @@ impl InflowModel for ToyInflow {
     }
 }
 
+/// The SH-60 rotor alone (no airframe: in hover its trim is axisymmetric, which the
+/// contracts below use).
 fn spec() -> CaseSpec {
     CaseSpec {
         fuselage: None,
-        rotor: presets::load("sh60").unwrap().unwrap(),
+        rotor: presets::sh60_rotor_alone().unwrap(),
         condition: Condition::propulsive(Speed::Knots(100.0), 16_000.0 * N_PER_LBF),
         faults: vec![("pitch_link:-5clicks".parse().unwrap(), 2)],
         options: ModelOptions::default(),

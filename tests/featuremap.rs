@@ -185,10 +185,12 @@ fn forward_map_against_seed000_tables_7_to_9() {
     let cells = v["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 51, "every cell the seed's prose names");
     assert!(cells.iter().all(|c| c["table"] == "Tables 7-9"));
-    // 17 of 51 agree (11 before issue 13: the damaged pitch control's six cells came with the
-    // SC1095's nose-down cm0, which its softer control system turns into twist); the 34 that do
-    // not are explained by group in docs/validation.md section 7. A change in which cells agree
-    // must update that text.
+    // 15 of 51 agree (11 before issue 13: the damaged pitch control's six cells came with the
+    // SC1095's nose-down cm0, which its softer control system turns into twist; 17 with the
+    // polar on the flat plate: on the UH-60A airframe the pitch control's 1/rev in-plane
+    // forces drop from significant to moderate, 407 to 237 lb, the airframe's trim most of
+    // that); the 36 that do not are explained by group in docs/validation.md section 7. A
+    // change in which cells agree must update that text.
     let agree: Vec<(String, String)> = cells
         .iter()
         .filter(|c| c["agrees"] == true)
@@ -212,8 +214,6 @@ fn forward_map_against_seed000_tables_7_to_9() {
         ("damaged_flap", "steady tip flap"),
         ("damaged_flap", "1/rev tip flap"),
         ("pitch_control", "steady tip flap"),
-        ("pitch_control", "1/rev Fx"),
-        ("pitch_control", "1/rev Fy"),
         ("pitch_control", "1/rev Fz"),
         ("pitch_control", "1/rev Mx"),
         ("pitch_control", "1/rev My"),
@@ -221,12 +221,12 @@ fn forward_map_against_seed000_tables_7_to_9() {
     .map(|(a, b)| (a.to_string(), b.to_string()))
     .to_vec();
     assert_eq!(agree, want);
-    // Of the 17, 3 are "negligible = negligible"; every sign the seed gives a steady change
+    // Of the 15, 3 are "negligible = negligible"; every sign the seed gives a steady change
     // (7 cells where ours is not negligible) agrees.
     let a = &v["agreement"];
     assert_eq!(
         (a["class"].as_u64(), a["negligible_both"].as_u64()),
-        (Some(17), Some(3))
+        (Some(15), Some(3))
     );
     assert_eq!(
         (a["signed"].as_u64(), a["sign"].as_u64()),

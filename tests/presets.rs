@@ -157,9 +157,10 @@ fn presets_carry_the_sc1095_moment_and_camber_and_kappa() {
     assert_eq!(r.induced_power_factor, 1.0);
 }
 
-/// The preset with its SC1095 polar replaced by the shipped SC1095 C81 table (issue 13, build
-/// item 1), `[[airfoil]] c81 = "sc1095"`: the rotor file reads it, the summary polar read off
-/// the table is the preset's (the table was built from the same published section data), and
+/// The preset's shipped SC1095 C81 table (issue 13, build item 1), `[[airfoil]] c81 =
+/// "sc1095"`, against the SC1095 polar it carried before: the rotor file reads it, the summary
+/// polar read off the table is the polar's (the table was built from the same published
+/// section data), and
 /// the trimmed cases come close to the polar's: collective 9.51 against 9.62 deg in hover,
 /// 12.77 against 12.80 deg at 140 kt (measured; held to 0.2 and 1 deg). A check that the
 /// table reaches the blade elements, not of the table: the two differ by what the table adds
@@ -168,12 +169,18 @@ fn presets_carry_the_sc1095_moment_and_camber_and_kappa() {
 #[test]
 fn a_rotor_file_names_a_c81_table_for_its_section() {
     use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
-    let with_table = crate::util::sh60_text_with_c81();
-    let path = std::path::Path::new("r.toml");
-    let r = rotorfault::rotor::file::parse_str(path, &with_table).unwrap();
+    use rotorfault::rotor::presets::{
+        sh60_rotor_alone, sh60_text_with_polar, sh60_without_airframe,
+    };
+    // Both without the airframe (the flat plate these trims were measured with).
+    let r = sh60_rotor_alone().unwrap();
     let foil = &r.airfoils[0];
     assert!(foil.table.is_some());
-    let polar = rotorfault::rotor::presets::load("sh60").unwrap().unwrap();
+    let path = std::path::Path::new("r.toml");
+    let polar = sh60_without_airframe(
+        rotorfault::rotor::file::parse_str(path, &sh60_text_with_polar()).unwrap(),
+    );
+    assert!(polar.airfoils[0].table.is_none());
     let p = &polar.airfoils[0];
     assert!(
         (foil.lift_slope_per_rad / p.lift_slope_per_rad - 1.0).abs() < 0.01,
@@ -202,6 +209,7 @@ fn a_rotor_file_names_a_c81_table_for_its_section() {
     }
     // The polar's keys beside a table are refused, naming the key and its line; so is an
     // unknown table, naming it.
+    let with_table = rotorfault::rotor::presets::SH60_TOML;
     let both = with_table.replace("c81 = \"sc1095\"", "c81 = \"sc1095\"\ncm0 = -0.02");
     let e = rotorfault::rotor::file::parse_str(path, &both)
         .unwrap_err()

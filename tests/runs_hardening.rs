@@ -319,7 +319,8 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
 
 #[test]
 fn implausible_rotor_and_fuselage_properties_are_errors_naming_line_and_key() {
-    let sh60 = rotorfault::rotor::presets::text("sh60").unwrap();
+    // The preset with its polar section (the keys of a polar airfoil, cm0 among them).
+    let sh60 = &rotorfault::rotor::presets::sh60_text_with_polar();
     let file = Path::new("r.toml");
     for (key, value) in [
         ("mass_kg_per_m", "1.8e19"),

@@ -20,9 +20,13 @@ pub fn seed000_faults() -> Vec<String> {
 }
 
 fn case(mu: f64, fault: Option<&str>) -> CaseResult {
+    case_of(presets::load("sh60").unwrap().unwrap(), mu, fault)
+}
+
+fn case_of(rotor: rotorfault::rotor::Rotor, mu: f64, fault: Option<&str>) -> CaseResult {
     let spec = CaseSpec {
         fuselage: None,
-        rotor: presets::load("sh60").unwrap().unwrap(),
+        rotor,
         condition: Condition::propulsive(Speed::AdvanceRatio(mu), 16_000.0 * N_PER_LBF),
         faults: fault
             .map(|f| vec![(f.parse().unwrap(), 1)])
@@ -88,10 +92,22 @@ fn every_seed000_case_trims_in_equilibrium() {
             // shaft frame is the earth frame (x aft, y starboard, z up) pitched nose down by
             // alpha_s about y, then rolled starboard down by phi_s about the new x. Weight
             // (0, 0, -W) and the fuselage drag D = rho V^2 f / 2 along the free stream (earth
-            // +x) act at the CG; the rotor's force at the hub. Everything sums to zero to the
+            // +x) act at the CG (the preset has no flat plate beyond its airframe: D = 0), the
+            // airframe's loads as the trim states them; the rotor's force at the hub. Everything sums to zero to the
             // trim tolerance (1e-7 of W, of W R for moments) plus the summation's round-off:
             // held to 1e-6.
-            let (fs, ms) = mean_hub_loads(&c, &rotor);
+            let (mut fs, mut ms) = mean_hub_loads(&c, &rotor);
+            // The airframe's loads (fuselage, stabilator, tail rotor; shaft frame, moments
+            // about the CG), as the trim reports them: added to the rotor's, the hub term of
+            // the moments below then moves them back to the hub.
+            let af = c.trim.airframe.unwrap_or_default();
+            let fa = af.force_n;
+            let r = heli.cg_m.map(|x| -x);
+            for i in 0..3 {
+                fs[i] += fa[i];
+            }
+            ms[0] += af.moment_n_m[0] - (r[1] * fa[2] - r[2] * fa[1]);
+            ms[1] += af.moment_n_m[1] - (r[2] * fa[0] - r[0] * fa[2]);
             let (al, ph) = (
                 c.trim.alpha_s_deg.to_radians(),
                 c.trim.phi_s_deg.to_radians(),
@@ -124,7 +140,7 @@ fn every_seed000_case_trims_in_equilibrium() {
                 mcg.map(|m| m / (w * rotor.radius_m))
             );
             // The summation above agrees with the hub sum's own mean thrust.
-            assert!((fs[2] / c.trim.thrust_n - 1.0).abs() < 1e-9);
+            assert!(((fs[2] - fa[2]) / c.trim.thrust_n - 1.0).abs() < 1e-9);
             // Controls of damaged and baseline rotors differ little (seed 000: "very negligible").
             assert!(
                 (c.trim.theta0_deg - base.trim.theta0_deg).abs() < 0.5,
@@ -166,11 +182,22 @@ fn hover_signatures_follow_physics() {
         (t / want - 1.0).abs() < 0.03,
         "trim mass Fx1 {t:.1} lb vs {want:.1}"
     );
-    // Lag damper: no lag velocity in hover, so nothing changes (to solver round-off).
-    let d = case(0.0, Some("lag_damper:100%"));
-    assert!(fx1_lb(&d, &base) < 1e-6);
-    let dl = d.blades[0].tip_lag[0].cos - base.blades[0].tip_lag[0].cos;
+    // Lag damper: the rotor alone hovers without cyclic, so without lag velocity, and nothing
+    // changes (to solver round-off). On the airframe the tail rotor's side force and the
+    // fuselage's moments ask for about a degree of cyclic, the blades lag at 1/rev and the
+    // lost damper shows, but barely.
+    let alone = || presets::sh60_rotor_alone().unwrap();
+    let (d, b) = (
+        case_of(alone(), 0.0, Some("lag_damper:100%")),
+        case_of(alone(), 0.0, None),
+    );
+    assert!(fx1_lb(&d, &b) < 1e-6);
+    let dl = d.blades[0].tip_lag[0].cos - b.blades[0].tip_lag[0].cos;
     assert!(dl.abs() < 1e-9, "{dl}");
+    let d = case(0.0, Some("lag_damper:100%"));
+    let cyclic = base.trim.theta1c_deg.hypot(base.trim.theta1s_deg);
+    assert!(cyclic > 0.5, "hover cyclic on the airframe {cyclic} deg");
+    assert!(fx1_lb(&d, &base) < 10.0, "{} lb", fx1_lb(&d, &base));
 }
 
 #[test]

@@ -96,12 +96,13 @@ fn seed001_trends() {
     assert!(tab.iter().all(|(f, l)| *f > 0.0 && *l < 0.0), "{tab:?}");
     assert!(tab[0].0 < tab[1].0 && tab[1].0 < tab[2].0, "{tab:?}");
     // A seed comparison, not a verification: at 145 kt the seed's prose reads "about 1.9 in",
-    // two digits. Ours is 2.02 in, 6 % above it and just outside that reading: Prandtl's tip
-    // loss (issue 13) leaves more lift outboard at 145 kt than the 0.97 R cutoff it replaced,
-    // which gives 1.92 in on the same model (both measured; kappa and the SC1095's cm0 and cl0
-    // change it by less than 0.001 in). Held here as a regression to 0.02 in, the disagreement
-    // stated in docs/validation.md section 5.
-    assert!((tab[2].0 - 2.02).abs() < 0.02, "{tab:?}");
+    // two digits. Ours is 2.11 in, 11 % above it: Prandtl's tip loss (issue 13) leaves more
+    // lift outboard at 145 kt than the 0.97 R cutoff it replaced (1.92 in with the cutoff,
+    // 2.02 with the tip loss, polar and flat plate), and the UH-60A airframe's trim adds 0.09
+    // (measured at 145 kt: polar on the flat plate 2.02, the table on it 2.02, the polar on
+    // the airframe 2.12, the table on it 2.11 in). Held here as a regression to 0.02 in, the
+    // disagreement stated in docs/validation.md section 5.
+    assert!((tab[2].0 - 2.11).abs() < 0.02, "{tab:?}");
     // Pitch link 11 clicks down on blade 1: low and leading at every speed (seed 001).
     let pl: Vec<(f64, f64)> = (0..3).map(|i| s.track("pitch_link", 1, i)).collect();
     assert!(pl.iter().all(|(f, l)| *f < 0.0 && *l > 0.0), "{pl:?}");

@@ -111,8 +111,3 @@ pub fn centrifugal_lb(rotor: &rotorfault::rotor::Rotor, fraction: f64, r1: f64, 
     fraction * first_mass_moment(&rotor.blades[0], r1, r2) * rotor.omega_rad_s.powi(2)
         / rotorfault::units::N_PER_LBF
 }
-
-/// The SH-60 preset's text with the shipped SC1095 C81 table (the library's).
-pub fn sh60_text_with_c81() -> String {
-    rotorfault::rotor::presets::sh60_text_with_c81()
-}

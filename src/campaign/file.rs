@@ -621,8 +621,9 @@ fn conditions(
 
 fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice, InputError> {
     let p = KeyPath::root().key("model");
-    let aero = raw.aero.unwrap_or(AeroKind::QuasiSteady);
-    let inflow = raw.inflow.unwrap_or(InflowKind::Uniform);
+    // Unstated: the most faithful model (README "Model defaults").
+    let aero = raw.aero.unwrap_or(AeroKind::DynamicStall);
+    let inflow = raw.inflow.unwrap_or(InflowKind::Linear);
     let in_range = |key: &str, v: Option<usize>, lo: usize, hi: usize, default: usize| {
         let v = v.unwrap_or(default);
         if (lo..=hi).contains(&v) {

@@ -54,11 +54,12 @@ pub struct CaseArgs {
     /// Shaft angle for wind-tunnel trim, deg, positive forward tilt.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub shaft_deg: f64,
-    /// Aerodynamics.
-    #[arg(long, value_enum, default_value_t = AeroKind::QuasiSteady)]
+    /// Aerodynamics (the default is the most faithful; quasi-steady is about a tenth of its
+    /// cost in forward flight: README "Model defaults").
+    #[arg(long, value_enum, default_value_t = AeroKind::DynamicStall)]
     pub aero: AeroKind,
     /// Inflow model.
-    #[arg(long, value_enum, default_value_t = InflowKind::Uniform)]
+    #[arg(long, value_enum, default_value_t = InflowKind::Linear)]
     pub inflow: InflowKind,
     /// Fault KIND:VALUE[UNIT][@STATION] (repeatable; applies to the --blade that follows).
     #[arg(long = "fault", value_name = "KIND:SEVERITY", long_help = super::fault_help())]

@@ -24,58 +24,75 @@ pub fn text(name: &str) -> Option<&'static str> {
     }
 }
 
-/// The SH-60 preset's text with its SC1095 polar replaced by the shipped SC1095 C81 table
-/// (`[[airfoil]] c81 = "sc1095"`): the preset with the table's drag rise and stall.
-pub fn sh60_text_with_c81() -> String {
-    let a = SH60_TOML
-        .find("\n[[airfoil]]")
-        .expect("the preset has an airfoil")
-        + 1;
-    let b = SH60_TOML
-        .find("\n[[blade]]")
-        .expect("the preset has a blade")
-        + 1;
-    format!(
-        "{}[[airfoil]]\nname = \"SC1095\"\nc81 = \"sc1095\"\n\n{}",
-        &SH60_TOML[..a],
-        &SH60_TOML[b..]
-    )
+/// The SC1095 thin-airfoil polar the SH-60 preset carried before it named the shipped C81
+/// table (issue 13): thin-airfoil theory on the published coordinates (t/c 9.5 %, camber
+/// 0.81 % at 0.27 c; docs/references.md section 4) for the zero-lift angle (-0.72 deg) and the
+/// camber's nose-down cm about c/4 (-0.014; wind-tunnel data, Bousman NASA TP-2003-212265:
+/// -0.01 to -0.02), an assumed quadratic drag rise and Mach-independent stall limits.
+pub const SH60_SC1095_POLAR: &str = "lift_slope_per_rad = 5.73
+cl0 = 0.072
+cd0 = 0.008
+cd1_per_rad = 0.0
+cd2_per_rad2 = 0.5
+cm0 = -0.014
+cl_max = 1.5
+cl_min = -1.2
+";
+
+/// The SH-60 preset's text with the SC1095 polar ([`SH60_SC1095_POLAR`]) in place of the C81
+/// table: the section model of thin-airfoil theory, for comparisons with the table.
+pub fn sh60_text_with_polar() -> String {
+    let key = "c81 = \"sc1095\"\n";
+    assert!(SH60_TOML.contains(key), "the preset names the SC1095 table");
+    SH60_TOML.replacen(key, SH60_SC1095_POLAR, 1)
 }
 
-/// [`sh60_text_with_c81`] parsed.
-pub fn sh60_with_c81() -> Result<Rotor, InputError> {
-    parse_str(
-        Path::new("<preset sh60 with c81 = \"sc1095\">"),
-        &sh60_text_with_c81(),
-    )
+/// The SH-60 rotor without the airframe: the helicopter of the trims before issue 13, a
+/// 3.4 m^2 flat plate (docs/references.md section 4) at a CG 1.78 m below the hub on the shaft
+/// axis, no fuselage, stabilator or tail rotor. In hover its trim is axisymmetric (no cyclic),
+/// which the checks of the rotor alone rely on; with the airframe the tail rotor's side force
+/// and the fuselage's moments ask for about a degree of cyclic.
+pub fn sh60_rotor_alone() -> Result<Rotor, InputError> {
+    parse_str(Path::new("<preset sh60>"), SH60_TOML).map(sh60_without_airframe)
 }
 
-/// The SH-60 rotor with the SC1095 table ([`sh60_with_c81`]) on GenHel's UH-60A airframe
-/// (`crate::airframe`, shipped `uh60a`) with the CG at fuselage station `cg_fs_in` and
-/// waterline `cg_wl_in` (inches, the UH-60A's stations: hub at FS 341.2, WL 315.0) and, if
-/// given, the stabilator held at `stabilator_deg` instead of its schedule; no flat-plate area
-/// beyond the airframe's components.
+/// An SH-60 variant (the preset's text edited) without its airframe, as
+/// [`sh60_rotor_alone`].
+pub fn sh60_without_airframe(mut rotor: Rotor) -> Rotor {
+    if let Some(h) = rotor.helicopter.as_mut() {
+        h.airframe = None;
+        h.flat_plate_area_m2 = 3.4;
+        h.cg_m = [0.0, 0.0, -1.78];
+    }
+    rotor
+}
+
+/// The SH-60 preset (its SC1095 table on GenHel's UH-60A airframe, `crate::airframe`) with the
+/// CG at fuselage station `cg_fs_in` and waterline `cg_wl_in` (inches, the UH-60A's stations:
+/// hub at FS 341.2, WL 315.0) and, if given, the stabilator held at `stabilator_deg` instead of
+/// its schedule.
 pub fn sh60_on_uh60a_airframe(
     cg_fs_in: f64,
     cg_wl_in: f64,
     stabilator_deg: Option<f64>,
 ) -> Result<Rotor, InputError> {
     use crate::units::M_PER_IN;
-    let mut rotor = sh60_with_c81()?;
-    let mut af = crate::airframe::file::load_shipped("uh60a").expect("shipped")?;
-    let cg = af.to_shaft([
+    let mut rotor = parse_str(Path::new("<preset sh60>"), SH60_TOML)?;
+    let Some(h) = rotor.helicopter.as_mut() else {
+        return Ok(rotor);
+    };
+    let Some(af) = h.airframe.as_mut() else {
+        return Ok(rotor);
+    };
+    h.cg_m = af.to_shaft([
         (cg_fs_in - 341.2) * M_PER_IN,
         0.0,
         (cg_wl_in - 315.0) * M_PER_IN,
     ]);
-    if let (Some(d), Some(h)) = (stabilator_deg, af.stabilator.as_mut()) {
-        h.incidence_deg = crate::airframe::Curve::constant(d);
+    if let (Some(d), Some(s)) = (stabilator_deg, af.stabilator.as_mut()) {
+        s.incidence_deg = crate::airframe::Curve::constant(d);
     }
-    if let Some(h) = rotor.helicopter.as_mut() {
-        h.cg_m = cg;
-        h.flat_plate_area_m2 = 0.0;
-        h.airframe = Some(af);
-    }
+    h.flat_plate_area_m2 = 0.0;
     Ok(rotor)
 }
 
