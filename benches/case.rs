@@ -31,6 +31,15 @@ fn bench(c: &mut Criterion) {
     g.bench_function("hover_one_faulty_blade", |b| {
         b.iter(|| run_case(black_box(&hover)).expect("converges"))
     });
+    // The same rotor on a flat plate: without the airframe's tail rotor and fuselage moments
+    // the hover trim needs no cyclic and takes the axisymmetric path.
+    let alone = CaseSpec {
+        rotor: presets::sh60_rotor_alone().expect("valid"),
+        ..spec(0.0, AeroKind::QuasiSteady)
+    };
+    g.bench_function("hover_one_faulty_blade_rotor_alone", |b| {
+        b.iter(|| run_case(black_box(&alone)).expect("converges"))
+    });
     let fwd = spec(0.3, AeroKind::QuasiSteady);
     g.bench_function("mu03_one_faulty_blade_quasi_steady", |b| {
         b.iter(|| run_case(black_box(&fwd)).expect("converges"))

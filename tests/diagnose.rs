@@ -405,8 +405,9 @@ fn development() -> &'static [rotorfault::diagnose::evaluate::Outcome] {
 
 /// The development set sh60_holdout: the records the classifier's scoring rule, combined-fault
 /// gates and likelihood temperature were tuned on. Its accuracy is a training figure (fault type
-/// 94.4 %, 85 of 90 on the quick path since issue 13: four free plays named as pitch links,
-/// one weight as moisture) and is not claimed
+/// 88.9 %, 80 of 90 on the quick path on issue 13's defaults, the SC1095 table and the UH-60A
+/// airframe: six free plays named as pitch links, two as a softer pitch control, two weights
+/// as moisture; 94.4 % with the polar on the flat plate) and is not claimed
 /// here (see `evaluation_on_the_test_set`); what is checked are the properties the tuning was
 /// for.
 #[test]

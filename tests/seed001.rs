@@ -108,7 +108,8 @@ fn seed001_trends() {
     assert!(pl.iter().all(|(f, l)| *f < 0.0 && *l > 0.0), "{pl:?}");
     // In hover the flap deviation has a rigid-blade estimate, 1.585 in with Prandtl's tip loss
     // at the trimmed inflow (the seed's 2.1 in differs: see docs/validation.md section 5). Ours
-    // is 1.686 in, 6.4 % more, and the elastic blade is most of that (measured on the same
+    // is 1.696 in, 7.0 % more (1.686 in, 6.4 %, with the polar on the flat plate, whose hover
+    // trim has no cyclic), and the elastic blade is most of that (measured on the polar's
     // case): with the flap stiffness 100 times larger 1.645 in (+3.8 %), with the torsion and
     // the pitch link 100 times stiffer as well 1.612 in (+1.7 %, the drag and inflow-angle terms
     // the estimate leaves out). With the 0.97 R lift cutoff of before issue 13 the same model
