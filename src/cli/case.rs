@@ -54,7 +54,7 @@ pub struct CaseArgs {
     /// Shaft angle for wind-tunnel trim, deg, positive forward tilt.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub shaft_deg: f64,
-    /// Aerodynamics (the default is the most faithful; quasi-steady is about a tenth of its
+    /// Aerodynamics (the default is the most faithful; quasi-steady is about a fifth of its
     /// cost in forward flight: README "Model defaults").
     #[arg(long, value_enum, default_value_t = AeroKind::DynamicStall)]
     pub aero: AeroKind,

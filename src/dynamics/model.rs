@@ -46,6 +46,12 @@ pub const DYNAMIC_STALL_SUBSTEPS: usize = 2;
 /// loads where it changes, which the Newton solvers' difference quotients see.
 pub const DYNAMIC_STALL_REVOLUTIONS: usize = 2;
 
+/// What the dynamic-stall option adds to the indicial option's lift, drag and moment
+/// coefficients at one periodic history, per sample and station (sample-major), from
+/// [`ModalBlade::stall_correction`]; held fixed by [`ModalBlade::forces_periodic_held`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct StallCorrection(Vec<[f64; 3]>);
+
 /// Linear interpolation of a periodic series onto a grid `sub` times finer.
 fn linear_upsample(x: &[f64], sub: usize) -> Vec<f64> {
     let n = x.len();
@@ -636,6 +642,70 @@ impl ModalBlade {
         op: &Operating,
         kind: AeroKind,
     ) -> Vec<AzimuthLoads> {
+        self.forces_periodic_inner(q, qp, op, kind, None)
+    }
+
+    /// The loads of [`Self::forces_periodic`] with the dynamic-stall option's nonlinear part
+    /// held at `held` (from [`Self::stall_correction`] at another history): the indicial
+    /// option's lift deficiency plus the held increments. At the history `held` was taken at,
+    /// these are the dynamic-stall loads; nearby, they change as the attached-flow model does.
+    /// For the Newton-Krylov products of the periodic solver, where the option's march would
+    /// otherwise run at every product: an inexact Jacobian, the converged answer unchanged.
+    pub fn forces_periodic_held(
+        &self,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+        held: &StallCorrection,
+    ) -> Vec<AzimuthLoads> {
+        self.forces_periodic_inner(q, qp, op, AeroKind::Unsteady, Some(held))
+    }
+
+    /// What the dynamic-stall option adds at the history (q, q') to the indicial option's
+    /// lift, drag and moment coefficients, per sample and station; `None` for the other
+    /// options.
+    pub fn stall_correction(
+        &self,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+    ) -> Option<StallCorrection> {
+        if self.aero.kind != AeroKind::DynamicStall {
+            return None;
+        }
+        let n = q.len() / self.modes;
+        let (_, flows, cl, _) = self.quasi_steady_sections(q, qp, op);
+        let (fu, mut cu) = (flows.clone(), cl.clone());
+        self.subtract_deficiency(n, &fu, &mut cu);
+        let (mut fd, mut cd) = (flows, cl);
+        self.add_dynamic_stall(n, &mut fd, &mut cd);
+        Some(StallCorrection(
+            (0..cd.len())
+                .map(|j| {
+                    [
+                        cd[j] - cu[j],
+                        fd[j].1.d_cd - fu[j].1.d_cd,
+                        fd[j].1.d_cm - fu[j].1.d_cm,
+                    ]
+                })
+                .collect(),
+        ))
+    }
+
+    /// The flows and quasi-steady lift of every station at every sample of a periodic
+    /// history: (azimuths, flows with their device increments, cl, alpha), station-minor.
+    #[allow(clippy::type_complexity)]
+    fn quasi_steady_sections(
+        &self,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+    ) -> (
+        std::borrow::Cow<'_, [Azimuth]>,
+        Vec<(SectionFlow, SectionIncrement)>,
+        Vec<f64>,
+        Vec<f64>,
+    ) {
         let nm = self.modes;
         let n = q.len() / nm;
         let ns = self.stations.len();
@@ -662,54 +732,32 @@ impl ModalBlade {
             }
             flows.extend_from_slice(&buf);
         }
-        if kind == AeroKind::Unsteady {
-            // Periodic lift deficiency per station by the recursion of seed 002 Eq. (6) on a
-            // grid UNSTEADY_SUBSTEPS times finer than the harmonic-balance samples (the
-            // quasi-steady lift and the flow speed trigonometrically interpolated), so that the
-            // step in semichords stays small (0.7 at the SH-60 tip with 72 samples) as the recursion
-            // requires; the marching reference takes the same fine step.
-            let sub = UNSTEADY_SUBSTEPS;
-            let nf = n * sub;
-            let dpsi = 2.0 * std::f64::consts::PI / nf as f64;
-            let cached;
-            let u = match self.upsample.get() {
-                Some(u) if u.samples() == n => u,
-                _ => {
-                    cached = super::upsample::Upsampler::new(n, sub);
-                    let _ = self.upsample.set(cached.clone());
-                    &cached
-                }
-            };
-            let mut series = vec![0.0; n];
-            let mut speed = vec![0.0; n];
-            let mut ds = vec![0.0; nf];
-            let mut b2 = vec![0.0; nf];
-            for i in 0..ns {
-                for k in 0..n {
-                    let f = &flows[k * ns + i].0;
-                    series[k] = cl[k * ns + i];
-                    speed[k] = (f.u_t * f.u_t + f.u_p * f.u_p).sqrt();
-                }
-                let fine_cl = u.apply(&series);
-                // The flow speed is smooth: linear interpolation is enough for the steps.
-                let fine_u = linear_upsample(&speed, sub);
-                let chord = self.stations[i].chord_m;
-                for j in 0..nf {
-                    (ds[j], b2[j]) = crate::aero::indicial::step_semichords(
-                        fine_u[j],
-                        chord,
-                        dpsi / self.omega_rad_s,
-                        self.aero.speed_of_sound_m_s,
-                    );
-                }
-                let x = self.aero.indicial.periodic_deficiency(&fine_cl, &ds, &b2);
-                for k in 0..n {
-                    cl[k * ns + i] -= x[k * sub];
-                }
-            }
+        (grid, flows, cl, alpha)
+    }
+
+    fn forces_periodic_inner(
+        &self,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+        kind: AeroKind,
+        held: Option<&StallCorrection>,
+    ) -> Vec<AzimuthLoads> {
+        let nm = self.modes;
+        let n = q.len() / nm;
+        let ns = self.stations.len();
+        let (grid, mut flows, mut cl, alpha) = self.quasi_steady_sections(q, qp, op);
+        match kind {
+            AeroKind::Unsteady => self.subtract_deficiency(n, &flows, &mut cl),
+            AeroKind::DynamicStall => self.add_dynamic_stall(n, &mut flows, &mut cl),
+            AeroKind::QuasiSteady => {}
         }
-        if kind == AeroKind::DynamicStall {
-            self.add_dynamic_stall(n, &mut flows, &mut cl);
+        if let Some(StallCorrection(h)) = held {
+            for (j, d) in h.iter().enumerate().take(cl.len()) {
+                cl[j] += d[0];
+                flows[j].1.d_cd += d[1];
+                flows[j].1.d_cm += d[2];
+            }
         }
         (0..n)
             .map(|k| {
@@ -724,6 +772,60 @@ impl ModalBlade {
                 )
             })
             .collect()
+    }
+
+    /// The indicial option's periodic lift deficiency, subtracted from the quasi-steady `cl`.
+    fn subtract_deficiency(
+        &self,
+        n: usize,
+        flows: &[(SectionFlow, SectionIncrement)],
+        cl: &mut [f64],
+    ) {
+        let ns = self.stations.len();
+        // Periodic lift deficiency per station by the recursion of seed 002 Eq. (6) on a
+        // grid UNSTEADY_SUBSTEPS times finer than the harmonic-balance samples (the
+        // quasi-steady lift and the flow speed trigonometrically interpolated), so that the
+        // step in semichords stays small (0.7 at the SH-60 tip with 72 samples) as the recursion
+        // requires; the marching reference takes the same fine step.
+        let sub = UNSTEADY_SUBSTEPS;
+        let nf = n * sub;
+        let dpsi = 2.0 * std::f64::consts::PI / nf as f64;
+        let cached;
+        let u = match self.upsample.get() {
+            Some(u) if u.samples() == n => u,
+            _ => {
+                cached = super::upsample::Upsampler::new(n, sub);
+                let _ = self.upsample.set(cached.clone());
+                &cached
+            }
+        };
+        let mut series = vec![0.0; n];
+        let mut speed = vec![0.0; n];
+        let mut ds = vec![0.0; nf];
+        let mut b2 = vec![0.0; nf];
+        for i in 0..ns {
+            for k in 0..n {
+                let f = &flows[k * ns + i].0;
+                series[k] = cl[k * ns + i];
+                speed[k] = (f.u_t * f.u_t + f.u_p * f.u_p).sqrt();
+            }
+            let fine_cl = u.apply(&series);
+            // The flow speed is smooth: linear interpolation is enough for the steps.
+            let fine_u = linear_upsample(&speed, sub);
+            let chord = self.stations[i].chord_m;
+            for j in 0..nf {
+                (ds[j], b2[j]) = crate::aero::indicial::step_semichords(
+                    fine_u[j],
+                    chord,
+                    dpsi / self.omega_rad_s,
+                    self.aero.speed_of_sound_m_s,
+                );
+            }
+            let x = self.aero.indicial.periodic_deficiency(&fine_cl, &ds, &b2);
+            for k in 0..n {
+                cl[k * ns + i] -= x[k * sub];
+            }
+        }
     }
 
     /// The static data of the dynamic-stall option for each airfoil (cached).

@@ -52,7 +52,7 @@ mod preconditioner;
 pub use preconditioner::{COUPLED_HARMONICS, ForceJacobian, force_jacobian};
 
 use super::DynamicsError;
-use super::model::{AzimuthLoads, ModalBlade, Operating};
+use super::model::{AzimuthLoads, ModalBlade, Operating, StallCorrection};
 use fourier::Fourier;
 use gmres::gmres;
 use layout::HarmonicLayout;
@@ -138,12 +138,17 @@ pub fn solve(
     let precondition = |r: &[f64]| pre.apply(r);
     // Residual of the modal equations in harmonic space, with the histories and loads it was
     // built from (kept for the convergence measure and the solution).
-    let residual_flat = |c: &[f64]| -> Option<Iterate> {
+    // `held`: the dynamic-stall option's nonlinear part held fixed (the Newton-Krylov products,
+    // see below); None: the model's own loads.
+    let residual_with = |c: &[f64], held: Option<&StallCorrection>| -> Option<Iterate> {
         let (q, qp, qpp) = fourier.synthesize(&layout.unflatten(c), m);
         if q.iter().any(|x| !x.is_finite()) {
             return None;
         }
-        let forces = blade.forces_periodic(&q, &qp, op);
+        let forces = match held {
+            Some(h) => blade.forces_periodic_held(&q, &qp, op, h),
+            None => blade.forces_periodic(&q, &qp, op),
+        };
         let r = layout.flatten(&fourier.analyze(&modal_residual(blade, &q, &qp, &qpp, &forces), m));
         r.iter().all(|x| x.is_finite()).then_some(Iterate {
             r,
@@ -153,6 +158,7 @@ pub fn solve(
             forces,
         })
     };
+    let residual_flat = |c: &[f64]| residual_with(c, None);
     let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
 
     let mut c = layout.flatten(&fourier.analyze(&q, m));
@@ -191,14 +197,29 @@ pub fn solve(
         let rhs: Vec<f64> = z.iter().map(|x| -x).collect();
         let d = if newton {
             let eps = 1e-7 * (1.0 + inf(&c));
+            // With dynamic stall the products hold the option's nonlinear part (separation,
+            // the vortex) at this iterate and differentiate the rest, the indicial lift
+            // deficiency included: the march of the nonlinear states is most of the option's
+            // cost, and it ran at every product. An inexact Jacobian: the steps are still
+            // accepted on the full model's residual, so the converged answer is the same.
+            let held = blade.stall_correction(&at.q, &at.qp, op);
+            let base = match &held {
+                Some(h) => residual_with(&c, Some(h)).map(|it| it.r),
+                None => Some(at.r.clone()),
+            };
+            let (held, base) = match base {
+                Some(b) => (held, b),
+                None => (None, at.r.clone()),
+            };
+            evaluations += usize::from(held.is_some());
             let matvec = |v: &[f64], evals: &mut usize| -> Option<Vec<f64>> {
                 let nv = inf(v).max(1e-300);
                 let cp: Vec<f64> = c.iter().zip(v).map(|(a, b)| a + eps * b / nv).collect();
-                let rp = residual_flat(&cp)?.r;
+                let rp = residual_with(&cp, held.as_ref())?.r;
                 *evals += 1;
                 let jv: Vec<f64> = rp
                     .iter()
-                    .zip(&at.r)
+                    .zip(&base)
                     .map(|(a, b)| (a - b) * nv / eps)
                     .collect();
                 Some(precondition(&jv))
@@ -309,6 +330,76 @@ mod tests {
         let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
         mo.beam.collective_rad = op.theta0_rad;
         (rotor, op, mo)
+    }
+
+    /// The Newton-Krylov products of the dynamic-stall option hold its nonlinear part at the
+    /// iterate (`ModalBlade::forces_periodic_held`): at that history the held loads are the
+    /// option's own (to rounding), and nearby they change as the option's do up to its
+    /// nonlinear part's own change. SH-60 preset (its SC1095 table) at mu = 0.3, periodic
+    /// response with dynamic stall at 72 azimuths, a perturbation of 0.1 % of the response's
+    /// largest coefficient on every harmonic coefficient, in the linear range (1e-4 gives the
+    /// same). Measured: at the history the two agree to rounding; the held loads' change misses
+    /// the option's by 16 % (RMS over every generalized force and azimuth), what the nonlinear
+    /// part's own derivative is; the quasi-steady lift's by 130 %. Held to 25 % and to a
+    /// quarter of the quasi-steady miss.
+    #[test]
+    fn the_held_stall_loads_are_the_options_at_the_history_and_near_it() {
+        use crate::aero::AeroKind;
+        let (_, op, mo) = sh60_mu03();
+        let aero = AeroOptions {
+            kind: AeroKind::DynamicStall,
+            ..AeroOptions::default()
+        };
+        let blade = crate::dynamics::model::sh60_modal_blade(&aero, &mo);
+        let n = 72;
+        let popts = PeriodicOptions {
+            n_azimuth: n,
+            ..PeriodicOptions::default()
+        };
+        let (sol, _) = solve(&blade, &op, &popts, None, None).unwrap();
+        let held = blade.stall_correction(&sol.q, &sol.qp, &op).unwrap();
+        let flat =
+            |f: &[AzimuthLoads]| -> Vec<f64> { f.iter().flat_map(|l| l.q.clone()).collect() };
+        let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let full = flat(&blade.forces_periodic(&sol.q, &sol.qp, &op));
+        let same = flat(&blade.forces_periodic_held(&sol.q, &sol.qp, &op, &held));
+        let d0: Vec<f64> = full.iter().zip(&same).map(|(a, b)| a - b).collect();
+        assert!(
+            inf(&d0) < 1e-12 * inf(&full),
+            "{} of {}",
+            inf(&d0),
+            inf(&full)
+        );
+        // A perturbation of every coefficient of the response, 1 % of its size.
+        let m = blade.modes;
+        let fourier = Fourier::new(n);
+        let layout = HarmonicLayout::new(m, fourier.h);
+        let c = layout.flatten(&fourier.analyze(&sol.q, m));
+        let scale = inf(&c);
+        let size = 1e-3;
+        let cp: Vec<f64> = (c.iter().enumerate())
+            .map(|(i, x)| x + size * scale * ((i * 37 % 17) as f64 / 17.0 - 0.5))
+            .collect();
+        let (q2, qp2, _) = fourier.synthesize(&layout.unflatten(&cp), m);
+        let change =
+            |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x - y).collect() };
+        let truth = change(&flat(&blade.forces_periodic(&q2, &qp2, &op)), &full);
+        let held_change = change(
+            &flat(&blade.forces_periodic_held(&q2, &qp2, &op, &held)),
+            &same,
+        );
+        let qs = flat(&blade.forces_periodic_quasi_steady(&sol.q, &sol.qp, &op));
+        let qs_change = change(
+            &flat(&blade.forces_periodic_quasi_steady(&q2, &qp2, &op)),
+            &qs,
+        );
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        let err = |d: &[f64]| rms(&change(d, &truth)) / rms(&truth);
+        let (e_held, e_qs) = (err(&held_change), err(&qs_change));
+        assert!(
+            e_held < 0.25 && e_held < 0.25 * e_qs,
+            "held {e_held}, quasi-steady {e_qs}"
+        );
     }
 
     /// The coupled low-harmonic block of the preconditioner is the linearization of the
