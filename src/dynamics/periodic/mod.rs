@@ -370,7 +370,7 @@ mod tests {
             inf(&d0),
             inf(&full)
         );
-        // A perturbation of every coefficient of the response, 1 % of its size.
+        // A perturbation of every coefficient of the response, 0.1 % of its largest.
         let m = blade.modes;
         let fourier = Fourier::new(n);
         let layout = HarmonicLayout::new(m, fourier.h);
