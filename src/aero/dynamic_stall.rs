@@ -677,12 +677,18 @@ pub fn periodic_increments(
     for k in warm + 1..n {
         step(k, &mut s);
     }
-    for r in 0..max_revs.max(1) {
+    let revs = max_revs.max(1);
+    for r in 0..revs {
         let last = s;
         let mut change = 0.0f64;
+        // The increments of revolution r matter when they are returned (the last), when the
+        // march may stop after r, or when the next revolution's change is measured against
+        // them: skipping the others leaves the answer unchanged.
+        let decides = |r: usize| r + 1 < revs && r + 1 >= min_revs;
+        let wanted = r + 1 == revs || decides(r) || decides(r + 1);
         for k in 0..n {
             step(k, &mut s);
-            if k % every == 0 {
+            if wanted && k % every == 0 {
                 let inc = if rev.active[k] {
                     let (d, st) = model.output_at(&points[k], &s, &input(k));
                     increments(&d, &st, bridged[k])

@@ -642,7 +642,7 @@ impl ModalBlade {
         op: &Operating,
         kind: AeroKind,
     ) -> Vec<AzimuthLoads> {
-        self.forces_periodic_inner(q, qp, op, kind, None)
+        self.forces_periodic_inner(q, qp, op, kind, None).0
     }
 
     /// The loads of [`Self::forces_periodic`] with the dynamic-stall option's nonlinear part
@@ -659,6 +659,7 @@ impl ModalBlade {
         held: &StallCorrection,
     ) -> Vec<AzimuthLoads> {
         self.forces_periodic_inner(q, qp, op, AeroKind::Unsteady, Some(held))
+            .0
     }
 
     /// What the dynamic-stall option adds at the history (q, q') to the indicial option's
@@ -674,22 +675,44 @@ impl ModalBlade {
             return None;
         }
         let n = q.len() / self.modes;
+        let (_, flows, _, _) = self.quasi_steady_sections(q, qp, op);
+        let inc = self.dynamic_stall_increments(n, &flows);
+        Some(self.stall_correction_from(q, qp, op, &inc))
+    }
+
+    /// [`Self::stall_correction`] from the option's increments at that history (from
+    /// [`Self::forces_periodic_keeping_stall`]), without marching its states again.
+    pub(crate) fn stall_correction_from(
+        &self,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+        inc: &[[f64; 3]],
+    ) -> StallCorrection {
+        let n = q.len() / self.modes;
         let (_, flows, cl, _) = self.quasi_steady_sections(q, qp, op);
-        let (fu, mut cu) = (flows.clone(), cl.clone());
-        self.subtract_deficiency(n, &fu, &mut cu);
-        let (mut fd, mut cd) = (flows, cl);
-        self.add_dynamic_stall(n, &mut fd, &mut cd);
-        Some(StallCorrection(
-            (0..cd.len())
-                .map(|j| {
-                    [
-                        cd[j] - cu[j],
-                        fd[j].1.d_cd - fu[j].1.d_cd,
-                        fd[j].1.d_cm - fu[j].1.d_cm,
-                    ]
-                })
+        // The option's lift is the static lift plus its increment (which carries the Wagner
+        // deficiency); the indicial option's is the static lift less the deficiency.
+        let mut cu = cl.clone();
+        self.subtract_deficiency(n, &flows, &mut cu);
+        StallCorrection(
+            (inc.iter().zip(cl.iter().zip(&cu)))
+                .map(|(d, (c, u))| [c + d[0] - u, d[1], d[2]])
                 .collect(),
-        ))
+        )
+    }
+
+    /// [`Self::forces_periodic`], and with the dynamic-stall option its increments over the
+    /// static coefficients (per sample and station, sample-major), for
+    /// [`Self::stall_correction_from`].
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn forces_periodic_keeping_stall(
+        &self,
+        q: &[f64],
+        qp: &[f64],
+        op: &Operating,
+    ) -> (Vec<AzimuthLoads>, Option<Vec<[f64; 3]>>) {
+        self.forces_periodic_inner(q, qp, op, self.aero.kind, None)
     }
 
     /// The flows and quasi-steady lift of every station at every sample of a periodic
@@ -742,14 +765,23 @@ impl ModalBlade {
         op: &Operating,
         kind: AeroKind,
         held: Option<&StallCorrection>,
-    ) -> Vec<AzimuthLoads> {
+    ) -> (Vec<AzimuthLoads>, Option<Vec<[f64; 3]>>) {
         let nm = self.modes;
         let n = q.len() / nm;
         let ns = self.stations.len();
         let (grid, mut flows, mut cl, alpha) = self.quasi_steady_sections(q, qp, op);
+        let mut stall = None;
         match kind {
             AeroKind::Unsteady => self.subtract_deficiency(n, &flows, &mut cl),
-            AeroKind::DynamicStall => self.add_dynamic_stall(n, &mut flows, &mut cl),
+            AeroKind::DynamicStall => {
+                let inc = self.dynamic_stall_increments(n, &flows);
+                for (j, d) in inc.iter().enumerate() {
+                    cl[j] += d[0];
+                    flows[j].1.d_cd += d[1];
+                    flows[j].1.d_cm += d[2];
+                }
+                stall = Some(inc);
+            }
             AeroKind::QuasiSteady => {}
         }
         if let Some(StallCorrection(h)) = held {
@@ -759,7 +791,7 @@ impl ModalBlade {
                 flows[j].1.d_cm += d[2];
             }
         }
-        (0..n)
+        let loads = (0..n)
             .map(|k| {
                 self.assemble_forces(
                     &grid[k],
@@ -771,7 +803,8 @@ impl ModalBlade {
                     &alpha[k * ns..(k + 1) * ns],
                 )
             })
-            .collect()
+            .collect();
+        (loads, stall)
     }
 
     /// The indicial option's periodic lift deficiency, subtracted from the quasi-steady `cl`.
@@ -852,9 +885,9 @@ impl ModalBlade {
         }
     }
 
-    /// The Leishman-Beddoes increments of the dynamic-stall option over the static lift `cl`
-    /// (which then carries the indicial deficiency through them, not by the unsteady option's
-    /// subtraction), drag and moment (into the flows' increments), periodic per station. The
+    /// The Leishman-Beddoes increments [dcl, dcd, dcm] of the dynamic-stall option over the
+    /// static coefficients, per sample and station (sample-major), periodic per station: the
+    /// lift's carries the indicial deficiency (not the unsteady option's subtraction). The
     /// model runs on a grid DYNAMIC_STALL_SUBSTEPS times finer than the `n` samples (the angle, the
     /// flow speed and the Mach number interpolated linearly), the Wagner deficiency of the angle
     /// in closed periodic form and the nonlinear states marched over DYNAMIC_STALL_REVOLUTIONS.
@@ -862,13 +895,13 @@ impl ModalBlade {
     /// angle a polar reads in reversed flow), and it applies in normal flow within 45 deg only:
     /// elsewhere (reversed flow, the passage through +/-90 deg) its states are held settled and
     /// it adds nothing.
-    fn add_dynamic_stall(
+    fn dynamic_stall_increments(
         &self,
         n: usize,
-        flows: &mut [(SectionFlow, SectionIncrement)],
-        cl: &mut [f64],
-    ) {
+        flows: &[(SectionFlow, SectionIncrement)],
+    ) -> Vec<[f64; 3]> {
         let ns = self.stations.len();
+        let mut out = vec![[0.0; 3]; n * ns];
         let sub = DYNAMIC_STALL_SUBSTEPS;
         let nf = n * sub;
         let dt = 2.0 * std::f64::consts::PI / nf as f64 / self.omega_rad_s;
@@ -920,12 +953,10 @@ impl ModalBlade {
             let inc = periodic_increments(&model, &self.aero.indicial, &rev, sub, revs);
             for k in 0..n {
                 let (dcl, dcd, dcm) = inc[k];
-                cl[k * ns + i] += dcl;
-                let d = &mut flows[k * ns + i].1;
-                d.d_cd += dcd;
-                d.d_cm += dcm;
+                out[k * ns + i] = [dcl, dcd, dcm];
             }
         }
+        out
     }
 
     /// Generalized forces at one instant with quasi-steady lift, or with the circulatory lift

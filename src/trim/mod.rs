@@ -77,7 +77,9 @@ pub const COLUMN_ACCURACY: f64 = 1e-6;
 /// residual evaluated at the inner solve's own tolerance (`Point(0.0)`), re-evaluating at the
 /// same point when the one that passed was looser. Accuracies at or below `inner_tol` (the
 /// inner solve's own tolerance) are asked as `Point(0.0)`: they are that already, and the point
-/// that passes needs no second look.
+/// that passes needs no second look. The columns of every Jacobian are taken right after a
+/// point evaluation at the same x, so that a model may take them about the state that
+/// evaluation left (the rotor model does: see `RotorModel::evaluate`).
 #[allow(clippy::too_many_arguments)]
 pub fn newton<E>(
     x0: &[f64],
@@ -195,11 +197,10 @@ pub fn newton<E>(
                 }
             }
             None => {
-                // No descent: refresh the Jacobian at the current point and retry.
-                if accuracy > COLUMN_ACCURACY {
-                    accuracy = COLUMN_ACCURACY;
-                    r = f(&x, Accuracy::Point(accuracy))?;
-                }
+                // No descent: refresh the Jacobian at the current point and retry, evaluated
+                // again there first (the trials moved the model's state away from it).
+                accuracy = accuracy.min(COLUMN_ACCURACY);
+                r = f(&x, Accuracy::Point(accuracy))?;
                 taken += 1;
                 j = jac(&x, &r, &mut f)?;
             }
@@ -327,5 +328,34 @@ mod tests {
         // Solution (1.3247..., 1.2451...) of x^2 + y = 3, x = y^2 - 1.
         let (x, y) = (out.x[0], out.x[1]);
         assert!((x * x + y - 3.0).abs() < 1e-10 && (x - y * y + 1.0).abs() < 1e-10);
+    }
+
+    /// The contract the rotor model's held dynamic-stall columns rest on: every column is
+    /// taken about the point evaluated last. Here r = sign(x) |x|^0.01, whose Newton step
+    /// (-100 x) fails all six trials, so each fresh Jacobian comes after six trial points
+    /// that are not the point it is taken about (before the fix, its columns were taken
+    /// right after the last failed trial).
+    #[test]
+    fn every_jacobian_follows_a_point_evaluation_at_its_point() {
+        use super::Accuracy;
+        let mut calls: Vec<(f64, bool)> = Vec::new();
+        let out = super::newton(&[1.0], &[1e-6], 1e-12, 0.0, 3, None, |x, a| {
+            calls.push((x[0], a == Accuracy::Column));
+            Ok::<_, ()>(vec![x[0].signum() * x[0].abs().powf(0.01)])
+        })
+        .unwrap();
+        assert!(!out.converged && out.jacobians_taken > 1);
+        let mut columns = 0;
+        for k in 1..calls.len() {
+            if calls[k].1 {
+                columns += 1;
+                let (base, col) = (calls[k - 1].0, calls[k].0);
+                assert!(
+                    !calls[k - 1].1 && (col - base - 1e-6).abs() < 1e-12,
+                    "{calls:?}"
+                );
+            }
+        }
+        assert_eq!(columns, out.jacobians_taken);
     }
 }

@@ -9,9 +9,9 @@
 
 use std::sync::Arc;
 
-use crate::aero::{AeroIncrements, AeroOptions, Airfoil};
+use crate::aero::{AeroIncrements, AeroKind, AeroOptions, Airfoil};
 use crate::dynamics::DynamicsError;
-use crate::dynamics::model::{ModalBlade, Operating};
+use crate::dynamics::model::{ModalBlade, Operating, StallCorrection};
 use crate::dynamics::periodic::{self, ForceJacobian, PeriodicOptions, PeriodicSolution};
 use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
 use crate::rotor::{Blade, RootKind, Rotor};
@@ -43,6 +43,24 @@ struct Group {
     key: BladeKey,
     solution: Option<PeriodicSolution>,
     jac: Option<ForceJacobian>,
+    /// The dynamic-stall correction at `solution` and the operating point it was solved at,
+    /// for the trim's columns: the operating point kept by the solve, the correction taken
+    /// by the first column that needs it.
+    held: Held,
+}
+
+/// The dynamic-stall option's correction at a group's current solution, for the trim's
+/// finite-difference columns: with it held, a column's periodic solves run the attached-flow
+/// model about the dynamic-stall solution (an inexact trim Jacobian: the points are still
+/// solved with the full model, so the trim converges to the same answer), and the option's
+/// march runs once per Jacobian instead of at every iteration of every column's solve.
+#[derive(Clone, Debug, Default)]
+enum Held {
+    #[default]
+    None,
+    /// Solved at this operating point; the correction not taken yet.
+    At(Operating),
+    Taken(StallCorrection),
 }
 
 /// Everything a modal blade is built from.
@@ -141,6 +159,7 @@ impl RotorModel {
                     key,
                     solution: b.solution.clone(),
                     jac: b.jac.clone(),
+                    held: Held::None,
                 },
                 None => {
                     let mut mo = ModeOptions::at(rotor.omega_rad_s)
@@ -176,6 +195,7 @@ impl RotorModel {
                         key,
                         solution: there.and_then(|b| b.solution.clone()),
                         jac,
+                        held: Held::None,
                     }
                 }
             };
@@ -230,7 +250,10 @@ impl RotorModel {
     }
 
     /// Solves every distinct blade at `op` from its warm start. A finite-difference column
-    /// (`column`) starts from the current solutions and leaves them in place.
+    /// (`column`) starts from the current solutions and leaves them in place; it is taken
+    /// about the last point evaluated (what `trim::newton` does), and with the dynamic-stall
+    /// option it holds that point's stall correction ([`Held`]): the column is the derivative
+    /// of the attached-flow model about the dynamic-stall solution there.
     pub fn evaluate(
         &mut self,
         op: &Operating,
@@ -246,13 +269,22 @@ impl RotorModel {
         let mut residual = 0.0f64;
         let mut per_group = Vec::with_capacity(self.groups.len());
         for g in self.groups.iter_mut() {
-            let res = periodic::solve(&g.modal, op, popts, g.solution.as_ref(), g.jac.as_ref());
-            let (sol, jac) = match res {
+            if column
+                && let (Held::At(base), Some(s)) = (&g.held, &g.solution)
+                && let Some(h) = g.modal.stall_correction(&s.q, &s.qp, base)
+            {
+                g.held = Held::Taken(h);
+            }
+            let held = match (column, &g.held) {
+                (true, Held::Taken(h)) => Some(h),
+                _ => None,
+            };
+            let solve =
+                |jac| periodic::solve_held(&g.modal, op, popts, g.solution.as_ref(), jac, held);
+            let (sol, jac) = match solve(g.jac.as_ref()) {
                 Ok(v) => v,
                 // A stale Jacobian can stall the solve: retry with a fresh one.
-                Err(_) if g.jac.is_some() => {
-                    periodic::solve(&g.modal, op, popts, g.solution.as_ref(), None)?
-                }
+                Err(_) if g.jac.is_some() => solve(None)?,
                 Err(e) => return Err(e.into()),
             };
             iterations += sol.iterations;
@@ -267,6 +299,12 @@ impl RotorModel {
             };
             g.solution = Some(sol);
             g.jac = Some(jac);
+            if !column {
+                g.held = match g.modal.aero.kind {
+                    AeroKind::DynamicStall => Held::At(op.clone()),
+                    _ => Held::None,
+                };
+            }
         }
         if column {
             for (g, s) in self.groups.iter_mut().zip(saved) {
@@ -310,5 +348,72 @@ impl RotorModel {
             per_group.push(blade_history(&g.modal, &sol, op));
         }
         Ok(self.loads(&per_group))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::ModelOptions;
+
+    fn flat(h: &HubHistory) -> Vec<f64> {
+        h.loads.iter().flatten().copied().collect()
+    }
+
+    fn rel(a: &[f64], b: &[f64]) -> f64 {
+        let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+        let n: f64 = b.iter().map(|y| y * y).sum();
+        (d / n).sqrt()
+    }
+
+    /// With dynamic stall a trim column holds the stall correction of the point it is taken
+    /// about ([`Held`]). About that point the column's model is the option's own, so a column
+    /// at the point itself gives the point's hub loads (to rounding: a correction taken
+    /// elsewhere would not); a column nearby changes them as the attached-flow model does about
+    /// the stalled solution, which is the option's change up to its nonlinear part. Measured
+    /// on the SH-60 at mu = 0.3, a 1e-3 rad step of the longitudinal cyclic: the held change
+    /// misses the option's by 1.0 % (RMS over the hub's six loads at every azimuth), held to
+    /// 10 %; the point is reproduced to 9e-14 (held to 1e-9; taking the correction at the
+    /// first column's operating point instead gives 2.5e-4).
+    #[test]
+    fn a_dynamic_stall_column_is_the_option_at_its_point_and_close_to_it_nearby() {
+        let (rotor, op0, _) = crate::dynamics::periodic::tests::sh60_mu03();
+        let opts = ModelOptions::for_aero(AeroKind::DynamicStall);
+        let increments = vec![AeroIncrements::default(); rotor.num_blades()];
+        let disc = Discretization {
+            modes: opts.modes,
+            elements: opts.elements,
+            aero_stations: opts.aero_stations,
+        };
+        let op1 = Operating {
+            theta1s_rad: op0.theta1s_rad + 1e-3,
+            ..op0.clone()
+        };
+        let point = opts.periodic;
+        let column = PeriodicOptions {
+            tol: crate::trim::COLUMN_ACCURACY,
+            ..point
+        };
+        let build = || {
+            RotorModel::new(&rotor, &increments, &opts.aero, disc, op0.theta0_rad, None).unwrap()
+        };
+        let mut m = build();
+        let p0 = flat(&m.evaluate(&op0, &point, false).unwrap().hub);
+        // The column away from the point first: a correction taken there would show at the
+        // point.
+        let c1 = flat(&m.evaluate(&op1, &column, true).unwrap().hub);
+        let c0 = flat(&m.evaluate(&op0, &column, true).unwrap().hub);
+        // The option's own change, from the same start.
+        let mut full = build();
+        full.evaluate(&op0, &point, false).unwrap();
+        let f1 = flat(&full.evaluate(&op1, &column, false).unwrap().hub);
+        let same = rel(&c0, &p0);
+        assert!(same < 1e-9, "column at the point: {same}");
+        let change = |x: &[f64]| -> Vec<f64> { x.iter().zip(&p0).map(|(a, b)| a - b).collect() };
+        let miss = rel(&change(&c1), &change(&f1));
+        assert!(
+            miss < 0.1,
+            "held column misses the option's change by {miss}"
+        );
     }
 }

@@ -105,6 +105,8 @@ struct Iterate {
     qp: Vec<f64>,
     qpp: Vec<f64>,
     forces: Vec<AzimuthLoads>,
+    /// The dynamic-stall option's increments at this iterate (its own loads, not held).
+    stall: Option<Vec<[f64; 3]>>,
 }
 
 /// Solves for the periodic response of `blade` at `op`, from `start` when given.
@@ -114,6 +116,22 @@ pub fn solve(
     opts: &PeriodicOptions,
     start: Option<&PeriodicSolution>,
     jac: Option<&ForceJacobian>,
+) -> Result<(PeriodicSolution, ForceJacobian), DynamicsError> {
+    solve_held(blade, op, opts, start, jac, None)
+}
+
+/// [`solve`] with the dynamic-stall option's nonlinear part held at `held` (from
+/// [`ModalBlade::stall_correction`] at another history) in every residual: the periodic
+/// response of the model [`ModalBlade::forces_periodic_held`] describes, which is the
+/// option's own where the correction was taken and changes as the attached-flow model does
+/// nearby. For the trim's finite-difference columns (see `trim::rotor`): `None` is [`solve`].
+pub fn solve_held(
+    blade: &ModalBlade,
+    op: &Operating,
+    opts: &PeriodicOptions,
+    start: Option<&PeriodicSolution>,
+    jac: Option<&ForceJacobian>,
+    held_model: Option<&StallCorrection>,
 ) -> Result<(PeriodicSolution, ForceJacobian), DynamicsError> {
     let m = blade.modes;
     let n = opts.n_azimuth;
@@ -145,9 +163,9 @@ pub fn solve(
         if q.iter().any(|x| !x.is_finite()) {
             return None;
         }
-        let forces = match held {
-            Some(h) => blade.forces_periodic_held(&q, &qp, op, h),
-            None => blade.forces_periodic(&q, &qp, op),
+        let (forces, stall) = match held {
+            Some(h) => (blade.forces_periodic_held(&q, &qp, op, h), None),
+            None => blade.forces_periodic_keeping_stall(&q, &qp, op),
         };
         let r = layout.flatten(&fourier.analyze(&modal_residual(blade, &q, &qp, &qpp, &forces), m));
         r.iter().all(|x| x.is_finite()).then_some(Iterate {
@@ -156,9 +174,10 @@ pub fn solve(
             qp,
             qpp,
             forces,
+            stall,
         })
     };
-    let residual_flat = |c: &[f64]| residual_with(c, None);
+    let residual_flat = |c: &[f64]| residual_with(c, held_model);
     let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
 
     let mut c = layout.flatten(&fourier.analyze(&q, m));
@@ -201,25 +220,25 @@ pub fn solve(
             // the vortex) at this iterate and differentiate the rest, the indicial lift
             // deficiency included: the march of the nonlinear states is most of the option's
             // cost, and it ran at every product. An inexact Jacobian: the steps are still
-            // accepted on the full model's residual, so the converged answer is the same.
-            let held = blade.stall_correction(&at.q, &at.qp, op);
-            let base = match &held {
-                Some(h) => residual_with(&c, Some(h)).map(|it| it.r),
-                None => Some(at.r.clone()),
+            // accepted on the full model's residual, so the converged answer is the same. The
+            // correction comes from the option's increments at this iterate (its states are
+            // not marched again), or is the one held already (`held_model`); either way the
+            // held loads at the iterate are the iterate's (to rounding): its residual is the
+            // products' base.
+            let fresh = match (held_model, &at.stall) {
+                (None, Some(inc)) => Some(blade.stall_correction_from(&at.q, &at.qp, op, inc)),
+                _ => None,
             };
-            let (held, base) = match base {
-                Some(b) => (held, b),
-                None => (None, at.r.clone()),
-            };
-            evaluations += usize::from(held.is_some());
+            let held = held_model.or(fresh.as_ref());
+            let base = &at.r;
             let matvec = |v: &[f64], evals: &mut usize| -> Option<Vec<f64>> {
                 let nv = inf(v).max(1e-300);
                 let cp: Vec<f64> = c.iter().zip(v).map(|(a, b)| a + eps * b / nv).collect();
-                let rp = residual_with(&cp, held.as_ref())?.r;
+                let rp = residual_with(&cp, held)?.r;
                 *evals += 1;
                 let jv: Vec<f64> = rp
                     .iter()
-                    .zip(&base)
+                    .zip(base)
                     .map(|(a, b)| (a - b) * nv / eps)
                     .collect();
                 Some(precondition(&jv))
@@ -308,7 +327,7 @@ fn modal_residual(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::preconditioner::coupled_block;
     use super::*;
     use crate::aero::AeroOptions;
@@ -318,7 +337,7 @@ mod tests {
 
     /// The SH-60 preset at mu = 0.3 near its trim, and the options of its six lowest modes
     /// there (the collective on the beam).
-    fn sh60_mu03() -> (Rotor, Operating, ModeOptions) {
+    pub(crate) fn sh60_mu03() -> (Rotor, Operating, ModeOptions) {
         let rotor = crate::rotor::presets::load("sh60").unwrap().unwrap();
         let op = Operating {
             mu: 0.3,
