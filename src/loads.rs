@@ -42,10 +42,11 @@ pub struct BladeHistory {
     pub m_lag_n_m: Vec<f64>,
     /// Pitch-link load, N (positive when it holds the blade against nose-up twist).
     pub pitch_link_n: Vec<f64>,
-    /// Flap angle at the hinge, lag angle, rad.
+    /// Flap angle at the hinge above the hub plane (precone included), lag angle, rad.
     pub beta_rad: Vec<f64>,
     pub zeta_rad: Vec<f64>,
-    /// Tip flap (up) and lag (lead) displacement, m; elastic tip twist, rad (nose up).
+    /// Tip flap (up, above the hub plane: the precone's rise included) and lag (lead)
+    /// displacement, m; elastic tip twist, rad (nose up).
     pub tip_flap_m: Vec<f64>,
     pub tip_lag_m: Vec<f64>,
     pub tip_torsion_rad: Vec<f64>,
@@ -101,7 +102,7 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
             + om2 * dot(&rr.rv, q)
             + cg_c * (1.0 + th_dot * th_dot)
             + cg_s * th_ddot
-            + om2 * cor;
+            + om2 * (cor + dot(&rr.coriolis_precone, qp));
         let f_z = f[k].aero_fz_n - om2 * dot(&rr.rz, qpp) + cg_s * th_dot * th_dot - cg_c * th_ddot;
         // The radial foreshortening u = -1/2 int (w'^2 + v'^2) of the deflected blade: its
         // centrifugal force Omega^2 int m u = -Omega^2 q.G.q / 2 and its inertia
@@ -114,9 +115,15 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
                 accel += g * (qpp[a] * q[b] + qp[a] * qp[b]);
             }
         }
+        // The normal shear of a preconed blade leans inward by the precone: the radial force
+        // in the hub plane loses beta_p f_z (the centrifugal force is radial already), and a
+        // flap deflection w normal to the preconed axis moves the mass inward by beta_p w, with
+        // its centrifugal force.
         let f_r = rr.centrifugal_n + 2.0 * om2 * dot(&rr.rv, qp) + f[k].aero_fr_n - 0.5 * om2 * qgq
             + om2 * accel
-            - 2.0 * cg_s * th_dot;
+            - 2.0 * cg_s * th_dot
+            - rr.precone_rad * f_z
+            - om2 * dot(&rr.precone_inward, q);
         let beta = dot(&rr.flap_slope, q);
         let zeta = dot(&rr.lag_slope, q);
         let zeta_dot = om * dot(&rr.lag_slope, qp);
@@ -132,11 +139,11 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
         } else {
             0.0
         });
-        h.beta_rad.push(beta);
+        h.beta_rad.push(rr.precone_rad + beta);
         h.zeta_rad.push(zeta);
         let tip = &blade.tip.shapes;
         h.tip_flap_m
-            .push((0..m).map(|j| tip[j].w * q[j]).sum::<f64>());
+            .push(rr.precone_tip_rise_m + (0..m).map(|j| tip[j].w * q[j]).sum::<f64>());
         h.tip_lag_m
             .push((0..m).map(|j| tip[j].v * q[j]).sum::<f64>());
         h.tip_torsion_rad

@@ -266,3 +266,60 @@ fn identical_blades_solved_separately_transmit_only_nb_per_rev() {
     let dissimilar = off_nb(&[&nh, &histories[1], &histories[2], &histories[3]]);
     assert!(dissimilar > 100.0 * separate.max(1e-9), "{dissimilar:.3e}");
 }
+
+/// An articulated blade takes its precone up in its flapping: the physics depends on the
+/// total slope (precone plus the hinge's), so the trimmed SH-60 (hinged) must not depend on
+/// the precone beyond the second-order terms the model leaves out (beta_p^2 = 0.27 % at 3 deg:
+/// 0.015 deg of the 5.5 deg cyclic at 120 kt). Measured with 0 and 3 deg on every blade,
+/// quasi-steady on the UH-60A airframe, a 2-click pitch link on blade 2: controls within
+/// 0.0015 deg in hover and 0.0066 deg at 120 kt, thrust within 3e-6 and power within 4e-5,
+/// the damaged blade's 1/rev tip flap within 0.03 % and its mean lag within 0.01 %; held to
+/// 0.02 deg, 5e-4 and 0.5 % (beta_p^2 is 0.27 %). Before the precone entered the mass centre's centrifugal torsion, the radial flow,
+/// the hub-plane radial shear (the normal shear's lean and the inward shift of a deflected
+/// mass) and the Coriolis forces, the collective moved by 0.25 deg in hover and the lateral
+/// cyclic by 0.64 deg at 120 kt; with all but the inward shift, the hover cyclic by 0.2 deg;
+/// without the Coriolis terms, the hover 1/rev tip flap by 0.75 %.
+#[test]
+fn an_articulated_rotors_trim_does_not_depend_on_its_precone() {
+    use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
+    use rotorfault::units::N_PER_LBF;
+    let base = presets::load("sh60").unwrap().unwrap();
+    let mut coned = base.clone();
+    for b in &mut coned.blades {
+        b.root.precone_rad = 3f64.to_radians();
+    }
+    for kt in [0.0, 120.0] {
+        let run = |rotor: &rotorfault::rotor::Rotor| {
+            run_case(&CaseSpec {
+                fuselage: None,
+                rotor: rotor.clone(),
+                condition: Condition::propulsive(Speed::Knots(kt), 16_000.0 * N_PER_LBF),
+                faults: vec![("pitch_link:2clicks".parse().unwrap(), 2)],
+                options: ModelOptions::for_aero(AeroKind::QuasiSteady),
+            })
+            .unwrap()
+        };
+        let (a, b) = (run(&base), run(&coned));
+        let (ta, tb) = (&a.trim, &b.trim);
+        for (name, x, y) in [
+            ("theta0", ta.theta0_deg, tb.theta0_deg),
+            ("theta1c", ta.theta1c_deg, tb.theta1c_deg),
+            ("theta1s", ta.theta1s_deg, tb.theta1s_deg),
+            ("alpha_s", ta.alpha_s_deg, tb.alpha_s_deg),
+            ("phi_s", ta.phi_s_deg, tb.phi_s_deg),
+        ] {
+            assert!((x - y).abs() < 0.02, "{kt} kt {name}: {x} against {y} deg");
+        }
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs();
+        assert!(rel(ta.thrust_n, tb.thrust_n) < 5e-4, "{kt} kt thrust");
+        let power = rel(ta.main_rotor_power_w, tb.main_rotor_power_w);
+        assert!(power < 5e-4, "{kt} kt power {power}");
+        let flap = rel_diff(&a.blades[1].tip_flap[1..2], &b.blades[1].tip_flap[1..2]);
+        assert!(flap < 5e-3, "{kt} kt 1/rev tip flap {flap}");
+        let lag = rel(a.blades[1].tip_lag[0].cos, b.blades[1].tip_lag[0].cos);
+        assert!(lag < 5e-3, "{kt} kt mean lag {lag}");
+        // The 1/rev lag: the Coriolis force of the flapping through the coning.
+        let lag1 = rel_diff(&a.blades[1].tip_lag[1..2], &b.blades[1].tip_lag[1..2]);
+        assert!(lag1 < 5e-3, "{kt} kt 1/rev lag {lag1}");
+    }
+}

@@ -158,6 +158,10 @@ pub struct ModalBlade {
     pub airfoils: Vec<Airfoil>,
     pub aero: AeroOptions,
     pub pitch_offset_rad: f64,
+    /// Precone of the blade's undeformed axis above the hub plane, rad: the modes' flap slope
+    /// is relative to it, the total slope (precone plus elastic) is what the flow, the
+    /// centrifugal force and the Coriolis forces see.
+    pub precone_rad: f64,
     /// Section devices over the span (faults, flaps), in summation order.
     pub devices: Vec<std::sync::Arc<dyn SectionDevice>>,
     /// Coefficients of the pitch-dependent centrifugal generalized forces (already / Omega^2):
@@ -239,6 +243,16 @@ pub struct RootRecovery {
     pub tan_delta3: f64,
     /// Dead band of the pitch link at the pitch bearing, rad (0: none).
     pub freeplay_rad: f64,
+    /// Precone, rad: the root loads are turned from the preconed blade into the hub plane.
+    pub precone_rad: f64,
+    /// In-plane Coriolis at the root from flap velocity through the precone,
+    /// 2 beta_p int m W_b per mode.
+    pub coriolis_precone: Vec<f64>,
+    /// Height of the undeformed tip above the hub plane from the precone, m.
+    pub precone_tip_rise_m: f64,
+    /// beta_p int m W_j dx: a flap deflection normal to the preconed axis moves the mass
+    /// inward by beta_p w, and its centrifugal force with it.
+    pub precone_inward: Vec<f64>,
 }
 
 impl RootRecovery {
@@ -331,12 +345,20 @@ impl ModalBlade {
         let beta_p = blade.root.precone_rad;
         let mut steady: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; nm]);
         let (mut rv, mut rt, mut rz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+        let mut rw = vec![0.0; nm];
         let (mut cg_cos, mut cg_sin, mut cent) = (0.0, 0.0, 0.0);
         // Inner Coriolis integral I_ab(x) = int_e^x (W'_a W'_b + V'_a V'_b), accumulated in x.
         let mut inner = vec![0.0; nm * nm];
         let mut coriolis = vec![0.0; nm * nm * nm];
         let mut root_cor = vec![0.0; nm * nm];
         let (mut here, mut midpoint) = (vec![0.0; nm * nm], vec![0.0; nm * nm]);
+        // With precone the foreshortening is -1/2 int ((beta_p + w')^2 - beta_p^2): its cross
+        // term beta_p int W'_b gives a Coriolis force linear in the flap velocity, P_jb =
+        // 2 beta_p int m V_j int_e^x W'_b (the same midpoint rule), with its gyroscopic
+        // partner -P_bj on the flap modes; and at the root 2 beta_p int m int_e^x W'_b.
+        let mut inner1 = vec![0.0; nm];
+        let mut pre_cor = vec![0.0; nm * nm];
+        let mut root_pre = vec![0.0; nm];
         for &(x, wq) in &quad {
             let s = blade.at(x);
             let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, x)).collect();
@@ -356,16 +378,31 @@ impl ModalBlade {
             for ab in 0..nm * nm {
                 midpoint[ab] = inner[ab] + 0.5 * here[ab];
             }
+            let mid1: Vec<f64> = (0..nm).map(|b| inner1[b] + 0.5 * wq * sh[b].wp).collect();
+            for b in 0..nm {
+                root_pre[b] += 2.0 * wq * m * beta_p * mid1[b];
+                for j in 0..nm {
+                    pre_cor[j * nm + b] += 2.0 * wq * m * beta_p * sh[j].v * mid1[b];
+                }
+                inner1[b] += wq * sh[b].wp;
+            }
             for j in 0..nm {
                 let y = &sh[j];
                 steady[0][j] += wq * (m * eg * ct * y.v - m * x * eg * (st * y.wp + ct * y.vp));
                 steady[1][j] += wq * (-m * eg * st * y.v - m * x * eg * (ct * y.wp - st * y.vp));
                 steady[2][j] += wq * (-0.5 * ip * c2t * y.phi);
                 steady[3][j] += wq * (-0.5 * ip * s2t * y.phi);
+                // The centrifugal force's component normal to the preconed axis, acting at the
+                // mass centre: on the flap, and through the chordwise offset on the torsion
+                // (the beam's 2 m Omega^2 x e_g cos(theta) w' phi with the slope beta_p + w';
+                // cos(theta) = cos(th_c) cos(tw) - sin(th_c) sin(tw)).
                 steady[4][j] += wq * (-m * x * beta_p * y.w);
+                steady[0][j] += wq * (-m * x * eg * beta_p * ct * y.phi);
+                steady[1][j] += wq * (m * x * eg * beta_p * st * y.phi);
                 rv[j] += wq * m * y.v;
                 rt[j] += wq * m * (y.v - eg * th.sin() * y.phi);
                 rz[j] += wq * m * (y.w + eg * th.cos() * y.phi);
+                rw[j] += wq * m * y.w;
                 let k = 2.0 * wq * m * y.v;
                 let row = &mut coriolis[j * nm * nm..(j + 1) * nm * nm];
                 for (c, &inn) in row.iter_mut().zip(&midpoint) {
@@ -384,7 +421,12 @@ impl ModalBlade {
                 rv[j] += p.mass_kg * sh[j].v;
                 rt[j] += p.mass_kg * sh[j].v;
                 rz[j] += p.mass_kg * sh[j].w;
+                rw[j] += p.mass_kg * sh[j].w;
                 steady[4][j] += -p.mass_kg * p.r_m * beta_p * sh[j].w;
+                let tw = blade.at(p.r_m).twist_rad;
+                let k = -p.mass_kg * p.r_m * p.cg_offset_m * beta_p * sh[j].phi;
+                steady[0][j] += k * tw.cos();
+                steady[1][j] -= k * tw.sin();
             }
         }
 
@@ -472,7 +514,18 @@ impl ModalBlade {
             pitch_horn_arm_m: root.pitch_horn_arm_m,
             tan_delta3: root.delta3_rad.tan(),
             freeplay_rad: root.pitch_link_freeplay_rad(),
+            precone_rad: beta_p,
+            coriolis_precone: root_pre,
+            precone_tip_rise_m: beta_p.sin() * (blade.tip_m() - start_r),
+            precone_inward: rw.iter().map(|v| beta_p * v).collect(),
         };
+        // The precone's Coriolis pair joins the modal damping (per psi, like it): Q = (P - P^T)
+        // q' on the right is -(P - P^T) q' on the left.
+        for a in 0..nm {
+            for b in 0..nm {
+                damping[a * nm + b] -= pre_cor[a * nm + b] - pre_cor[b * nm + a];
+            }
+        }
         let tip_r = blade.tip_m();
         Ok(ModalBlade {
             modes: nm,
@@ -485,6 +538,7 @@ impl ModalBlade {
             airfoils: airfoils.to_vec(),
             aero: *aero,
             pitch_offset_rad: increments.pitch_offset_rad,
+            precone_rad: beta_p,
             devices: increments.devices.clone(),
             steady,
             coriolis_packed: (0..nm)
@@ -595,7 +649,10 @@ impl ModalBlade {
             }
             let u_r = vr * op.mu * cp;
             let u_t = om * st.r_m + vr * op.mu * sp + om * vd;
-            let u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi) + om * wd + u_r * wp;
+            // The radial flow through the blade's total slope (precone plus elastic).
+            let u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi)
+                + om * wd
+                + u_r * (wp + self.precone_rad);
             let lift_factor = match tips {
                 Some(t) => t[i],
                 None => self.tip_factor(i, psi, sp, op),
