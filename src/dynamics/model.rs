@@ -158,10 +158,6 @@ pub struct ModalBlade {
     pub airfoils: Vec<Airfoil>,
     pub aero: AeroOptions,
     pub pitch_offset_rad: f64,
-    /// Precone of the blade's undeformed axis above the hub plane, rad: the modes' flap slope
-    /// is relative to it, the total slope (precone plus elastic) is what the flow, the
-    /// centrifugal force and the Coriolis forces see.
-    pub precone_rad: f64,
     /// Section devices over the span (faults, flaps), in summation order.
     pub devices: Vec<std::sync::Arc<dyn SectionDevice>>,
     /// Coefficients of the pitch-dependent centrifugal generalized forces (already / Omega^2):
@@ -243,7 +239,9 @@ pub struct RootRecovery {
     pub tan_delta3: f64,
     /// Dead band of the pitch link at the pitch bearing, rad (0: none).
     pub freeplay_rad: f64,
-    /// Precone, rad: the root loads are turned from the preconed blade into the hub plane.
+    /// Precone of the blade's undeformed axis above the hub plane, rad: the modes' flap slope
+    /// is relative to it; the flow, the centrifugal and Coriolis forces and the root loads
+    /// see the total slope.
     pub precone_rad: f64,
     /// In-plane Coriolis at the root from flap velocity through the precone,
     /// 2 beta_p int m W_b per mode.
@@ -538,7 +536,6 @@ impl ModalBlade {
             airfoils: airfoils.to_vec(),
             aero: *aero,
             pitch_offset_rad: increments.pitch_offset_rad,
-            precone_rad: beta_p,
             devices: increments.devices.clone(),
             steady,
             coriolis_packed: (0..nm)
@@ -652,7 +649,7 @@ impl ModalBlade {
             // The radial flow through the blade's total slope (precone plus elastic).
             let u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi)
                 + om * wd
-                + u_r * (wp + self.precone_rad);
+                + u_r * (wp + self.root.precone_rad);
             let lift_factor = match tips {
                 Some(t) => t[i],
                 None => self.tip_factor(i, psi, sp, op),
@@ -732,9 +729,9 @@ impl ModalBlade {
             return None;
         }
         let n = q.len() / self.modes;
-        let (_, flows, _, _) = self.quasi_steady_sections(q, qp, op);
+        let (_, flows, cl, _) = self.quasi_steady_sections(q, qp, op);
         let inc = self.dynamic_stall_increments(n, &flows);
-        Some(self.stall_correction_from(q, qp, op, &inc))
+        Some(self.correction_of(n, &flows, cl, &inc))
     }
 
     /// [`Self::stall_correction`] from the option's increments at that history (from
@@ -748,10 +745,22 @@ impl ModalBlade {
     ) -> StallCorrection {
         let n = q.len() / self.modes;
         let (_, flows, cl, _) = self.quasi_steady_sections(q, qp, op);
+        self.correction_of(n, &flows, cl, inc)
+    }
+
+    /// The correction from the static lift `cl` of the sections `flows` and the option's
+    /// increments `inc` there.
+    fn correction_of(
+        &self,
+        n: usize,
+        flows: &[(SectionFlow, SectionIncrement)],
+        cl: Vec<f64>,
+        inc: &[[f64; 3]],
+    ) -> StallCorrection {
         // The option's lift is the static lift plus its increment (which carries the Wagner
         // deficiency); the indicial option's is the static lift less the deficiency.
         let mut cu = cl.clone();
-        self.subtract_deficiency(n, &flows, &mut cu);
+        self.subtract_deficiency(n, flows, &mut cu);
         StallCorrection(
             (inc.iter().zip(cl.iter().zip(&cu)))
                 .map(|(d, (c, u))| [c + d[0] - u, d[1], d[2]])
@@ -830,22 +839,15 @@ impl ModalBlade {
         let mut stall = None;
         match kind {
             AeroKind::Unsteady => self.subtract_deficiency(n, &flows, &mut cl),
-            AeroKind::DynamicStall => {
-                let inc = self.dynamic_stall_increments(n, &flows);
-                for (j, d) in inc.iter().enumerate() {
-                    cl[j] += d[0];
-                    flows[j].1.d_cd += d[1];
-                    flows[j].1.d_cm += d[2];
-                }
-                stall = Some(inc);
-            }
+            AeroKind::DynamicStall => stall = Some(self.dynamic_stall_increments(n, &flows)),
             AeroKind::QuasiSteady => {}
         }
-        if let Some(StallCorrection(h)) = held {
-            for (j, d) in h.iter().enumerate().take(cl.len()) {
-                cl[j] += d[0];
-                flows[j].1.d_cd += d[1];
-                flows[j].1.d_cm += d[2];
+        // The option's own increments, or the held correction, on (cl, cd, cm).
+        if let Some(inc) = stall.as_deref().or(held.map(|h| h.0.as_slice())) {
+            for ((c, (_, f)), d) in cl.iter_mut().zip(flows.iter_mut()).zip(inc) {
+                *c += d[0];
+                f.d_cd += d[1];
+                f.d_cm += d[2];
             }
         }
         let loads = (0..n)
