@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates docs/validation.md from the code (the examples, two shipped campaigns and the
-# notes files), so the page cannot drift from what the code computes.
+# Regenerates docs/validation.md (and the figures the examples draw into docs/img) from the
+# code (the examples, two shipped campaigns and the notes files), so the page cannot drift from
+# what the code computes.
 #
 #   scripts/validation.sh           rewrite docs/validation.md
 #   scripts/validation.sh --check   regenerate into a temporary file and diff it against
@@ -39,10 +40,17 @@ bin featuremap "$work/out/ganguli1995_forward" --compare seed000 >> "$page"
 cat examples/featuremap_forward_notes.md >> "$page"
 run --example dynamic_stall_loops >> "$page"
 run --example uh60a_trim >> "$page"
+run --example seed002 -- --svg "$work/img" >> "$page"
+cat examples/seed002_notes.md >> "$page"
 cat examples/verification_ladder.md >> "$page"
 
 if [[ "$check" == 1 ]]; then
-  if diff -u docs/validation.md "$page"; then
+  stale=0
+  diff -u docs/validation.md "$page" || stale=1
+  for f in "$work"/img/*.svg; do
+    cmp -s "$f" "docs/img/$(basename "$f")" || { echo "docs/img/$(basename "$f") differs" >&2; stale=1; }
+  done
+  if [[ "$stale" == 0 ]]; then
     echo "docs/validation.md is up to date"
   else
     echo "docs/validation.md differs from what the code generates (run scripts/validation.sh)" >&2
@@ -50,5 +58,6 @@ if [[ "$check" == 1 ]]; then
   fi
 else
   cp "$page" docs/validation.md
+  cp "$work"/img/*.svg docs/img/
   echo "wrote docs/validation.md"
 fi

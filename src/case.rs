@@ -52,6 +52,18 @@ impl Condition {
             trim: TrimMode::Propulsive,
         }
     }
+
+    /// A wind-tunnel trim at sea-level standard density: thrust `ct_over_sigma`, zero
+    /// first-harmonic flapping, shaft at `shaft_rad` (positive forward tilt).
+    pub fn wind_tunnel(speed: Speed, ct_over_sigma: f64, shaft_rad: f64) -> Self {
+        Condition {
+            speed,
+            weight_n: None,
+            ct_over_sigma: Some(ct_over_sigma),
+            density_kg_m3: crate::units::RHO_SEA_LEVEL_KG_PER_M3,
+            trim: TrimMode::WindTunnel { shaft_rad },
+        }
+    }
 }
 
 /// Model options of a case.
@@ -280,14 +292,17 @@ pub fn run_case_with(spec: &CaseSpec, components: Components) -> Result<CaseResu
 }
 
 /// A damaged rotor beside its baseline at one condition: the baseline (the spec without its
-/// faults) is trimmed first and the damaged rotor starts from it (trim unknowns and
+/// faults, its flap at rest) is trimmed first and the damaged rotor starts from it (trim unknowns and
 /// Jacobian, the healthy blades' modal models and solutions, the faulty blades' starting
 /// response). Returns (baseline, damaged).
 pub fn run_comparison(spec: &CaseSpec) -> Result<(CaseResult, CaseResult), CaseError> {
-    let baseline = CaseSpec {
+    let mut baseline = CaseSpec {
         faults: Vec::new(),
         ..spec.clone()
     };
+    if let Some(f) = baseline.rotor.flap.as_mut() {
+        f.schedule = Default::default();
+    }
     let (base, warm) = run_case_warm(&baseline, Components::registered(spec), None)?;
     let (damaged, _) = run_case_warm(spec, Components::registered(spec), Some(&warm))?;
     Ok((base, damaged))
@@ -330,6 +345,13 @@ pub fn run_case_warm(
             });
         }
         increments[k - 1].devices.push(d);
+    }
+    // The rotor's flap on every blade, after the faults' and the caller's devices.
+    if let Some(f) = &rotor.flap {
+        let dev: Arc<dyn SectionDevice> = Arc::new(f.device(opts.aero.speed_of_sound_m_s));
+        for inc in &mut increments {
+            inc.devices.push(dev.clone());
+        }
     }
     let aero = AeroOptions {
         density_kg_m3: cond.density_kg_m3,

@@ -44,6 +44,8 @@
 //! - [`airframe`]: the airframe's aerodynamics in free-flight trim (fuselage, stabilator,
 //!   tail rotor); airframe files and the shipped UH-60A.
 //! - [`case`]: `run_case`, the one seam between the physics and what drives it.
+//! - [`control`]: higher-harmonic control of the trailing-edge flap (the T-matrix
+//!   minimum-vibration controller on trimmed cases).
 //! - [`harmonics`], [`classify`]: harmonic analysis in the project's convention; Table 4.
 //! - [`plot`]: small SVG line plots (fan plots).
 //! - [`input`]: TOML reading with file, line and key in every error.
@@ -64,6 +66,7 @@ pub mod campaign;
 pub mod case;
 pub mod classify;
 pub mod cli;
+pub mod control;
 pub mod dataset;
 pub mod diagnose;
 pub mod dynamics;

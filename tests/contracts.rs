@@ -158,6 +158,7 @@ impl SectionDevice for ToyFlap {
         DeviceInput {
             deflection_rad: self.d0 + self.d1s * psi.sin(),
             rate_rad_s: omega_rad_s * self.d1s * psi.cos(),
+            ..Default::default()
         }
     }
     fn is_steady(&self) -> bool {
@@ -168,6 +169,7 @@ impl SectionDevice for ToyFlap {
         SectionIncrement {
             d_alpha0_rad: -self.tau * d,
             d_cl: 0.0,
+            cl_nc: 0.0,
             d_cd: self.k_d * d * d,
             d_cm: self.k_m * d,
             c_h: self.k_h * d,

@@ -11,6 +11,7 @@ mod dataset_runs;
 mod diagnose;
 mod fault_modes;
 mod featuremap;
+mod flap;
 mod fuselage_track;
 mod fuzz;
 mod presets;

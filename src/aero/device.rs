@@ -28,6 +28,10 @@ pub struct SectionIncrement {
     pub d_alpha0_rad: f64,
     /// Lift coefficient at zero angle of attack (camber-like).
     pub d_cl: f64,
+    /// Noncirculatory lift coefficient (apparent mass of a moving device): added to the
+    /// section's lift after the indicial deficiency, the stall model and the tip loss, none of
+    /// which act on it.
+    pub cl_nc: f64,
     /// Drag coefficient.
     pub d_cd: f64,
     /// Pitching moment coefficient about the quarter chord, nose up.
@@ -44,6 +48,7 @@ impl SectionIncrement {
         SectionIncrement {
             d_alpha0_rad: self.d_alpha0_rad + o.d_alpha0_rad,
             d_cl: self.d_cl + o.d_cl,
+            cl_nc: self.cl_nc + o.cl_nc,
             d_cd: self.d_cd + o.d_cd,
             d_cm: self.d_cm + o.d_cm,
             c_h: self.c_h + o.c_h,
@@ -58,6 +63,8 @@ pub struct DeviceInput {
     pub deflection_rad: f64,
     /// Its rate, rad/s.
     pub rate_rad_s: f64,
+    /// Its acceleration, rad/s^2.
+    pub accel_rad_s2: f64,
 }
 
 /// A spanwise section device. Implementations are pure: the same input and flow give the same
@@ -106,7 +113,7 @@ impl SectionDevice for StaticIncrement {
     fn input(&self, _psi: f64, _omega_rad_s: f64) -> DeviceInput {
         DeviceInput {
             deflection_rad: self.setting_rad,
-            rate_rad_s: 0.0,
+            ..Default::default()
         }
     }
     fn is_steady(&self) -> bool {

@@ -12,6 +12,7 @@ pub mod airfoil;
 pub mod c81;
 pub mod device;
 pub mod dynamic_stall;
+pub mod flap;
 pub mod indicial;
 pub mod inflow;
 
@@ -384,7 +385,7 @@ pub fn stall_limit(cl: f64, cl_min: f64, cl_max: f64) -> f64 {
 }
 
 /// Section loads from a lift coefficient `cl_c` (quasi-steady, or circulatory after the
-/// deficiency) at angle `alpha`.
+/// deficiency) at angle `alpha`, with the devices' noncirculatory lift `inc.cl_nc` added.
 pub fn section_loads(
     flow: &SectionFlow,
     airfoil: &Airfoil,
@@ -394,6 +395,7 @@ pub fn section_loads(
     opts: &AeroOptions,
 ) -> SectionLoads {
     let table = airfoil.table.as_deref().filter(|_| !opts.small_angle);
+    // The circulation's lift (stall-limited, tip-lossed) and a moving device's apparent mass.
     let cl = flow.lift_factor
         * if opts.stall
             && !opts.small_angle
@@ -403,7 +405,8 @@ pub fn section_loads(
             stall_limit(cl_c, airfoil.cl_min, airfoil.cl_max)
         } else {
             cl_c
-        };
+        }
+        + inc.cl_nc;
     let (cd, cm) = match table {
         // The table's drag and moment at the device-shifted angle (its lift came that way).
         Some(t) => {

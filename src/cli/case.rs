@@ -27,14 +27,16 @@ Examples:
   rotorfault case --rotor sh60 --mu 0 --weight-lb 16000 --fault moisture:2.74% --blade 1
   rotorfault case --rotor sh60 --mu 0.3 --fault pitch_link:-1deg --blade 1 --format json
   rotorfault case --rotor s76 --mu 0.38 --trim windtunnel --shaft-deg -5 --ct-sigma 0.0801
+  rotorfault case --rotor s76-flap --mu 0.38 --trim windtunnel --shaft-deg -5 \\
+      --ct-sigma 0.0801 --aero unsteady --flap 3:0,-1.5
 
-Runs the damaged rotor and the baseline (same condition, no fault), each trimmed, and prints
-trim controls, blade-tip harmonics 0-5 and hub harmonics 0-10, and their differences (vector
-differences of harmonics, wrapped phase changes) classified by seed 000 Table 4. Units: lb,
-lb-in, in, deg. A case that does not converge exits 1 with its iterations and residual.")]
+Runs the damaged rotor and the baseline (same condition, no fault, the flap at rest), each
+trimmed, and prints trim controls, blade-tip harmonics 0-5 and hub harmonics 0-10, and their
+differences (vector differences of harmonics, wrapped phase changes) classified by seed 000
+Table 4. Units: lb, lb-in, in, deg. A case that does not converge exits 1 with its iterations and residual.")]
 pub struct CaseArgs {
-    /// A preset (sh60, s76) or a rotor file.
-    #[arg(long, default_value = "sh60", value_name = "sh60|s76|FILE")]
+    /// A preset (sh60, s76, s76-flap, s76-flap-soft) or a rotor file.
+    #[arg(long, default_value = "sh60", value_name = "PRESET|FILE")]
     pub rotor: String,
     /// Flight speed, knots (with propulsive trim the in-plane advance ratio follows).
     #[arg(long, conflicts_with = "mu", allow_negative_numbers = true)]
@@ -67,6 +69,11 @@ pub struct CaseArgs {
     /// Blade (1-based) of the preceding --fault (default 1).
     #[arg(long = "blade", value_name = "K")]
     pub blades: Vec<usize>,
+    /// Trailing-edge flap input N:COS,SIN in degrees, in each blade's own azimuth (repeatable:
+    /// the harmonics add; 0:D a fixed deflection). `--flap 3:0,-1.5` is seed 002's 3/rev input:
+    /// cosine 0 deg, sine -1.5 deg. Needs a rotor with a [flap] (s76-flap, s76-flap-soft).
+    #[arg(long = "flap", value_name = "N:COS,SIN")]
+    pub flap: Vec<String>,
     /// Rotating modes per blade.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=20))]
     pub modes: u32,
@@ -330,7 +337,21 @@ fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Entr
 }
 
 pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
-    let rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
+    let mut rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
+    if !args.flap.is_empty() {
+        let harmonics = (args.flap.iter())
+            .map(|f| f.parse::<crate::aero::flap::FlapHarmonic>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| CliError::config(anyhow::anyhow!("--flap {e}")))?;
+        let Some(flap) = rotor.flap.as_mut() else {
+            return Err(CliError::config(anyhow::anyhow!(
+                "--flap: rotor {} has no trailing-edge flap (a rotor file's [flap] table; the \
+                 presets s76-flap and s76-flap-soft have seed 002's)",
+                args.rotor
+            )));
+        };
+        flap.schedule.harmonics = harmonics;
+    }
     let thresholds = match &args.thresholds {
         Some(p) => Thresholds::load(p).map_err(CliError::config)?,
         None => *Thresholds::table4(),

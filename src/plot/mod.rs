@@ -1,11 +1,12 @@
 //! Small self-contained SVG line plots (fan plots, trends against speed), count matrices, RT&B
-//! clock charts ([`polar`]) and bar charts ([`bars`]).
+//! clock charts ([`polar`]), bar charts ([`bars`]) and carpet maps ([`heatmap`]).
 //!
 //! The output is plain SVG 1.1 text with no fonts or scripts to fetch, so it renders the same in
 //! a browser, an image viewer or a Markdown preview. Pure: builds a `String`; writing the file
 //! is the caller's business.
 
 pub mod bars;
+pub mod heatmap;
 pub mod polar;
 
 use std::fmt::Write as _;

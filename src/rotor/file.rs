@@ -55,6 +55,11 @@
 //!   # ...
 //! ]
 //! point_masses = [ { r_m = 7.8, mass_kg = 1.0, cg_offset_m = 0.0 } ]   # optional
+//!
+//! [flap]                            # optional: a plain trailing-edge flap on every blade,
+//! r1_m = 5.70                       # massless and mass balanced (crate::aero::flap); its
+//! r2_m = 6.37                       # deflection schedule is the case's (`case --flap`)
+//! chord_ratio = 0.2
 //! ```
 //!
 //! Every key is checked: unknown keys, missing keys, wrong types, non-finite or out-of-range
@@ -101,6 +106,8 @@ pub mod bounds {
     pub const CHORD_M: (f64, f64) = (1.0e-3, 5.0);
     pub const POINT_MASS_KG: (f64, f64) = (-1.0e4, 1.0e4);
     pub const SCALE: (f64, f64) = (1.0e-3, 1.0e3);
+    /// A plain flap's chord over the section chord.
+    pub const FLAP_CHORD_RATIO: (f64, f64) = (0.02, 0.5);
 }
 
 #[derive(Deserialize)]
@@ -117,11 +124,21 @@ struct RawFile {
     root: RawRoot,
     airfoil: Vec<RawAirfoil>,
     blade: Vec<RawBlade>,
+    #[serde(default)]
+    flap: Option<RawFlap>,
     /// Provenance of a calibration (targets, fitted values, residuals): free-form, kept as
     /// documentation, ignored by the solver.
     #[serde(default)]
     #[allow(dead_code)]
     calibration: Option<toml::Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFlap {
+    r1_m: f64,
+    r2_m: f64,
+    chord_ratio: f64,
 }
 
 #[derive(Deserialize)]
@@ -541,6 +558,11 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
         }
     }
 
+    let flap = match &raw.flap {
+        None => None,
+        Some(f) => Some(parse_flap(&c, &top.key("flap"), f, &out, radius)?),
+    };
+
     Ok(Rotor {
         name: raw.name,
         radius_m: radius,
@@ -549,6 +571,50 @@ fn parse_with(src: &TomlSource, apply_scale: bool) -> Result<Rotor, InputError> 
         airfoils,
         helicopter,
         induced_power_factor: kappa,
+        flap,
+    })
+}
+
+/// The flap's span lies on every blade's aerodynamic span (from the beam start to the tip) and
+/// its chord ratio is a plain flap's (thin-airfoil theory; seed 002's is 0.2).
+fn parse_flap(
+    c: &Checker,
+    p: &KeyPath,
+    f: &RawFlap,
+    blades: &[Blade],
+    radius: f64,
+) -> Result<crate::aero::flap::Flap, InputError> {
+    let start = blades.iter().map(|b| b.sections[0].r_m).fold(0.0, f64::max);
+    let r1 = c.within(
+        &p.key("r1_m"),
+        c.finite(&p.key("r1_m"), f.r1_m)?,
+        (start, radius),
+        "m",
+    )?;
+    let r2 = c.within(
+        &p.key("r2_m"),
+        c.finite(&p.key("r2_m"), f.r2_m)?,
+        (start, radius),
+        "m",
+    )?;
+    if r2 <= r1 {
+        return Err(c.src.error(
+            &p.key("r2_m"),
+            format!("the flap's outer edge {r2} m must lie outboard of its inner edge {r1} m"),
+        ));
+    }
+    let k = p.key("chord_ratio");
+    let e = c.within(
+        &k,
+        c.finite(&k, f.chord_ratio)?,
+        bounds::FLAP_CHORD_RATIO,
+        "",
+    )?;
+    Ok(crate::aero::flap::Flap {
+        r1_m: r1,
+        r2_m: r2,
+        chord_ratio: e,
+        schedule: Default::default(),
     })
 }
 

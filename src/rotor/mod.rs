@@ -326,6 +326,8 @@ pub struct Rotor {
     /// Induced-power factor kappa of the momentum inflow models (1 = ideal momentum theory;
     /// [`crate::aero::inflow::UniformModel`]).
     pub induced_power_factor: f64,
+    /// A trailing-edge flap on every blade and its deflection schedule (none: no flap).
+    pub flap: Option<crate::aero::flap::Flap>,
 }
 
 impl Rotor {

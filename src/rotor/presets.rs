@@ -13,13 +13,51 @@ pub const SH60_TOML: &str = include_str!("presets/sh60.toml");
 pub const S76_TOML: &str = include_str!("presets/s76.toml");
 
 /// Names of the shipped presets.
-pub const NAMES: [&str; 2] = ["sh60", "s76"];
+pub const NAMES: [&str; 4] = ["sh60", "s76", "s76-flap", "s76-flap-soft"];
+
+/// Seed 002's flap on the S-76 preset: a plain trailing-edge flap of 20 % chord from 0.85 to
+/// 0.95 R, internally sealed, mass balanced (massless here).
+const S76_FLAP_TABLE: &str = "
+[flap]                           # seed 002: plain trailing-edge flap, 20 % chord, 0.85-0.95 R
+r1_m = 5.69976                   # 0.85 R
+r2_m = 6.37032                   # 0.95 R
+chord_ratio = 0.2
+";
+
+/// `s76-flap`: the S-76 preset with seed 002's flap.
+static S76_FLAP: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
+    S76_TOML.replacen("name = \"s76\"", "name = \"s76-flap\"", 1) + S76_FLAP_TABLE
+});
+
+/// `s76-flap-soft`: seed 002's reduced-torsion blade, its torsion stiffness halved (the beam's
+/// GJ and the pitch link's stiffness: the first torsion falls from 5.7 to 4.1 /rev, as the
+/// seed's 50 % reduction gives, since (5.7^2 - 1) / 2 + 1 = 4.1^2 with the propeller moment's
+/// 1 /rev^2 unchanged).
+static S76_FLAP_SOFT: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
+    let edit = |t: String, from: &str, to: &str| {
+        assert!(t.contains(from), "the S-76 preset holds `{from}`");
+        t.replacen(from, to, 1)
+    };
+    let t = edit(
+        S76_FLAP.clone(),
+        "name = \"s76-flap\"",
+        "name = \"s76-flap-soft\"",
+    );
+    let t = edit(t, "gj = 1.0,", "gj = 0.5,");
+    edit(
+        t,
+        "pitch_link_stiffness_n_per_m = 1.314e6",
+        "pitch_link_stiffness_n_per_m = 6.57e5",
+    )
+});
 
 /// The text of a preset by name.
 pub fn text(name: &str) -> Option<&'static str> {
     match name {
         "sh60" => Some(SH60_TOML),
         "s76" => Some(S76_TOML),
+        "s76-flap" => Some(S76_FLAP.as_str()),
+        "s76-flap-soft" => Some(S76_FLAP_SOFT.as_str()),
         _ => None,
     }
 }
@@ -107,4 +145,22 @@ pub fn load_spec(spec: &str) -> Result<Rotor, InputError> {
         Some(r) => r,
         None => super::file::load(Path::new(spec)),
     }
+}
+
+/// Seed 002's study condition on preset `name` (an S-76 with a flap: `s76-flap`,
+/// `s76-flap-soft`): mu = 0.38, CT/sigma = 0.0801, shaft -5 deg, wind-tunnel trim, the
+/// unsteady (indicial) aerodynamics the seed used, linear inflow (the seed left its free wake
+/// out at this speed), no faults, the flap at rest.
+pub fn seed002_spec(name: &str) -> Result<crate::case::CaseSpec, InputError> {
+    use crate::case::{CaseSpec, Condition, ModelOptions, Speed};
+    let rotor = load(name).unwrap_or_else(|| super::file::load(Path::new(name)))?;
+    let mut options = ModelOptions::for_aero(crate::aero::AeroKind::Unsteady);
+    options.inflow = crate::aero::inflow::InflowKind::Linear;
+    Ok(CaseSpec {
+        rotor,
+        condition: Condition::wind_tunnel(Speed::AdvanceRatio(0.38), 0.0801, (-5f64).to_radians()),
+        faults: Vec::new(),
+        options,
+        fuselage: None,
+    })
 }

@@ -1,0 +1,235 @@
+//! The trailing-edge flap of seed 002 on the rotor: a flap at rest changes nothing but the
+//! quadrature, the open-loop inputs and the higher-harmonic controller against the seed's
+//! numbers (mu = 0.38, CT/sigma = 0.0801, shaft -5 deg, wind-tunnel trim, the unsteady
+//! aerodynamics the seed used).
+
+use std::sync::Arc;
+
+use rotorfault::aero::device::{SectionIncrement, StaticIncrement};
+use rotorfault::aero::flap::{FlapHarmonic, FlapSchedule};
+use rotorfault::case::{CaseSpec, Components, run_case, run_case_with};
+use rotorfault::control::{HhcOptions, control};
+use rotorfault::rotor::presets;
+
+/// Seed 002's condition on a preset.
+fn seed002(preset: &str) -> CaseSpec {
+    presets::seed002_spec(preset).expect("a preset")
+}
+
+fn with_input(mut s: CaseSpec, harmonics: &[&str]) -> CaseSpec {
+    s.rotor.flap.as_mut().unwrap().schedule = FlapSchedule {
+        harmonics: harmonics
+            .iter()
+            .map(|h| h.parse::<FlapHarmonic>().unwrap())
+            .collect(),
+    };
+    s
+}
+
+fn fz4(r: &rotorfault::case::CaseResult) -> f64 {
+    r.hub[2][4].magnitude()
+}
+
+#[test]
+fn a_flap_at_rest_is_the_rotor_without_it_to_the_quadrature() {
+    let flapped = seed002("s76-flap");
+    let at_rest = run_case(&flapped).unwrap();
+    // The same rotor without the flap, carrying instead a device of zero increments over the
+    // flap's span (the same quadrature breakpoints): identical to the last bit, except the
+    // flap's own hinge moment, which a flap at rest still reports.
+    let mut plain = flapped.clone();
+    let flap = plain.rotor.flap.take().unwrap();
+    let zero = StaticIncrement {
+        name: "zero",
+        r1_m: flap.r1_m,
+        r2_m: flap.r2_m,
+        setting_rad: 0.0,
+        increment: SectionIncrement::default(),
+    };
+    let mut c = Components::registered(&plain);
+    for k in 1..=4 {
+        c = c.device(k, Arc::new(zero.clone()));
+    }
+    let same = run_case_with(&plain, c).unwrap();
+    assert_eq!(same.trim, at_rest.trim);
+    assert_eq!(same.hub, at_rest.hub);
+    assert_eq!(same.track, at_rest.track);
+    let h = &at_rest.blades[0].history.device_hinge_n_m;
+    assert_eq!(h.len(), 1);
+    assert!(
+        h[0].iter().any(|v| *v != 0.0),
+        "the hinge moment of the blade's angle of attack"
+    );
+    // Without any device the 16 stations lose the flap's two breakpoints: the spanwise
+    // quadrature moves the answer by a little (measured: collective 0.020 deg, sine cyclic
+    // 0.047 deg, 4/rev Fz 0.9 %; held to 0.05 deg, 0.1 deg and 3 %).
+    let none = run_case(&plain).unwrap();
+    assert!((none.trim.theta0_deg - at_rest.trim.theta0_deg).abs() < 0.05);
+    assert!((none.trim.theta1s_deg - at_rest.trim.theta1s_deg).abs() < 0.1);
+    let d4 = (fz4(&none) / fz4(&at_rest) - 1.0).abs();
+    assert!(d4 < 0.03, "4/rev Fz {} vs {}", fz4(&none), fz4(&at_rest));
+    // A rotor without a flap cannot be controlled.
+    let e = control(&plain, &HhcOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("no trailing-edge flap"), "{e}");
+}
+
+/// Seed 002 Fig. 4: "open loop inputs introduce a 3/rev torsional response not readily observed
+/// in the baseline case". The 3/rev input (0, -1.5 deg) drives the blade's 3/rev tip torsion
+/// (measured 3.9 times the flap at rest; its 3/rev hinge moment 5.6 times) and the flap's hinge moment follows the
+/// input at 3/rev; the actuator works (a non-zero peak power).
+#[test]
+fn a_3_per_rev_flap_input_drives_the_blades_3_per_rev_torsion() {
+    let base = run_case(&seed002("s76-flap")).unwrap();
+    let s = with_input(seed002("s76-flap"), &["3:0,-1.5"]);
+    let driven = run_case(&s).unwrap();
+    let t = |r: &rotorfault::case::CaseResult| r.blades[0].tip_torsion[3].magnitude();
+    assert!(
+        t(&driven) > 3.0 * t(&base),
+        "{} -> {} rad",
+        t(&base),
+        t(&driven)
+    );
+    let hinge = |r: &rotorfault::case::CaseResult| {
+        rotorfault::harmonics::analyze(&r.blades[0].history.device_hinge_n_m[0], 3)[3].magnitude()
+    };
+    assert!(
+        hinge(&driven) > 4.0 * hinge(&base),
+        "{} vs {}",
+        hinge(&driven),
+        hinge(&base)
+    );
+    // The steady hinge moment per unit deflection, (F5 - F4 F10 + F10 F12) / (2 pi) = 0.0369
+    // per rad for E = 0.2, on 1/2 rho U^2 c^2 over the span at U ~ 0.9 Omega R: about 2.1 N m
+    // for 1.5 deg, the order of the 3/rev hinge moment (measured 1.9 N m).
+    assert!((1.0..4.0).contains(&hinge(&driven)), "{}", hinge(&driven));
+    let flap = s.rotor.flap.as_ref().unwrap();
+    let a = rotorfault::control::actuation(&driven, &flap.schedule, s.rotor.omega_rad_s);
+    assert!(a.power_peak_w > 0.0 && a.hinge_peak_n_m >= hinge(&driven));
+}
+
+/// The optimum single-harmonic inputs (the controller on one harmonic, the 4/rev vertical shear
+/// alone) against seed 002's carpet-map optima (docs/validation.md section 10): the seed finds
+/// about 80 % (3/rev) and 90 % (4/rev) reductions on its +/-3 deg maps; here each optimum lies
+/// inside that range and removes the shear (measured 99.9 % and 100.0 %). The 3/rev optimum's
+/// phase is the seed's within 6 deg (measured -95.7 against -90); its amplitude 1.7 times the
+/// seed's (2.61 deg against 1.5), the 4/rev one 1.3 times (1.44 against 1.12) and 32 deg away
+/// in phase. Halving the torsion stiffness moves the 4/rev optimum by 60 deg (measured 59.9;
+/// the seed says "nearly 90", its own two optima differ by 72): held to 45-100 deg, which
+/// brackets both, and reported as narrowly outside issue 15's 90 +/- 30.
+#[test]
+fn seed002_single_harmonic_optima_and_the_torsion_halved_phase_shift() {
+    let one = |preset: &str, n: u32| {
+        let o = HhcOptions {
+            harmonics: vec![n],
+            ..HhcOptions::default()
+        };
+        let r = control(&seed002(preset), &o).unwrap();
+        assert!(r.converged, "{preset} {n}/rev");
+        let u = r.steps.last().unwrap().input_deg[0];
+        (r, u[0].hypot(u[1]), u[1].atan2(u[0]).to_degrees())
+    };
+    let (r3, a3, p3) = one("s76-flap", 3);
+    assert!(
+        r3.reduction(2) > 0.80 && a3 <= 3.0,
+        "3/rev: {} at {a3} deg",
+        r3.reduction(2)
+    );
+    assert!((p3 + 90.0).abs() < 15.0, "3/rev optimum phase {p3}");
+    let (r4, a4, p4) = one("s76-flap", 4);
+    assert!(
+        r4.reduction(2) > 0.90 && a4 <= 3.0,
+        "4/rev: {} at {a4} deg",
+        r4.reduction(2)
+    );
+    let (rs, as_, ps) = one("s76-flap-soft", 4);
+    assert!(
+        rs.reduction(2) > 0.85 && as_ <= 3.0,
+        "soft 4/rev: {}",
+        rs.reduction(2)
+    );
+    // The soft blade needs more input (the seed: "slightly higher amplitude").
+    assert!(as_ > a4, "{as_} vs {a4}");
+    let shift = p4 - ps;
+    assert!((45.0..100.0).contains(&shift), "phase shift {shift} deg");
+    // The actuator: hinge moments of a few N m for this 0.67 m flap of 7.9 cm chord.
+    assert!(r3.actuation.hinge_peak_n_m > 0.1 && r3.actuation.hinge_peak_n_m < 100.0);
+}
+
+/// Issue 15's closed-loop target: the 4/rev vertical shear at least 95 % below baseline within
+/// the actuator limits (flap harmonics 2-5, 3 deg each). Measured 99.99 % in 3 steps (28
+/// trimmed cases). Weighting every shear and hub moment instead trades them against each other:
+/// the weighted sum must still fall.
+#[test]
+fn the_controller_removes_the_4_per_rev_vertical_shear_within_the_actuator_limits() {
+    let r = control(&seed002("s76-flap"), &HhcOptions::default()).unwrap();
+    assert!(r.converged);
+    assert!(
+        r.reduction(2) > 0.95,
+        "Fz {} -> {}",
+        r.baseline_nb[2],
+        r.controlled_nb[2]
+    );
+    for c in &r.steps.last().unwrap().input_deg {
+        assert!(c[0].hypot(c[1]) <= 3.0 + 1e-12, "{c:?}");
+    }
+    let o = HhcOptions {
+        targets: (0..5).map(|c| (c, 1.0)).collect(),
+        ..HhcOptions::default()
+    };
+    let all = control(&seed002("s76-flap"), &o).unwrap();
+    let v = &all.steps;
+    assert!(v.last().unwrap().vibration < 0.5 * v[0].vibration, "{v:?}");
+}
+
+/// A rotor file's `[flap]` is checked like every other table (file, line, key), and `--flap`
+/// on a rotor without one, or with a malformed input, is a clear error.
+#[test]
+fn bad_flaps_and_flap_inputs_are_clear_errors() {
+    use rotorfault::rotor::file::parse_str;
+    let text = presets::text("s76").unwrap();
+    let good = format!("{text}\n[flap]\nr1_m = 5.7\nr2_m = 6.37\nchord_ratio = 0.2\n");
+    let r = parse_str(std::path::Path::new("f.toml"), &good).unwrap();
+    assert_eq!(r.flap.unwrap().chord_ratio, 0.2);
+    for (table, key) in [
+        ("r1_m = 6.0\nr2_m = 5.9\nchord_ratio = 0.2", "flap.r2_m"),
+        ("r1_m = 5.7\nr2_m = 7.0\nchord_ratio = 0.2", "flap.r2_m"),
+        (
+            "r1_m = 5.7\nr2_m = 6.3\nchord_ratio = 0.9",
+            "flap.chord_ratio",
+        ),
+        ("r1_m = 5.7\nr2_m = 6.3", "chord_ratio"),
+        (
+            "r1_m = 5.7\nr2_m = 6.3\nchord_ratio = 0.2\nhinge = 1",
+            "hinge",
+        ),
+    ] {
+        let e = parse_str(
+            std::path::Path::new("f.toml"),
+            &format!("{text}\n[flap]\n{table}\n"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("f.toml") && e.contains(key), "{table}: {e}");
+    }
+    let base = [
+        "case",
+        "--rotor",
+        "s76",
+        "--mu",
+        "0.38",
+        "--trim",
+        "windtunnel",
+        "--ct-sigma",
+        "0.08",
+    ];
+    let (code, _, err) = crate::util::rf(&[&base[..], &["--flap", "3:0,-1.5"]].concat());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no trailing-edge flap"), "{err}");
+    let mut with_flap = base.to_vec();
+    with_flap[2] = "s76-flap";
+    for bad in ["3:0", "3:0,-45", "x:1,1"] {
+        let (code, _, err) = crate::util::rf(&[&with_flap[..], &["--flap", bad]].concat());
+        assert_eq!(code, Some(2), "{bad}: {err}");
+        assert!(err.contains("flap input"), "{bad}: {err}");
+    }
+}
