@@ -302,6 +302,7 @@ pub fn run_comparison(spec: &CaseSpec) -> Result<(CaseResult, CaseResult), CaseE
     };
     if let Some(f) = baseline.rotor.flap.as_mut() {
         f.schedule = Default::default();
+        f.blade_harmonics.clear();
     }
     let (base, warm) = run_case_warm(&baseline, Components::registered(spec), None)?;
     let (damaged, _) = run_case_warm(spec, Components::registered(spec), Some(&warm))?;
@@ -346,11 +347,24 @@ pub fn run_case_warm(
         }
         increments[k - 1].devices.push(d);
     }
-    // The rotor's flap on every blade, after the faults' and the caller's devices.
+    if let Some((k, _)) = (rotor.flap.iter())
+        .flat_map(|f| &f.blade_harmonics)
+        .find(|(k, _)| *k < 1 || *k > nb)
+    {
+        return Err(CaseError::Invalid {
+            field: "flap",
+            message: format!("a flap input on blade {k}: the rotor has blades 1..={nb}"),
+        });
+    }
+    // The rotor's flap on every blade, after the faults' and the caller's devices, with the
+    // blade's flap faults (`fault::apply` refused them on a rotor without a flap).
     if let Some(f) = &rotor.flap {
-        let dev: Arc<dyn SectionDevice> = Arc::new(f.device(opts.aero.speed_of_sound_m_s));
-        for inc in &mut increments {
-            inc.devices.push(dev.clone());
+        for (k, inc) in increments.iter_mut().enumerate() {
+            let mut dev = f.device(k + 1, opts.aero.speed_of_sound_m_s);
+            for (fault, _) in spec.faults.iter().filter(|(_, b)| *b == k + 1) {
+                fault.apply_to_flap(&mut dev);
+            }
+            inc.devices.push(Arc::new(dev));
         }
     }
     let aero = AeroOptions {

@@ -18,9 +18,13 @@
 //! | `freeplay` | pitch-link bearing clearance (in) | dead band in the pitch-link load (seed 001 Eq. (6)), |phi| < phi_s with the clearance the total play: phi_s = clearance / (2 pitch-horn arm) (SH-60 preset: 0.015 in / (2 x 0.2032 m) = 0.054 deg) | root |
 //! | `cg_shift` | chordwise CG shift toward the leading edge (in; mm, m), signed | CG offset + d, polar inertia by the parallel-axis theorem | whole blade |
 //! | `stiffness_loss` | flap, lag and torsion stiffness reduction (%) | EI and GJ x (1 - p) over 0.02 R | centred at 0.5 R |
+//! | `flap_stuck` | deflection the trailing-edge flap is stuck at (deg), signed | the blade's flap holds that deflection whatever its schedule | the rotor's `[flap]` |
+//! | `flap_gain` | actuator authority lost (%) | the blade's flap moves (1 - p) times its schedule | the rotor's `[flap]` |
+//! | `flap_freeplay` | total play of the flap's drive (deg) | the flap gives way by up to half the play in the direction its hinge moment pushes (a smooth dead band, [`crate::aero::flap::TrailingEdgeFlap::play_rad`]) | the rotor's `[flap]` |
 //!
-//! Aerodynamic and kinematic faults (`pitch_link`, `tab`, `freeplay`) leave the structure, and
-//! so the rotating natural frequencies, unchanged; they act in the response.
+//! Aerodynamic and kinematic faults (`pitch_link`, `tab`, `freeplay`, the flap faults) leave the
+//! structure, and so the rotating natural frequencies, unchanged; they act in the response. The
+//! flap faults need a rotor with a trailing-edge flap ([`crate::aero::flap::Flap`]).
 //!
 //! ```
 //! use rotorfault::fault::{Fault, FaultKind};
@@ -68,10 +72,13 @@ pub enum FaultKind {
     Freeplay,
     CgShift,
     StiffnessLoss,
+    FlapStuck,
+    FlapGain,
+    FlapFreeplay,
 }
 
 impl FaultKind {
-    pub const ALL: [FaultKind; 10] = [
+    pub const ALL: [FaultKind; 13] = [
         FaultKind::Moisture,
         FaultKind::TrimMassLoss,
         FaultKind::MassImbalance,
@@ -82,6 +89,9 @@ impl FaultKind {
         FaultKind::Freeplay,
         FaultKind::CgShift,
         FaultKind::StiffnessLoss,
+        FaultKind::FlapStuck,
+        FaultKind::FlapGain,
+        FaultKind::FlapFreeplay,
     ];
 
     pub fn id(self) -> &'static str {
@@ -96,6 +106,9 @@ impl FaultKind {
             FaultKind::Freeplay => "freeplay",
             FaultKind::CgShift => "cg_shift",
             FaultKind::StiffnessLoss => "stiffness_loss",
+            FaultKind::FlapStuck => "flap_stuck",
+            FaultKind::FlapGain => "flap_gain",
+            FaultKind::FlapFreeplay => "flap_freeplay",
         }
     }
 
@@ -110,12 +123,14 @@ impl FaultKind {
             | FaultKind::TrimMassLoss
             | FaultKind::PitchControl
             | FaultKind::LagDamper
-            | FaultKind::StiffnessLoss => &[Unit::Percent],
+            | FaultKind::StiffnessLoss
+            | FaultKind::FlapGain => &[Unit::Percent],
             FaultKind::MassImbalance => &[Unit::Lb, Unit::Kg, Unit::G],
             FaultKind::PitchLink => &[Unit::Deg, Unit::Clicks],
             FaultKind::Tab => &[Unit::In, Unit::Deg],
             FaultKind::Freeplay => &[Unit::In],
             FaultKind::CgShift => &[Unit::In, Unit::Mm, Unit::M],
+            FaultKind::FlapStuck | FaultKind::FlapFreeplay => &[Unit::Deg],
         }
     }
 
@@ -138,6 +153,9 @@ impl FaultKind {
             (FaultKind::CgShift, Unit::M) => (-0.1, 0.1),
             (FaultKind::CgShift, _) => (-4.0, 4.0),
             (FaultKind::StiffnessLoss, _) => (0.0, 95.0),
+            (FaultKind::FlapStuck, _) => (-15.0, 15.0),
+            (FaultKind::FlapGain, _) => (0.0, 100.0),
+            (FaultKind::FlapFreeplay, _) => (0.0, 5.0),
         }
     }
 
@@ -390,6 +408,10 @@ pub enum FaultError {
     },
     #[error("{fault}: leaves a negative mass or polar inertia on the blade (or no mass at all)")]
     NegativeMass { fault: String },
+    #[error(
+        "{fault}: the rotor has no trailing-edge flap (a rotor file's [flap]; the presets s76-flap and s76-flap-soft have one)"
+    )]
+    NoFlap { fault: String },
 }
 
 impl std::str::FromStr for Fault {
@@ -588,11 +610,50 @@ impl Fault {
         inc
     }
 
+    /// Whether the fault is one of the trailing-edge flap's (it needs a rotor with a flap).
+    pub fn is_flap(&self) -> bool {
+        matches!(
+            self.kind,
+            FaultKind::FlapStuck | FaultKind::FlapGain | FaultKind::FlapFreeplay
+        )
+    }
+
+    /// The blade's trailing-edge flap with this fault (unchanged for other kinds): stuck at the
+    /// deflection, moving (1 - p) times its schedule, or with play in its drive.
+    pub fn apply_to_flap(&self, flap: &mut crate::aero::flap::TrailingEdgeFlap) {
+        use crate::aero::flap::{FlapHarmonic, FlapSchedule};
+        match self.kind {
+            FaultKind::FlapStuck => {
+                flap.schedule = FlapSchedule {
+                    harmonics: vec![FlapHarmonic {
+                        n: 0,
+                        cos_rad: self.severity.value.to_radians(),
+                        sin_rad: 0.0,
+                    }],
+                };
+            }
+            FaultKind::FlapGain => {
+                let g = 1.0 - self.fraction();
+                for h in &mut flap.schedule.harmonics {
+                    h.cos_rad *= g;
+                    h.sin_rad *= g;
+                }
+            }
+            FaultKind::FlapFreeplay => flap.play_rad += self.severity.value.to_radians(),
+            _ => {}
+        }
+    }
+
     /// Whether the fault changes the blade's structure or inertia (and so its modes).
     pub fn is_structural(&self) -> bool {
         !matches!(
             self.kind,
-            FaultKind::PitchLink | FaultKind::Tab | FaultKind::Freeplay
+            FaultKind::PitchLink
+                | FaultKind::Tab
+                | FaultKind::Freeplay
+                | FaultKind::FlapStuck
+                | FaultKind::FlapGain
+                | FaultKind::FlapFreeplay
         )
     }
 
@@ -677,7 +738,11 @@ impl Fault {
                 // Clearance of the pitch-link bearing; the angle is clearance / horn arm.
                 b.root.pitch_link_freeplay_m += self.severity.value * M_PER_IN;
             }
-            FaultKind::PitchLink | FaultKind::Tab => {}
+            FaultKind::PitchLink
+            | FaultKind::Tab
+            | FaultKind::FlapStuck
+            | FaultKind::FlapGain
+            | FaultKind::FlapFreeplay => {}
         }
         if b.sections
             .iter()
@@ -702,6 +767,11 @@ pub fn apply(rotor: &Rotor, faults: &[(Fault, usize)]) -> Result<Rotor, FaultErr
                 fault: f.to_string(),
                 blade: *k,
                 blades: r.blades.len(),
+            });
+        }
+        if f.is_flap() && r.flap.is_none() {
+            return Err(FaultError::NoFlap {
+                fault: f.to_string(),
             });
         }
         r.blades[k - 1] = f.apply(&r.blades[k - 1], r.radius_m)?;

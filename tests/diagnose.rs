@@ -52,17 +52,7 @@ fn record_of(faults: &[(&str, usize)], speed_kt: f64) -> Value {
         speed_kt,
         &["copilot_vertical", "pilot_vertical"],
     );
-    let vibration: Vec<Value> = g
-        .vibration
-        .iter()
-        .map(|v| json!({"sensor": v.sensor, "harmonic": v.harmonic, "magnitude_in_s": v.magnitude_in_s, "phase_deg": v.phase_deg}))
-        .collect();
-    let track: Vec<Value> = g
-        .track
-        .iter()
-        .map(|t| json!({"blade": t.blade, "flap_in": t.flap_in, "lag_in": t.lag_in}))
-        .collect();
-    json!({"regimes": [{"speed_kt": speed_kt, "vibration": vibration, "track": track}]})
+    json!({"regimes": [crate::util::regime_json(&g)]})
 }
 
 fn diagnose(record: &Value) -> (Option<i32>, Value, String) {
@@ -1051,17 +1041,7 @@ fn a_campaign_given_in_advance_ratio_serves_as_the_database() {
     }
     let f = dir.path().join("r.json");
     std::fs::write(&f, record_of(&[("pitch_link:6clicks", 3)], kt).to_string()).unwrap();
-    let out = run(&[
-        "diagnose",
-        f.to_str().unwrap(),
-        "--db",
-        ds.to_str().unwrap(),
-        "--format",
-        "json",
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = crate::util::diagnose_json(&f, &ds);
     let p = &v["primary"];
     assert_eq!(p["fault_name"], "pitch_link", "{v}");
     assert_eq!(p["blades"], json!([3]), "{v}");

@@ -227,9 +227,171 @@ fn bad_flaps_and_flap_inputs_are_clear_errors() {
     assert!(err.contains("no trailing-edge flap"), "{err}");
     let mut with_flap = base.to_vec();
     with_flap[2] = "s76-flap";
-    for bad in ["3:0", "3:0,-45", "x:1,1"] {
+    for bad in ["3:0", "3:0,-45", "x:1,1", "3:0,1@x", "3:0,1@9"] {
         let (code, _, err) = crate::util::rf(&[&with_flap[..], &["--flap", bad]].concat());
         assert_eq!(code, Some(2), "{bad}: {err}");
-        assert!(err.contains("flap input"), "{bad}: {err}");
+        assert!(
+            err.contains("flap input") || err.contains("blade"),
+            "{bad}: {err}"
+        );
     }
+}
+
+/// The flap faults (issue 15 item 6). In forward flight on the S-76 with its flap (propulsive
+/// trim, 120 kt):
+/// - a flap stuck 2 deg trailing edge down on blade 1 makes a 1/rev vertical hub force
+///   (measured 1340 N, from 1e-11) and splits the track, the faulty blade low (blade 1 against
+///   blade 3, -0.087 m): at this speed the flap's nose-down moment twists the torsionally soft
+///   blade (5.7 /rev) down by more than the flap's own lift raises it, as a servo flap acts;
+/// - an actuator that lost all its authority is a flap stuck at rest, to the bit;
+/// - a drive with 2 deg of play on a flap at rest: the blade's hinge moment holds the trailing
+///   edge up by 1 deg over most of the revolution and reverses on the advancing side (at 63 of 72
+///   azimuths positive), so the flap crosses its play there: a smaller 1/rev than a flap stuck
+///   at -1 deg (measured 59 against 671 N), and not nothing.
+#[test]
+fn flap_faults_give_one_per_rev_signatures() {
+    use rotorfault::case::run_comparison;
+    let mut s = presets::seed002_spec("s76-flap").unwrap();
+    s.condition = rotorfault::case::Condition::propulsive(
+        rotorfault::case::Speed::Knots(120.0),
+        10_500.0 * rotorfault::units::N_PER_LBF,
+    );
+    let with = |faults: &[(&str, usize)]| {
+        let mut f = s.clone();
+        f.faults = faults
+            .iter()
+            .map(|(t, k)| (t.parse().unwrap(), *k))
+            .collect();
+        f
+    };
+    let fz1 = |r: &rotorfault::case::CaseResult| r.hub[2][1].magnitude();
+    let (base, stuck) = run_comparison(&with(&[("flap_stuck:2deg", 1)])).unwrap();
+    assert!(
+        fz1(&base) < 1e-6 && fz1(&stuck) > 500.0,
+        "{} -> {}",
+        fz1(&base),
+        fz1(&stuck)
+    );
+    let split = stuck.track[0].flap_m - stuck.track[2].flap_m;
+    assert!(split < -0.02, "track split {split} m");
+    // All authority lost: the flap at rest, as stuck at 0 deg.
+    let driven = |fault: &str| {
+        let mut d = with(&[(fault, 2)]);
+        d.rotor.flap.as_mut().unwrap().schedule.harmonics = vec!["3:0,-1.5".parse().unwrap()];
+        run_case(&d).unwrap()
+    };
+    let (lost, stuck0) = (driven("flap_gain:100%"), driven("flap_stuck:0deg"));
+    assert_eq!(lost.hub, stuck0.hub);
+    assert_eq!(lost.trim, stuck0.trim);
+    // Half the authority: between the healthy rotor and the lost actuator.
+    let half_gain = driven("flap_gain:50%");
+    let fz3 = |r: &rotorfault::case::CaseResult| r.hub[2][1].magnitude();
+    assert!(fz3(&half_gain) > 1.0 && fz3(&half_gain) < fz3(&lost));
+    // Play in the drive.
+    let (_, play) = run_comparison(&with(&[("flap_freeplay:2deg", 1)])).unwrap();
+    let (_, at_side) = run_comparison(&with(&[("flap_stuck:-1deg", 1)])).unwrap();
+    assert!(
+        fz1(&play) > 20.0 && fz1(&play) < 0.5 * fz1(&at_side),
+        "{} vs {}",
+        fz1(&play),
+        fz1(&at_side)
+    );
+    // No flap, no flap fault.
+    let mut sh = s.clone();
+    sh.rotor.flap = None;
+    sh.faults = vec![("flap_stuck:1deg".parse().unwrap(), 1)];
+    let e = run_case(&sh).unwrap_err().to_string();
+    assert!(e.contains("no trailing-edge flap"), "{e}");
+}
+
+/// A stuck flap on a rotor with flaps is found by `diagnose` (issue 15 item 6): a signature
+/// database of the S-76 with its flap (the representative sh60 airframe for the seats; 80 and
+/// 120 kt, 10,500 lb; stuck flaps, bent tabs, pitch links and balance weights on blade 1), and
+/// a record of the flap stuck 1.5 deg down on blade 3 at both speeds (a severity between the
+/// database's): the answer names the kind, the blade and the severity.
+#[test]
+fn a_stuck_flap_is_found_by_diagnose() {
+    use serde_json::{Value, json};
+    let dir = crate::util::tempdir();
+    let c = dir.path().join("s76_flap_mini.toml");
+    std::fs::write(
+        &c,
+        "name = \"s76_flap_mini\"\nrotor = \"s76-flap\"\nfuselage = \"sh60\"\n\
+         [conditions]\nspeed_kt = [80, 120]\nweight_lb = [10500]\n\
+         [model]\naero = \"quasi-steady\"\ninflow = \"linear\"\n\
+         [[fault]]\nkind = \"flap_stuck\"\nunit = \"deg\"\nseverity = [-2, -1, 1, 2]\nblades = [1]\n\
+         [[fault]]\nkind = \"tab\"\nunit = \"in\"\nseverity = [-0.03, -0.015, 0.015, 0.03]\nblades = [1]\n\
+         [[fault]]\nkind = \"pitch_link\"\nunit = \"clicks\"\nseverity = [-16, -8, 8, 16]\nblades = [1]\n\
+         [[fault]]\nkind = \"mass_imbalance\"\nunit = \"lb\"\nseverity = [-3, -1.5, 1.5, 3]\nblades = [1]\n",
+    )
+    .unwrap();
+    let ds = crate::util::run_campaign_ok(&c, dir.path(), "s76_flap_mini");
+    let fuselage = std::sync::Arc::new(
+        rotorfault::fuselage::presets::load("sh60")
+            .unwrap()
+            .unwrap(),
+    );
+    let regime = |kt: f64| -> Value {
+        let mut s = presets::seed002_spec("s76-flap").unwrap();
+        s.condition = rotorfault::case::Condition::propulsive(
+            rotorfault::case::Speed::Knots(kt),
+            10_500.0 * rotorfault::units::N_PER_LBF,
+        );
+        s.options = rotorfault::case::ModelOptions {
+            inflow: rotorfault::aero::inflow::InflowKind::Linear,
+            ..rotorfault::case::ModelOptions::default()
+        };
+        s.fuselage = Some(fuselage.clone());
+        s.faults = vec![("flap_stuck:1.5deg".parse().unwrap(), 3)];
+        crate::util::regime_json(&rotorfault::diagnose::record::Regime::from_case(
+            &run_case(&s).unwrap(),
+            kt,
+            &["copilot_vertical", "pilot_vertical"],
+        ))
+    };
+    let record = json!({"rotor": "s76-flap", "regimes": [regime(80.0), regime(120.0)]});
+    let f = dir.path().join("r.json");
+    std::fs::write(&f, record.to_string()).unwrap();
+    let v = crate::util::diagnose_json(&f, &ds);
+    let p = &v["primary"];
+    assert_eq!(p["fault_kind"], "flap_stuck", "{v}");
+    assert_eq!(p["blades"], json!([3]), "{v}");
+    let sev = p["severity"].as_f64().unwrap();
+    // Noise-free record, between grid severities: measured 1.501 deg.
+    assert!((sev - 1.5).abs() < 0.15, "{sev}: {v}");
+    let advice = p["advice"].as_str().unwrap();
+    assert!(advice.contains("stuck at 1.5 deg"), "{advice}");
+}
+
+/// Individual blade control: a harmonic on one blade alone makes the rotor dissimilar (a 1/rev
+/// hub force the collective input cannot make), and only that blade's flap moves.
+#[test]
+fn a_flap_input_on_one_blade_alone_is_individual_blade_control() {
+    let mut s = seed002("s76-flap");
+    let h: FlapHarmonic = "1:0.5,0".parse().unwrap();
+    s.rotor.flap.as_mut().unwrap().blade_harmonics = vec![(2, h)];
+    let r = run_case(&s).unwrap();
+    let base = run_case(&seed002("s76-flap")).unwrap();
+    assert!(base.hub[2][1].magnitude() < 1e-6);
+    assert!(
+        r.hub[2][1].magnitude() > 10.0,
+        "{}",
+        r.hub[2][1].magnitude()
+    );
+    // The change of each blade's 1/rev hinge moment from the flap at rest (vector difference):
+    // blade 2's flap moves, the others only feel the rotor's new trim.
+    let change = |k: usize| {
+        let a = rotorfault::harmonics::analyze(&r.blades[k].history.device_hinge_n_m[0], 1)[1];
+        let b = rotorfault::harmonics::analyze(&base.blades[k].history.device_hinge_n_m[0], 1)[1];
+        a.minus(&b).magnitude()
+    };
+    assert!(
+        change(1) > 3.0 * change(0),
+        "{} vs {}",
+        change(1),
+        change(0)
+    );
+    s.rotor.flap.as_mut().unwrap().blade_harmonics = vec![(5, h)];
+    let e = run_case(&s).unwrap_err().to_string();
+    assert!(e.contains("blade 5"), "{e}");
 }

@@ -2,7 +2,7 @@
 
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use rotorfault::rotor::Blade;
@@ -110,4 +110,31 @@ pub fn first_mass_moment(blade: &Blade, r1: f64, r2: f64) -> f64 {
 pub fn centrifugal_lb(rotor: &rotorfault::rotor::Rotor, fraction: f64, r1: f64, r2: f64) -> f64 {
     fraction * first_mass_moment(&rotor.blades[0], r1, r2) * rotor.omega_rad_s.powi(2)
         / rotorfault::units::N_PER_LBF
+}
+
+/// A simulated regime as a reduced record's JSON regime: 1/rev at the seats, every blade's track.
+pub fn regime_json(g: &rotorfault::diagnose::record::Regime) -> serde_json::Value {
+    use serde_json::json;
+    let vibration: Vec<serde_json::Value> = (g.vibration.iter())
+        .map(|v| json!({"sensor": v.sensor, "harmonic": v.harmonic, "magnitude_in_s": v.magnitude_in_s, "phase_deg": v.phase_deg}))
+        .collect();
+    let track: Vec<serde_json::Value> = (g.track.iter())
+        .map(|t| json!({"blade": t.blade, "flap_in": t.flap_in, "lag_in": t.lag_in}))
+        .collect();
+    json!({"speed_kt": g.speed_kt, "vibration": vibration, "track": track})
+}
+
+/// `diagnose RECORD --db DB --format json`, which must succeed: its JSON.
+pub fn diagnose_json(record: &Path, db: &Path) -> serde_json::Value {
+    let out = run(&[
+        "diagnose",
+        record.to_str().unwrap(),
+        "--db",
+        db.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    serde_json::from_slice(&out.stdout).unwrap()
 }

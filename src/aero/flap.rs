@@ -188,7 +188,7 @@ impl FlapSchedule {
 
 /// A rotor's trailing-edge flap: where it sits on every blade and the schedule that drives it
 /// (the same on every blade, in each blade's own azimuth: the rotating-frame harmonic inputs of
-/// seed 002).
+/// seed 002), plus any blade's own harmonics (individual blade control).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Flap {
     /// Inner and outer edge, m from the rotor axis.
@@ -197,16 +197,25 @@ pub struct Flap {
     /// Flap chord over section chord.
     pub chord_ratio: f64,
     pub schedule: FlapSchedule,
+    /// (1-based blade, harmonic) added to that blade's schedule only.
+    pub blade_harmonics: Vec<(usize, FlapHarmonic)>,
 }
 
 impl Flap {
-    /// The device of one blade, with the Prandtl-Glauert factor taken at `speed_of_sound_m_s`.
-    pub fn device(&self, speed_of_sound_m_s: f64) -> TrailingEdgeFlap {
+    /// The device of (1-based) `blade`, with the Prandtl-Glauert factor taken at
+    /// `speed_of_sound_m_s`: the rotor's schedule and the blade's own harmonics.
+    pub fn device(&self, blade: usize, speed_of_sound_m_s: f64) -> TrailingEdgeFlap {
+        let mut schedule = self.schedule.clone();
+        schedule.harmonics.extend(
+            (self.blade_harmonics.iter())
+                .filter(|(k, _)| *k == blade)
+                .map(|(_, h)| *h),
+        );
         TrailingEdgeFlap::new(
             self.r1_m,
             self.r2_m,
             self.chord_ratio,
-            self.schedule.clone(),
+            schedule,
             speed_of_sound_m_s,
         )
     }
@@ -222,8 +231,18 @@ pub struct TrailingEdgeFlap {
     pub schedule: FlapSchedule,
     /// For the Prandtl-Glauert factor of the quasi-static moment and hinge moment, m/s.
     pub speed_of_sound_m_s: f64,
+    /// Total play of the flap's drive, rad (the `flap_freeplay` fault; 0 healthy): the flap
+    /// gives way from its commanded deflection by up to half the play in the direction its
+    /// hinge moment pushes, smoothly over a hinge-moment coefficient of [`PLAY_SMOOTHING_CH`]
+    /// (tanh), so that a flap loaded one way sits at the side of its play and one whose load
+    /// reverses crosses the dead band.
+    pub play_rad: f64,
     functions: FlapFunctions,
 }
+
+/// The hinge-moment coefficient over which a flap with play crosses its dead band (tanh): a
+/// tenth of the hinge moment of a degree of deflection (0.0369 per rad for E = 0.2).
+pub const PLAY_SMOOTHING_CH: f64 = 6e-5;
 
 impl TrailingEdgeFlap {
     pub fn new(
@@ -239,6 +258,7 @@ impl TrailingEdgeFlap {
             chord_ratio,
             schedule,
             speed_of_sound_m_s,
+            play_rad: 0.0,
             functions: FlapFunctions::for_chord_ratio(chord_ratio),
         }
     }
@@ -297,7 +317,18 @@ impl SectionDevice for TrailingEdgeFlap {
         let mach = (u / self.speed_of_sound_m_s).min(0.9);
         let beta = (1.0 - mach * mach).sqrt();
         let alpha = flow.theta - flow.u_p.atan2(flow.u_t);
-        self.increments_at(input, u, 0.5 * flow.chord_m, beta, alpha)
+        let b = 0.5 * flow.chord_m;
+        if self.play_rad > 0.0 {
+            // The hinge moment at the commanded deflection pushes the flap across its play.
+            let c_h = self.increments_at(input, u, b, beta, alpha).c_h;
+            let given = 0.5 * self.play_rad * (c_h / PLAY_SMOOTHING_CH).tanh();
+            let input = DeviceInput {
+                deflection_rad: input.deflection_rad - given,
+                ..input
+            };
+            return self.increments_at(input, u, b, beta, alpha);
+        }
+        self.increments_at(input, u, b, beta, alpha)
     }
     fn same_as(&self, other: &dyn SectionDevice) -> bool {
         other.as_any().downcast_ref::<TrailingEdgeFlap>() == Some(self)

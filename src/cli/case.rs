@@ -70,8 +70,9 @@ pub struct CaseArgs {
     #[arg(long = "blade", value_name = "K")]
     pub blades: Vec<usize>,
     /// Trailing-edge flap input N:COS,SIN in degrees, in each blade's own azimuth (repeatable:
-    /// the harmonics add; 0:D a fixed deflection). `--flap 3:0,-1.5` is seed 002's 3/rev input:
-    /// cosine 0 deg, sine -1.5 deg. Needs a rotor with a [flap] (s76-flap, s76-flap-soft).
+    /// the harmonics add; 0:D a fixed deflection; N:COS,SIN@K on blade K alone, individual
+    /// blade control). `--flap 3:0,-1.5` is seed 002's 3/rev input: cosine 0 deg, sine
+    /// -1.5 deg. Needs a rotor with a [flap] (s76-flap, s76-flap-soft).
     #[arg(long = "flap", value_name = "N:COS,SIN")]
     pub flap: Vec<String>,
     /// Rotating modes per blade.
@@ -339,10 +340,29 @@ fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Entr
 pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
     let mut rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
     if !args.flap.is_empty() {
-        let harmonics = (args.flap.iter())
-            .map(|f| f.parse::<crate::aero::flap::FlapHarmonic>())
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| CliError::config(anyhow::anyhow!("--flap {e}")))?;
+        // N:COS,SIN on every blade, N:COS,SIN@K on blade K alone.
+        let mut harmonics = Vec::new();
+        let mut own = Vec::new();
+        for f in &args.flap {
+            let (h, blade) = match f.split_once('@') {
+                Some((h, k)) => {
+                    let k: usize = k.trim().parse().map_err(|_| {
+                        CliError::config(anyhow::anyhow!(
+                            "--flap {f}: `{k}` after @ is not a blade number"
+                        ))
+                    })?;
+                    (h, Some(k))
+                }
+                None => (f.as_str(), None),
+            };
+            let h = h
+                .parse::<crate::aero::flap::FlapHarmonic>()
+                .map_err(|e| CliError::config(anyhow::anyhow!("--flap {e}")))?;
+            match blade {
+                Some(k) => own.push((k, h)),
+                None => harmonics.push(h),
+            }
+        }
         let Some(flap) = rotor.flap.as_mut() else {
             return Err(CliError::config(anyhow::anyhow!(
                 "--flap: rotor {} has no trailing-edge flap (a rotor file's [flap] table; the \
@@ -351,6 +371,7 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
             )));
         };
         flap.schedule.harmonics = harmonics;
+        flap.blade_harmonics = own;
     }
     let thresholds = match &args.thresholds {
         Some(p) => Thresholds::load(p).map_err(CliError::config)?,

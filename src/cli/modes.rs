@@ -40,7 +40,8 @@ pub struct ModesArgs {
     /// Fault KIND:VALUE[UNIT][@STATION], e.g. moisture:2.74%, pitch_control:14%,
     /// mass_imbalance:5lb@41.5in (repeatable; each applies to the --blade that follows it).
     /// Kinds: moisture, trim_mass_loss, mass_imbalance, pitch_link, tab, pitch_control,
-    /// lag_damper, freeplay, cg_shift, stiffness_loss.
+    /// lag_damper, freeplay, cg_shift, stiffness_loss; on a rotor with a trailing-edge flap
+    /// flap_stuck, flap_gain, flap_freeplay.
     #[arg(long = "fault", value_name = "KIND:SEVERITY", long_help = super::fault_help())]
     pub faults: Vec<String>,
 

@@ -818,6 +818,18 @@ fn advice(kinds: &KindSet, unit: &str, severity: f64, blades: &[u32]) -> String 
         | FaultKind::Freeplay
         | FaultKind::CgShift
         | FaultKind::StiffnessLoss => inspect(),
+        FaultKind::FlapStuck => format!(
+            "the trailing-edge flap of blade {on} is stuck at {severity:.1} deg: inspect its \
+             actuator and hinge (not an adjustment)"
+        ),
+        FaultKind::FlapGain => format!(
+            "the flap actuator of blade {on} has lost {severity:.0} % of its authority: inspect \
+             the actuator (not an adjustment)"
+        ),
+        FaultKind::FlapFreeplay => format!(
+            "the flap drive of blade {on} has {severity:.1} deg of play: inspect the actuator's \
+             linkage and hinge bearings (not an adjustment)"
+        ),
     }
 }
 

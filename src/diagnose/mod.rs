@@ -43,7 +43,10 @@ pub fn imbalance_sign(kind: FaultKind, severity: f64) -> Option<f64> {
         | FaultKind::LagDamper
         | FaultKind::Freeplay
         | FaultKind::CgShift
-        | FaultKind::StiffnessLoss => None,
+        | FaultKind::StiffnessLoss
+        | FaultKind::FlapStuck
+        | FaultKind::FlapGain
+        | FaultKind::FlapFreeplay => None,
     }
 }
 

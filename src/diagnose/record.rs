@@ -276,11 +276,18 @@ pub const AIRCRAFT: [Aircraft; 2] = [
     },
 ];
 
-/// The RT&B conventions of the rotor preset `rotor` (case ignored).
+/// The RT&B conventions of the rotor preset `rotor` (case ignored); a preset's variants are
+/// the same aircraft (`s76-flap` and `s76-flap-soft` are S-76s).
 pub fn aircraft(rotor: &str) -> Option<&'static Aircraft> {
-    AIRCRAFT
-        .iter()
-        .find(|a| a.rotor.eq_ignore_ascii_case(rotor))
+    let find = |name: &str| AIRCRAFT.iter().find(|a| a.rotor.eq_ignore_ascii_case(name));
+    find(rotor).or_else(|| {
+        let base = rotor.split_once('-')?.0;
+        crate::rotor::presets::NAMES
+            .iter()
+            .any(|n| n.eq_ignore_ascii_case(rotor))
+            .then(|| find(base))
+            .flatten()
+    })
 }
 
 /// The conventions a record was read with (stated by it, given on the command line, or the

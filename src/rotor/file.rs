@@ -615,6 +615,7 @@ fn parse_flap(
         r2_m: r2,
         chord_ratio: e,
         schedule: Default::default(),
+        blade_harmonics: Vec::new(),
     })
 }
 
