@@ -395,3 +395,46 @@ fn a_flap_input_on_one_blade_alone_is_individual_blade_control() {
     let e = run_case(&s).unwrap_err().to_string();
     assert!(e.contains("blade 5"), "{e}");
 }
+
+/// `rotorfault hhc` drives the controller from the command line: JSON with every step, the
+/// converged schedule and the Nb/rev loads; a rotor without a flap or an unknown target exits 2.
+#[test]
+fn the_hhc_command_reports_the_converged_controller() {
+    let base = [
+        "hhc",
+        "--rotor",
+        "s76-flap",
+        "--mu",
+        "0.38",
+        "--trim",
+        "windtunnel",
+        "--shaft-deg",
+        "-5",
+        "--ct-sigma",
+        "0.0801",
+        "--aero",
+        "unsteady",
+    ];
+    let (code, out, err) =
+        crate::util::rf(&[&base[..], &["--harmonics", "4", "--format", "json"]].concat());
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["converged"], true, "{v}");
+    let fz = &v["hub"][2];
+    assert_eq!(fz["component"], "fz");
+    let (b, c) = (
+        fz["baseline"].as_f64().unwrap(),
+        fz["controlled"].as_f64().unwrap(),
+    );
+    assert!(c < 0.05 * b, "{b} -> {c} lb");
+    let sched = v["schedule"].as_array().unwrap();
+    assert_eq!(sched.len(), 1);
+    assert!(sched[0].as_str().unwrap().starts_with("4:"), "{v}");
+    let mut plain = base.to_vec();
+    plain[2] = "s76";
+    let (code, _, err) = crate::util::rf(&plain);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no trailing-edge flap"), "{err}");
+    let (code, _, err) = crate::util::rf(&[&base[..], &["--targets", "fq"]].concat());
+    assert_eq!(code, Some(2), "{err}");
+}

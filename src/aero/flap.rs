@@ -105,6 +105,23 @@ pub struct FlapHarmonic {
     pub sin_rad: f64,
 }
 
+impl std::fmt::Display for FlapHarmonic {
+    /// `N:COS,SIN` in degrees (`0:D` for a fixed deflection), as `--flap` takes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.n == 0 {
+            write!(f, "0:{}", self.cos_rad.to_degrees())
+        } else {
+            write!(
+                f,
+                "{}:{},{}",
+                self.n,
+                self.cos_rad.to_degrees(),
+                self.sin_rad.to_degrees()
+            )
+        }
+    }
+}
+
 impl std::str::FromStr for FlapHarmonic {
     type Err = String;
     /// `N:COS,SIN` in degrees (`3:0,-1.5`: 3/rev, cosine 0 deg, sine -1.5 deg); `0:D` a fixed

@@ -337,7 +337,12 @@ fn delta_entry(d: &Harmonic, b: &Harmonic, q: &Quantity, t: &Thresholds) -> Entr
     }
 }
 
-pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
+/// The case the arguments describe (the damaged rotor, its flap input) and the thresholds of
+/// its classes.
+pub(super) fn spec_of(
+    args: &CaseArgs,
+    matches: &clap::ArgMatches,
+) -> Result<(CaseSpec, Thresholds), CliError> {
     let mut rotor = presets::load_spec(&args.rotor).map_err(CliError::config)?;
     if !args.flap.is_empty() {
         // N:COS,SIN on every blade, N:COS,SIN@K on blade K alone.
@@ -416,22 +421,35 @@ pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String,
         density_kg_m3: RHO_SEA_LEVEL_KG_PER_M3,
         trim,
     };
-    let fail = |e: crate::case::CaseError| match e {
+    Ok((
+        CaseSpec {
+            rotor,
+            condition,
+            faults,
+            options,
+            fuselage,
+        },
+        thresholds,
+    ))
+}
+
+/// How a case's failure exits: bad input (2) or a computation that failed (1).
+pub(super) fn case_failure(e: crate::case::CaseError) -> CliError {
+    match e {
         crate::case::CaseError::Invalid { .. } | crate::case::CaseError::Fault(_) => {
             CliError::config(anyhow::anyhow!("{e}"))
         }
         other => CliError::Failed(anyhow::anyhow!("{other}")),
-    };
+    }
+}
+
+pub(super) fn run(args: &CaseArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
+    let (damaged_spec, thresholds) = spec_of(args, matches)?;
+    let faults = damaged_spec.faults.clone();
+    let rotor = damaged_spec.rotor.clone();
     // The damaged rotor starts from its trimmed baseline, as in a campaign (the same numbers
     // as the dataset's rows).
-    let damaged_spec = CaseSpec {
-        rotor: rotor.clone(),
-        condition: condition.clone(),
-        faults: faults.clone(),
-        options,
-        fuselage,
-    };
-    let (base, dam) = run_comparison(&damaged_spec).map_err(fail)?;
+    let (base, dam) = run_comparison(&damaged_spec).map_err(case_failure)?;
 
     // Differences.
     let mut dhub = Vec::new();

@@ -16,6 +16,7 @@ mod case;
 mod convert;
 mod diagnose;
 mod featuremap;
+mod hhc;
 mod modes;
 
 use std::ffi::OsString;
@@ -81,6 +82,8 @@ pub enum Command {
     Evaluate(diagnose::EvaluateArgs),
     /// Convert a raw record between CSV, Parquet and UFF58 (ASCII or binary 58b).
     Convert(convert::ConvertArgs),
+    /// Higher-harmonic control: the flap inputs that minimise the Nb/rev hub loads.
+    Hhc(hhc::HhcArgs),
 }
 
 /// How a command failed, which decides the exit code.
@@ -168,6 +171,7 @@ where
         Command::Diagnose(a) => diagnose::run(a),
         Command::Evaluate(a) => diagnose::evaluate(a),
         Command::Convert(a) => convert::run(a),
+        Command::Hhc(a) => hhc::run(a, m),
     });
     match result {
         Ok(out) => match write_stdout(&out) {
