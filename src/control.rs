@@ -102,6 +102,11 @@ fn nb_loads(r: &CaseResult, nb: usize) -> [[f64; 2]; 6] {
     std::array::from_fn(|c| r.hub[c].get(nb).map_or([0.0, 0.0], |h| [h.cos, h.sin]))
 }
 
+/// The Nb/rev amplitude of every hub component (N, N m).
+fn nb_amplitudes(r: &CaseResult, nb: usize) -> [f64; 6] {
+    nb_loads(r, nb).map(|[c, s]| c.hypot(s))
+}
+
 /// The flap's actuation under `schedule` in result `r`: the flap is the last device of every
 /// blade (crate::case adds the rotor's flap after the faults' devices).
 pub fn actuation(r: &CaseResult, schedule: &FlapSchedule, omega_rad_s: f64) -> Actuation {
@@ -162,23 +167,15 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
     let nb = spec.rotor.num_blades();
     let radius = spec.rotor.radius_m;
     // The spec's own harmonics that the controller does not drive stay as they are.
-    let fixed: Vec<FlapHarmonic> = (flap.schedule.harmonics.iter())
-        .filter(|h| !opts.harmonics.contains(&h.n))
-        .copied()
-        .collect();
-    let schedule_of = |u: &[f64]| FlapSchedule {
-        harmonics: (fixed.iter().copied())
-            .chain(
-                opts.harmonics
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &n)| FlapHarmonic {
-                        n,
-                        cos_rad: u[2 * i].to_radians(),
-                        sin_rad: u[2 * i + 1].to_radians(),
-                    }),
-            )
-            .collect(),
+    let schedule_of = |u: &[f64]| {
+        let driven: Vec<FlapHarmonic> = (opts.harmonics.iter().enumerate())
+            .map(|(i, &n)| FlapHarmonic {
+                n,
+                cos_rad: u[2 * i].to_radians(),
+                sin_rad: u[2 * i + 1].to_radians(),
+            })
+            .collect();
+        flap.schedule.driven(&driven)
     };
     let mut cases = 0usize;
     let mut run = |u: &[f64], warm: Option<&WarmStart>| {
@@ -207,10 +204,7 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
     if norm0.is_nan() || norm0 <= 0.0 {
         return Err(invalid("the baseline has no Nb/rev load to reduce".into()));
     }
-    let amplitude = |r: &CaseResult| -> [f64; 6] {
-        std::array::from_fn(|c| nb_loads(r, nb)[c][0].hypot(nb_loads(r, nb)[c][1]))
-    };
-    let baseline_nb = amplitude(&base);
+    let baseline_nb = nb_amplitudes(&base, nb);
     let (mut cur, mut z) = (base, z0.clone());
     let mut steps = vec![HhcStep {
         input_deg: u.chunks(2).map(|c| [c[0], c[1]]).collect(),
@@ -274,7 +268,7 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
     Ok(HhcResult {
         options: opts.clone(),
         baseline_nb,
-        controlled_nb: amplitude(&cur),
+        controlled_nb: nb_amplitudes(&cur, nb),
         actuation: actuation(&cur, &schedule, spec.rotor.omega_rad_s),
         steps,
         schedule,
@@ -310,24 +304,14 @@ pub fn carpet(
         });
     };
     let nb = spec.rotor.num_blades();
-    let amplitude = |r: &CaseResult| -> [f64; 6] {
-        let l = nb_loads(r, nb);
-        std::array::from_fn(|c| l[c][0].hypot(l[c][1]))
-    };
     let at = |c: f64, s: f64| {
         let mut sp = spec.clone();
-        let f = sp.rotor.flap.as_mut().expect("checked above");
-        f.schedule = FlapSchedule {
-            harmonics: (flap.schedule.harmonics.iter())
-                .filter(|h| h.n != n)
-                .copied()
-                .chain([FlapHarmonic {
-                    n,
-                    cos_rad: c.to_radians(),
-                    sin_rad: s.to_radians(),
-                }])
-                .collect(),
-        };
+        sp.rotor.flap.as_mut().expect("checked above").schedule =
+            flap.schedule.driven(&[FlapHarmonic {
+                n,
+                cos_rad: c.to_radians(),
+                sin_rad: s.to_radians(),
+            }]);
         sp
     };
     let rest = at(0.0, 0.0);
@@ -341,11 +325,11 @@ pub fn carpet(
             let s = at(cos_deg[i], sin_deg[j]);
             run_case_warm(&s, Components::registered(&s), Some(&warm))
                 .ok()
-                .map(|(r, _)| amplitude(&r))
+                .map(|(r, _)| nb_amplitudes(&r, nb))
         })
         .collect();
     Ok(CarpetLoads {
-        rest: amplitude(&base),
+        rest: nb_amplitudes(&base, nb),
         cells: values.chunks(cos_deg.len()).map(<[_]>::to_vec).collect(),
     })
 }

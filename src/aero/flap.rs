@@ -195,6 +195,18 @@ impl FlapSchedule {
             .all(|h| h.n == 0 || (h.cos_rad == 0.0 && h.sin_rad == 0.0))
     }
 
+    /// This schedule with `driven` in place of its own harmonics of the same orders (the rest
+    /// kept as they are): what a controller or a carpet map sets on top of a case's schedule.
+    pub fn driven(&self, driven: &[FlapHarmonic]) -> FlapSchedule {
+        FlapSchedule {
+            harmonics: (self.harmonics.iter())
+                .filter(|h| driven.iter().all(|d| d.n != h.n))
+                .chain(driven)
+                .copied()
+                .collect(),
+        }
+    }
+
     /// Whether it never deflects.
     pub fn is_zero(&self) -> bool {
         self.harmonics
@@ -433,6 +445,11 @@ mod tests {
             harmonics: vec![h, "4:1,0.5".parse().unwrap(), "0:2".parse().unwrap()],
         };
         assert!(!s.is_steady() && !s.is_zero());
+        // Driving 3/rev replaces the schedule's own 3/rev and keeps the rest, in order.
+        let d = s.driven(&["3:1,0".parse().unwrap()]);
+        let orders: Vec<u32> = d.harmonics.iter().map(|h| h.n).collect();
+        assert_eq!(orders, [4, 0, 3]);
+        assert_eq!(d.harmonics[2].cos_rad, 1f64.to_radians());
         // Rate and acceleration are the derivatives of the deflection (central differences).
         let (om, psi, dpsi) = (27.0, 0.7, 1e-5);
         let a = s.at(psi, om);
