@@ -71,6 +71,17 @@ pub fn wrap_deg(a: f64) -> f64 {
     x
 }
 
+/// `x` rounded to `digits` significant decimal digits (0 and non-finite values unchanged): for
+/// numbers written back as text, so that a grid point or an angle converted from radians reads
+/// as it was written.
+pub fn round_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

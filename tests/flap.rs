@@ -438,3 +438,151 @@ fn the_hhc_command_reports_the_converged_controller() {
     let (code, _, err) = crate::util::rf(&[&base[..], &["--targets", "fq"]].concat());
     assert_eq!(code, Some(2), "{err}");
 }
+
+/// Flap inputs as a campaign axis (issue 15 item 2): a `[flap_inputs]` grid runs every
+/// condition at every input, the dataset names the input in `flap_harmonic`, `flap_cos_deg`,
+/// `flap_sin_deg` and the schedule the case ran in `flap_schedule`, and each case's 4/rev hub
+/// loads are those of `run_case` on the same schedule: to the bit for a baseline (the campaign
+/// builds the same spec), to 1e-6 for a faulted case (the runner starts its trim from the
+/// baseline's, `run_case` from cold: they stop at different points inside the trim tolerance;
+/// measured up to 1.6e-7 of the amplitude). Flap inputs on a rotor without a flap, a flap
+/// fault on one, and a harmonic outside 1..=20 are load-time errors naming file, line and key.
+#[test]
+fn flap_inputs_are_a_campaign_axis_with_their_own_columns() {
+    use arrow::array::{Array, Float64Array, StringArray, UInt32Array};
+    use rotorfault::dataset::{Table, io, read};
+    let dir = crate::util::tempdir();
+    let text = r#"name = "flaps"
+rotor = "s76-flap"
+[conditions]
+mu = [0.38]
+trim = "windtunnel"
+ct_over_sigma = [0.0801]
+shaft_deg = [-5]
+[model]
+aero = "unsteady"
+inflow = "linear"
+[flap_inputs]
+harmonic = [4]
+cos_deg = [0, 1.0]
+sin_deg = [0.5]
+[[fault]]
+kind = "flap_stuck"
+severity = [1.5]
+blades = [2]
+"#;
+    let file = dir.path().join("flaps.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = crate::util::run_campaign_ok(&file, &dir.path().join("out"), "flaps");
+    let data = read::data_dir(&out);
+    let mut seen = Vec::new();
+    let listing = io::list(&data.join(Table::Cases.name())).unwrap();
+    let harmonics = read::harmonics(&out).unwrap();
+    for (_, p) in listing.parts {
+        for b in io::read(&p, Table::Cases).unwrap() {
+            let s = |n: &str| {
+                b.column_by_name(n)
+                    .unwrap()
+                    .as_any()
+                    .downcast_ref::<StringArray>()
+                    .unwrap()
+                    .clone()
+            };
+            let f = |n: &str| {
+                b.column_by_name(n)
+                    .unwrap()
+                    .as_any()
+                    .downcast_ref::<Float64Array>()
+                    .unwrap()
+                    .clone()
+            };
+            let (ids, schedule, faults) = (s("case_id"), s("flap_schedule"), s("faults"));
+            let (cos, sin) = (f("flap_cos_deg"), f("flap_sin_deg"));
+            let n = b
+                .column_by_name("flap_harmonic")
+                .unwrap()
+                .as_any()
+                .downcast_ref::<UInt32Array>()
+                .unwrap()
+                .clone();
+            for i in 0..b.num_rows() {
+                assert!(!n.is_null(i) && !cos.is_null(i) && !sin.is_null(i));
+                let input = format!("{}:{},{}", n.value(i), cos.value(i), sin.value(i));
+                assert_eq!(schedule.value(i), input);
+                let mut spec = with_input(seed002("s76-flap"), &[&input]);
+                if !faults.value(i).is_empty() {
+                    spec.faults = vec![("flap_stuck:1.5deg".parse().unwrap(), 2)];
+                }
+                let r = run_case(&spec).unwrap();
+                let fz = harmonics
+                    .iter()
+                    .find(|h| {
+                        h.case_id == ids.value(i)
+                            && h.source == "hub"
+                            && h.component == "fz"
+                            && h.harmonic == 4
+                    })
+                    .unwrap();
+                let lb = rotorfault::classify::quantity::LB_PER_N;
+                assert_eq!(fz.unit, "lb");
+                let (c, s4) = (r.hub[2][4].cos * lb, r.hub[2][4].sin * lb);
+                let tol = if faults.value(i).is_empty() {
+                    0.0
+                } else {
+                    1e-6
+                };
+                let amp = c.hypot(s4);
+                assert!(
+                    (fz.cos - c).abs() <= tol * amp && (fz.sin - s4).abs() <= tol * amp,
+                    "{input} {}: dataset {} {}, run_case {c} {s4}",
+                    faults.value(i),
+                    fz.cos,
+                    fz.sin
+                );
+                seen.push((input, faults.value(i).to_string()));
+            }
+        }
+    }
+    seen.sort();
+    assert_eq!(
+        seen,
+        [
+            ("4:0,0.5", ""),
+            ("4:0,0.5", "blade 2: flap_stuck:1.5deg"),
+            ("4:1,0.5", ""),
+            ("4:1,0.5", "blade 2: flap_stuck:1.5deg"),
+        ]
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+    );
+
+    // Load-time errors.
+    let plan_err = |t: &str| {
+        let f = dir.path().join("bad.toml");
+        std::fs::write(&f, t).unwrap();
+        let (code, _, err) = crate::util::rf(&["plan", f.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{t}\n{err}");
+        err
+    };
+    let e = plan_err(&text.replace("s76-flap", "s76"));
+    assert!(
+        e.contains("bad.toml") && e.contains("flap_inputs") && e.contains("no trailing-edge flap"),
+        "{e}"
+    );
+    let e = plan_err(&text.replace("s76-flap", "s76").replace(
+        "[flap_inputs]\nharmonic = [4]\ncos_deg = [0, 1.0]\nsin_deg = [0.5]\n",
+        "",
+    ));
+    assert!(
+        e.contains("fault[0].kind") && e.contains("no trailing-edge flap"),
+        "{e}"
+    );
+    let e = plan_err(&text.replace("harmonic = [4]", "harmonic = [0]"));
+    assert!(
+        e.contains("flap_inputs.harmonic[0]") && e.contains("1..=20"),
+        "{e}"
+    );
+    let e = plan_err(&text.replace("sin_deg = [0.5]", "sin_deg = [45]"));
+    assert!(e.contains("flap_inputs.sin_deg[0]"), "{e}");
+    let e = plan_err(&text.replace("sin_deg = [0.5]\n", ""));
+    assert!(e.contains("sin_deg"), "{e}");
+}

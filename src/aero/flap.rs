@@ -106,18 +106,15 @@ pub struct FlapHarmonic {
 }
 
 impl std::fmt::Display for FlapHarmonic {
-    /// `N:COS,SIN` in degrees (`0:D` for a fixed deflection), as `--flap` takes it.
+    /// `N:COS,SIN` in degrees (`0:D` for a fixed deflection), as `--flap` takes it; degrees to
+    /// 12 significant digits, so that 1.5 deg reads back as written, not as the radians'
+    /// 1.4999999999999998.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let deg = |rad: f64| crate::units::round_significant(rad.to_degrees(), 12);
         if self.n == 0 {
-            write!(f, "0:{}", self.cos_rad.to_degrees())
+            write!(f, "0:{}", deg(self.cos_rad))
         } else {
-            write!(
-                f,
-                "{}:{},{}",
-                self.n,
-                self.cos_rad.to_degrees(),
-                self.sin_rad.to_degrees()
-            )
+            write!(f, "{}:{},{}", self.n, deg(self.cos_rad), deg(self.sin_rad))
         }
     }
 }
@@ -168,9 +165,26 @@ impl std::str::FromStr for FlapHarmonic {
 }
 
 /// A deflection schedule: the sum of its harmonics.
+///
+/// Displayed as its harmonics joined by spaces (`3:0,-1.5 4:1,0.5`), `0:0` at rest.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct FlapSchedule {
     pub harmonics: Vec<FlapHarmonic>,
+}
+
+impl std::fmt::Display for FlapSchedule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.harmonics.is_empty() {
+            return f.write_str("0:0");
+        }
+        for (i, h) in self.harmonics.iter().enumerate() {
+            if i > 0 {
+                f.write_str(" ")?;
+            }
+            write!(f, "{h}")?;
+        }
+        Ok(())
+    }
 }
 
 impl FlapSchedule {

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{Campaign, ConditionPoint, Dissimilarity, FaultSet, ModelChoice, OutputOptions};
+use super::{
+    Campaign, ConditionPoint, Dissimilarity, FaultSet, FlapInput, ModelChoice, OutputOptions,
+};
 use crate::aero::AeroKind;
 use crate::aero::inflow::InflowKind;
 use crate::case::Speed;
@@ -40,8 +42,19 @@ pub mod raw {
         #[serde(default)]
         pub combined: Vec<Combined>,
         pub dissimilarity: Option<Dissimilarity>,
+        pub flap_inputs: Option<FlapInputs>,
         #[serde(default)]
         pub output: Output,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct FlapInputs {
+        pub harmonic: Vec<u32>,
+        pub cos_deg: Option<Vec<f64>>,
+        pub cos_deg_range: Option<Range>,
+        pub sin_deg: Option<Vec<f64>>,
+        pub sin_deg_range: Option<Range>,
     }
 
     #[derive(Debug, Deserialize)]
@@ -231,12 +244,41 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
         }
     };
 
-    let conditions = conditions(&src, &c, &raw.conditions)?;
+    let mut conditions = conditions(&src, &c, &raw.conditions)?;
+    if let Some(fi) = &raw.flap_inputs {
+        if rotor.flap.is_none() {
+            return Err(src.error(
+                &root.key("flap_inputs"),
+                format!(
+                    "the rotor {:?} has no trailing-edge flap (a rotor file's [flap]; the presets s76-flap and s76-flap-soft have one)",
+                    raw.rotor
+                ),
+            ));
+        }
+        let inputs = flap_inputs(&src, &c, fi)?;
+        conditions = conditions
+            .into_iter()
+            .flat_map(|cond| {
+                inputs.iter().map(move |&f| ConditionPoint {
+                    flap: Some(f),
+                    ..cond.clone()
+                })
+            })
+            .collect();
+    }
+    let has_flap = rotor.flap.is_some();
     let model = model(&src, &c, &raw.model)?;
 
     let mut faults = Vec::new();
     for (i, g) in raw.fault.iter().enumerate() {
-        faults.extend(fault_grid(&src, &c, &root.key("fault").index(i), g, nb)?);
+        faults.extend(fault_grid(
+            &src,
+            &c,
+            &root.key("fault").index(i),
+            g,
+            nb,
+            has_flap,
+        )?);
     }
     for (i, g) in raw.combined.iter().enumerate() {
         let p = root.key("combined").index(i);
@@ -257,6 +299,7 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
                 f.severity,
                 f.unit.as_deref(),
                 f.station.as_deref(),
+                has_flap,
             )?;
             blade_in_range(&src, &fp.key("blade"), f.blade, nb)?;
             set.push((fault, f.blade));
@@ -453,7 +496,7 @@ fn grid(
                             // so that a grid written as a range equals the same grid written as
                             // a list.
                             let x = r.start + (r.stop - r.start) * i as f64 / (n - 1) as f64;
-                            round_sig(x, 12)
+                            crate::units::round_significant(x, 12)
                         })
                         .collect(),
                 )),
@@ -461,14 +504,6 @@ fn grid(
         }
         (None, None) => Ok(None),
     }
-}
-
-fn round_sig(x: f64, digits: i32) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return x;
-    }
-    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
-    (x * scale).round() / scale
 }
 
 fn conditions(
@@ -610,6 +645,7 @@ fn conditions(
                                 },
                                 None => TrimMode::Propulsive,
                             },
+                            flap: None,
                         });
                     }
                 }
@@ -685,7 +721,9 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
     })
 }
 
-/// A fault from its parts, checked by the fault parser (kind, unit, range, station).
+/// A fault from its parts, checked by the fault parser (kind, unit, range, station) and
+/// against the rotor (a flap fault needs a flap).
+#[allow(clippy::too_many_arguments)]
 fn fault_of(
     src: &TomlSource,
     path: &KeyPath,
@@ -694,6 +732,7 @@ fn fault_of(
     value: f64,
     unit: Option<&str>,
     station: Option<&str>,
+    has_flap: bool,
 ) -> Result<Fault, InputError> {
     let k = FaultKind::from_id(kind).ok_or_else(|| {
         src.error(
@@ -725,13 +764,84 @@ fn fault_of(
         unit.unwrap_or(""),
         station.map(|s| format!("@{s}")).unwrap_or_default()
     );
-    text.parse::<Fault>().map_err(|e| {
+    let fault = text.parse::<Fault>().map_err(|e| {
         let at = match (&e, station) {
             (crate::fault::FaultError::OutOfRange { .. }, _) | (_, None) => severity_path.clone(),
             (_, Some(_)) => path.key("station"),
         };
         src.error(&at, e.to_string())
-    })
+    })?;
+    if fault.is_flap() && !has_flap {
+        let e = crate::fault::FaultError::NoFlap {
+            fault: fault.to_string(),
+        };
+        return Err(src.error(&path.key("kind"), e.to_string()));
+    }
+    Ok(fault)
+}
+
+/// The flap-input grid: every harmonic's cosine x sine grid, harmonics outer, sine inner.
+fn flap_inputs(
+    src: &TomlSource,
+    c: &Checker,
+    raw: &raw::FlapInputs,
+) -> Result<Vec<FlapInput>, InputError> {
+    let p = KeyPath::root().key("flap_inputs");
+    if raw.harmonic.is_empty() {
+        return Err(src.error(
+            &p.key("harmonic"),
+            "empty list: give at least one harmonic (n/rev)",
+        ));
+    }
+    for (i, &n) in raw.harmonic.iter().enumerate() {
+        if !(1..=20).contains(&n) {
+            return Err(src.error(
+                &p.key("harmonic").index(i),
+                format!(
+                    "harmonic {n} is outside 1..=20 /rev (a fixed deflection is the rotor file's [flap] schedule)"
+                ),
+            ));
+        }
+    }
+    let angles = |key: &str, list: &Option<Vec<f64>>, range: &Option<raw::Range>| {
+        let values = grid(
+            src,
+            c,
+            &p.key(key),
+            list.as_ref(),
+            &p.key(&format!("{key}_range")),
+            range.as_ref(),
+        )?
+        .ok_or_else(|| {
+            src.error(
+                &p,
+                format!("give the {key} amplitudes: {key} = [...] or {key}_range"),
+            )
+        })?;
+        for (i, &x) in values.iter().enumerate() {
+            let at = match list {
+                Some(_) => p.key(key).index(i),
+                None => p.key(&format!("{key}_range")),
+            };
+            c.in_range(&at, x, -30.0, 30.0)?;
+        }
+        Ok::<_, InputError>(values)
+    };
+    let cos = angles("cos_deg", &raw.cos_deg, &raw.cos_deg_range)?;
+    let sin = angles("sin_deg", &raw.sin_deg, &raw.sin_deg_range)?;
+    let mut out = Vec::new();
+    for &harmonic in &raw.harmonic {
+        for &cos_deg in &cos {
+            for &sin_deg in &sin {
+                out.push(FlapInput {
+                    harmonic,
+                    cos_deg,
+                    sin_deg,
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 fn fault_grid(
@@ -740,6 +850,7 @@ fn fault_grid(
     p: &KeyPath,
     g: &raw::FaultGrid,
     nb: usize,
+    has_flap: bool,
 ) -> Result<Vec<FaultSet>, InputError> {
     let values = grid(
         src,
@@ -781,6 +892,7 @@ fn fault_grid(
             v,
             g.unit.as_deref(),
             g.station.as_deref(),
+            has_flap,
         )?;
         for &k in &blades {
             out.push(FaultSet {

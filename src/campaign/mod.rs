@@ -32,6 +32,7 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use crate::aero::AeroKind;
+use crate::aero::flap::{FlapHarmonic, FlapSchedule};
 use crate::aero::inflow::InflowKind;
 use crate::case::{CaseSpec, Condition, ModelOptions, Speed};
 use crate::fault::Fault;
@@ -92,6 +93,29 @@ pub struct ConditionPoint {
     pub altitude_ft: Option<f64>,
     pub density_kg_m3: f64,
     pub trim: TrimMode,
+    /// The campaign's flap input (`[flap_inputs]`): one harmonic that replaces the same
+    /// harmonic of the rotor's own flap schedule. None: the rotor's schedule as its file gives it.
+    pub flap: Option<FlapInput>,
+}
+
+/// One point of a campaign's flap-input grid: `harmonic`/rev with cosine and sine amplitudes in
+/// degrees as the file wrote them (the case id hashes these, not their radians).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlapInput {
+    pub harmonic: u32,
+    pub cos_deg: f64,
+    pub sin_deg: f64,
+}
+
+impl FlapInput {
+    /// The schedule harmonic.
+    pub fn harmonic(&self) -> FlapHarmonic {
+        FlapHarmonic {
+            n: self.harmonic,
+            cos_rad: self.cos_deg.to_radians(),
+            sin_rad: self.sin_deg.to_radians(),
+        }
+    }
 }
 
 impl ConditionPoint {
@@ -129,7 +153,7 @@ impl ConditionPoint {
     }
 
     fn canonical(&self) -> serde_json::Value {
-        json!({
+        let mut doc = json!({
             "speed_kt": self.speed_kt(),
             "mu": self.mu(),
             "weight_lb": self.weight_lb,
@@ -137,7 +161,16 @@ impl ConditionPoint {
             "density_kg_m3": self.density_kg_m3,
             "trim": self.trim_name(),
             "shaft_deg": self.shaft_deg(),
-        })
+        });
+        // Only when there is one, so that the ids of campaigns without flap inputs stay.
+        if let Some(f) = self.flap {
+            doc["flap"] = json!({
+                "harmonic": f.harmonic,
+                "cos_deg": f.cos_deg,
+                "sin_deg": f.sin_deg,
+            });
+        }
+        doc
     }
 }
 
@@ -272,13 +305,26 @@ impl PlannedCase {
     pub fn spec(&self, campaign: &Campaign) -> CaseSpec {
         let mut faults = self.dissimilarity.clone();
         faults.extend(self.faults.iter().cloned());
+        let mut rotor = campaign.rotor.clone();
+        if let (Some(flap), Some(schedule)) = (rotor.flap.as_mut(), self.flap_schedule(campaign)) {
+            flap.schedule = schedule;
+        }
         CaseSpec {
-            rotor: campaign.rotor.clone(),
+            rotor,
             condition: self.condition.condition(),
             faults,
             options: campaign.model.options(),
             fuselage: campaign.fuselage.clone(),
         }
+    }
+    /// The flap schedule the case runs: the rotor's own with the campaign's flap input in place
+    /// of the same harmonic (None for a rotor without a flap).
+    pub fn flap_schedule(&self, campaign: &Campaign) -> Option<FlapSchedule> {
+        let own = &campaign.rotor.flap.as_ref()?.schedule;
+        Some(match self.condition.flap {
+            Some(input) => own.driven(&[input.harmonic()]),
+            None => own.clone(),
+        })
     }
     /// The shard (0-based) of this case among `count`.
     pub fn shard(&self, count: usize) -> usize {

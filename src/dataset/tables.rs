@@ -212,7 +212,7 @@ pub static CASES: &[Column<CaseRow>] = &[
         Float64,
         true,
         "kt",
-        "flight speed when given in knots",
+        "flight speed: as given in knots, or the advance ratio times the rotor's tip speed when given as one (`mu_input`); null only in datasets written by earlier builds, which cannot serve as a signature database until run again",
         |r| Cell::F64(r.speed_kt)
     ),
     col!(
@@ -272,11 +272,43 @@ pub static CASES: &[Column<CaseRow>] = &[
         |r| Cell::F64(r.shaft_deg)
     ),
     col!(
+        "flap_schedule",
+        Utf8,
+        true,
+        "deg",
+        "the trailing-edge flap's deflection schedule the case ran, harmonics N:COS,SIN in deg (0:D a fixed deflection) joined by spaces, \"0:0\" at rest; null for a rotor without a flap",
+        |r| Cell::Str(r.flap_schedule.as_deref())
+    ),
+    col!(
+        "flap_harmonic",
+        UInt32,
+        true,
+        "",
+        "harmonic (n/rev) of the campaign's flap input (`[flap_inputs]`); null without one",
+        |r| Cell::U32(r.flap_harmonic)
+    ),
+    col!(
+        "flap_cos_deg",
+        Float64,
+        true,
+        "deg",
+        "cosine amplitude of the campaign's flap input, in the blade's azimuth",
+        |r| Cell::F64(r.flap_cos_deg)
+    ),
+    col!(
+        "flap_sin_deg",
+        Float64,
+        true,
+        "deg",
+        "sine amplitude of the campaign's flap input",
+        |r| Cell::F64(r.flap_sin_deg)
+    ),
+    col!(
         "aero",
         Utf8,
         false,
         "",
-        "aerodynamic model: quasi-steady or unsteady",
+        "aerodynamic model: quasi-steady, unsteady or dynamic-stall",
         |r| Cell::Str(Some(&r.aero))
     ),
     col!(
