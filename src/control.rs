@@ -17,17 +17,22 @@
 //! no input by more than the tolerance. Every point is a fully trimmed case (the wind-tunnel or
 //! propulsive trim of the spec), so the trim's answer to the flap is inside T.
 
-use crate::aero::flap::{FlapHarmonic, FlapSchedule};
+use crate::aero::flap::{Flap, FlapHarmonic, FlapSchedule};
 use crate::case::{CaseError, CaseResult, CaseSpec, Components, WarmStart, run_case_warm};
 
 /// What the controller controls and with what.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HhcOptions {
-    /// Flap input harmonics, per rev (2-5 for a four-bladed rotor's Nb/rev loads).
+    /// Flap input harmonics, per rev (2-5 for a four-bladed rotor's Nb/rev loads; 0 a fixed
+    /// deflection, its cosine alone).
     pub harmonics: Vec<u32>,
-    /// Hub components (0-5: Fx, Fy, Fz, Mx, My, Mz) at Nb/rev and their weights; a moment's
-    /// weight applies to the moment over the radius (a force), so weights compare.
+    /// Hub components (0-5: Fx, Fy, Fz, Mx, My, Mz) and their weights, each at every target
+    /// harmonic; a moment's weight applies to the moment over the radius (a force), so weights
+    /// compare.
     pub targets: Vec<(usize, f64)>,
+    /// Fixed-frame harmonics of the targets (empty: Nb/rev alone). A rotor whose blades differ
+    /// has 1/rev and other harmonics to remove too, and individual blade control to remove them.
+    pub target_harmonics: Vec<usize>,
     /// r of the input weighting R = r I, per deg^2 (J is the vibration over the baseline's).
     pub effort_weight_per_deg2: f64,
     /// Largest amplitude of each input harmonic, deg.
@@ -37,6 +42,10 @@ pub struct HhcOptions {
     /// Stop when no input component moves by more than this, deg.
     pub tolerance_deg: f64,
     pub max_iterations: usize,
+    /// Individual blade control: each blade's inputs are its own (Nb times the inputs, each
+    /// identified), instead of one schedule that every blade flies in its own azimuth. The
+    /// spec's per-blade harmonics of the controlled orders give way to the controller's.
+    pub individual: bool,
 }
 
 impl Default for HhcOptions {
@@ -44,11 +53,13 @@ impl Default for HhcOptions {
         HhcOptions {
             harmonics: vec![2, 3, 4, 5],
             targets: vec![(2, 1.0)],
+            target_harmonics: Vec::new(),
             effort_weight_per_deg2: 1e-4,
             limit_deg: 3.0,
             step_deg: 0.25,
             tolerance_deg: 0.002,
             max_iterations: 10,
+            individual: false,
         }
     }
 }
@@ -56,7 +67,8 @@ impl Default for HhcOptions {
 /// One controller iteration: the input applied and what it gave.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HhcStep {
-    /// [cos, sin] per harmonic, deg.
+    /// [cos, sin] per harmonic, deg; with individual blade control blade 1's harmonics, then
+    /// blade 2's, and so on.
     pub input_deg: Vec<[f64; 2]>,
     /// The weighted vibration over the baseline's (J without the effort term).
     pub vibration: f64,
@@ -72,6 +84,14 @@ pub struct Actuation {
     pub power_peak_w: f64,
 }
 
+/// The amplitudes of every hub component (N, N m) at one fixed-frame harmonic.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HarmonicLoads {
+    pub harmonic: usize,
+    pub baseline: [f64; 6],
+    pub controlled: [f64; 6],
+}
+
 /// The controller's answer.
 #[derive(Clone, Debug)]
 pub struct HhcResult {
@@ -79,9 +99,14 @@ pub struct HhcResult {
     /// Nb/rev amplitude of every hub component (N, N m) without control and with it.
     pub baseline_nb: [f64; 6],
     pub controlled_nb: [f64; 6],
+    /// The same at every target harmonic (Nb/rev first).
+    pub loads: Vec<HarmonicLoads>,
     pub steps: Vec<HhcStep>,
-    /// The converged input (the spec's fixed harmonics kept beside the controlled ones).
+    /// The converged input (the spec's fixed harmonics kept beside the controlled ones): the
+    /// schedule of every blade, and with individual blade control each blade's own harmonics
+    /// (1-based blade).
     pub schedule: FlapSchedule,
+    pub blade_harmonics: Vec<(usize, FlapHarmonic)>,
     pub result: CaseResult,
     pub actuation: Actuation,
     /// Whether the last update moved no input by more than the tolerance.
@@ -97,24 +122,25 @@ impl HhcResult {
     }
 }
 
-/// The Nb/rev cosine and sine of every hub component.
-fn nb_loads(r: &CaseResult, nb: usize) -> [[f64; 2]; 6] {
-    std::array::from_fn(|c| r.hub[c].get(nb).map_or([0.0, 0.0], |h| [h.cos, h.sin]))
+/// The cosine and sine of every hub component at harmonic `n` (zero beyond the stored ones).
+fn hub_loads(r: &CaseResult, n: usize) -> [[f64; 2]; 6] {
+    std::array::from_fn(|c| r.hub[c].get(n).map_or([0.0, 0.0], |h| [h.cos, h.sin]))
 }
 
-/// The Nb/rev amplitude of every hub component (N, N m).
-fn nb_amplitudes(r: &CaseResult, nb: usize) -> [f64; 6] {
-    nb_loads(r, nb).map(|[c, s]| c.hypot(s))
+/// The amplitude of every hub component (N, N m) at harmonic `n` (Nb for the Nb/rev loads).
+fn nb_amplitudes(r: &CaseResult, n: usize) -> [f64; 6] {
+    hub_loads(r, n).map(|[c, s]| c.hypot(s))
 }
 
-/// The flap's actuation under `schedule` in result `r`: the flap is the last device of every
-/// blade (crate::case adds the rotor's flap after the faults' devices).
-pub fn actuation(r: &CaseResult, schedule: &FlapSchedule, omega_rad_s: f64) -> Actuation {
+/// The flap's actuation in result `r` of a case whose rotor has `flap`: the flap is the last
+/// device of every blade (crate::case adds the rotor's flap after the faults' devices).
+pub fn actuation(r: &CaseResult, flap: &Flap, omega_rad_s: f64) -> Actuation {
     let mut a = Actuation::default();
-    for b in &r.blades {
+    for (k, b) in r.blades.iter().enumerate() {
         let Some(h) = b.history.device_hinge_n_m.last() else {
             continue;
         };
+        let schedule = flap.blade_schedule(k + 1);
         let n = h.len();
         let mut mean = 0.0;
         for (k, &m) in h.iter().enumerate() {
@@ -159,6 +185,15 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
             "target component {c}: components are 0-5 with positive weights"
         )));
     }
+    let mut sorted = opts.harmonics.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if sorted.len() != opts.harmonics.len() || sorted.last().is_some_and(|&n| n > 20) {
+        return Err(invalid(format!(
+            "input harmonics {:?}: each once, 0-20 per rev",
+            opts.harmonics
+        )));
+    }
     if !(opts.step_deg > 0.0 && opts.limit_deg > 0.0 && opts.effort_weight_per_deg2 >= 0.0) {
         return Err(invalid(
             "step and limit must be positive, the effort weight non-negative".into(),
@@ -166,45 +201,84 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
     }
     let nb = spec.rotor.num_blades();
     let radius = spec.rotor.radius_m;
-    // The spec's own harmonics that the controller does not drive stay as they are.
-    let schedule_of = |u: &[f64]| {
-        let driven: Vec<FlapHarmonic> = (opts.harmonics.iter().enumerate())
-            .map(|(i, &n)| FlapHarmonic {
-                n,
-                cos_rad: u[2 * i].to_radians(),
-                sin_rad: u[2 * i + 1].to_radians(),
-            })
-            .collect();
-        flap.schedule.driven(&driven)
+    // The target harmonics, and the reported ones: Nb/rev first, then the targets.
+    let targeted: Vec<usize> = match opts.target_harmonics.is_empty() {
+        true => vec![nb],
+        false => opts.target_harmonics.clone(),
     };
-    let mut cases = 0usize;
-    let mut run = |u: &[f64], warm: Option<&WarmStart>| {
-        let mut s = spec.clone();
-        if let Some(f) = s.rotor.flap.as_mut() {
-            f.schedule = schedule_of(u);
+    let mut harmonics = vec![nb];
+    harmonics.extend(targeted.iter().filter(|&&h| h != nb));
+    if let Some(h) = harmonics.iter().find(|&&h| h > spec.options.hub_harmonics) {
+        return Err(invalid(format!(
+            "target harmonic {h}: the case keeps hub harmonics 0..={}",
+            spec.options.hub_harmonics
+        )));
+    }
+    let nh = opts.harmonics.len();
+    let groups = if opts.individual { nb } else { 1 };
+    // The flap at input u: [cos, sin] deg of harmonic i of group g at u[2 (g nh + i)]. The
+    // spec's own harmonics that the controller does not drive stay as they are.
+    let flap_of = |u: &[f64]| -> Flap {
+        let h = |g: usize, i: usize| FlapHarmonic {
+            n: opts.harmonics[i],
+            cos_rad: u[2 * (g * nh + i)].to_radians(),
+            sin_rad: u[2 * (g * nh + i) + 1].to_radians(),
+        };
+        let mut f = flap.clone();
+        if opts.individual {
+            let driven = |n: u32| opts.harmonics.contains(&n);
+            f.schedule.harmonics.retain(|x| !driven(x.n));
+            f.blade_harmonics.retain(|(_, x)| !driven(x.n));
+            f.blade_harmonics
+                .extend((0..nb).flat_map(|g| (0..nh).map(move |i| (g + 1, h(g, i)))));
+        } else {
+            f.schedule = flap
+                .schedule
+                .driven(&(0..nh).map(|i| h(0, i)).collect::<Vec<_>>());
         }
-        cases += 1;
+        f
+    };
+    let run = |u: &[f64], warm: Option<&WarmStart>| {
+        let mut s = spec.clone();
+        s.rotor.flap = Some(flap_of(u));
         run_case_warm(&s, Components::registered(&s), warm)
     };
-    // The weighted load vector z (moments over the radius).
+    let mut cases = 0usize;
+    // The weighted load vector z (moments over the radius), every target at every harmonic.
     let weigh = |r: &CaseResult| -> Vec<f64> {
-        let l = nb_loads(r, nb);
-        (opts.targets.iter())
-            .flat_map(|&(c, w)| {
-                let s = w.sqrt() * if c >= 3 { 1.0 / radius } else { 1.0 };
-                [s * l[c][0], s * l[c][1]]
+        (targeted.iter())
+            .flat_map(|&n| {
+                let l = hub_loads(r, n);
+                opts.targets.iter().flat_map(move |&(c, w)| {
+                    let s = w.sqrt() * if c >= 3 { 1.0 / radius } else { 1.0 };
+                    [s * l[c][0], s * l[c][1]]
+                })
             })
             .collect()
     };
-    let nu = 2 * opts.harmonics.len();
+    // The inputs that move: a fixed deflection (0/rev) has its cosine alone.
+    let nu = 2 * nh * groups;
+    let active: Vec<usize> = (0..nu)
+        .filter(|j| j % 2 == 0 || opts.harmonics[(j / 2) % nh] != 0)
+        .collect();
+    let na = active.len();
     let mut u = vec![0.0; nu];
     let (base, warm) = run(&u, None)?;
+    cases += 1;
     let z0 = weigh(&base);
     let norm0: f64 = z0.iter().map(|v| v * v).sum::<f64>();
     if norm0.is_nan() || norm0 <= 0.0 {
-        return Err(invalid("the baseline has no Nb/rev load to reduce".into()));
+        return Err(invalid(
+            "the baseline has none of the target loads to reduce".into(),
+        ));
     }
-    let baseline_nb = nb_amplitudes(&base, nb);
+    let amplitudes = |r: &CaseResult| {
+        harmonics
+            .iter()
+            .map(|&n| nb_amplitudes(r, n))
+            .collect::<Vec<_>>()
+    };
+    let baseline = amplitudes(&base);
     let (mut cur, mut z) = (base, z0.clone());
     let mut steps = vec![HhcStep {
         input_deg: u.chunks(2).map(|c| [c[0], c[1]]).collect(),
@@ -213,32 +287,44 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
     let mut converged = false;
     let r_eff = opts.effort_weight_per_deg2 * norm0;
     for _ in 0..opts.max_iterations {
-        // Identification about u: T column j = (z(u + h e_j) - z(u)) / h.
+        // Identification about u: T column j = (z(u + h e_j) - z(u)) / h for every input that
+        // moves, the columns in parallel on the current rayon pool.
         let nz = z.len();
-        let mut t = vec![0.0; nz * nu];
-        for j in 0..nu {
-            let mut up = u.clone();
-            up[j] += opts.step_deg;
-            let (r, _) = run(&up, Some(&warm))?;
-            let zp = weigh(&r);
+        let columns: Vec<Vec<f64>> = {
+            use rayon::prelude::*;
+            (active.par_iter())
+                .map(|&j| {
+                    let mut up = u.clone();
+                    up[j] += opts.step_deg;
+                    let (r, _) = run(&up, Some(&warm))?;
+                    Ok(weigh(&r))
+                })
+                .collect::<Result<_, CaseError>>()?
+        };
+        cases += na;
+        let mut t = vec![0.0; nz * na];
+        for (j, zp) in columns.iter().enumerate() {
             for i in 0..nz {
-                t[i * nu + j] = (zp[i] - z[i]) / opts.step_deg;
+                t[i * na + j] = (zp[i] - z[i]) / opts.step_deg;
             }
         }
-        // (T'T + R) du = -(T'z + R u).
-        let mut a = vec![0.0; nu * nu];
-        let mut b = vec![0.0; nu];
-        for p in 0..nu {
-            for q in 0..nu {
-                a[p * nu + q] = (0..nz).map(|i| t[i * nu + p] * t[i * nu + q]).sum::<f64>();
+        // (T'T + R) du = -(T'z + R u) over the moving inputs.
+        let mut a = vec![0.0; na * na];
+        let mut b = vec![0.0; na];
+        for p in 0..na {
+            for q in 0..na {
+                a[p * na + q] = (0..nz).map(|i| t[i * na + p] * t[i * na + q]).sum::<f64>();
             }
-            a[p * nu + p] += r_eff;
-            b[p] = -(0..nz).map(|i| t[i * nu + p] * z[i]).sum::<f64>() - r_eff * u[p];
+            a[p * na + p] += r_eff;
+            b[p] = -(0..nz).map(|i| t[i * na + p] * z[i]).sum::<f64>() - r_eff * u[active[p]];
         }
-        let du = crate::linalg::solve_small(&a, &b, nu).ok_or_else(|| {
+        let du = crate::linalg::solve_small(&a, &b, na).ok_or_else(|| {
             invalid("the identified transfer matrix is singular (the flap moves no target)".into())
         })?;
-        let mut next: Vec<f64> = u.iter().zip(&du).map(|(a, b)| a + b).collect();
+        let mut next = u.clone();
+        for (p, &j) in active.iter().enumerate() {
+            next[j] += du[p];
+        }
         for c in next.chunks_mut(2) {
             let amp = c[0].hypot(c[1]);
             if amp > opts.limit_deg {
@@ -253,6 +339,7 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
             .fold(0.0, f64::max);
         u = next;
         let (r, _) = run(&u, Some(&warm))?;
+        cases += 1;
         z = weigh(&r);
         cur = r;
         steps.push(HhcStep {
@@ -264,14 +351,23 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
             break;
         }
     }
-    let schedule = schedule_of(&u);
+    let flap = flap_of(&u);
+    let controlled = amplitudes(&cur);
     Ok(HhcResult {
         options: opts.clone(),
-        baseline_nb,
-        controlled_nb: nb_amplitudes(&cur, nb),
-        actuation: actuation(&cur, &schedule, spec.rotor.omega_rad_s),
+        baseline_nb: baseline[0],
+        controlled_nb: controlled[0],
+        loads: (harmonics.iter().zip(baseline.iter().zip(&controlled)))
+            .map(|(&harmonic, (&baseline, &controlled))| HarmonicLoads {
+                harmonic,
+                baseline,
+                controlled,
+            })
+            .collect(),
+        actuation: actuation(&cur, &flap, spec.rotor.omega_rad_s),
         steps,
-        schedule,
+        schedule: flap.schedule,
+        blade_harmonics: flap.blade_harmonics,
         result: cur,
         converged,
         cases,

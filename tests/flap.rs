@@ -103,7 +103,7 @@ fn a_3_per_rev_flap_input_drives_the_blades_3_per_rev_torsion() {
     // for 1.5 deg, the order of the 3/rev hinge moment (measured 1.9 N m).
     assert!((1.0..4.0).contains(&hinge(&driven)), "{}", hinge(&driven));
     let flap = s.rotor.flap.as_ref().unwrap();
-    let a = rotorfault::control::actuation(&driven, &flap.schedule, s.rotor.omega_rad_s);
+    let a = rotorfault::control::actuation(&driven, flap, s.rotor.omega_rad_s);
     assert!(a.power_peak_w > 0.0 && a.hinge_peak_n_m >= hinge(&driven));
 }
 
@@ -585,4 +585,87 @@ blades = [2]
     assert!(e.contains("flap_inputs.sin_deg[0]"), "{e}");
     let e = plan_err(&text.replace("sin_deg = [0.5]\n", ""));
     assert!(e.contains("sin_deg"), "{e}");
+}
+
+/// Individual blade control (issue 15 item 5, "each blade or collective"). On identical blades
+/// each blade's own 3/rev and 4/rev inputs converge to the collective optimum (the blades'
+/// inputs differ from it and from each other by under 0.01 deg; measured 0.002): the
+/// non-collective combinations move no Nb/rev load, so the effort weight keeps them at zero.
+/// On a rotor with a 0.3 deg pitch-link error on blade 2 each blade's fixed and 1/rev
+/// deflections remove the 1/rev hub forces the dissimilarity makes (measured 99.7 % of Fx and
+/// Fy, 99.9 % of Fz, with 0.4 deg of flap at most) without touching the 4/rev loads: in-flight
+/// track and balance by the flap.
+#[test]
+fn individual_blade_control_matches_the_collective_and_removes_a_dissimilarity() {
+    let o = HhcOptions {
+        harmonics: vec![3, 4],
+        ..HhcOptions::default()
+    };
+    let collective = control(&seed002("s76-flap"), &o).unwrap();
+    let ibc = control(
+        &seed002("s76-flap"),
+        &HhcOptions {
+            individual: true,
+            ..o.clone()
+        },
+    )
+    .unwrap();
+    assert!(collective.converged && ibc.converged);
+    assert!(ibc.reduction(2) > 0.95, "{}", ibc.reduction(2));
+    assert_eq!(ibc.blade_harmonics.len(), 4 * 2);
+    for (k, h) in &ibc.blade_harmonics {
+        let c = collective
+            .schedule
+            .harmonics
+            .iter()
+            .find(|c| c.n == h.n)
+            .unwrap();
+        let d = (h.cos_rad - c.cos_rad)
+            .hypot(h.sin_rad - c.sin_rad)
+            .to_degrees();
+        assert!(d < 0.01, "blade {k} {h} against {c}: {d} deg");
+    }
+
+    let mut faulted = seed002("s76-flap");
+    faulted.faults = vec![("pitch_link:0.3deg".parse().unwrap(), 2)];
+    let r = control(
+        &faulted,
+        &HhcOptions {
+            harmonics: vec![0, 1],
+            targets: vec![(0, 1.0), (1, 1.0), (2, 1.0)],
+            target_harmonics: vec![1],
+            individual: true,
+            ..HhcOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(r.converged);
+    let one = r.loads.iter().find(|l| l.harmonic == 1).unwrap();
+    for c in 0..3 {
+        let red = 1.0 - one.controlled[c] / one.baseline[c];
+        assert!(
+            red > 0.95,
+            "1/rev component {c}: {} -> {} N",
+            one.baseline[c],
+            one.controlled[c]
+        );
+    }
+    assert!(
+        one.baseline[2] > 500.0,
+        "the fault's 1/rev Fz {} N",
+        one.baseline[2]
+    );
+    for c in 0..3 {
+        let change = (r.controlled_nb[c] / r.baseline_nb[c] - 1.0).abs();
+        assert!(change < 0.02, "4/rev component {c} moved {change}");
+    }
+    for (_, h) in &r.blade_harmonics {
+        assert!(h.cos_rad.hypot(h.sin_rad).to_degrees() < 1.0, "{h}");
+    }
+    // The fixed deflection has no sine: the controller never moves it.
+    assert!(
+        r.blade_harmonics
+            .iter()
+            .all(|(_, h)| h.n != 0 || h.sin_rad == 0.0)
+    );
 }

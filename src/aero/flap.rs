@@ -248,19 +248,24 @@ impl Flap {
     /// The device of (1-based) `blade`, with the Prandtl-Glauert factor taken at
     /// `speed_of_sound_m_s`: the rotor's schedule and the blade's own harmonics.
     pub fn device(&self, blade: usize, speed_of_sound_m_s: f64) -> TrailingEdgeFlap {
+        TrailingEdgeFlap::new(
+            self.r1_m,
+            self.r2_m,
+            self.chord_ratio,
+            self.blade_schedule(blade),
+            speed_of_sound_m_s,
+        )
+    }
+
+    /// The schedule (1-based) `blade` flies: the rotor's and the blade's own harmonics.
+    pub fn blade_schedule(&self, blade: usize) -> FlapSchedule {
         let mut schedule = self.schedule.clone();
         schedule.harmonics.extend(
             (self.blade_harmonics.iter())
                 .filter(|(k, _)| *k == blade)
                 .map(|(_, h)| *h),
         );
-        TrailingEdgeFlap::new(
-            self.r1_m,
-            self.r2_m,
-            self.chord_ratio,
-            schedule,
-            speed_of_sound_m_s,
-        )
+        schedule
     }
 }
 

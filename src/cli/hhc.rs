@@ -23,12 +23,16 @@ and the actuator's hinge moment and power. Exits 1 when it did not converge.")]
 pub struct HhcArgs {
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Flap harmonics the controller drives, per rev.
+    /// Flap harmonics the controller drives, per rev (0: a fixed deflection).
     #[arg(long, value_delimiter = ',', default_values_t = [2u32, 3, 4, 5])]
     pub harmonics: Vec<u32>,
-    /// Nb/rev hub components to reduce, equally weighted (moments over the radius).
+    /// Hub components to reduce, equally weighted (moments over the radius).
     #[arg(long, value_delimiter = ',', default_values_t = ["fz".to_string()])]
     pub targets: Vec<String>,
+    /// Fixed-frame harmonics of the targets (default: Nb/rev alone); 1 for the 1/rev of a
+    /// rotor whose blades differ, with --individual.
+    #[arg(long, value_delimiter = ',')]
+    pub target_harmonics: Vec<usize>,
     /// Largest amplitude of each input harmonic, deg.
     #[arg(long, default_value_t = 3.0)]
     pub limit_deg: f64,
@@ -38,6 +42,10 @@ pub struct HhcArgs {
     /// Most controller steps.
     #[arg(long, default_value_t = 10)]
     pub max_iterations: usize,
+    /// Individual blade control: every blade's inputs its own (Nb times the inputs to
+    /// identify), for a rotor whose blades differ; the schedule prints as N:COS,SIN@K.
+    #[arg(long)]
+    pub individual: bool,
 }
 
 pub(super) fn run(args: &HhcArgs, matches: &clap::ArgMatches) -> Result<String, CliError> {
@@ -56,9 +64,17 @@ pub(super) fn run(args: &HhcArgs, matches: &clap::ArgMatches) -> Result<String, 
             })?;
         targets.push((c, 1.0));
     }
-    if let Some(n) = args.harmonics.iter().find(|n| **n == 0 || **n > 20) {
+    if let Some(n) = args.harmonics.iter().find(|n| **n > 20) {
         return Err(CliError::config(anyhow::anyhow!(
-            "--harmonics {n}: flap harmonics are 1-20 per rev"
+            "--harmonics {n}: flap harmonics are 0-20 per rev"
+        )));
+    }
+    if let Some(h) =
+        (args.target_harmonics.iter()).find(|&&h| h == 0 || h > spec.options.hub_harmonics)
+    {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--target-harmonics {h}: the hub harmonics kept are 1..={} (--hub-harmonics)",
+            spec.options.hub_harmonics
         )));
     }
     let limit_ok = args.limit_deg > 0.0 && args.limit_deg <= 30.0;
@@ -73,6 +89,8 @@ pub(super) fn run(args: &HhcArgs, matches: &clap::ArgMatches) -> Result<String, 
         effort_weight_per_deg2: args.effort_weight,
         limit_deg: args.limit_deg,
         max_iterations: args.max_iterations,
+        individual: args.individual,
+        target_harmonics: args.target_harmonics.clone(),
         ..HhcOptions::default()
     };
     let r = control(&spec, &opts).map_err(case_failure)?;
@@ -84,12 +102,34 @@ pub(super) fn run(args: &HhcArgs, matches: &clap::ArgMatches) -> Result<String, 
             ("lb-in", N_PER_LBF * M_PER_IN)
         }
     };
+    // The converged inputs as --flap takes them: every blade's, then each blade's own.
+    let schedule: Vec<String> = (r.schedule.harmonics.iter())
+        .map(|h| h.to_string())
+        .chain(r.blade_harmonics.iter().map(|(k, h)| format!("{h}@{k}")))
+        .collect();
+    // The label of input row j of a step.
+    let nh = opts.harmonics.len();
+    let label = |j: usize| {
+        let n = opts.harmonics[j % nh];
+        let what = if n == 0 {
+            "fixed".to_string()
+        } else {
+            format!("{n}/rev")
+        };
+        if opts.individual {
+            format!("blade {} {what}", j / nh + 1)
+        } else {
+            what
+        }
+    };
     let out = match args.case.format {
         Format::Json => {
-            let hub: Vec<serde_json::Value> = (0..6)
-                .map(|c| {
-                    let (u, k) = unit(c);
-                    serde_json::json!({"component": names[c], "harmonic": nb, "baseline": r.baseline_nb[c] / k, "controlled": r.controlled_nb[c] / k, "unit": u})
+            let hub: Vec<serde_json::Value> = (r.loads.iter())
+                .flat_map(|l| {
+                    (0..6).map(move |c| {
+                        let (u, k) = unit(c);
+                        serde_json::json!({"component": names[c], "harmonic": l.harmonic, "baseline": l.baseline[c] / k, "controlled": l.controlled[c] / k, "unit": u})
+                    })
                 })
                 .collect();
             let steps: Vec<serde_json::Value> = (r.steps.iter())
@@ -99,11 +139,12 @@ pub(super) fn run(args: &HhcArgs, matches: &clap::ArgMatches) -> Result<String, 
                 "schema_version": 1,
                 "rotor": spec.rotor.name,
                 "harmonics": opts.harmonics,
+                "individual": opts.individual,
                 "targets": args.targets,
                 "steps": steps,
                 "converged": r.converged,
                 "cases": r.cases,
-                "schedule": r.schedule.harmonics.iter().map(|h| h.to_string()).collect::<Vec<_>>(),
+                "schedule": schedule,
                 "hub": hub,
                 "actuation": r.actuation,
             }))
@@ -121,28 +162,51 @@ pub(super) fn run(args: &HhcArgs, matches: &clap::ArgMatches) -> Result<String, 
                 opts.effort_weight_per_deg2
             );
             for (i, st) in r.steps.iter().enumerate() {
-                let u: Vec<String> = (opts.harmonics.iter().zip(&st.input_deg))
-                    .map(|(n, c)| format!("{n}/rev ({:.3}, {:.3})", c[0], c[1]))
+                let u: Vec<String> = (st.input_deg.iter().enumerate())
+                    .map(|(j, c)| {
+                        if opts.harmonics[j % nh] == 0 {
+                            format!("{} {:.3}", label(j), c[0])
+                        } else {
+                            format!("{} ({:.3}, {:.3})", label(j), c[0], c[1])
+                        }
+                    })
                     .collect();
-                s.push_str(&format!("{i:5}  {:9.6}  {}\n", st.vibration, u.join("  ")));
+                // One line per step, or per blade of a step with individual blade control.
+                for (b, row) in u.chunks(nh).enumerate() {
+                    let head = if b == 0 {
+                        format!("{i:5}  {:9.6}", st.vibration)
+                    } else {
+                        " ".repeat(16)
+                    };
+                    s.push_str(&format!("{head}  {}\n", row.join("  ")));
+                }
             }
             s.push_str(&format!(
-                "\n{} after {} trimmed cases\n\n {nb}/rev  baseline  controlled  change\n",
+                "\n{} after {} trimmed cases: --flap {}\n\n {nb}/rev  baseline  controlled  change\n",
                 if r.converged {
                     "converged"
                 } else {
                     "NOT converged"
                 },
-                r.cases
+                r.cases,
+                schedule.join(" --flap ")
             ));
-            for (c, name) in names.iter().enumerate() {
-                let (u, k) = unit(c);
-                s.push_str(&format!(
-                    " {name:<5} {:9.1} {:11.1}  {:+6.1} %  {u}\n",
-                    r.baseline_nb[c] / k,
-                    r.controlled_nb[c] / k,
-                    -100.0 * r.reduction(c)
-                ));
+            for (i, l) in r.loads.iter().enumerate() {
+                if i > 0 {
+                    s.push_str(&format!(
+                        "\n {:>2}/rev  baseline  controlled  change\n",
+                        l.harmonic
+                    ));
+                }
+                for (c, name) in names.iter().enumerate() {
+                    let (u, k) = unit(c);
+                    let change = 100.0 * (l.controlled[c] / l.baseline[c] - 1.0);
+                    s.push_str(&format!(
+                        " {name:<5} {:9.1} {:11.1}  {change:+6.1} %  {u}\n",
+                        l.baseline[c] / k,
+                        l.controlled[c] / k,
+                    ));
+                }
             }
             s.push_str(&format!(
                 "\nactuator (worst blade): hinge moment peak {:.2} lb-in ({:.2} N m), power mean {:.2} W, peak {:.2} W\n",
