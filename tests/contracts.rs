@@ -173,6 +173,7 @@ impl SectionDevice for ToyFlap {
             d_cd: self.k_d * d * d,
             d_cm: self.k_m * d,
             c_h: self.k_h * d,
+            ..Default::default()
         }
     }
     fn as_any(&self) -> &dyn std::any::Any {

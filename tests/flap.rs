@@ -190,6 +190,9 @@ fn bad_flaps_and_flap_inputs_are_clear_errors() {
     let good = format!("{text}\n[flap]\nr1_m = 5.7\nr2_m = 6.37\nchord_ratio = 0.2\n");
     let r = parse_str(std::path::Path::new("f.toml"), &good).unwrap();
     assert_eq!(r.flap.unwrap().chord_ratio, 0.2);
+    let massy = format!("{good}mass_kg_per_m = 2\ncg_aft_of_hinge_m = 0.02\ninertia_kg_m = 1e-3\n");
+    let r = parse_str(std::path::Path::new("f.toml"), &massy).unwrap();
+    assert_eq!(r.flap.unwrap().inertia.cg_aft_of_hinge_m, 0.02);
     for (table, key) in [
         ("r1_m = 6.0\nr2_m = 5.9\nchord_ratio = 0.2", "flap.r2_m"),
         ("r1_m = 5.7\nr2_m = 7.0\nchord_ratio = 0.2", "flap.r2_m"),
@@ -201,6 +204,18 @@ fn bad_flaps_and_flap_inputs_are_clear_errors() {
         (
             "r1_m = 5.7\nr2_m = 6.3\nchord_ratio = 0.2\nhinge = 1",
             "hinge",
+        ),
+        (
+            "r1_m = 5.7\nr2_m = 6.3\nchord_ratio = 0.2\nmass_kg_per_m = 2\ncg_aft_of_hinge_m = 0.05\ninertia_kg_m = 1e-3",
+            "flap.inertia_kg_m",
+        ),
+        (
+            "r1_m = 5.7\nr2_m = 6.3\nchord_ratio = 0.2\ncg_aft_of_hinge_m = 0.05",
+            "flap.cg_aft_of_hinge_m",
+        ),
+        (
+            "r1_m = 5.7\nr2_m = 6.3\nchord_ratio = 0.2\nmass_kg_per_m = -1",
+            "flap.mass_kg_per_m",
         ),
     ] {
         let e = parse_str(
@@ -667,5 +682,82 @@ fn individual_blade_control_matches_the_collective_and_removes_a_dissimilarity()
         r.blade_harmonics
             .iter()
             .all(|(_, h)| h.n != 0 || h.sin_rad == 0.0)
+    );
+}
+
+/// A flap with mass (issue 15 item 1: "keep the inertial coupling to torsion for a flap that
+/// is not" mass balanced), driven 2 deg at 4/rev at seed 002's condition, against the massless
+/// flap:
+/// - a mass-balanced flap (centre of gravity on the hinge, I_h = 2e-4 kg m) adds the closed
+///   form's hinge torque, integral of I_h (delta'' + Omega^2 delta) = -15 I_h Omega^2 delta over
+///   the span: measured -0.0652 against -0.0661 N m (1.4 %, the rest the aerodynamic hinge
+///   moment of the slightly changed twist): held to 3 %;
+/// - with the centre of gravity 0.02 m aft of and ahead of the hinge the hinge torques differ
+///   by the blade's twist answering the flap, but their mean is the closed form's for the
+///   part even in the offset (I_h + m x e terms cancel): measured 1.4 %, held to 3 %;
+/// - the blade's 4/rev tip twist moves in proportion to the flap's inertial moment about the
+///   elastic axis, I_g + m x d (d = e + x its arm): the change per unit of it agrees between
+///   the aft and forward centres of gravity (measured 0.0722 against 0.0730 rad per kg m), held
+///   to 10 %, and an aft centre of gravity twists the other way from a forward one.
+#[test]
+fn a_flap_with_mass_loads_its_actuator_and_twists_the_blade() {
+    use rotorfault::aero::flap::FlapInertia;
+    use rotorfault::harmonics::{Harmonic, analyze};
+    let s = with_input(seed002("s76-flap"), &["4:2,0"]);
+    let massless = run_case(&s).unwrap();
+    let run = |m: f64, x: f64, ig: f64| {
+        let mut sm = s.clone();
+        sm.rotor.flap.as_mut().unwrap().inertia = FlapInertia {
+            mass_kg_per_m: m,
+            cg_aft_of_hinge_m: x,
+            inertia_kg_m: ig + m * x * x,
+        };
+        run_case(&sm).unwrap()
+    };
+    let hinge4 = |r: &rotorfault::case::CaseResult| -> Harmonic {
+        analyze(&r.blades[0].history.device_hinge_n_m[0], 5)[4]
+    };
+    let twist4 = |r: &rotorfault::case::CaseResult| r.blades[0].tip_torsion[4];
+    let flap = s.rotor.flap.as_ref().unwrap();
+    let span = flap.r2_m - flap.r1_m;
+    let om2 = s.rotor.omega_rad_s.powi(2);
+    let delta = 2f64.to_radians();
+    // Hinge aft of the elastic axis: (0.75 - E) c less the aerodynamic centre's offset ahead
+    // of it (the preset's section is the same over the flap's span).
+    let sec = s.rotor.blades[0].at(0.5 * (flap.r1_m + flap.r2_m));
+    let e = (0.75 - flap.chord_ratio) * sec.chord_m - sec.ac_offset_m;
+    let (m, ig, x) = (2.0, 2e-4, 0.02);
+
+    let balanced = run(m, 0.0, ig);
+    let want = -15.0 * ig * om2 * delta * span;
+    let got = hinge4(&balanced).cos - hinge4(&massless).cos;
+    assert!(
+        (got / want - 1.0).abs() < 0.03,
+        "balanced: {got} vs {want} N m"
+    );
+
+    let (aft, fwd) = (run(m, x, ig), run(m, -x, ig));
+    let ih = ig + m * x * x;
+    let want_even = -15.0 * ih * om2 * delta * span;
+    let got_even = 0.5 * (hinge4(&aft).cos + hinge4(&fwd).cos) - hinge4(&massless).cos;
+    assert!(
+        (got_even / want_even - 1.0).abs() < 0.03,
+        "mean of aft and forward: {got_even} vs {want_even} N m"
+    );
+
+    let change = |r: &rotorfault::case::CaseResult| {
+        let (a, b) = (twist4(r), twist4(&massless));
+        (a.cos - b.cos, a.sin - b.sin)
+    };
+    let k = |x: f64| ig + m * x * (e + x);
+    let (ca, cf) = (change(&aft), change(&fwd));
+    let (pa, pf) = (ca.0.hypot(ca.1) / k(x), cf.0.hypot(cf.1) / k(-x).abs());
+    assert!(
+        (pa / pf - 1.0).abs() < 0.1,
+        "twist per kg m: aft {pa}, forward {pf}"
+    );
+    assert!(
+        ca.0 * cf.0 + ca.1 * cf.1 < 0.0,
+        "aft {ca:?}, forward {cf:?}"
     );
 }

@@ -40,6 +40,32 @@ pub struct SectionIncrement {
     /// span = 1/2 rho U^2 c^2 c_h (positive deflects the device trailing edge up). Not a load
     /// on the blade (the device's hinge reacts it); reported per device.
     pub c_h: f64,
+    /// The loads of a device with mass moving relative to the blade (its inertia and the
+    /// centrifugal field on it), per unit span and dimensional, not coefficients: they act in
+    /// any flow, reversed or none.
+    pub inertial: InertialLoads,
+}
+
+/// The inertial loads of a moving device on the blade section, per unit span.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct InertialLoads {
+    /// Force normal to the chord, up, N/m.
+    pub normal_n_per_m: f64,
+    /// Moment about the elastic axis, nose up, N m/m.
+    pub moment_n: f64,
+    /// The torque the device's actuator adds to hold it on its schedule, in the deflection's
+    /// sense (trailing edge down), N m/m: reported with the hinge moment, not a blade load.
+    pub hinge_n: f64,
+}
+
+impl InertialLoads {
+    fn plus(self, o: InertialLoads) -> InertialLoads {
+        InertialLoads {
+            normal_n_per_m: self.normal_n_per_m + o.normal_n_per_m,
+            moment_n: self.moment_n + o.moment_n,
+            hinge_n: self.hinge_n + o.hinge_n,
+        }
+    }
 }
 
 impl SectionIncrement {
@@ -52,6 +78,7 @@ impl SectionIncrement {
             d_cd: self.d_cd + o.d_cd,
             d_cm: self.d_cm + o.d_cm,
             c_h: self.c_h + o.c_h,
+            inertial: self.inertial.plus(o.inertial),
         }
     }
 }
@@ -65,6 +92,8 @@ pub struct DeviceInput {
     pub rate_rad_s: f64,
     /// Its acceleration, rad/s^2.
     pub accel_rad_s2: f64,
+    /// The rotor's speed, rad/s (for the centrifugal loads of a device with mass).
+    pub omega_rad_s: f64,
 }
 
 /// A spanwise section device. Implementations are pure: the same input and flow give the same

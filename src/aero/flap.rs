@@ -34,7 +34,7 @@
 use std::f64::consts::PI;
 
 use super::SectionFlow;
-use super::device::{DeviceInput, SectionDevice, SectionIncrement};
+use super::device::{DeviceInput, InertialLoads, SectionDevice, SectionIncrement};
 
 /// Theodorsen's flap functions for a hinge at `e` semichords aft of mid-chord (the ones the
 /// flap's lift, quarter-chord moment and hinge moment need; numbering as Theodorsen's T_i).
@@ -190,7 +190,10 @@ impl std::fmt::Display for FlapSchedule {
 impl FlapSchedule {
     /// Deflection, rate and acceleration at blade azimuth `psi` for rotor speed `omega`.
     pub fn at(&self, psi: f64, omega_rad_s: f64) -> DeviceInput {
-        let mut d = DeviceInput::default();
+        let mut d = DeviceInput {
+            omega_rad_s,
+            ..Default::default()
+        };
         for h in &self.harmonics {
             let n = f64::from(h.n);
             let (s, c) = (n * psi).sin_cos();
@@ -242,19 +245,75 @@ pub struct Flap {
     pub schedule: FlapSchedule,
     /// (1-based blade, harmonic) added to that blade's schedule only.
     pub blade_harmonics: Vec<(usize, FlapHarmonic)>,
+    /// Mass and inertia (zero: massless and mass balanced, as seed 002 assumes).
+    pub inertia: FlapInertia,
+}
+
+/// A flap's mass properties per unit span, about its hinge. The blade's section table carries
+/// the flap's mass at rest (it moves with the blade); these give the loads of the flap's own
+/// motion relative to the blade.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct FlapInertia {
+    /// Mass per unit span, kg/m.
+    pub mass_kg_per_m: f64,
+    /// Its centre of gravity aft of the hinge, m (zero: mass balanced; negative: balance
+    /// weight ahead of the hinge).
+    pub cg_aft_of_hinge_m: f64,
+    /// Mass moment of inertia about the hinge per unit span, kg m (at least mass times the
+    /// centre of gravity's offset squared).
+    pub inertia_kg_m: f64,
+}
+
+impl FlapInertia {
+    /// The loads on a section whose hinge lies `hinge_aft_of_ea_m` aft of the elastic axis
+    /// (the axis the blade pitches about, through the shaft) when the flap moves with `input`.
+    ///
+    /// The flap (mass m, centre of gravity x aft of the hinge, inertia I_h about it, I_g =
+    /// I_h - m x^2 about its centre of gravity) deflected by delta (trailing edge down: the
+    /// nose-up sense) has, relative to the blade, angular momentum about the elastic axis
+    /// (I_g + m x d) delta_dot, d = hinge_aft_of_ea_m + x the centre of gravity's arm, and
+    /// momentum -m x delta_dot normal to the chord. The blade feels the reactions: a normal
+    /// force m x delta_ddot and a moment -(I_g + m x d) delta_ddot. The centrifugal field's
+    /// chordwise component Omega^2 xi (xi from the axis) on the deflected flap adds the
+    /// propeller moment -(I_g + m x d) Omega^2 delta to the blade. The actuator, holding the
+    /// flap to its schedule, adds I_h delta_ddot + (I_h + m x e) Omega^2 delta about the hinge,
+    /// e = hinge_aft_of_ea_m. The blade's own pitch and heave accelerations do not enter the
+    /// hinge torque here (the flap is driven, so they load only the actuator).
+    pub fn loads(&self, input: DeviceInput, hinge_aft_of_ea_m: f64) -> InertialLoads {
+        let (m, x, ih) = (
+            self.mass_kg_per_m,
+            self.cg_aft_of_hinge_m,
+            self.inertia_kg_m,
+        );
+        if m == 0.0 && ih == 0.0 {
+            return InertialLoads::default();
+        }
+        let ig = ih - m * x * x;
+        let d = hinge_aft_of_ea_m + x;
+        let (delta, ddot) = (input.deflection_rad, input.accel_rad_s2);
+        let om2 = input.omega_rad_s * input.omega_rad_s;
+        InertialLoads {
+            normal_n_per_m: m * x * ddot,
+            moment_n: -(ig + m * x * d) * (ddot + om2 * delta),
+            hinge_n: ih * ddot + (ih + m * x * hinge_aft_of_ea_m) * om2 * delta,
+        }
+    }
 }
 
 impl Flap {
     /// The device of (1-based) `blade`, with the Prandtl-Glauert factor taken at
     /// `speed_of_sound_m_s`: the rotor's schedule and the blade's own harmonics.
     pub fn device(&self, blade: usize, speed_of_sound_m_s: f64) -> TrailingEdgeFlap {
-        TrailingEdgeFlap::new(
-            self.r1_m,
-            self.r2_m,
-            self.chord_ratio,
-            self.blade_schedule(blade),
-            speed_of_sound_m_s,
-        )
+        TrailingEdgeFlap {
+            inertia: self.inertia,
+            ..TrailingEdgeFlap::new(
+                self.r1_m,
+                self.r2_m,
+                self.chord_ratio,
+                self.blade_schedule(blade),
+                speed_of_sound_m_s,
+            )
+        }
     }
 
     /// The schedule (1-based) `blade` flies: the rotor's and the blade's own harmonics.
@@ -285,6 +344,7 @@ pub struct TrailingEdgeFlap {
     /// (tanh), so that a flap loaded one way sits at the side of its play and one whose load
     /// reverses crosses the dead band.
     pub play_rad: f64,
+    pub inertia: FlapInertia,
     functions: FlapFunctions,
 }
 
@@ -307,6 +367,7 @@ impl TrailingEdgeFlap {
             schedule,
             speed_of_sound_m_s,
             play_rad: 0.0,
+            inertia: FlapInertia::default(),
             functions: FlapFunctions::for_chord_ratio(chord_ratio),
         }
     }
@@ -358,6 +419,26 @@ impl SectionDevice for TrailingEdgeFlap {
         self.schedule.is_steady()
     }
     fn increments(&self, input: DeviceInput, flow: &SectionFlow) -> SectionIncrement {
+        // The hinge at (1 - E) c from the leading edge, the quarter chord (the aerodynamic
+        // centre) ac_offset ahead of the elastic axis.
+        let hinge_aft_of_ea = (0.75 - self.chord_ratio) * flow.chord_m - flow.ac_offset_m;
+        let inertial = self.inertia.loads(input, hinge_aft_of_ea);
+        SectionIncrement {
+            inertial,
+            ..self.aerodynamic_increments(input, flow)
+        }
+    }
+    fn same_as(&self, other: &dyn SectionDevice) -> bool {
+        other.as_any().downcast_ref::<TrailingEdgeFlap>() == Some(self)
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
+
+impl TrailingEdgeFlap {
+    /// The aerodynamic increments (none in reversed flow or none at all).
+    fn aerodynamic_increments(&self, input: DeviceInput, flow: &SectionFlow) -> SectionIncrement {
         let u = flow.u_t.hypot(flow.u_p);
         if flow.u_t <= 0.0 || u < 1e-6 {
             return SectionIncrement::default();
@@ -377,12 +458,6 @@ impl SectionDevice for TrailingEdgeFlap {
             return self.increments_at(input, u, b, beta, alpha);
         }
         self.increments_at(input, u, b, beta, alpha)
-    }
-    fn same_as(&self, other: &dyn SectionDevice) -> bool {
-        other.as_any().downcast_ref::<TrailingEdgeFlap>() == Some(self)
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
     }
 }
 
@@ -617,5 +692,92 @@ mod tests {
             let miss = (cm_got.0 - cm_want.0).hypot(cm_got.1 - cm_want.1);
             assert!(miss < 1e-9, "k {k}: moment {cm_got:?} vs {cm_want:?}");
         }
+    }
+
+    /// The flap's inertial loads against the rigid-body mechanics of two point masses (the same
+    /// mass, centre of gravity and inertia about the hinge) moving with a flap deflection
+    /// history in the rotating frame: their accelerations by central differences of their
+    /// positions (e + s cos delta, -s sin delta) from the elastic axis, the centrifugal field's
+    /// chordwise component Omega^2 x on each (the Coriolis force is radial), and the reactions
+    /// on the blade summed. The closed form is linear in delta; at 1e-3 rad the neglected
+    /// terms are of order delta^2 = 1e-6 of the loads and the differences' error 1e-9, so they
+    /// agree to 1e-5.
+    #[test]
+    fn flap_inertia_is_the_rigid_body_mechanics_of_its_masses() {
+        let (omega, e) = (27.0, 0.09);
+        // Two masses at s1, s2 aft of the hinge: m = 1.6 kg/m, x = 0.012 m, I_h = 4e-4 kg m.
+        let (m1, s1, m2, s2) = (1.0, 0.03, 0.6, -0.03);
+        let m = m1 + m2;
+        let x = (m1 * s1 + m2 * s2) / m;
+        let ih = m1 * s1 * s1 + m2 * s2 * s2;
+        let inertia = FlapInertia {
+            mass_kg_per_m: m,
+            cg_aft_of_hinge_m: x,
+            inertia_kg_m: ih,
+        };
+        let (a, w, d0) = (1e-3, 4.0 * omega, 4e-4);
+        let delta = |t: f64| d0 + a * (w * t).sin();
+        let pos = |s: f64, t: f64| (e + s * delta(t).cos(), -s * delta(t).sin());
+        for t in [0.0, 0.013, 0.031, 0.047] {
+            let h = 1e-5;
+            let (mut normal, mut moment, mut hinge) = (0.0, 0.0, 0.0);
+            for (mi, si) in [(m1, s1), (m2, s2)] {
+                let (p0, pm, pp) = (pos(si, t), pos(si, t - h), pos(si, t + h));
+                let acc = (
+                    (pp.0 - 2.0 * p0.0 + pm.0) / (h * h),
+                    (pp.1 - 2.0 * p0.1 + pm.1) / (h * h),
+                );
+                // The blade's (and actuator's) force on the mass: m a_rel - m Omega^2 x.
+                let f = (mi * (acc.0 - omega * omega * p0.0), mi * acc.1);
+                // Reactions on the blade; nose-up moment of (fx, fz) at (x, z) is z fx - x fz.
+                normal -= f.1;
+                moment -= p0.1 * f.0 - p0.0 * f.1;
+                hinge += p0.1 * f.0 - (p0.0 - e) * f.1;
+            }
+            let input = DeviceInput {
+                deflection_rad: delta(t),
+                rate_rad_s: a * w * (w * t).cos(),
+                accel_rad_s2: -a * w * w * (w * t).sin(),
+                omega_rad_s: omega,
+            };
+            let got = inertia.loads(input, e);
+            let scale = (m * x * a * w * w).abs();
+            assert!(
+                (got.normal_n_per_m - normal).abs() < 1e-5 * scale,
+                "t {t}: normal {} vs {normal}",
+                got.normal_n_per_m
+            );
+            let mscale = ih * a * w * w;
+            assert!(
+                (got.moment_n - moment).abs() < 1e-5 * mscale,
+                "t {t}: moment {} vs {moment}",
+                got.moment_n
+            );
+            // The steady chordwise centrifugal force on the masses at rest is the section
+            // table's (the flap at rest), not the device's: remove it from the hinge torque.
+            let at_rest: f64 = [(m1, s1), (m2, s2)]
+                .iter()
+                .map(|&(mi, si)| {
+                    let p = (e + si, 0.0);
+                    p.1 * (-mi * omega * omega * p.0)
+                })
+                .sum();
+            assert!(
+                (got.hinge_n - (hinge - at_rest)).abs() < 1e-5 * mscale,
+                "t {t}: hinge {} vs {hinge}",
+                got.hinge_n
+            );
+        }
+        // Massless: nothing, whatever the motion.
+        let none = FlapInertia::default().loads(
+            DeviceInput {
+                deflection_rad: 0.1,
+                rate_rad_s: 3.0,
+                accel_rad_s2: 400.0,
+                omega_rad_s: 27.0,
+            },
+            e,
+        );
+        assert_eq!(none, InertialLoads::default());
     }
 }

@@ -422,15 +422,30 @@ pub fn section_loads(
         ),
     };
     let q = 0.5 * opts.density_kg_m3 * flow.chord_m;
+    // A moving device's inertial loads: the normal force resolved by the section's pitch (the
+    // chord's normal leans aft by theta), the moment as it is.
+    let with_inertia = |l: SectionLoads| {
+        let i = &inc.inertial;
+        if i.normal_n_per_m == 0.0 && i.moment_n == 0.0 {
+            return l;
+        }
+        let (s, c) = flow.theta.sin_cos();
+        SectionLoads {
+            f_z: l.f_z + i.normal_n_per_m * c,
+            f_t: l.f_t - i.normal_n_per_m * s,
+            m_ea: l.m_ea + i.moment_n,
+            ..l
+        }
+    };
     if opts.small_angle {
         let l = q * flow.u_t * flow.u_t * cl;
-        return SectionLoads {
+        return with_inertia(SectionLoads {
             f_z: l,
             f_t: -q * (flow.u_t * flow.u_p * cl + flow.u_t * flow.u_t * cd),
             m_ea: q * flow.u_t * flow.u_t * (flow.chord_m * cm) + l * flow.ac_offset_m,
             alpha,
             cl,
-        };
+        });
     }
     let u2 = flow.u_t * flow.u_t + flow.u_p * flow.u_p;
     let u = u2.sqrt();
@@ -443,13 +458,13 @@ pub fn section_loads(
     // sin phi = U_P / U): L cos phi - D sin phi = q U (cl U_T - cd U_P), and so on.
     let qu = q * u;
     let f_z = qu * (cl * flow.u_t - cd * flow.u_p);
-    SectionLoads {
+    with_inertia(SectionLoads {
         f_z,
         f_t: -qu * (cl * flow.u_p + cd * flow.u_t),
         m_ea: q * u2 * flow.chord_m * cm + f_z * flow.ac_offset_m,
         alpha,
         cl,
-    }
+    })
 }
 
 #[cfg(test)]

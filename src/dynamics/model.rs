@@ -1255,14 +1255,14 @@ impl ModalBlade {
             );
             let w = st.weight_m;
             if !st.devices.is_empty() {
-                // Each covering device's own hinge moment, 1/2 rho U^2 c^2 c_h per unit span.
+                // Each covering device's own hinge moment, 1/2 rho U^2 c^2 c_h per unit span,
+                // and the torque its actuator adds for its inertia.
                 let q_dyn = 0.5 * self.aero.density_kg_m3 * (flow.u_t.powi(2) + flow.u_p.powi(2));
                 for &d in &st.devices {
                     let dev = &self.devices[d];
-                    let c_h = dev
-                        .increments(dev.input(az.psi, self.omega_rad_s), flow)
-                        .c_h;
-                    out.device_hinge_n_m[d] += w * q_dyn * flow.chord_m.powi(2) * c_h;
+                    let i = dev.increments(dev.input(az.psi, self.omega_rad_s), flow);
+                    out.device_hinge_n_m[d] +=
+                        w * (q_dyn * flow.chord_m.powi(2) * i.c_h + i.inertial.hinge_n);
                 }
             }
             out.aero_fz_n += w * l.f_z;

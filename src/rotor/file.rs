@@ -108,6 +108,11 @@ pub mod bounds {
     pub const SCALE: (f64, f64) = (1.0e-3, 1.0e3);
     /// A plain flap's chord over the section chord.
     pub const FLAP_CHORD_RATIO: (f64, f64) = (0.02, 0.5);
+    /// A flap's mass per span, kg/m, its centre of gravity's offset from the hinge, m, and its
+    /// inertia about the hinge per span, kg m.
+    pub const FLAP_MASS_KG_PER_M: (f64, f64) = (0.0, 100.0);
+    pub const FLAP_CG_M: (f64, f64) = (-0.5, 0.5);
+    pub const FLAP_INERTIA_KG_M: (f64, f64) = (0.0, 10.0);
 }
 
 #[derive(Deserialize)]
@@ -139,6 +144,12 @@ struct RawFlap {
     r1_m: f64,
     r2_m: f64,
     chord_ratio: f64,
+    #[serde(default)]
+    mass_kg_per_m: f64,
+    #[serde(default)]
+    cg_aft_of_hinge_m: f64,
+    #[serde(default)]
+    inertia_kg_m: f64,
 }
 
 #[derive(Deserialize)]
@@ -610,12 +621,55 @@ fn parse_flap(
         bounds::FLAP_CHORD_RATIO,
         "",
     )?;
+    let within = |key: &str, v: f64, b: (f64, f64), unit: &str| {
+        let k = p.key(key);
+        c.within(&k, c.finite(&k, v)?, b, unit)
+    };
+    let inertia = crate::aero::flap::FlapInertia {
+        mass_kg_per_m: within(
+            "mass_kg_per_m",
+            f.mass_kg_per_m,
+            bounds::FLAP_MASS_KG_PER_M,
+            "kg/m",
+        )?,
+        cg_aft_of_hinge_m: within(
+            "cg_aft_of_hinge_m",
+            f.cg_aft_of_hinge_m,
+            bounds::FLAP_CG_M,
+            "m",
+        )?,
+        inertia_kg_m: within(
+            "inertia_kg_m",
+            f.inertia_kg_m,
+            bounds::FLAP_INERTIA_KG_M,
+            "kg m",
+        )?,
+    };
+    let (m, x) = (inertia.mass_kg_per_m, inertia.cg_aft_of_hinge_m);
+    // Parallel axes: the inertia about the hinge is at least m x^2 (1e-12 for rounding).
+    if inertia.inertia_kg_m < m * x * x * (1.0 - 1e-12) {
+        return Err(c.src.error(
+            &p.key("inertia_kg_m"),
+            format!(
+                "{} kg m about the hinge is less than the mass times its offset squared, {} kg m (m x^2): no body has that",
+                inertia.inertia_kg_m,
+                m * x * x
+            ),
+        ));
+    }
+    if m == 0.0 && x != 0.0 {
+        return Err(c.src.error(
+            &p.key("cg_aft_of_hinge_m"),
+            "a centre of gravity offset needs a mass (mass_kg_per_m)",
+        ));
+    }
     Ok(crate::aero::flap::Flap {
         r1_m: r1,
         r2_m: r2,
         chord_ratio: e,
         schedule: Default::default(),
         blade_harmonics: Vec::new(),
+        inertia,
     })
 }
 
