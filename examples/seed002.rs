@@ -256,6 +256,39 @@ fn main() {
         );
     }
 
+    // Modal responses with and without the input (Figs. 4 and 10).
+    println!(
+        "\n### Modal responses (seed Figs. 4, 10)\n\nBlade 1's modal response over the \
+         revolution: each rotating mode's nondimensional amplitude, the tip deflection it \
+         contributes in its own kind (flap and lag over R, torsion in rad), x 1000. \
+         \"Vibratory\" is half the peak-to-peak of the history about its mean; the last two \
+         columns are the amplitude at the input's harmonic. The modes are the seed's: second \
+         and third flatwise, first edgewise, first torsion.\n"
+    );
+    modal_section(
+        "4",
+        "the seed's 3/rev input (0, -1.5)",
+        3,
+        &base,
+        &r3,
+        svg_dir.as_deref(),
+        "fig4",
+    );
+    let soft = seed002("s76-flap-soft");
+    let (soft_rest, soft_warm) =
+        run_case_warm(&soft, Components::registered(&soft), None).expect("the soft rotor trims");
+    let s = with_input(&soft, 4, 1.5, -1.5);
+    let (soft_in, _) = run_case_warm(&s, Components::registered(&s), Some(&soft_warm)).unwrap();
+    modal_section(
+        "10",
+        "the seed's 4/rev input (1.5, -1.5) on the torsion-halved rotor",
+        4,
+        &soft_rest,
+        &soft_in,
+        svg_dir.as_deref(),
+        "fig10",
+    );
+
     // Closed loop on harmonics 2-5.
     let o = HhcOptions::default();
     let r = control(&base_spec, &o).unwrap();
@@ -297,4 +330,108 @@ fn main() {
          and the hub moments move as they will.\n",
         r.actuation.hinge_peak_n_m, r.actuation.power_mean_w, r.actuation.power_peak_w
     );
+}
+
+/// The modal-response table of seed Fig. `fig` (and its SVG into `svg_dir`): blade 1's second
+/// and third flap, first lag and first torsion modes, the flap at rest (`rest`) against an
+/// `n`/rev input (`input`).
+fn modal_section(
+    fig: &str,
+    what: &str,
+    n: usize,
+    rest: &CaseResult,
+    input: &CaseResult,
+    svg_dir: Option<&std::path::Path>,
+    file: &str,
+) {
+    use rotorfault::plot::{LinePlot, Series, Style, okabe_ito};
+    use rotorfault::structure::ModeKind;
+    let picks = [
+        ("flap 2", ModeKind::Flap, 2),
+        ("flap 3", ModeKind::Flap, 3),
+        ("lag 1", ModeKind::Lag, 1),
+        ("torsion 1", ModeKind::Torsion, 1),
+    ];
+    let mode = |r: &CaseResult, kind: ModeKind, ordinal: usize| {
+        r.blades[0]
+            .history
+            .modes
+            .iter()
+            .filter(|m| m.kind == kind)
+            .nth(ordinal - 1)
+            .cloned()
+            .expect("the mode is among the model's")
+    };
+    let vibratory = |a: &[f64]| {
+        let (lo, hi) = a
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
+        0.5 * (hi - lo)
+    };
+    println!("Fig. {fig}: the flap at rest against {what}.\n");
+    println!(
+        "| mode | frequency /rev | vibratory at rest | with the input | {n}/rev at rest | {n}/rev with the input |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    let mut panels = Vec::new();
+    for (name, kind, ordinal) in picks {
+        let (a, b) = (mode(rest, kind, ordinal), mode(input, kind, ordinal));
+        let h = |m: &rotorfault::loads::ModalResponse| analyze(&m.amplitude, n)[n].magnitude();
+        println!(
+            "| {name} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            a.per_rev,
+            1e3 * vibratory(&a.amplitude),
+            1e3 * vibratory(&b.amplitude),
+            1e3 * h(&a),
+            1e3 * h(&b)
+        );
+        let points = |m: &rotorfault::loads::ModalResponse| -> Vec<(f64, f64)> {
+            let k = m.amplitude.len();
+            (0..=k)
+                .map(|i| (360.0 * i as f64 / k as f64, 1e3 * m.amplitude[i % k]))
+                .collect()
+        };
+        let (pa, pb) = (points(&a), points(&b));
+        let (lo, hi) = pa
+            .iter()
+            .chain(&pb)
+            .fold((f64::MAX, f64::MIN), |(l, h), p| (l.min(p.1), h.max(p.1)));
+        let pad = 0.08 * (hi - lo).max(1e-9);
+        panels.push(
+            LinePlot {
+                title: format!("{name} ({:.2}/rev)", a.per_rev),
+                x_label: "blade azimuth, deg".into(),
+                y_label: "amplitude x 1000".into(),
+                x_range: (0.0, 360.0),
+                y_range: (lo - pad, hi + pad),
+                series: vec![
+                    Series {
+                        name: "flap at rest".into(),
+                        points: pa,
+                        style: Style::LineMarkers,
+                        color: Some(okabe_ito::VERMILION.into()),
+                    },
+                    Series {
+                        name: format!("{n}/rev input"),
+                        points: pb,
+                        style: Style::LineMarkers,
+                        color: Some(okabe_ito::BLUE.into()),
+                    },
+                ],
+                annotations: Vec::new(),
+            }
+            .to_svg_with_id(&format!("{file}-{ordinal}-{name}").replace(' ', "-")),
+        );
+    }
+    println!();
+    if let Some(dir) = svg_dir {
+        let svg = rotorfault::plot::grid(
+            &format!("Modal response of blade 1 with and without {what}, seed 002 Fig. {fig}"),
+            &panels,
+            2,
+        );
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(dir.join(format!("seed002_{file}.svg")), svg).unwrap();
+    }
+    println!("![Modal response, seed Fig. {fig}](img/seed002_{file}.svg)\n");
 }

@@ -53,6 +53,20 @@ pub struct BladeHistory {
     /// Hinge moment of each section device of the blade (order of
     /// [`ModalBlade::devices`]), N m, per azimuth; empty without devices.
     pub device_hinge_n_m: Vec<Vec<f64>>,
+    /// The modal response, mode by mode (the rotating modes of the blade's model).
+    pub modes: Vec<ModalResponse>,
+}
+
+/// One rotating mode's response over the revolution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalResponse {
+    /// What the mode is (by its kinetic energy).
+    pub kind: crate::structure::ModeKind,
+    /// Its rotating frequency over the rotor speed.
+    pub per_rev: f64,
+    /// Its nondimensional amplitude per azimuth: the tip deflection it contributes in its own
+    /// kind (flap and lag over the radius, torsion in rad).
+    pub amplitude: Vec<f64>,
 }
 
 /// Root loads, hinge moments and tip motion of a blade from its periodic solution.
@@ -73,6 +87,13 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
     let rr = &blade.root;
     let mut h = BladeHistory {
         device_hinge_n_m: vec![Vec::with_capacity(n); blade.devices.len()],
+        modes: (blade.kinds.iter().zip(&blade.lambda))
+            .map(|(&kind, &l)| ModalResponse {
+                kind,
+                per_rev: l.sqrt(),
+                amplitude: Vec::with_capacity(n),
+            })
+            .collect(),
         ..Default::default()
     };
     for k in 0..n {
@@ -150,6 +171,16 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
             .push((0..m).map(|j| tip[j].phi * q[j]).sum::<f64>());
         for (d, hd) in h.device_hinge_n_m.iter_mut().enumerate() {
             hd.push(f[k].device_hinge_n_m.get(d).copied().unwrap_or(0.0));
+        }
+        for (j, mr) in h.modes.iter_mut().enumerate() {
+            use crate::structure::ModeKind;
+            mr.amplitude.push(
+                match mr.kind {
+                    ModeKind::Flap => tip[j].w / blade.radius_m,
+                    ModeKind::Lag => tip[j].v / blade.radius_m,
+                    ModeKind::Torsion => tip[j].phi,
+                } * q[j],
+            );
         }
     }
     h

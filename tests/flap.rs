@@ -89,6 +89,26 @@ fn a_3_per_rev_flap_input_drives_the_blades_3_per_rev_torsion() {
         t(&base),
         t(&driven)
     );
+    // The same in the modal response (seed Fig. 4: "open loop inputs introduce a 3/rev
+    // torsional response"): the first torsion mode's 3/rev amplitude, measured 2.2e-3 -> 11.3e-3
+    // rad at the tip, and the torsion mode is the one the input moves most.
+    let modal3 = |r: &rotorfault::case::CaseResult, kind| {
+        let m = (r.blades[0].history.modes.iter())
+            .find(|m| m.kind == kind)
+            .unwrap();
+        rotorfault::harmonics::analyze(&m.amplitude, 3)[3].magnitude()
+    };
+    use rotorfault::structure::ModeKind;
+    let torsion = (
+        modal3(&base, ModeKind::Torsion),
+        modal3(&driven, ModeKind::Torsion),
+    );
+    assert!(torsion.1 > 3.0 * torsion.0, "{torsion:?}");
+    let lag = (modal3(&base, ModeKind::Lag), modal3(&driven, ModeKind::Lag));
+    assert!(
+        (lag.1 - lag.0).abs() < 0.1 * (torsion.1 - torsion.0),
+        "{lag:?}"
+    );
     let hinge = |r: &rotorfault::case::CaseResult| {
         rotorfault::harmonics::analyze(&r.blades[0].history.device_hinge_n_m[0], 3)[3].magnitude()
     };

@@ -146,6 +146,8 @@ impl Azimuth {
 #[derive(Clone, Debug)]
 pub struct ModalBlade {
     pub modes: usize,
+    /// What each mode is (by its kinetic energy), for reports of the modal response.
+    pub kinds: Vec<crate::structure::ModeKind>,
     pub omega_rad_s: f64,
     pub radius_m: f64,
     /// Blades of the rotor (for the tip loss).
@@ -527,6 +529,7 @@ impl ModalBlade {
         let tip_r = blade.tip_m();
         Ok(ModalBlade {
             modes: nm,
+            kinds: modes.modes.iter().map(|m| m.kind).collect(),
             omega_rad_s: omega,
             radius_m,
             blades,
