@@ -36,12 +36,15 @@ use std::f64::consts::PI;
 use super::SectionFlow;
 use super::device::{DeviceInput, InertialLoads, SectionDevice, SectionIncrement};
 
-/// Theodorsen's flap functions for a hinge at `e` semichords aft of mid-chord (the ones the
-/// flap's lift, quarter-chord moment and hinge moment need; numbering as Theodorsen's T_i).
+/// Theodorsen's flap functions T_1..T_14 (NACA Report 496) for a hinge at `e` semichords aft of
+/// mid-chord: the fields are those of the hinge alone (T_6 = T_2), the methods
+/// [`FlapFunctions::f9`], [`FlapFunctions::f13`], [`FlapFunctions::f14`] those that also depend
+/// on the pitch axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlapFunctions {
     pub e: f64,
     pub f1: f64,
+    pub f2: f64,
     pub f3: f64,
     pub f4: f64,
     pub f5: f64,
@@ -66,6 +69,7 @@ impl FlapFunctions {
         FlapFunctions {
             e,
             f1: -s * (2.0 + e * e) / 3.0 + e * ac,
+            f2: e * (1.0 - e * e) - s * (1.0 + e * e) * ac + e * ac * ac,
             f3: -(0.125 + e * e) * ac * ac + 0.25 * e * s * ac * (7.0 + 2.0 * e * e)
                 - 0.125 * (1.0 - e * e) * (5.0 * e * e + 4.0),
             f4: -ac + e * s,
@@ -76,6 +80,26 @@ impl FlapFunctions {
             f11: ac * (1.0 - 2.0 * e) + s * (2.0 - e),
             f12: s * (2.0 + e) - ac * (2.0 * e + 1.0),
         }
+    }
+
+    /// T_6, equal to T_2.
+    pub fn f6(&self) -> f64 {
+        self.f2
+    }
+
+    /// T_9 for a pitch axis at `a` semichords aft of mid-chord: (1/3 (1 - e^2)^(3/2) + a T_4) / 2.
+    pub fn f9(&self, a: f64) -> f64 {
+        0.5 * ((1.0 - self.e * self.e).powf(1.5) / 3.0 + a * self.f4)
+    }
+
+    /// T_13 for a pitch axis at `a`: -(T_7 + (e - a) T_1) / 2.
+    pub fn f13(&self, a: f64) -> f64 {
+        -0.5 * (self.f7 + (self.e - a) * self.f1)
+    }
+
+    /// T_14 for a pitch axis at `a`: 1/16 + a e / 2.
+    pub fn f14(&self, a: f64) -> f64 {
+        1.0 / 16.0 + 0.5 * a * self.e
     }
 
     /// Steady lift per radian of flap deflection, 2 F10 (incompressible).
@@ -779,5 +803,56 @@ mod tests {
             e,
         );
         assert_eq!(none, InertialLoads::default());
+    }
+
+    /// T_4 and T_9 against Theodorsen's velocity potential of a deflected flap, integrated
+    /// numerically (independent of the closed forms): phi = (V delta b / pi) (sqrt(1 - x^2)
+    /// acos(e) - (x - e) ln N), N = |(1 - e x - sqrt(1 - x^2) sqrt(1 - e^2)) / (x - e)|, whose
+    /// chordwise integral is -V delta b T_4 / 2 (the apparent-mass lift of the flap's rate) and
+    /// whose first moment about mid-chord is V delta b T_9(0) (the moment's). The integrals by
+    /// the midpoint rule in x = cos-substitution on [-1, e] and [e, 1] (20,000 points each; the
+    /// logarithm at the hinge is integrable): agreement to 1e-7.
+    #[test]
+    fn flap_functions_are_the_flap_potentials_integrals() {
+        for e in [0.6, 0.2, -0.3] {
+            let f = FlapFunctions::at_hinge(e);
+            let bracket = |x: f64| {
+                let n =
+                    ((1.0 - e * x - (1.0 - x * x).sqrt() * (1.0 - e * e).sqrt()) / (x - e)).abs();
+                // (x - e) ln N -> 0 at the hinge, where N rounds to zero.
+                let log = if n > 0.0 { (x - e) * n.ln() } else { 0.0 };
+                (1.0 - x * x).sqrt() * e.acos() - log
+            };
+            let integrate = |g: &dyn Fn(f64) -> f64| {
+                let mut sum = 0.0;
+                for (a, b) in [(-1.0, e), (e, 1.0)] {
+                    let n = 20_000;
+                    for i in 0..n {
+                        let t = PI * (i as f64 + 0.5) / n as f64;
+                        let x = 0.5 * (a + b) - 0.5 * (b - a) * t.cos();
+                        sum += g(x) * 0.5 * (b - a) * t.sin() * PI / n as f64;
+                    }
+                }
+                sum / PI
+            };
+            let lift = integrate(&bracket);
+            assert!(
+                (lift + 0.5 * f.f4).abs() < 1e-7,
+                "e {e}: {lift} vs {}",
+                -0.5 * f.f4
+            );
+            let moment = integrate(&|x| x * bracket(x));
+            assert!(
+                (moment - f.f9(0.0)).abs() < 1e-7,
+                "e {e}: {moment} vs {}",
+                f.f9(0.0)
+            );
+        }
+        // The pitch-axis ones at Theodorsen's flutter example (e = 0.6, a = -0.4), from their
+        // definitions: T_9 = 0.5 (0.17067 - 0.4 T_4), T_14 = 1/16 - 0.12.
+        let f = FlapFunctions::at_hinge(0.6);
+        assert!((f.f14(-0.4) - (0.0625 - 0.12)).abs() < 1e-15);
+        assert!((f.f9(-0.4) - 0.5 * (0.512 / 3.0 - 0.4 * f.f4)).abs() < 1e-15);
+        assert_eq!(f.f6(), f.f2);
     }
 }
