@@ -33,6 +33,32 @@ fn with_input(s: &CaseSpec, n: u32, c_deg: f64, s_deg: f64) -> CaseSpec {
     s
 }
 
+/// The first torsion frequency of blade 1, /rev.
+fn torsion_per_rev(s: &CaseSpec) -> f64 {
+    let modes = rotorfault::structure::blade_modes(
+        &s.rotor.blades[0],
+        &rotorfault::structure::ModeOptions::at(s.rotor.omega_rad_s),
+    )
+    .unwrap();
+    (0..modes.modes.len())
+        .find(|&i| modes.modes[i].kind == rotorfault::structure::ModeKind::Torsion)
+        .map(|i| modes.per_rev(i))
+        .unwrap()
+}
+
+/// Seed 002's case on `preset` with every blade's pitch-link stiffness times `link` and GJ
+/// times `gj`.
+fn scaled_torsion(preset: &str, link: f64, gj: f64) -> CaseSpec {
+    let mut s = seed002(preset);
+    for b in &mut s.rotor.blades {
+        b.root.pitch_link_stiffness_n_per_m *= link;
+        for sec in &mut b.sections {
+            sec.gj_n_m2 *= gj;
+        }
+    }
+    s
+}
+
 /// 4/rev amplitude of hub component c, lb.
 fn nb(r: &CaseResult, c: usize) -> f64 {
     r.hub[c][4].magnitude() / N_PER_LBF
@@ -210,15 +236,7 @@ fn main() {
         for b in &mut spec.rotor.blades {
             b.root.pitch_link_stiffness_n_per_m *= scale;
         }
-        let modes = rotorfault::structure::blade_modes(
-            &spec.rotor.blades[0],
-            &rotorfault::structure::ModeOptions::at(spec.rotor.omega_rad_s),
-        )
-        .unwrap();
-        let torsion = (0..modes.modes.len())
-            .find(|&i| modes.modes[i].kind == rotorfault::structure::ModeKind::Torsion)
-            .map(|i| modes.per_rev(i))
-            .unwrap();
+        let torsion = torsion_per_rev(&spec);
         let o = HhcOptions {
             harmonics: vec![4],
             ..HhcOptions::default()
@@ -231,6 +249,60 @@ fn main() {
             phases[1] - ph
         );
     }
+
+    // Where the torsional flexibility sits: the preset's blade twists mostly at the pitch
+    // link (GJ alone would put the first torsion near 7 /rev, our choice: the seed gives only
+    // the frequency). A blade with a near-rigid link (x 20) and its GJ fitted to 5.70 /rev,
+    // then halved to 4.10 /rev (the seed's "blade torsional stiffness reduced by 50 %").
+    let link = 20.0;
+    let fitted = |target: f64, lo: f64, hi: f64| {
+        let (mut lo, mut hi) = (lo, hi);
+        for _ in 0..40 {
+            let mid = (lo * hi as f64).sqrt();
+            if torsion_per_rev(&scaled_torsion("s76-flap", link, mid)) > target {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        (lo * hi).sqrt()
+    };
+    let g_base = fitted(5.70, 0.05, 20.0);
+    let g_soft = fitted(4.10, 0.01, g_base);
+    let o = HhcOptions {
+        harmonics: vec![4],
+        ..HhcOptions::default()
+    };
+    let phase = |s: &CaseSpec| {
+        let r = control(s, &o).unwrap();
+        let u = r.steps.last().unwrap().input_deg[0];
+        (u[1].atan2(u[0]).to_degrees(), u[0].hypot(u[1]))
+    };
+    let (stiff, soft) = (
+        scaled_torsion("s76-flap", link, g_base),
+        scaled_torsion("s76-flap", link, g_soft),
+    );
+    let (a, b) = (phase(&stiff), phase(&soft));
+    println!(
+        "\nWhere the blade's torsional flexibility sits (a targeted run): the preset's blade \
+         twists mostly at its pitch link (its GJ alone would put the first torsion near 7 /rev, \
+         a choice of ours: the seed gives only the frequency). With the pitch link 20 times \
+         stiffer and the GJ fitted to {:.2} /rev (x {g_base:.3}), then halved to {:.2} /rev \
+         (x {:.3} of that: the seed's \"blade torsional stiffness reduced by 50 %\"), the \
+         optimum 4/rev input moves from ({:.2} deg, {:.0} deg) to ({:.2} deg, {:.0} deg): a \
+         shift of {:.0} deg, against the preset pair's {:.0}. The phase shift is a property of \
+         the torsion mode's shape (a blade twisting along its span puts more twist at the flap \
+         than one rotating at its root), which the seed's text does not fix.\n",
+        torsion_per_rev(&stiff),
+        torsion_per_rev(&soft),
+        g_soft / g_base,
+        a.1,
+        a.0,
+        b.1,
+        b.0,
+        a.0 - b.0,
+        phases[1] - phases[2]
+    );
 
     // Rotating-frame root vertical shear of a blade with and without the 3/rev input (Fig. 6).
     let s = with_input(&base_spec, 3, 0.0, -1.5);

@@ -135,7 +135,9 @@ fn a_3_per_rev_flap_input_drives_the_blades_3_per_rev_torsion() {
 /// seed's (2.61 deg against 1.5), the 4/rev one 1.3 times (1.44 against 1.12) and 32 deg away
 /// in phase. Halving the torsion stiffness moves the 4/rev optimum by 60 deg (measured 59.9;
 /// the seed says "nearly 90", its own two optima differ by 72): held to 45-100 deg, which
-/// brackets both, and reported as narrowly outside issue 15's 90 +/- 30.
+/// brackets both; just outside issue 15's 90 +/- 30 for the presets' split of the torsional
+/// flexibility (mostly at the pitch link), inside it for a blade whose twist is elastic
+/// (`the_torsion_halved_phase_shift_of_a_blade_with_elastic_twist_is_the_seeds`).
 #[test]
 fn seed002_single_harmonic_optima_and_the_torsion_halved_phase_shift() {
     let one = |preset: &str, n: u32| {
@@ -780,4 +782,61 @@ fn a_flap_with_mass_loads_its_actuator_and_twists_the_blade() {
         ca.0 * cf.0 + ca.1 * cf.1 < 0.0,
         "aft {ca:?}, forward {cf:?}"
     );
+}
+
+/// Issue 15's torsion-halved phase shift (90 +/- 30 deg) on a blade whose torsional
+/// flexibility is in its span, as the seed's "blade torsional stiffness reduced by 50 %" reads:
+/// the S-76 with its pitch link 20 times stiffer and its GJ fitted to the seed's 5.70 /rev,
+/// then halved (to 4.10 /rev): the optimum 4/rev input moves by 72.5 deg (the seed's own two
+/// optima differ by 72), where the presets' pair, whose blade twists mostly at the pitch link,
+/// moves by 59.9 (docs/validation.md section 10, the targeted run).
+#[test]
+fn the_torsion_halved_phase_shift_of_a_blade_with_elastic_twist_is_the_seeds() {
+    use rotorfault::structure::{ModeKind, ModeOptions, blade_modes};
+    let torsion = |s: &CaseSpec| {
+        let m = blade_modes(&s.rotor.blades[0], &ModeOptions::at(s.rotor.omega_rad_s)).unwrap();
+        (0..m.modes.len())
+            .find(|&i| m.modes[i].kind == ModeKind::Torsion)
+            .map(|i| m.per_rev(i))
+            .unwrap()
+    };
+    let scaled = |gj: f64| {
+        let mut s = seed002("s76-flap");
+        for b in &mut s.rotor.blades {
+            b.root.pitch_link_stiffness_n_per_m *= 20.0;
+            for sec in &mut b.sections {
+                sec.gj_n_m2 *= gj;
+            }
+        }
+        s
+    };
+    // GJ factors by bisection on the frequency (it rises with GJ).
+    let fit = |target: f64| {
+        let (mut lo, mut hi) = (0.01f64, 20.0f64);
+        for _ in 0..40 {
+            let mid = (lo * hi).sqrt();
+            if torsion(&scaled(mid)) > target {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        (lo * hi).sqrt()
+    };
+    let (g, g_soft) = (fit(5.70), fit(4.10));
+    // Halving the blade's stiffness is what takes it there (the propeller stiffness does not
+    // halve): 0.496 measured.
+    assert!((g_soft / g - 0.5).abs() < 0.02, "{g_soft} / {g}");
+    let phase = |gj: f64| {
+        let o = HhcOptions {
+            harmonics: vec![4],
+            ..HhcOptions::default()
+        };
+        let r = control(&scaled(gj), &o).unwrap();
+        assert!(r.reduction(2) > 0.95);
+        let u = r.steps.last().unwrap().input_deg[0];
+        u[1].atan2(u[0]).to_degrees()
+    };
+    let shift = phase(g) - phase(g_soft);
+    assert!((60.0..=120.0).contains(&shift), "phase shift {shift} deg");
 }
