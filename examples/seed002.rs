@@ -258,7 +258,7 @@ fn main() {
     let fitted = |target: f64, lo: f64, hi: f64| {
         let (mut lo, mut hi) = (lo, hi);
         for _ in 0..40 {
-            let mid = (lo * hi as f64).sqrt();
+            let mid = (lo * hi).sqrt();
             if torsion_per_rev(&scaled_torsion("s76-flap", link, mid)) > target {
                 hi = mid
             } else {
