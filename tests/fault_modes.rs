@@ -149,3 +149,57 @@ fn a_negative_mass_larger_than_the_local_blade_is_an_error_not_a_panic() {
         Err(rotorfault::structure::StructureError::MassNotPositiveDefinite)
     ));
 }
+
+/// A point mass is the limit of a narrow band of distributed mass in the whole periodic
+/// response: every term of the blade's equations that a distributed mass has (centrifugal,
+/// inertial, the Coriolis forces between flap and lag and at the root) a point mass has. A 5 lb
+/// mass on blade 1 at 0.94 R of the SH-60 at 120 kt (the mass-imbalance fault), against the
+/// same mass spread over +/-1 cm at the elastic axis (the section's centre of gravity moved to
+/// keep the added mass there): blade 1's tip flap and lag and the hub forces, harmonics 0-3,
+/// agree to 2e-5 of each quantity's largest harmonic (measured 1.5e-6 to 2.3e-6; without the
+/// point mass's Coriolis terms 1.5e-3 in lag and 4e-3 in the hub's in-plane forces).
+#[test]
+fn a_point_mass_is_the_limit_of_a_narrow_band_in_the_response() {
+    use rotorfault::case::{CaseSpec, Condition, ModelOptions, Speed, run_case};
+    use rotorfault::harmonics::Harmonic;
+    use rotorfault::rotor::PointMass;
+    use rotorfault::units::N_PER_LBF;
+    let base = presets::sh60_rotor_alone().unwrap();
+    let (m, r) = (5.0 * 0.45359237, 0.94 * base.radius_m);
+    let spec = |rotor: Rotor| CaseSpec {
+        fuselage: None,
+        rotor,
+        condition: Condition::propulsive(Speed::Knots(120.0), 16_000.0 * N_PER_LBF),
+        faults: Vec::new(),
+        options: ModelOptions::default(),
+    };
+    let mut point = base.clone();
+    point.blades[0].point_masses.push(PointMass {
+        r_m: r,
+        mass_kg: m,
+        cg_offset_m: 0.0,
+    });
+    let mut band = base.clone();
+    let h = 0.01;
+    rotorfault::fault::modify_span(&mut band.blades[0], r - h, r + h, |s| {
+        let m0 = s.mass_kg_per_m;
+        s.mass_kg_per_m += m / (2.0 * h);
+        s.cg_offset_m *= m0 / s.mass_kg_per_m;
+    });
+    let (a, b) = (
+        run_case(&spec(point)).unwrap(),
+        run_case(&spec(band)).unwrap(),
+    );
+    let same = |name: &str, x: &[Harmonic], y: &[Harmonic]| {
+        let scale = x.iter().map(|h| h.magnitude()).fold(0.0, f64::max);
+        for k in 0..4 {
+            let d = (x[k].cos - y[k].cos).hypot(x[k].sin - y[k].sin);
+            assert!(d < 2e-5 * scale, "{name} harmonic {k}: {d} of {scale}");
+        }
+    };
+    same("tip flap", &a.blades[0].tip_flap, &b.blades[0].tip_flap);
+    same("tip lag", &a.blades[0].tip_lag, &b.blades[0].tip_lag);
+    for c in 0..3 {
+        same(&format!("hub force {c}"), &a.hub[c], &b.hub[c]);
+    }
+}

@@ -414,8 +414,50 @@ impl ModalBlade {
                 inner[ab] += here[ab];
             }
         }
+        // The inner integrals at radius r, I_ab(r) and int_e^r W'_b, by the blade's quadrature
+        // on the mesh's elements (exact for the cubic shapes' quartic products).
+        let inner_at = |r: f64| -> (Vec<f64>, Vec<f64>) {
+            let (mut i2, mut i1) = (vec![0.0; nm * nm], vec![0.0; nm]);
+            for w in nodes.windows(2) {
+                if w[0] >= r {
+                    break;
+                }
+                for (x, wq) in blade.quadrature(w[0], w[1].min(r)) {
+                    let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, x)).collect();
+                    for a in 0..nm {
+                        for b in 0..nm {
+                            i2[a * nm + b] += wq * (sh[a].wp * sh[b].wp + sh[a].vp * sh[b].vp);
+                        }
+                    }
+                    for b in 0..nm {
+                        i1[b] += wq * sh[b].wp;
+                    }
+                }
+            }
+            (i2, i1)
+        };
         for p in &blade.point_masses {
             let sh: Vec<ShapeAt> = (0..nm).map(|j| modes.shape_at(j, p.r_m)).collect();
+            // A point mass's Coriolis forces, as a distributed mass's: the in-plane force of
+            // its radial foreshortening velocity and the radial force of its in-plane velocity
+            // (and the precone's cross term), with the inner integrals at its radius.
+            let (i2, i1) = inner_at(p.r_m);
+            for j in 0..nm {
+                let k = 2.0 * p.mass_kg * sh[j].v;
+                let row = &mut coriolis[j * nm * nm..(j + 1) * nm * nm];
+                for (c, &inn) in row.iter_mut().zip(&i2) {
+                    *c += k * inn;
+                }
+                for b in 0..nm {
+                    pre_cor[j * nm + b] += k * beta_p * i1[b];
+                }
+            }
+            for ab in 0..nm * nm {
+                root_cor[ab] += 2.0 * p.mass_kg * i2[ab];
+            }
+            for b in 0..nm {
+                root_pre[b] += 2.0 * p.mass_kg * beta_p * i1[b];
+            }
             cent += p.mass_kg * p.r_m;
             for j in 0..nm {
                 rv[j] += p.mass_kg * sh[j].v;
