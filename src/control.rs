@@ -11,9 +11,10 @@
 //!
 //! W the load weights over the baseline's weighted norm (so J = 1 is the baseline's vibration)
 //! and R = r I per deg^2 of input (r = 1e-4: a degree of input costs as much as 1 % of the
-//! baseline's vibration left): u_(k+1) = u_k - (T'WT + R)^-1 (T'W z_k + R u_k). Each harmonic's
-//! amplitude is then held within the actuator's limit (scaled back along its phase), the rotor is
-//! re-trimmed at u_(k+1), T identified again there, and the iteration stops when an update moves
+//! baseline's vibration left): u_(k+1) = u_k - (T'WT + R)^-1 (T'W z_k + R u_k) when every
+//! harmonic's amplitude stays within the actuator's limit; otherwise the minimum of J with each
+//! harmonic held to the limit (a Lagrange multiplier per harmonic that would exceed it). The
+//! rotor is re-trimmed at u_(k+1), T identified again there, and the iteration stops when an update moves
 //! no input by more than the tolerance. Every point is a fully trimmed case (the wind-tunnel or
 //! propulsive trim of the spec), so the trim's answer to the flap is inside T.
 
@@ -318,19 +319,28 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
             a[p * na + p] += r_eff;
             b[p] = -(0..nz).map(|i| t[i * na + p] * z[i]).sum::<f64>() - r_eff * u[active[p]];
         }
-        let du = crate::linalg::solve_small(&a, &b, na).ok_or_else(|| {
+        // The step to the minimum of the local quadratic with every harmonic within the
+        // actuator's limit: A u = A u_k + b in the moving inputs, each harmonic's amplitude
+        // held to the limit by its own Lagrange multiplier where it would exceed it.
+        let uk: Vec<f64> = active.iter().map(|&j| u[j]).collect();
+        let rhs: Vec<f64> = (0..na)
+            .map(|p| (0..na).map(|q| a[p * na + q] * uk[q]).sum::<f64>() + b[p])
+            .collect();
+        // Each harmonic's moving inputs (cosine, and sine unless a fixed deflection).
+        let pairs: Vec<Vec<usize>> = (0..nu / 2)
+            .map(|h| {
+                (active.iter().enumerate())
+                    .filter(|(_, j)| **j / 2 == h)
+                    .map(|(p, _)| p)
+                    .collect()
+            })
+            .collect();
+        let x = limited_minimum(&a, &rhs, na, &pairs, opts.limit_deg).ok_or_else(|| {
             invalid("the identified transfer matrix is singular (the flap moves no target)".into())
         })?;
         let mut next = u.clone();
         for (p, &j) in active.iter().enumerate() {
-            next[j] += du[p];
-        }
-        for c in next.chunks_mut(2) {
-            let amp = c[0].hypot(c[1]);
-            if amp > opts.limit_deg {
-                c[0] *= opts.limit_deg / amp;
-                c[1] *= opts.limit_deg / amp;
-            }
+            next[j] = x[p];
         }
         let moved = next
             .iter()
@@ -372,6 +382,88 @@ pub fn control(spec: &CaseSpec, opts: &HhcOptions) -> Result<HhcResult, CaseErro
         converged,
         cases,
     })
+}
+
+/// The minimum of x' A x / 2 - rhs' x (A symmetric positive definite, n x n row-major) with
+/// the amplitude of every group of `pairs` (indices into x) at most `limit`: the unconstrained
+/// minimum when it keeps within; else each group that would exceed it gets a multiplier mu_g
+/// on its diagonal, (A + sum mu_g I_g) x = rhs, found by bisection so that its amplitude is the
+/// limit (the amplitude falls as mu grows), the groups swept in turn until every multiplier is
+/// consistent: positive only where the amplitude is at the limit (to 1e-9). None when A is
+/// singular.
+fn limited_minimum(
+    a: &[f64],
+    rhs: &[f64],
+    n: usize,
+    pairs: &[Vec<usize>],
+    limit: f64,
+) -> Option<Vec<f64>> {
+    let solve = |mu: &[f64]| {
+        let mut m = a.to_vec();
+        for (g, idx) in pairs.iter().enumerate() {
+            for &i in idx {
+                m[i * n + i] += mu[g];
+            }
+        }
+        crate::linalg::solve_small(&m, rhs, n)
+    };
+    let amp = |x: &[f64], g: usize| pairs[g].iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
+    let scale = (0..n)
+        .map(|i| a[i * n + i].abs())
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let mut mu = vec![0.0; pairs.len()];
+    let mut x = solve(&mu)?;
+    for _ in 0..50 {
+        let mut settled = true;
+        for g in 0..pairs.len() {
+            let over = amp(&x, g) > limit * (1.0 + 1e-9);
+            let slack = mu[g] > 0.0 && amp(&x, g) < limit * (1.0 - 1e-9);
+            if !over && !slack {
+                continue;
+            }
+            settled = false;
+            // Bisection on this group's multiplier, the others held.
+            let mut trial = mu.clone();
+            trial[g] = 0.0;
+            if amp(&solve(&trial)?, g) <= limit {
+                mu[g] = 0.0;
+            } else {
+                let (mut lo, mut hi) = (0.0, 1e-6 * scale);
+                loop {
+                    trial[g] = hi;
+                    if amp(&solve(&trial)?, g) <= limit || hi > 1e12 * scale {
+                        break;
+                    }
+                    lo = hi;
+                    hi *= 4.0;
+                }
+                for _ in 0..60 {
+                    trial[g] = 0.5 * (lo + hi);
+                    if amp(&solve(&trial)?, g) > limit {
+                        lo = trial[g];
+                    } else {
+                        hi = trial[g];
+                    }
+                }
+                mu[g] = hi;
+            }
+            x = solve(&mu)?;
+        }
+        if settled {
+            break;
+        }
+    }
+    // Whatever is left over the limit after the sweeps (a rounding hair) scaled back.
+    for (g, idx) in pairs.iter().enumerate() {
+        let r = amp(&x, g);
+        if r > limit {
+            for &i in idx {
+                x[i] *= limit / r;
+            }
+        }
+    }
+    Some(x)
 }
 
 /// An open-loop carpet's loads: the Nb/rev amplitude of every hub component (N, N m) with the

@@ -840,3 +840,33 @@ fn the_torsion_halved_phase_shift_of_a_blade_with_elastic_twist_is_the_seeds() {
     let shift = phase(g) - phase(g_soft);
     assert!((60.0..=120.0).contains(&shift), "phase shift {shift} deg");
 }
+
+/// The actuator limit as a constraint of the controller's step, not a scale-back after it: with
+/// the three 4/rev shears weighted on a rotor with a 0.5 deg pitch-link error on blade 2, the
+/// 3-5/rev inputs the shears want exceed 3 deg, and the step that holds each harmonic to its
+/// limit by a multiplier converges (22 trimmed cases) to an input with harmonics at the limit
+/// that cuts Fx, Fy and Fz by 71, 75 and 93 % (measured; the scaled-back step stopped at -69,
+/// +1 and -13 %): held to 60, 60 and 85 %.
+#[test]
+fn the_controller_holds_its_actuator_limit_as_a_constraint() {
+    let mut s = seed002("s76-flap");
+    s.faults = vec![("pitch_link:0.5deg".parse().unwrap(), 2)];
+    let o = HhcOptions {
+        harmonics: vec![3, 4, 5],
+        targets: vec![(0, 1.0), (1, 1.0), (2, 1.0)],
+        ..HhcOptions::default()
+    };
+    let r = control(&s, &o).unwrap();
+    assert!(r.converged, "{:?}", r.steps.last());
+    for (c, want) in [(0, 0.6), (1, 0.6), (2, 0.85)] {
+        assert!(r.reduction(c) > want, "component {c}: {}", r.reduction(c));
+    }
+    let amps: Vec<f64> = (r.steps.last().unwrap().input_deg.iter())
+        .map(|c| c[0].hypot(c[1]))
+        .collect();
+    assert!(amps.iter().all(|&a| a <= 3.0 + 1e-9), "{amps:?}");
+    assert!(
+        amps.iter().any(|&a| a > 3.0 - 1e-6),
+        "no harmonic at the limit: {amps:?}"
+    );
+}
