@@ -9,6 +9,7 @@ use std::sync::Arc;
 use crate::aero::inflow::{InflowKind, InflowModel};
 use crate::aero::{AeroIncrements, AeroOptions, SectionDevice};
 use crate::dynamics::DynamicsError;
+use crate::dynamics::base::{BaseHarmonic, BaseMotion};
 use crate::dynamics::periodic::PeriodicOptions;
 use crate::fault::{Fault, FaultError};
 use crate::fuselage::{Fuselage, StationResponse};
@@ -85,7 +86,53 @@ pub struct ModelOptions {
     pub trim_max_iterations: usize,
     /// Azimuth of the blade tracker in the fixed frame, deg (180: the nose).
     pub tracker_azimuth_deg: f64,
+    /// How the rotor and the case's airframe interact (without an airframe: no effect).
+    pub coupling: Coupling,
 }
+
+/// How the rotor and the airframe of a case ([`CaseSpec::fuselage`]) interact.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coupling {
+    /// The airframe (and the rotor's hub absorbers) respond to the hub loads of a rotor on a
+    /// hub that stands still.
+    #[default]
+    OneWay,
+    /// The hub's motion enters every blade's equations (base-motion inertial and aerodynamic
+    /// loads in the rotating frame, [`crate::dynamics::base`]) and the rotor's hub loads, with
+    /// the absorbers', drive the airframe: one periodic solution of rotor, airframe and
+    /// absorbers together, inside the trim.
+    TwoWay,
+}
+
+impl Coupling {
+    pub fn name(self) -> &'static str {
+        match self {
+            Coupling::OneWay => "one-way",
+            Coupling::TwoWay => "two-way",
+        }
+    }
+
+    /// The coupling a name gives (`one-way`, `two-way`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "one-way" => Some(Coupling::OneWay),
+            "two-way" => Some(Coupling::TwoWay),
+            _ => None,
+        }
+    }
+}
+
+/// Relative change of the hub's motion (its largest harmonic component, rotations times the
+/// radius) at which the two-way coupling's iteration stops. The periodic solve resolves the
+/// modal coordinates to 1e-8 of the largest, the steady coning, which is about 1e-5 of the
+/// vibratory loads the hub's motion comes from (measured on the SH-60 at 120 kt: the change
+/// stalls between 1e-5 and 5e-6 after six iterations): 1e-4 is what the iteration can resolve
+/// with a margin, far below the model's own accuracy for vibration.
+pub const COUPLING_TOL: f64 = 1e-4;
+
+/// Iterations of the two-way coupling before a case is recorded as not converged.
+pub const COUPLING_MAX_ITERATIONS: usize = 40;
 
 impl ModelOptions {
     /// Defaults for an aerodynamic model: the unsteady and dynamic-stall options sample 72
@@ -115,6 +162,7 @@ impl Default for ModelOptions {
             trim_tol: 1e-7,
             trim_max_iterations: 30,
             tracker_azimuth_deg: 180.0,
+            coupling: Coupling::OneWay,
         }
     }
 }
@@ -148,6 +196,10 @@ pub enum CaseError {
     Response(#[from] DynamicsError),
     #[error("trim did not converge: {iterations} iterations, residual {residual:.3e}")]
     TrimNotConverged { iterations: usize, residual: f64 },
+    #[error(
+        "the rotor and the airframe did not converge together: {iterations} iterations, last relative change of the hub's motion {residual:.3e}"
+    )]
+    CouplingNotConverged { iterations: usize, residual: f64 },
 }
 
 impl From<RotorModelError> for CaseError {
@@ -194,6 +246,10 @@ pub struct Convergence {
     pub response_iterations: usize,
     /// Largest relative residual of the periodic modal equations.
     pub response_residual: f64,
+    /// Iterations of the two-way coupling (0 without it) and the last relative change of the
+    /// hub's motion.
+    pub coupling_iterations: usize,
+    pub coupling_residual: f64,
 }
 
 /// Per-blade results: tip harmonics (flap and lag in m, torsion in rad) and histories.
@@ -278,6 +334,8 @@ impl Components {
 pub struct WarmStart {
     trim: trim::TrimStart,
     rotor: crate::trim::rotor::RotorWarm,
+    /// The hub's motion of a two-way coupled case.
+    hub: Option<BaseMotion>,
 }
 
 /// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
@@ -442,6 +500,7 @@ pub fn run_case_warm(
         }
     };
     let x0 = problem.initial_guess();
+    let coupled = opts.coupling == Coupling::TwoWay && spec.fuselage.is_some();
     // Modes at the initial collective (the pitch at 0.75 R).
     let mut model = RotorModel::new(
         &damaged,
@@ -455,6 +514,9 @@ pub fn run_case_warm(
         x0[0],
         warm.map(|w| &w.rotor),
     )?;
+    if coupled {
+        model.set_hub_motion(warm.and_then(|w| w.hub.clone()));
+    }
 
     // Hover with the CG on the shaft (or any wind-tunnel hover) is axisymmetric: the trim has no
     // cyclic and no shaft tilt, every blade's response is constant in its own azimuth, and the
@@ -466,7 +528,9 @@ pub fn run_case_warm(
         .as_ref()
         .is_none_or(|h| h.cg_m[0] == 0.0 && h.cg_m[1] == 0.0 && h.airframe.is_none());
     // A device whose input varies with azimuth (a flap schedule) breaks the symmetry.
+    // So does a hub that moves with the airframe.
     let axisymmetric = setup.mu_guess() == 0.0
+        && !coupled
         && (!propulsive || cg_on_axis)
         && increments.iter().all(AeroIncrements::is_steady);
     let n_sym = {
@@ -488,16 +552,17 @@ pub fn run_case_warm(
         tol: trim::COLUMN_ACCURACY,
         ..trim_periodic
     };
+    let solve_options = SolveOptions {
+        tol: opts.trim_tol,
+        max_iterations: opts.trim_max_iterations,
+        periodic: trim_periodic,
+        column_periodic,
+        axisymmetric,
+    };
     let solved = trim::solve(
         problem.as_mut(),
         &mut model,
-        &SolveOptions {
-            tol: opts.trim_tol,
-            max_iterations: opts.trim_max_iterations,
-            periodic: trim_periodic,
-            column_periodic,
-            axisymmetric,
-        },
+        &solve_options,
         warm.map(|w| &w.trim),
     )?;
     let outcome = solved.outcome;
@@ -507,16 +572,99 @@ pub fn run_case_warm(
             residual: outcome.norm,
         });
     }
-    let x = solved.x;
-    let op = problem.operating(&x);
+    let mut x = solved.x;
+    let mut op = problem.operating(&x);
     let mut e = model.evaluate(&op, &trim_periodic, false)?;
+    let mut jacobian = outcome.jacobian.clone();
+    let mut coupling = (0, 0.0);
+    if let (true, Some(fus)) = (coupled, &spec.fuselage) {
+        // The hub's motion as a vector: harmonics 1..=2 Nb, cosines then sines of the six
+        // displacements, rotations times the radius (metres throughout).
+        let nh = 2 * nb;
+        // Identical blades put only multiples of Nb/rev on the hub, and a linear airframe
+        // answers each harmonic alone: the other harmonics of the motion are zero by symmetry
+        // (in the hub sum they are rounding), and dropping them keeps one shared solution.
+        let alike = model.blades_alike();
+        let harmonic_kept = |n: usize| !alike || n.is_multiple_of(nb);
+        let scale = |i: usize| if i < 3 { 1.0 } else { radius };
+        let pack = |m: &BaseMotion| -> Vec<f64> {
+            let mut v = vec![0.0; 12 * nh];
+            for h in (m.harmonics.iter()).filter(|h| (1..=nh).contains(&h.n) && harmonic_kept(h.n))
+            {
+                for i in 0..6 {
+                    v[12 * (h.n - 1) + i] = h.cos[i] * scale(i);
+                    v[12 * (h.n - 1) + 6 + i] = h.sin[i] * scale(i);
+                }
+            }
+            v
+        };
+        let unpack = |v: &[f64]| BaseMotion {
+            harmonics: (1..=nh)
+                .filter(|&n| harmonic_kept(n))
+                .map(|n| BaseHarmonic {
+                    n,
+                    cos: std::array::from_fn(|i| v[12 * (n - 1) + i] / scale(i)),
+                    sin: std::array::from_fn(|i| v[12 * (n - 1) + 6 + i] / scale(i)),
+                })
+                .collect(),
+        };
+        let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let mut xs = model.hub_motion().map_or_else(|| vec![0.0; 12 * nh], pack);
+        let mut mixer = crate::linalg::Anderson::new(5);
+        let mut converged = false;
+        for it in 1..=COUPLING_MAX_ITERATIONS {
+            let hub = e.hub.harmonics(nh);
+            let g = pack(&fus.hub_motion(&hub, omega, nh, &rotor.bifilars));
+            let change = max_abs(&g.iter().zip(&xs).map(|(a, b)| a - b).collect::<Vec<_>>());
+            let size = max_abs(&g);
+            coupling = (it, if size > 0.0 { change / size } else { 0.0 });
+            if change <= COUPLING_TOL * size {
+                converged = true;
+                break;
+            }
+            xs = mixer.next(&xs, &g);
+            model.set_hub_motion(Some(unpack(&xs)));
+            e = model.evaluate(&op, &trim_periodic, false)?;
+            // The hub's motion is vibratory and barely moves the mean loads; re-trim only when
+            // it moved them past the trim's tolerance.
+            if max_abs(&problem.residuals(&x, &e, false)) >= opts.trim_tol {
+                let again = trim::solve(
+                    problem.as_mut(),
+                    &mut model,
+                    &solve_options,
+                    Some(&trim::TrimStart {
+                        x: x.clone(),
+                        jacobian: jacobian.clone(),
+                        axisymmetric,
+                    }),
+                )?;
+                if !again.outcome.converged {
+                    return Err(CaseError::TrimNotConverged {
+                        iterations: again.outcome.iterations,
+                        residual: again.outcome.norm,
+                    });
+                }
+                x = again.x;
+                jacobian = again.outcome.jacobian;
+                op = problem.operating(&x);
+                e = model.evaluate(&op, &trim_periodic, false)?;
+            }
+        }
+        if !converged {
+            return Err(CaseError::CouplingNotConverged {
+                iterations: coupling.0,
+                residual: coupling.1,
+            });
+        }
+    }
     let next = WarmStart {
         trim: trim::TrimStart {
             x: x.clone(),
-            jacobian: outcome.jacobian.clone(),
+            jacobian,
             axisymmetric,
         },
         rotor: model.warm(),
+        hub: model.hub_motion().cloned(),
     };
     if axisymmetric {
         // Expand the constant responses to the full azimuth grid for the outputs.
@@ -598,6 +746,8 @@ pub fn run_case_warm(
             trim_residual: outcome.norm,
             response_iterations: e.iterations,
             response_residual: e.residual,
+            coupling_iterations: coupling.0,
+            coupling_residual: coupling.1,
         },
     };
     Ok((result, next))

@@ -119,12 +119,27 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
         let (th_dot, th_ddot) = (th_c_dot, op.theta0_rad - th_c);
         let cg_c = th.cos() * rr.cg_cos_n - th.sin() * rr.cg_sin_n;
         let cg_s = th.sin() * rr.cg_cos_n + th.cos() * rr.cg_sin_n;
+        // The hub's motion: the inertial load of the base acceleration on the whole blade,
+        // -int m (a0 + x a1) = -(M a0 + S a1), S = int m x.
+        let base = (op.hub.as_ref()).map(|b| {
+            let az = crate::dynamics::model::Azimuth::new(psi);
+            let a = b.blade(&az, om, om * blade.radius_m * op.mu);
+            let s1 = rr.centrifugal_n / om2;
+            [
+                -(rr.mass_kg * a.ar0 + s1 * a.ar1),
+                -(rr.mass_kg * a.at0 + s1 * a.at1),
+                -(rr.mass_kg * a.az0 + s1 * a.az1),
+            ]
+        });
+        let [base_r, base_t, base_z] = base.unwrap_or_default();
         let f_t = f[k].aero_ft_n - om2 * dot(&rr.rt, qpp)
             + om2 * dot(&rr.rv, q)
             + cg_c * (1.0 + th_dot * th_dot)
             + cg_s * th_ddot
-            + om2 * (cor + dot(&rr.coriolis_precone, qp));
-        let f_z = f[k].aero_fz_n - om2 * dot(&rr.rz, qpp) + cg_s * th_dot * th_dot - cg_c * th_ddot;
+            + om2 * (cor + dot(&rr.coriolis_precone, qp))
+            + base_t;
+        let f_z = f[k].aero_fz_n - om2 * dot(&rr.rz, qpp) + cg_s * th_dot * th_dot - cg_c * th_ddot
+            + base_z;
         // The radial foreshortening u = -1/2 int (w'^2 + v'^2) of the deflected blade: its
         // centrifugal force Omega^2 int m u = -Omega^2 q.G.q / 2 and its inertia
         // -int m u_ddot = Omega^2 (q''.G.q + q'.G.q'), with G = coriolis / 2.
@@ -144,7 +159,8 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
             + om2 * accel
             - 2.0 * cg_s * th_dot
             - rr.precone_rad * f_z
-            - om2 * dot(&rr.precone_inward, q);
+            - om2 * dot(&rr.precone_inward, q)
+            + base_r;
         let beta = dot(&rr.flap_slope, q);
         let zeta = dot(&rr.lag_slope, q);
         let zeta_dot = om * dot(&rr.lag_slope, qp);
@@ -224,6 +240,30 @@ pub fn hub_history(histories: &[&BladeHistory], hinges: &[(f64, f64)]) -> HubHis
     out
 }
 
+/// Resolves hub loads summed in the frame that turns and tilts with a moving hub (`motion`,
+/// in blade 1's azimuth) into the airframe's: F + a x F and M + a x M with a the hub's rotation
+/// at each sample (the thrust tilting with the hub's pitch and roll is an in-plane force on the
+/// airframe).
+pub fn tilt_with_hub(hub: &mut HubHistory, motion: &crate::dynamics::base::BaseMotion, omega: f64) {
+    let n = hub.loads[0].len();
+    for i in 0..n {
+        let psi = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+        let d = motion.state(psi, omega).d;
+        let a = [d[3], d[4], d[5]];
+        for o in [0, 3] {
+            let f = [0, 1, 2].map(|c| hub.loads[o + c][i]);
+            let axf = [
+                a[1] * f[2] - a[2] * f[1],
+                a[2] * f[0] - a[0] * f[2],
+                a[0] * f[1] - a[1] * f[0],
+            ];
+            for c in 0..3 {
+                hub.loads[o + c][i] += axf[c];
+            }
+        }
+    }
+}
+
 impl HubHistory {
     /// Harmonics 0..=max_n of each component.
     pub fn harmonics(&self, max_n: usize) -> [Vec<Harmonic>; 6] {
@@ -278,6 +318,7 @@ mod tests {
             theta1c_rad: (-0.3f64).to_radians(),
             theta1s_rad: (-6.6f64).to_radians(),
             inflow: InflowField::momentum(InflowKind::Linear, 0.0057, 0.3, 8f64.to_radians()),
+            hub: None,
         };
         let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
         mo.beam.collective_rad = op.theta0_rad;
@@ -345,6 +386,7 @@ mod tests {
             theta1c_rad: 2f64.to_radians(),
             theta1s_rad: (-2f64).to_radians(),
             inflow: InflowField::momentum(InflowKind::Uniform, 0.0065, 0.0, 0.0),
+            hub: None,
         };
         let mut mo = ModeOptions::at(rotor.omega_rad_s).count(6);
         mo.beam.collective_rad = op.theta0_rad;

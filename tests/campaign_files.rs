@@ -480,6 +480,25 @@ fn unknown_key_is_named_with_its_line() {
 }
 
 #[test]
+fn two_way_coupling_needs_an_airframe_and_a_known_name() {
+    let coupled = |fuselage: &str, coupling: &str| {
+        format!("{fuselage}{BASE}[model]\naero = \"quasi-steady\"\ncoupling = \"{coupling}\"\n")
+    };
+    expect_bad(
+        &coupled("fuselage = \"none\"\n", "two-way"),
+        13,
+        "model.coupling",
+        "give a fuselage",
+    );
+    expect_bad(
+        &coupled("", "both-ways"),
+        12,
+        "model.coupling",
+        "\"one-way\" or \"two-way\"",
+    );
+}
+
+#[test]
 fn wrong_unit() {
     expect_bad(
         &BASE.replace("unit = \"%\"", "unit = \"lb\""),

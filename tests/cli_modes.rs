@@ -241,6 +241,19 @@ fn case_rejects_bad_input() {
             "--blade 7",
         ),
         (vec!["case"], "--speed-kt V or --mu MU"),
+        (
+            vec![
+                "case",
+                "--mu",
+                "0.2",
+                "--fuselage",
+                "none",
+                "--coupling",
+                "two-way",
+            ],
+            "--coupling two-way needs an airframe",
+        ),
+        (vec!["case", "--mu", "0.2", "--coupling", "both"], "one-way"),
     ] {
         let out = run(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -248,6 +261,48 @@ fn case_rejects_bad_input() {
         assert!(stderr.contains(want), "{args:?}: want {want} in {stderr}");
         assert!(!stderr.contains("panicked"));
     }
+}
+
+/// `--coupling two-way` iterates the rotor with the airframe and says how many iterations it
+/// took; the seat's 4/rev differs from the one-way case's but stays of the same size.
+#[test]
+fn case_coupling_two_way_reports_its_iterations() {
+    let seat = |coupling: &str| -> (f64, u64) {
+        let out = run(&[
+            "case",
+            "--speed-kt",
+            "120",
+            "--aero",
+            "quasi-steady",
+            "--coupling",
+            coupling,
+            "--format",
+            "json",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let base = &v["baseline"];
+        let pilot = base["stations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["station"] == "pilot_vertical" && e["harmonic"] == 4)
+            .unwrap_or_else(|| panic!("no pilot_vertical 4/rev in {}", base["stations"]));
+        (
+            pilot["magnitude"].as_f64().unwrap(),
+            base["coupling_iterations"].as_u64().unwrap(),
+        )
+    };
+    let (one, n1) = seat("one-way");
+    let (two, n2) = seat("two-way");
+    assert_eq!(n1, 0);
+    assert!((2..40).contains(&n2), "{n2} iterations");
+    assert!(one > 0.0 && two > 0.0);
+    assert!(
+        (two / one - 1.0).abs() > 1e-3 && (two / one - 1.0).abs() < 0.5,
+        "{one} {two}"
+    );
 }
 
 #[test]

@@ -37,6 +37,7 @@ fn mu03_point(rotor: &rotorfault::rotor::Rotor) -> (Operating, ModeOptions) {
         theta1c_rad: (-0.3f64).to_radians(),
         theta1s_rad: (-6.6f64).to_radians(),
         inflow: InflowField::momentum(InflowKind::Linear, 0.0057, 0.3, 8f64.to_radians()),
+        hub: None,
     };
     let mut mo = ModeOptions::at(rotor.omega_rad_s).count(8);
     mo.beam.collective_rad = op.theta0_rad;

@@ -133,6 +133,7 @@ fn model_response(mb: &ModalBlade, mu: f64, lambda: f64, c: (f64, f64, f64)) -> 
             lambda,
             lambda_i: lambda,
         }),
+        hub: None,
     };
     let (sol, _) = solve(mb, &op, &PeriodicOptions::default(), None, None).unwrap();
     let h = blade_history(mb, &sol, &op);
@@ -259,6 +260,7 @@ fn linear_inflow_reaches_the_blade_as_the_full_flap_equation_says() {
                 kx,
                 ky,
             }),
+            hub: None,
         };
         let (sol, _) = solve(&mb, &op, &PeriodicOptions::default(), None, None).unwrap();
         let beta = analyze(&blade_history(&mb, &sol, &op).beta_rad, 1);

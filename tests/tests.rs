@@ -7,6 +7,7 @@ mod campaign_files;
 mod cli_modes;
 mod contracts;
 mod core_solvers;
+mod coupling;
 mod dataset_runs;
 mod diagnose;
 mod fault_modes;

@@ -90,6 +90,7 @@ pub mod raw {
         pub hub_harmonics: Option<usize>,
         pub tip_harmonics: Option<usize>,
         pub tracker_azimuth_deg: Option<f64>,
+        pub coupling: Option<String>,
     }
 
     #[derive(Debug, Deserialize)]
@@ -268,6 +269,12 @@ fn parse(src: TomlSource) -> Result<Campaign, InputError> {
     }
     let has_flap = rotor.flap.is_some();
     let model = model(&src, &c, &raw.model)?;
+    if model.coupling == crate::case::Coupling::TwoWay && fuselage.is_none() {
+        return Err(src.error(
+            &root.key("model").key("coupling"),
+            "\"two-way\" couples the rotor to an airframe: give a fuselage (a shipped one or a fuselage file)",
+        ));
+    }
 
     let mut faults = Vec::new();
     for (i, g) in raw.fault.iter().enumerate() {
@@ -701,6 +708,15 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
             ));
         }
     };
+    let coupling = match raw.coupling.as_deref() {
+        None => crate::case::Coupling::OneWay,
+        Some(name) => crate::case::Coupling::from_name(name).ok_or_else(|| {
+            src.error(
+                &p.key("coupling"),
+                format!("{name:?}: must be \"one-way\" or \"two-way\""),
+            )
+        })?,
+    };
     if 2 * hub_harmonics.max(tip_harmonics) >= azimuths {
         return Err(src.error(
             &p.key("azimuths"),
@@ -718,6 +734,7 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
         hub_harmonics,
         tip_harmonics,
         tracker_azimuth_deg,
+        coupling,
     })
 }
 

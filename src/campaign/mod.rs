@@ -185,6 +185,7 @@ pub struct ModelChoice {
     pub tip_harmonics: usize,
     /// Fixed-frame azimuth of the blade tracker, deg.
     pub tracker_azimuth_deg: f64,
+    pub coupling: crate::case::Coupling,
 }
 
 impl ModelChoice {
@@ -206,10 +207,11 @@ impl ModelChoice {
         o.hub_harmonics = self.hub_harmonics;
         o.tip_harmonics = self.tip_harmonics;
         o.tracker_azimuth_deg = self.tracker_azimuth_deg;
+        o.coupling = self.coupling;
         o
     }
     fn canonical(&self) -> serde_json::Value {
-        json!({
+        let mut doc = json!({
             "aero": self.aero_name(),
             "inflow": self.inflow_name(),
             "modes": self.modes,
@@ -217,7 +219,12 @@ impl ModelChoice {
             "hub_harmonics": self.hub_harmonics,
             "tip_harmonics": self.tip_harmonics,
             "tracker_azimuth_deg": self.tracker_azimuth_deg,
-        })
+        });
+        // Only when two-way, so that the ids of one-way campaigns stay.
+        if self.coupling != crate::case::Coupling::OneWay {
+            doc["coupling"] = json!(self.coupling.name());
+        }
+        doc
     }
 }
 

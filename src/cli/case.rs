@@ -82,6 +82,12 @@ pub struct CaseArgs {
     /// sh60 with the sh60 rotor, none otherwise).
     #[arg(long, value_name = "sh60|FILE|none")]
     pub fuselage: Option<String>,
+    /// How the rotor and the airframe interact: one-way (the airframe responds to the hub
+    /// loads of a rotor on a still hub) or two-way (the hub's motion, with the rotor's
+    /// absorbers, enters every blade's equations and the two are solved together; needs an
+    /// airframe).
+    #[arg(long, default_value = "one-way", value_parser = ["one-way", "two-way"])]
+    pub coupling: String,
     /// Fixed-frame azimuth of the blade tracker, deg (180: the nose).
     #[arg(long, default_value_t = 180.0, allow_negative_numbers = true)]
     pub tracker_azimuth_deg: f64,
@@ -242,6 +248,8 @@ struct ResultJson {
     response_iterations: usize,
     residual: f64,
     response_residual: f64,
+    coupling_iterations: usize,
+    coupling_residual: f64,
 }
 
 fn result_json(r: &CaseResult) -> ResultJson {
@@ -276,6 +284,8 @@ fn result_json(r: &CaseResult) -> ResultJson {
         response_iterations: r.convergence.response_iterations,
         residual: r.convergence.trim_residual,
         response_residual: r.convergence.response_residual,
+        coupling_iterations: r.convergence.coupling_iterations,
+        coupling_residual: r.convergence.coupling_residual,
     }
 }
 
@@ -414,6 +424,17 @@ pub(super) fn spec_of(
             crate::fuselage::presets::load_spec(&f).map_err(CliError::config)?,
         )),
     };
+    options.coupling = crate::case::Coupling::from_name(&args.coupling).ok_or_else(|| {
+        CliError::config(anyhow::anyhow!(
+            "--coupling {}: one-way or two-way",
+            args.coupling
+        ))
+    })?;
+    if options.coupling == crate::case::Coupling::TwoWay && fuselage.is_none() {
+        return Err(CliError::config(anyhow::anyhow!(
+            "--coupling two-way needs an airframe (--fuselage sh60 or a fuselage file)"
+        )));
+    }
     let condition = Condition {
         speed,
         weight_n: args.weight_lb.map(|w| w * N_PER_LBF),

@@ -29,6 +29,7 @@ impl Status {
     pub fn of(e: &CaseError) -> Self {
         match e {
             CaseError::TrimNotConverged { .. }
+            | CaseError::CouplingNotConverged { .. }
             | CaseError::Response(DynamicsError::NotConverged { .. }) => Status::NotConverged,
             _ => Status::Failed,
         }
@@ -68,6 +69,7 @@ pub struct CaseRow {
     pub flap_cos_deg: Option<f64>,
     pub flap_sin_deg: Option<f64>,
     pub aero: String,
+    pub coupling: &'static str,
     pub inflow: String,
     pub modes: u32,
     pub status: Status,
@@ -85,6 +87,8 @@ pub struct CaseRow {
     pub trim_residual: Option<f64>,
     pub response_iterations: Option<u32>,
     pub response_residual: Option<f64>,
+    pub coupling_iterations: Option<u32>,
+    pub coupling_residual: Option<f64>,
     pub wall_time_s: f64,
 }
 
@@ -182,6 +186,7 @@ pub fn case_rows(
         flap_sin_deg: cond.flap.map(|f| f.sin_deg),
         aero: campaign.model.aero_name().into(),
         inflow: campaign.model.inflow_name().into(),
+        coupling: campaign.model.coupling.name(),
         modes: campaign.model.modes as u32,
         status: Status::Converged,
         message: None,
@@ -198,6 +203,8 @@ pub fn case_rows(
         trim_residual: None,
         response_iterations: None,
         response_residual: None,
+        coupling_iterations: None,
+        coupling_residual: None,
         wall_time_s,
     };
     let r = match outcome {
@@ -211,6 +218,14 @@ pub fn case_rows(
             {
                 row.trim_iterations = Some(*iterations as u32);
                 row.trim_residual = Some(*residual);
+            }
+            if let CaseError::CouplingNotConverged {
+                iterations,
+                residual,
+            } = e
+            {
+                row.coupling_iterations = Some(*iterations as u32);
+                row.coupling_residual = Some(*residual);
             }
             return CaseRows {
                 case: vec![row],
@@ -233,6 +248,8 @@ pub fn case_rows(
     row.trim_residual = Some(r.convergence.trim_residual);
     row.response_iterations = Some(r.convergence.response_iterations as u32);
     row.response_residual = Some(r.convergence.response_residual);
+    row.coupling_iterations = Some(r.convergence.coupling_iterations as u32);
+    row.coupling_residual = Some(r.convergence.coupling_residual);
 
     let mut harmonics = Vec::new();
     let mut push = |q: &Quantity, component: &str, blade: Option<u32>, hs: &[Harmonic]| {

@@ -320,6 +320,14 @@ pub static CASES: &[Column<CaseRow>] = &[
         |r| Cell::Str(Some(&r.inflow))
     ),
     col!(
+        "coupling",
+        Utf8,
+        false,
+        "",
+        "rotor-airframe coupling: one-way, or two-way (the hub's motion in the blades' equations)",
+        |r| Cell::Str(Some(r.coupling))
+    ),
+    col!(
         "modes",
         UInt32,
         false,
@@ -441,6 +449,22 @@ pub static CASES: &[Column<CaseRow>] = &[
         "",
         "largest relative residual of the periodic equations",
         |r| Cell::F64(r.response_residual)
+    ),
+    col!(
+        "coupling_iterations",
+        UInt32,
+        true,
+        "",
+        "rotor-airframe iterations of a two-way case (0 one-way)",
+        |r| Cell::U32(r.coupling_iterations)
+    ),
+    col!(
+        "coupling_residual",
+        Float64,
+        true,
+        "",
+        "last relative change of the hub motion in the two-way iteration",
+        |r| Cell::F64(r.coupling_residual)
     ),
     col!(
         "wall_time_s",

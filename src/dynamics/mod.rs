@@ -1,7 +1,9 @@
-//! Blade response: the modal blade model ([`model`]), the periodic harmonic-balance solver
+//! Blade response: the modal blade model ([`model`]), the hub's motion it may sit on
+//! ([`base`]), the periodic harmonic-balance solver
 //! ([`periodic`]), the time-marching reference ([`march`]) and the FFT interpolation of the
 //! indicial option ([`upsample`]). Pure numerics.
 
+pub mod base;
 pub mod march;
 pub mod model;
 pub mod periodic;

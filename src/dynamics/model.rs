@@ -93,6 +93,9 @@ pub struct Operating {
     pub theta1c_rad: f64,
     pub theta1s_rad: f64,
     pub inflow: InflowField,
+    /// The hub's motion in this blade's azimuth (two-way coupling with the airframe); `None`:
+    /// a hub that stands still.
+    pub hub: Option<std::sync::Arc<super::base::BaseMotion>>,
 }
 
 impl Operating {
@@ -224,6 +227,12 @@ pub struct RootRecovery {
     pub rt: Vec<f64>,
     /// int m (W_j + e_g cos(th) Phi_j) dx (vertical inertia).
     pub rz: Vec<f64>,
+    /// int m x (V_j - e_g sin(th) Phi_j) dx and int m x (W_j + e_g cos(th) Phi_j) dx: the
+    /// generalized forces of a base acceleration growing with the radius (hub yaw and tilt).
+    pub rt1: Vec<f64>,
+    pub rz1: Vec<f64>,
+    /// The blade's mass (point masses included), kg.
+    pub mass_kg: f64,
     /// Omega^2 int m e_g cos(tw), Omega^2 int m e_g sin(tw): steady in-plane CG force, N.
     pub cg_cos_n: f64,
     pub cg_sin_n: f64,
@@ -345,6 +354,7 @@ impl ModalBlade {
         let beta_p = blade.root.precone_rad;
         let mut steady: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; nm]);
         let (mut rv, mut rt, mut rz) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
+        let (mut rt1, mut rz1, mut mass) = (vec![0.0; nm], vec![0.0; nm], 0.0);
         let mut rw = vec![0.0; nm];
         let (mut cg_cos, mut cg_sin, mut cent) = (0.0, 0.0, 0.0);
         // Inner Coriolis integral I_ab(x) = int_e^x (W'_a W'_b + V'_a V'_b), accumulated in x.
@@ -367,6 +377,7 @@ impl ModalBlade {
             let (m, eg, ip) = (s.mass_kg_per_m, s.cg_offset_m, s.polar_inertia_kg_m);
             let th = th_mode + s.twist_rad;
             cent += wq * m * x;
+            mass += wq * m;
             cg_cos += wq * m * eg * ct;
             cg_sin += wq * m * eg * st;
             // Half of this point's own contribution to the inner integral (midpoint rule).
@@ -402,6 +413,8 @@ impl ModalBlade {
                 rv[j] += wq * m * y.v;
                 rt[j] += wq * m * (y.v - eg * th.sin() * y.phi);
                 rz[j] += wq * m * (y.w + eg * th.cos() * y.phi);
+                rt1[j] += wq * m * x * (y.v - eg * th.sin() * y.phi);
+                rz1[j] += wq * m * x * (y.w + eg * th.cos() * y.phi);
                 rw[j] += wq * m * y.w;
                 let k = 2.0 * wq * m * y.v;
                 let row = &mut coriolis[j * nm * nm..(j + 1) * nm * nm];
@@ -459,10 +472,13 @@ impl ModalBlade {
                 root_pre[b] += 2.0 * p.mass_kg * beta_p * i1[b];
             }
             cent += p.mass_kg * p.r_m;
+            mass += p.mass_kg;
             for j in 0..nm {
                 rv[j] += p.mass_kg * sh[j].v;
                 rt[j] += p.mass_kg * sh[j].v;
                 rz[j] += p.mass_kg * sh[j].w;
+                rt1[j] += p.mass_kg * p.r_m * sh[j].v;
+                rz1[j] += p.mass_kg * p.r_m * sh[j].w;
                 rw[j] += p.mass_kg * sh[j].w;
                 steady[4][j] += -p.mass_kg * p.r_m * beta_p * sh[j].w;
                 let tw = blade.at(p.r_m).twist_rad;
@@ -539,6 +555,9 @@ impl ModalBlade {
             rv,
             rt,
             rz,
+            rt1,
+            rz1,
+            mass_kg: mass,
             cg_cos_n: om2 * cg_cos,
             cg_sin_n: om2 * cg_sin,
             coriolis: root_cor,
@@ -689,6 +708,9 @@ impl ModalBlade {
         let (th_c, th_c_dot) = op.pitch_at(az);
         let (psi, sp, cp) = (az.psi, az.sin, az.cos);
         let inputs = self.device_inputs(psi);
+        // The hub's motion: the section's velocity with the hub and the free stream in the
+        // tilted frame ([`super::base`]).
+        let base = (op.hub.as_ref()).map(|b| b.blade(az, om, vr * op.mu));
         for (i, st) in self.stations.iter().enumerate() {
             let (mut wp, mut wd, mut vd, mut phi, mut phid) = (0.0, 0.0, 0.0, 0.0, 0.0);
             for (j, sh) in st.shapes.iter().enumerate() {
@@ -698,12 +720,16 @@ impl ModalBlade {
                 phi += sh.phi * q[j];
                 phid += sh.phi * qp[j];
             }
-            let u_r = vr * op.mu * cp;
-            let u_t = om * st.r_m + vr * op.mu * sp + om * vd;
+            let mut u_r = vr * op.mu * cp;
+            let mut u_t = om * st.r_m + vr * op.mu * sp + om * vd;
+            let mut u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi) + om * wd;
+            if let Some(b) = &base {
+                u_r += b.ur0;
+                u_t += b.ut0 + st.r_m * b.ut1;
+                u_p += b.up0 + st.r_m * b.up1;
+            }
             // The radial flow through the blade's total slope (precone plus elastic).
-            let u_p = vr * op.inflow.ratio(st.r_m / self.radius_m, psi)
-                + om * wd
-                + u_r * (wp + self.root.precone_rad);
+            u_p += u_r * (wp + self.root.precone_rad);
             let lift_factor = match tips {
                 Some(t) => t[i],
                 None => self.tip_factor(i, psi, sp, op),
@@ -1348,6 +1374,17 @@ impl ModalBlade {
                 + self.steady[4][j];
         }
         self.add_coriolis_forces(q, qp, &mut out.q);
+        // The hub's motion: the inertial load of the base acceleration, -m a per span.
+        if let Some(b) = &op.hub {
+            let vr = self.omega_rad_s * self.radius_m;
+            let a = b.blade(az, self.omega_rad_s, vr * op.mu);
+            let rr = &self.root;
+            for j in 0..nm {
+                out.q[j] -=
+                    (a.az0 * rr.rz[j] + a.az1 * rr.rz1[j] + a.at0 * rr.rt[j] + a.at1 * rr.rt1[j])
+                        / om2;
+            }
+        }
         // Pitch-link free play: the modes carry the linear control spring K theta; the dead
         // band carries K (theta - clamp(theta)), so the difference K clamp(theta) acts as an
         // applied moment through the pitch-link rotation's modal shape.
@@ -1413,6 +1450,7 @@ mod tests {
             theta1c_rad: 0.0,
             theta1s_rad: 0.0,
             inflow: InflowField::momentum(InflowKind::Uniform, 0.006, 0.2, 0.0),
+            hub: None,
         };
         let m = blade.modes;
         let mut checked = 0;

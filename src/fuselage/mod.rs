@@ -4,9 +4,10 @@
 //!
 //! Coordinates: the hub frame of the crate (origin at the hub centre, x aft, y starboard, z
 //! up). The hub loads are the force the rotor puts on the airframe at the hub and the moment
-//! about the hub centre. The response is one-way: hub motion does not feed back into the blades
-//! (that coupling comes later); hub absorbers ([`bifilar`]) act with the airframe's motion
-//! ([`Fuselage::response_with`]).
+//! about the hub centre. Hub absorbers ([`bifilar`]) act with the airframe's motion
+//! ([`Fuselage::response_with`]). By itself the response is one-way; a case with two-way
+//! coupling (`ModelOptions::coupling`) puts the rotor on the hub's motion
+//! ([`Fuselage::hub_motion`]) and solves the two together.
 //!
 //! - Rigid body (mass m, inertia tensor I about the CG at c): m a_cg = F,
 //!   I alpha = M + (0 - c) x F; a station at p in direction d accelerates
@@ -255,6 +256,52 @@ impl Fuselage {
             d[i] = 1.0;
             motion.at(self, [0.0; 3], d, |md| md.hub[i])
         })
+    }
+
+    /// The hub centre's six displacements (x, y, z in m, rotations about them in rad) at
+    /// angular frequency `w` > 0 under hub loads `loads`: the rigid body's and the elastic
+    /// modes' accelerations at the hub over -w^2.
+    pub fn hub_displacement(&self, w: f64, loads: [C; 6]) -> [C; 6] {
+        let motion = self.motion(w, loads);
+        let arm = self.cg_m.map(|c| -c);
+        let axr = cross(motion.alpha, arm);
+        let mut acc: [C; 6] = std::array::from_fn(|i| match i {
+            0..3 => motion.a_cg[i].add(axr[i]),
+            _ => motion.alpha[i - 3],
+        });
+        for (md, e) in self.modes.iter().zip(&motion.eta_acc) {
+            for (a, &h) in acc.iter_mut().zip(&md.hub) {
+                *a = a.add(e.scale(h));
+            }
+        }
+        acc.map(|a| a.scale(-1.0 / (w * w)))
+    }
+
+    /// The hub's motion under the rotor's hub harmonics (`hub[c]` holds harmonics 0.. of
+    /// component c) and the absorbers, harmonics 1..=`n_max` in blade 1's azimuth: what the
+    /// rotor sits on in the two-way coupling. The mean deflection is left out (the airframe
+    /// carries the mean loads in trim).
+    pub fn hub_motion(
+        &self,
+        hub: &[Vec<Harmonic>; 6],
+        omega_rad_s: f64,
+        n_max: usize,
+        absorbers: &[Bifilar],
+    ) -> crate::dynamics::base::BaseMotion {
+        let harmonics = (1..=n_max)
+            .map(|n| {
+                let loads: [C; 6] = std::array::from_fn(|c| hub[c].get(n).map_or(C::ZERO, C::of));
+                let w = n as f64 * omega_rad_s;
+                let loads = self.loads_with_absorbers(w, omega_rad_s, loads, absorbers);
+                let x = self.hub_displacement(w, loads);
+                crate::dynamics::base::BaseHarmonic {
+                    n,
+                    cos: x.map(|v| v.re),
+                    sin: x.map(|v| -v.im),
+                }
+            })
+            .collect();
+        crate::dynamics::base::BaseMotion { harmonics }
     }
 
     /// The hub loads on the airframe at frequency `w` with hub absorbers: the rotor's `loads`

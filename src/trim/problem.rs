@@ -100,6 +100,7 @@ impl TrimSetup {
             theta1c_rad: x[1],
             theta1s_rad: x[2],
             inflow,
+            hub: None,
         }
     }
 }

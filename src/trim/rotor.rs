@@ -11,9 +11,10 @@ use std::sync::Arc;
 
 use crate::aero::{AeroIncrements, AeroKind, AeroOptions, Airfoil};
 use crate::dynamics::DynamicsError;
+use crate::dynamics::base::BaseMotion;
 use crate::dynamics::model::{ModalBlade, Operating, StallCorrection};
 use crate::dynamics::periodic::{self, ForceJacobian, PeriodicOptions, PeriodicSolution};
-use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history};
+use crate::loads::{BladeHistory, HubHistory, blade_history, hub_history, tilt_with_hub};
 use crate::rotor::{Blade, RootKind, Rotor};
 use crate::structure::{ModeOptions, StructureError, blade_modes};
 
@@ -114,6 +115,9 @@ pub struct RotorModel {
     group_of: Vec<usize>,
     hinges: Vec<(f64, f64)>,
     hingeless: bool,
+    omega_rad_s: f64,
+    /// The hub's motion in blade 1's azimuth (two-way coupling with the airframe), or none.
+    hub: Option<Arc<BaseMotion>>,
 }
 
 impl RotorModel {
@@ -212,7 +216,60 @@ impl RotorModel {
             group_of,
             hinges,
             hingeless: rotor.blades[0].root.kind == RootKind::Hingeless,
+            omega_rad_s: rotor.omega_rad_s,
+            hub: None,
         })
+    }
+
+    /// Puts the rotor on a moving hub (the fixed-frame `motion` in blade 1's azimuth; `None` or
+    /// an empty motion: a hub that stands still). Every later evaluation sees it: each blade in
+    /// its own azimuth, so blades that shared a solution are solved apart when the motion has
+    /// harmonics other than multiples of the blade count (they then see it differently).
+    pub fn set_hub_motion(&mut self, motion: Option<BaseMotion>) {
+        let nb = self.group_of.len();
+        self.hub = motion.filter(|m| !m.is_zero()).map(Arc::new);
+        if self
+            .hub
+            .as_ref()
+            .is_some_and(|m| !m.same_for_every_blade(nb))
+        {
+            // One group per blade, each starting from its group's state.
+            let mut groups = Vec::with_capacity(nb);
+            for (k, g) in self.group_of.iter_mut().enumerate() {
+                let src = &self.groups[*g];
+                groups.push(Group {
+                    blades: vec![k],
+                    modal: src.modal.clone(),
+                    key: src.key.clone(),
+                    solution: src.solution.clone(),
+                    jac: src.jac.clone(),
+                    held: Held::None,
+                });
+                *g = k;
+            }
+            self.groups = groups;
+        }
+    }
+
+    /// Whether every blade shares one solution (identical blades on a hub whose motion, if
+    /// any, every blade sees alike).
+    pub fn blades_alike(&self) -> bool {
+        self.groups.len() == 1
+    }
+
+    /// The hub's motion the rotor sits on (blade 1's azimuth), if any.
+    pub fn hub_motion(&self) -> Option<&BaseMotion> {
+        self.hub.as_deref()
+    }
+
+    /// The operating point group `g`'s blades see: `op` with the hub's motion in their own
+    /// azimuth.
+    fn operating_of(&self, g: usize, op: &Operating) -> Operating {
+        let nb = self.group_of.len();
+        Operating {
+            hub: (self.hub.as_ref()).map(|m| Arc::new(m.seen_by(self.groups[g].blades[0], nb))),
+            ..op.clone()
+        }
     }
 
     /// The warm start this rotor leaves: its distinct blades with their current solutions.
@@ -245,7 +302,10 @@ impl RotorModel {
             .map(|&g| per_group[g].clone())
             .collect();
         let refs: Vec<&BladeHistory> = histories.iter().collect();
-        let hub = hub_history(&refs, &self.hinges);
+        let mut hub = hub_history(&refs, &self.hinges);
+        if let Some(m) = &self.hub {
+            tilt_with_hub(&mut hub, m, self.omega_rad_s);
+        }
         (histories, hub)
     }
 
@@ -268,7 +328,11 @@ impl RotorModel {
         let mut iterations = 0;
         let mut residual = 0.0f64;
         let mut per_group = Vec::with_capacity(self.groups.len());
-        for g in self.groups.iter_mut() {
+        let ops: Vec<Option<Operating>> = (0..self.groups.len())
+            .map(|g| self.hub.as_ref().map(|_| self.operating_of(g, op)))
+            .collect();
+        for (g, op_g) in self.groups.iter_mut().zip(&ops) {
+            let op = op_g.as_ref().unwrap_or(op);
             if column
                 && let (Held::At(base), Some(s)) = (&g.held, &g.solution)
                 && let Some(h) = g.modal.stall_correction(&s.q, &s.qp, base)
