@@ -1,6 +1,8 @@
 //! Benchmark of the two-way rotor-fuselage coupling (issue 16 target): a coupled
 //! forward-flight case with bifilar absorbers and 20 airframe modes at most 1.5x the uncoupled
-//! case. The SH-60 with its four 3/rev absorbers at 120 kt, propulsive trim; the shipped
+//! case. The SH-60 with its four 3/rev absorbers at 120 kt, propulsive trim, quasi-steady,
+//! uniform inflow, the baseline rotor and one with a pitch link 0.5 deg off (whose coupled
+//! case solves every blade on its own, where one-way shares the healthy blades'); the shipped
 //! airframe's five modes plus fifteen more (8-40 Hz, generalized mass 500 kg, hub shapes of a
 //! few centimetres and centiradians), the kind of set a NASTRAN SOL 103 run gives.
 
@@ -44,26 +46,32 @@ fn twenty_modes() -> Fuselage {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("coupling");
     g.sample_size(10);
-    let spec = |coupling| CaseSpec {
+    let spec = |coupling, faulted: bool| CaseSpec {
         rotor: presets::load("sh60-bifilar")
             .expect("a preset")
             .expect("parses"),
         condition: Condition::propulsive(Speed::Knots(120.0), 16_500.0 * N_PER_LBF),
-        faults: vec![],
+        faults: if faulted {
+            vec![("pitch_link:0.5deg".parse().expect("a fault"), 1)]
+        } else {
+            vec![]
+        },
         options: ModelOptions {
             coupling,
             ..ModelOptions::default()
         },
         fuselage: Some(Arc::new(twenty_modes())),
     };
-    let one = spec(Coupling::OneWay);
-    g.bench_function("sh60_bifilar_120kt_one_way", |b| {
-        b.iter(|| run_case(black_box(&one)).expect("converges"))
-    });
-    let two = spec(Coupling::TwoWay);
-    g.bench_function("sh60_bifilar_120kt_two_way_20_modes", |b| {
-        b.iter(|| run_case(black_box(&two)).expect("converges"))
-    });
+    for (name, faulted) in [("", false), ("_pitch_link", true)] {
+        let one = spec(Coupling::OneWay, faulted);
+        g.bench_function(format!("sh60_bifilar_120kt{name}_one_way"), |b| {
+            b.iter(|| run_case(black_box(&one)).expect("converges"))
+        });
+        let two = spec(Coupling::TwoWay, faulted);
+        g.bench_function(format!("sh60_bifilar_120kt{name}_two_way_20_modes"), |b| {
+            b.iter(|| run_case(black_box(&two)).expect("converges"))
+        });
+    }
     g.finish();
 }
 

@@ -11,8 +11,8 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use rotorfault::campaign;
-use rotorfault::case::{CaseResult, run_case};
-use rotorfault::fuselage::{Bifilar, C};
+use rotorfault::case::{CaseResult, Coupling, run_case};
+use rotorfault::fuselage::{Bifilar, C, Fuselage, Station};
 use rotorfault::harmonics::Harmonic;
 use rotorfault::plot::{LinePlot, Series, Style};
 use rotorfault::units::{M_PER_IN, N_PER_LBF, wrap_deg};
@@ -188,11 +188,270 @@ fn main() {
         println!("![{title}](img/{file})\n");
     }
     absorbers(&c, &by, &speeds);
+    coupled(&c, &speeds);
+}
+
+/// A plot against flight speed from zero to the largest value into `docs/img/FILE`, and its
+/// Markdown image line.
+fn speed_plot(file: &str, title: &str, y: &str, series: Vec<Series>) {
+    let hi = (series.iter().flat_map(|s| s.points.iter().map(|p| p.1))).fold(0.0, f64::max);
+    let p = LinePlot {
+        title: title.into(),
+        x_label: "flight speed, kt".into(),
+        y_label: y.into(),
+        x_range: (0.0, 150.0),
+        y_range: (0.0, 1.05 * hi.max(1e-3)),
+        series,
+        annotations: vec![],
+    };
+    rotorfault::atomic::write_atomic(&Path::new("docs/img").join(file), p.to_svg().as_bytes())
+        .expect("write plot");
+    println!("\n![{title}](img/{file})\n");
+}
+
+/// The four models of seed 001's comparison: the rotor without and with its absorbers, on a
+/// still hub (one-way) and on the airframe's moving hub (two-way).
+/// (name, short name for legends, rotor preset, coupling).
+const MODELS: [(&str, &str, &str, Coupling); 4] = [
+    ("one-way", "1-way", "sh60", Coupling::OneWay),
+    (
+        "one-way, bifilars",
+        "1-way+bif",
+        "sh60-bifilar",
+        Coupling::OneWay,
+    ),
+    ("two-way", "2-way", "sh60", Coupling::TwoWay),
+    (
+        "two-way, bifilars",
+        "2-way+bif",
+        "sh60-bifilar",
+        Coupling::TwoWay,
+    ),
+];
+
+/// The seats' four accelerometers: (station, label, seat).
+const SEATS: [(&str, &str, &str); 4] = [
+    ("copilot_vertical", "A vertical", "A"),
+    ("pilot_vertical", "B vertical", "B"),
+    ("copilot_lateral", "A lateral", "A"),
+    ("pilot_lateral", "B lateral", "B"),
+];
+
+/// The campaign's airframe with lateral accelerometers at the two seats, for this study (seed
+/// 001 flew vertical ones; the shipped `sh60` airframe has only those, and a user's own
+/// airframe file names its own stations). Their elastic shapes are chosen like the vertical
+/// ones: the first lateral bending swings the nose against the hub (-0.30 m per unit, the
+/// cabin's bending on top of the roll about the CG, which leaves the seats, 0.15 m below the
+/// CG, almost on the roll axis); the torsion rolls the cockpit about an axis at the seats'
+/// height; the vertical modes are symmetric. The rigid body's share follows from the seats'
+/// positions.
+fn with_lateral_seats(fus: &Fuselage) -> Fuselage {
+    let mut f = fus.clone();
+    for seat in ["copilot", "pilot"] {
+        let vertical = (f.stations.iter())
+            .find(|s| s.name == format!("{seat}_vertical"))
+            .expect("the sh60 airframe's seat")
+            .clone();
+        f.stations.push(Station {
+            name: format!("{seat}_lateral"),
+            direction: [0.0, 1.0, 0.0],
+            ..vertical
+        });
+        for m in &mut f.modes {
+            m.stations.push(if m.name == "first lateral bending" {
+                -0.30
+            } else {
+                0.0
+            });
+        }
+    }
+    f
+}
+
+/// Seed 001 in full (issue 16 item 4): every case of the campaign solved with each of the four
+/// models, the 4/rev seat vibration of the baseline and the faults' 1/rev change at the four
+/// seat accelerometers against speed.
+fn coupled(c: &campaign::Campaign, speeds: &[i64]) {
+    let plan = c.plan();
+    let airframe = std::sync::Arc::new(with_lateral_seats(
+        c.fuselage.as_deref().expect("the campaign has an airframe"),
+    ));
+    let jobs: Vec<(usize, &campaign::PlannedCase)> = (0..MODELS.len())
+        .flat_map(|m| plan.iter().map(move |p| (m, p)))
+        .collect();
+    let results: Vec<CaseResult> = jobs
+        .par_iter()
+        .map(|&(m, p)| {
+            let mut spec = p.spec(c);
+            spec.rotor = rotorfault::rotor::presets::load(MODELS[m].2)
+                .expect("a preset")
+                .expect("parses");
+            spec.options.coupling = MODELS[m].3;
+            spec.fuselage = Some(airframe.clone());
+            run_case(&spec).expect("every coupled seed 001 case converges")
+        })
+        .collect();
+    // (model, fault name, speed) -> result.
+    let mut by: BTreeMap<(usize, String, i64), &CaseResult> = BTreeMap::new();
+    for ((m, p), r) in jobs.iter().zip(&results) {
+        let kt = p.condition.speed_kt().unwrap_or(0.0).round() as i64;
+        by.insert((*m, p.fault_name.clone(), kt), r);
+    }
+    let seat = |r: &CaseResult, name: &str, n: usize| -> Harmonic {
+        r.stations
+            .iter()
+            .find(|s| s.name == name)
+            .expect("station")
+            .velocity_m_s[n - 1]
+            .scaled(1.0 / M_PER_IN)
+    };
+    let iterations: Vec<usize> = (jobs.iter().zip(&results))
+        .filter(|((m, _), _)| MODELS[*m].3 == Coupling::TwoWay)
+        .map(|(_, r)| r.convergence.coupling_iterations)
+        .collect();
+    println!("### Rotor and airframe solved together, with and without the absorbers (issue 16)\n");
+    println!(
+        "Every case of the campaign solved four ways: the `sh60` rotor and the `sh60-bifilar` \
+         rotor (the same with its four 3/rev absorbers), each on a still hub (`coupling = \
+         \"one-way\"`: the airframe answers the hub loads) and on the airframe's moving hub \
+         (`coupling = \"two-way\"`: the hub's six motions from the airframe's rigid body, its \
+         modes and the absorbers enter every blade's equations, and the rotor and the airframe \
+         are iterated to one periodic solution, `src/case.rs`). The two-way cases converged in \
+         {}-{} iterations (relative change of the hub's motion 1e-4). Seat stations A (copilot) \
+         and B (pilot), vertical and lateral (the lateral accelerometers and their shapes are \
+         chosen for this study, `examples/seed001.rs`; seed 001 flew vertical ones, and the \
+         shipped airframe has only those). The airframe \
+         is the representative one, and its seat mobility was set against seed 000 with a \
+         still hub (one-way); coupled, the rotor's blades move with the hub and add their mass \
+         to it, so the same airframe is less mobile at the hub.\n",
+        iterations.iter().min().copied().unwrap_or(0),
+        iterations.iter().max().copied().unwrap_or(0),
+    );
+    std::fs::create_dir_all("docs/img").expect("docs/img");
+    let series = |name: String, points: Vec<(f64, f64)>| Series {
+        name,
+        points,
+        style: Style::LineMarkers,
+        color: None,
+    };
+    let header = |first: &str| {
+        let cols: Vec<&str> = MODELS.iter().map(|m| m.0).collect();
+        println!("| {first} | {} | {} |", cols.join(" | "), cols.join(" | "));
+        println!("|---|{}", "---:|".repeat(2 * MODELS.len()));
+    };
+    for (direction, pair) in [("vertical", [0, 1]), ("lateral", [2, 3])] {
+        println!(
+            "4/rev seat {direction} velocity of the baseline rotor, in/s, at {} (first four \
+             columns) and {} (last four):\n",
+            SEATS[pair[0]].1, SEATS[pair[1]].1
+        );
+        header("kt");
+        let mut lines: Vec<Series> = Vec::new();
+        for &st in &pair {
+            for m in &MODELS {
+                lines.push(series(format!("{} {}", SEATS[st].2, m.1), Vec::new()));
+            }
+        }
+        for &kt in speeds {
+            let mut cells = Vec::new();
+            for (i, &st) in pair.iter().enumerate() {
+                for m in 0..MODELS.len() {
+                    let v = seat(by[&(m, "baseline".into(), kt)], SEATS[st].0, 4).magnitude();
+                    cells.push(format!("{v:.3}"));
+                    lines[i * MODELS.len() + m].points.push((kt as f64, v));
+                }
+            }
+            println!("| {kt} | {} |", cells.join(" | "));
+        }
+        speed_plot(
+            &format!("seed001_seat_4rev_{direction}_coupled.svg"),
+            &format!("4/rev seat {direction} velocity, baseline, four models"),
+            "in/s",
+            lines,
+        );
+    }
+    println!(
+        "Fault-induced 1/rev seat velocity (vector change from the baseline of the same model \
+         at the same speed), in/s, at A vertical (first four columns) and A lateral (last \
+         four); the plots have B as well:\n"
+    );
+    header("fault, kt");
+    let change = |m: usize, name: &str, kt: i64, st: &str| {
+        let d = by[&(m, name.to_string(), kt)];
+        let b = by[&(m, "baseline".to_string(), kt)];
+        seat(d, st, 1).minus(&seat(b, st, 1)).magnitude()
+    };
+    for (name, label, _) in FAULTS {
+        for &kt in speeds {
+            let cells: Vec<String> = [0, 2]
+                .iter()
+                .flat_map(|&st| (0..MODELS.len()).map(move |m| (m, st)))
+                .map(|(m, st)| format!("{:.3}", change(m, name, kt, SEATS[st].0)))
+                .collect();
+            println!("| {label}, {kt} | {} |", cells.join(" | "));
+        }
+    }
+    for (name, label, _) in FAULTS {
+        for (direction, pair) in [("vertical", [0, 1]), ("lateral", [2, 3])] {
+            let mut lines = Vec::new();
+            for &st in &pair {
+                for (m, model) in MODELS.iter().enumerate() {
+                    let points = (speeds.iter())
+                        .map(|&kt| (kt as f64, change(m, name, kt, SEATS[st].0)))
+                        .collect();
+                    lines.push(series(format!("{} {}", SEATS[st].2, model.1), points));
+                }
+            }
+            speed_plot(
+                &format!("seed001_seat_1rev_{name}_{direction}_coupled.svg"),
+                &format!("1/rev seat {direction} change, {label}"),
+                "in/s",
+                lines,
+            );
+        }
+    }
+    // Seed 001's two conclusions as numbers.
+    println!(
+        "The absorbers' effect, 120-145 kt: the 4/rev seat velocity of the baseline (mean \
+         change over the three speeds and the four accelerometers), and the fault-induced 1/rev \
+         (largest change at any of the three speeds and four accelerometers, where the change \
+         is at least 0.01 in/s):\n"
+    );
+    println!(
+        "| model | 4/rev baseline | {} |",
+        FAULTS.map(|f| f.0).join(" | ")
+    );
+    println!("|---|---:|{}", "---:|".repeat(FAULTS.len()));
+    let fast: Vec<i64> = speeds.iter().copied().filter(|&k| k >= 120).collect();
+    for (coupling, (without, with)) in [("one-way", (0, 1)), ("two-way", (2, 3))] {
+        let mut four = 0.0;
+        for &kt in &fast {
+            for (st, _, _) in SEATS {
+                let v = |m: usize| seat(by[&(m, "baseline".into(), kt)], st, 4).magnitude();
+                four += (v(with) / v(without) - 1.0) / (fast.len() * SEATS.len()) as f64;
+            }
+        }
+        let mut cells = vec![format!("{:+.0} %", 100.0 * four)];
+        for (name, _, _) in FAULTS {
+            let mut worst = 0.0f64;
+            for &kt in &fast {
+                for (st, _, _) in SEATS {
+                    let (c0, c1) = (change(without, name, kt, st), change(with, name, kt, st));
+                    if c0 >= 0.01 && (c1 / c0 - 1.0).abs() > worst.abs() {
+                        worst = c1 / c0 - 1.0;
+                    }
+                }
+            }
+            cells.push(format!("{:+.1} %", 100.0 * worst));
+        }
+        println!("| {coupling} | {} |", cells.join(" | "));
+    }
+    println!();
 }
 
 /// Seed 001's bifilars on the same cases: the absorbers act through the hub's motion, with the
-/// airframe (one way from the rotor: the hub's motion does not reach the blades yet), so the
-/// seat vibration with them follows from each case's hub loads.
+/// airframe, on a still hub (one-way: the hub's motion does not reach the blades), so the seat
+/// vibration with them follows from each case's hub loads. [`coupled`] has the two-way cases.
 fn absorbers(c: &campaign::Campaign, by: &BTreeMap<(String, i64), &CaseResult>, speeds: &[i64]) {
     let fus = c.fuselage.as_ref().expect("the campaign has an airframe");
     let rotor = rotorfault::rotor::presets::load("sh60-bifilar")
@@ -228,8 +487,9 @@ fn absorbers(c: &campaign::Campaign, by: &BTreeMap<(String, i64), &CaseResult>, 
          rotating frame, damping {} % (seed 001 gives the count and the tuning; mass, radius \
          and damping are representative, chosen). They act through the hub's in-plane motion \
          with the airframe (`Fuselage::response_with`; the closed form is checked against the \
-         absorbers' nonlinear equations integrated in time, `src/fuselage/bifilar.rs`), one \
-         way from the rotor: the hub's motion does not yet reach the blades. At 4/rev their \
+         absorbers' nonlinear equations integrated in time, `src/fuselage/bifilar.rs`), here on \
+         a still hub (one-way: the hub's motion does not reach the blades; the next subsection \
+         solves rotor and airframe together). At 4/rev their \
          effective mass for the progressive whirl is {m4:.0} kg; the airframe's apparent mass \
          at the hub is {:.0} kg along x and {:.0} kg along y (the hub's acceleration per unit \
          force).\n",
@@ -271,23 +531,12 @@ fn absorbers(c: &campaign::Campaign, by: &BTreeMap<(String, i64), &CaseResult>, 
             s.points.push((kt as f64, y));
         }
     }
-    let file = "seed001_seat_4rev_bifilar.svg";
-    let hi = series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
-        .fold(0.0, f64::max);
-    let p = LinePlot {
-        title: "4/rev seat vertical velocity, without and with bifilars".into(),
-        x_label: "flight speed, kt".into(),
-        y_label: "in/s".into(),
-        x_range: (0.0, 150.0),
-        y_range: (0.0, 1.05 * hi.max(1e-3)),
+    speed_plot(
+        "seed001_seat_4rev_bifilar.svg",
+        "4/rev seat vertical velocity, without and with bifilars",
+        "in/s",
         series,
-        annotations: vec![],
-    };
-    rotorfault::atomic::write_atomic(&Path::new("docs/img").join(file), p.to_svg().as_bytes())
-        .expect("write plot");
-    println!("\n![4/rev seat vertical velocity, without and with bifilars](img/{file})\n");
+    );
 
     println!(
         "Fault-induced 1/rev seat vertical change (vector change from the baseline at the same \

@@ -108,7 +108,73 @@ fn a_rigid_rotor_on_a_one_mode_airframe_is_the_closed_form() {
     let faults = vec![("mass_imbalance:4lb".parse().unwrap(), 1)];
     let damaged = rotorfault::fault::apply(&rotor, &faults).unwrap();
     let m_r: f64 = damaged.blades.iter().map(|b| b.mass_kg()).sum();
-    let (wj, zeta, m) = (1.3 * omega, 0.02, 2.0 * m_r);
+    let (got, d) = coupled_over_uncoupled(rotor, faults, 1.3, 2.0 * m_r, 0.11);
+    let want = d.div(d.add(C::new(-m_r * omega * omega, 0.0)));
+    let err = got.add(want.scale(-1.0)).abs() / want.abs();
+    assert!(
+        err < 2.5e-3,
+        "coupled / uncoupled {got:?}, closed form {want:?} (|want| {:.3}): {err:.2e}",
+        want.abs()
+    );
+}
+
+/// The same with the articulated SH-60 rotor (lag damper removed, density 0.11 kg/m^3): the
+/// blades lag about their hinges as the hub moves, and the rotor's apparent mass at 1/rev is
+/// no longer its mass. A lateral hub motion Y cos(W t) at W = Omega is half a progressive and
+/// half a regressive whirl; in the rotating frame the lag of blade k (first moment S_k and
+/// inertia I_k about the hinge, lag frequency nu_k^2 = e S_k / I_k per rev^2) is forced at 0
+/// and 2/rev, and the 1/rev lateral force of all blades is that of a mass
+/// M_r + sum_k S_k^2 / (4 I_k) (1 / nu_k^2 + 1 / (nu_k^2 - 4)) (Coleman's ground-resonance
+/// algebra): about 3.5 times the rotor's mass for the SH-60's nu = 0.27/rev, because the soft
+/// lag follows the progressive whirl 1 / nu^2 times over.
+///
+/// Measured: ratio 1.3305 - 0.0142i against 1.3304 - 0.0117i (1.9e-3); at 0.22 kg/m^3 4.1e-3,
+/// the difference in the imaginary part doubling with density (the in-plane aerodynamic
+/// damping the closed form leaves out), the real part within 1e-4 at both. Taking the blades
+/// as rigid (apparent mass M_r) would give 1.091, 18 % off. Tolerance 4e-3: twice the
+/// measured error, a twentieth of what a missing lag term would make.
+#[test]
+fn an_articulated_rotor_on_a_one_mode_airframe_lags_as_coleman_says() {
+    let mut rotor = rotors::load("sh60").unwrap().unwrap();
+    rotor.helicopter = None;
+    for b in &mut rotor.blades {
+        b.root.lag_damper_n_s_per_m = 0.0;
+    }
+    let omega = rotor.omega_rad_s;
+    let faults = vec![("mass_imbalance:4lb".parse().unwrap(), 1)];
+    let damaged = rotorfault::fault::apply(&rotor, &faults).unwrap();
+    let m_r: f64 = damaged.blades.iter().map(|b| b.mass_kg()).sum();
+    let lag: f64 = (damaged.blades.iter())
+        .map(|b| {
+            let (s, i) = (b.flap_first_moment_kg_m(), b.flap_inertia_kg_m2());
+            let nu2 = b.root.lag_hinge_m * s / i;
+            s * s / (4.0 * i) * (1.0 / nu2 + 1.0 / (nu2 - 4.0))
+        })
+        .sum();
+    let apparent = m_r + lag;
+    let (got, d) = coupled_over_uncoupled(rotor, faults, 2.0, 4.0 * m_r, 0.11);
+    let want = d.div(d.add(C::new(-apparent * omega * omega, 0.0)));
+    let err = got.add(want.scale(-1.0)).abs() / want.abs();
+    assert!(
+        err < 4e-3,
+        "coupled / uncoupled {got:?}, closed form {want:?} (|want| {:.3}): {err:.2e}",
+        want.abs()
+    );
+}
+
+/// The ratio of the two-way to the one-way hub motion under a `faults` rotor in hover
+/// (wind-tunnel trim, CT/sigma 0.07, `density`) on an immovable airframe with one lateral mode
+/// (hub shape 1 in y, frequency `per_rev` x Omega, generalized mass `m`, damping 2 %), and
+/// the mode's m D = m (w_j^2 - W^2 + 2 i z w_j W) at W = Omega.
+fn coupled_over_uncoupled(
+    rotor: Rotor,
+    faults: Vec<(rotorfault::fault::Fault, usize)>,
+    per_rev: f64,
+    m: f64,
+    density: f64,
+) -> (C, C) {
+    let omega = rotor.omega_rad_s;
+    let (wj, zeta) = (per_rev * omega, 0.02);
     let airframe = Fuselage {
         name: "one lateral mode".into(),
         mass_kg: 1e15,
@@ -130,7 +196,7 @@ fn a_rigid_rotor_on_a_one_mode_airframe_is_the_closed_form() {
         }],
     };
     let mut condition = Condition::wind_tunnel(Speed::AdvanceRatio(0.0), 0.07, 0.0);
-    condition.density_kg_m3 = 0.11;
+    condition.density_kg_m3 = density;
     let spec = CaseSpec {
         rotor,
         condition,
@@ -140,13 +206,6 @@ fn a_rigid_rotor_on_a_one_mode_airframe_is_the_closed_form() {
     };
     let (one, two) = (run(&spec, Coupling::OneWay), run(&spec, Coupling::TwoWay));
     let v = |r: &CaseResult| C::of(&r.stations[0].velocity_m_s[0]);
-    let got = v(&two).div(v(&one));
     let d = C::new(wj * wj - omega * omega, 2.0 * zeta * wj * omega).scale(m);
-    let want = d.div(d.add(C::new(-m_r * omega * omega, 0.0)));
-    let err = got.add(want.scale(-1.0)).abs() / want.abs();
-    assert!(
-        err < 2.5e-3,
-        "coupled / uncoupled {got:?}, closed form {want:?} (|want| {:.3}): {err:.2e}",
-        want.abs()
-    );
+    (v(&two).div(v(&one)), d)
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use rayon::prelude::*;
 use rotorfault::aero::TipLoss;
 use rotorfault::campaign;
-use rotorfault::case::{CaseResult, run_case};
+use rotorfault::case::{CaseResult, Coupling, run_case};
 use rotorfault::harmonics::Harmonic;
 use rotorfault::units::M_PER_IN;
 
@@ -168,14 +168,30 @@ fn hover_pitch_link_track_in(dtheta_deg: f64, lambda: f64) -> f64 {
 /// Seed 001's conclusion 1 with the `sh60-bifilar` preset's absorbers (four, tuned 3/rev,
 /// representative mass and damping), the campaign's cases at 120 and 145 kt run without and
 /// with them (the same rotor otherwise): "bifilar absorbers reduce the 4/rev vibration ...
-/// [and] have a small effect on the 1/rev vibration caused by rotor-system faults". Ours: the
-/// copilot's 4/rev falls by 32 % (at least 20 % asked); the pilot's rises by 9-18 %, which the
-/// seed does not show (docs/validation.md section 5: the absorbers answer only the progressive
-/// 4/rev whirl, the hub's motion does not reach the blades yet, and the representative
-/// airframe is laterally soft at the hub); every fault's 1/rev change moves by at most 2.2 %
-/// at either seat (under 10 % asked).
+/// [and] have a small effect on the 1/rev vibration caused by rotor-system faults". Ours, on a
+/// still hub (one-way): the copilot's 4/rev falls by 32 % (at least 20 % asked); the pilot's
+/// rises by 9-18 %, which the seed does not show (docs/validation.md section 5: the absorbers
+/// answer only the progressive 4/rev whirl, and the representative airframe rocks about its
+/// CG under the hub moments, laterally soft at the hub); every fault's 1/rev change moves by
+/// at most 2.2 % at either seat (under 10 % asked).
 #[test]
 fn bifilars_cut_the_copilots_4rev_and_barely_touch_the_faults_1rev() {
+    bifilars_against_seed001(Coupling::OneWay, 0.8, (1.0, 1.3));
+}
+
+/// The same with the rotor and the airframe solved together (two-way): the absorbers now also
+/// change the rotor's own solution through the hub's motion. Measured: the copilot's 4/rev
+/// falls by 18-20 % (asked: at least 10 %), the pilot's rises by 11-18 %, every fault's 1/rev
+/// change moves by at most 2.5 %.
+#[test]
+fn bifilars_on_the_coupled_rotor_and_airframe_too() {
+    bifilars_against_seed001(Coupling::TwoWay, 0.9, (1.0, 1.3));
+}
+
+/// The campaign's 120 and 145 kt cases without and with the absorbers, `coupling` as given:
+/// the copilot's 4/rev ratio (with / without) under `copilot`, the pilot's within `pilot`,
+/// every fault's 1/rev change at either vertical seat moved by less than 10 %.
+fn bifilars_against_seed001(coupling: Coupling, copilot: f64, pilot: (f64, f64)) {
     let c = campaign::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/campaigns/yang_sh60_speed_sweep.toml"
@@ -195,6 +211,7 @@ fn bifilars_cut_the_copilots_4rev_and_barely_touch_the_faults_1rev() {
         plan.par_iter()
             .map(|p| {
                 let mut spec = p.spec(&c);
+                spec.options.coupling = coupling;
                 assert!(spec.rotor.bifilars.is_empty());
                 if with {
                     spec.rotor.bifilars = absorbers.clone();
@@ -214,15 +231,20 @@ fn bifilars_cut_the_copilots_4rev_and_barely_touch_the_faults_1rev() {
     };
     for (i, p) in plan.iter().enumerate() {
         let kt = p.condition.speed_kt().unwrap();
-        // The rotor's own solution is the same: the absorbers act on the airframe's side.
-        assert_eq!(without[i].hub, with[i].hub);
+        // On a still hub the rotor's own solution is the same: the absorbers act on the
+        // airframe's side. Coupled, they move the hub and so the rotor.
+        if coupling == Coupling::OneWay {
+            assert_eq!(without[i].hub, with[i].hub);
+        } else {
+            assert_ne!(without[i].hub, with[i].hub);
+        }
         if p.fault_name == "baseline" {
             let a = |r| velocity(r, "copilot_vertical", 4).magnitude();
             let b = |r| velocity(r, "pilot_vertical", 4).magnitude();
             let (ra, rb) = (a(&with[i]) / a(&without[i]), b(&with[i]) / b(&without[i]));
-            assert!(ra < 0.8, "{kt} kt: copilot 4/rev x{ra}");
+            assert!(ra < copilot, "{kt} kt: copilot 4/rev x{ra}");
             // Not the seed's: recorded so that a change of the model shows.
-            assert!(rb > 1.0 && rb < 1.3, "{kt} kt: pilot 4/rev x{rb}");
+            assert!(rb > pilot.0 && rb < pilot.1, "{kt} kt: pilot 4/rev x{rb}");
             continue;
         }
         let base = plan
