@@ -619,15 +619,13 @@ pub fn run_case_warm(
             let size = max_abs(&g);
             coupling = (it, if size > 0.0 { change / size } else { 0.0 });
             if change <= COUPLING_TOL * size {
-                converged = true;
-                break;
-            }
-            xs = mixer.next(&xs, &g);
-            model.set_hub_motion(Some(unpack(&xs)));
-            e = model.evaluate(&op, &trim_periodic, false)?;
-            // The hub's motion is vibratory and barely moves the mean loads; re-trim only when
-            // it moved them past the trim's tolerance.
-            if max_abs(&problem.residuals(&x, &e, false)) >= opts.trim_tol {
+                // The hub's motion is vibratory and barely moves the mean loads: re-trim once
+                // the two have converged at the current controls, and only when the mean loads
+                // moved past the trim's tolerance; the next pass checks the coupling again.
+                if max_abs(&problem.residuals(&x, &e, false)) < opts.trim_tol {
+                    converged = true;
+                    break;
+                }
                 let again = trim::solve(
                     problem.as_mut(),
                     &mut model,
@@ -648,7 +646,12 @@ pub fn run_case_warm(
                 jacobian = again.outcome.jacobian;
                 op = problem.operating(&x);
                 e = model.evaluate(&op, &trim_periodic, false)?;
+                mixer = crate::linalg::Anderson::new(5);
+                continue;
             }
+            xs = mixer.next(&xs, &g);
+            model.set_hub_motion(Some(unpack(&xs)));
+            e = model.evaluate(&op, &trim_periodic, false)?;
         }
         if !converged {
             return Err(CaseError::CouplingNotConverged {
