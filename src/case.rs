@@ -88,6 +88,9 @@ pub struct ModelOptions {
     pub tracker_azimuth_deg: f64,
     /// How the rotor and the case's airframe interact (without an airframe: no effect).
     pub coupling: Coupling,
+    /// Whether the rotor's hub absorbers (its `[[bifilar]]` sets) act; off runs the same rotor
+    /// without them (a rotor without absorbers: no effect).
+    pub absorbers: bool,
 }
 
 /// How the rotor and the airframe of a case ([`CaseSpec::fuselage`]) interact.
@@ -163,6 +166,7 @@ impl Default for ModelOptions {
             trim_max_iterations: 30,
             tracker_azimuth_deg: 180.0,
             coupling: Coupling::OneWay,
+            absorbers: true,
         }
     }
 }
@@ -376,6 +380,7 @@ pub fn run_case_warm(
 ) -> Result<(CaseResult, WarmStart), CaseError> {
     let rotor = &spec.rotor;
     let opts = &spec.options;
+    let absorbers: &[crate::fuselage::Bifilar] = if opts.absorbers { &rotor.bifilars } else { &[] };
     let cond = &spec.condition;
     validate(spec)?;
     let damaged = crate::fault::apply(rotor, &spec.faults)?;
@@ -614,7 +619,7 @@ pub fn run_case_warm(
         let mut converged = false;
         for it in 1..=COUPLING_MAX_ITERATIONS {
             let hub = e.hub.harmonics(nh);
-            let g = pack(&fus.hub_motion(&hub, omega, nh, &rotor.bifilars));
+            let g = pack(&fus.hub_motion(&hub, omega, nh, absorbers));
             let change = max_abs(&g.iter().zip(&xs).map(|(a, b)| a - b).collect::<Vec<_>>());
             let size = max_abs(&g);
             coupling = (it, if size > 0.0 { change / size } else { 0.0 });
@@ -720,7 +725,7 @@ pub fn run_case_warm(
     let mut hub = e.hub.harmonics(opts.hub_harmonics.max(2 * nb));
     let stations = match &spec.fuselage {
         // The rotor's hub absorbers act with the airframe's motion.
-        Some(f) => f.response_with(&hub, omega, 2 * nb, &spec.rotor.bifilars),
+        Some(f) => f.response_with(&hub, omega, 2 * nb, absorbers),
         None => Vec::new(),
     };
     for h in &mut hub {

@@ -496,6 +496,12 @@ fn two_way_coupling_needs_an_airframe_and_a_known_name() {
         "model.coupling",
         "\"one-way\" or \"two-way\"",
     );
+    expect_bad(
+        &format!("{BASE}[model]\nabsorbers = \"no\"\n"),
+        11,
+        "model.absorbers",
+        "expected a boolean",
+    );
 }
 
 #[test]

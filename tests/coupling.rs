@@ -209,3 +209,28 @@ fn coupled_over_uncoupled(
     let d = C::new(wj * wj - omega * omega, 2.0 * zeta * wj * omega).scale(m);
     (v(&two).div(v(&one)), d)
 }
+
+/// `absorbers = false` (`--absorbers off`) runs the rotor without its bifilars: the
+/// `sh60-bifilar` preset so is the `sh60` preset, one-way and two-way, to the last bit.
+#[test]
+fn absorbers_off_is_the_rotor_without_them() {
+    let spec = |rotor: &str, coupling: Coupling, absorbers: bool| CaseSpec {
+        rotor: rotors::load(rotor).unwrap().unwrap(),
+        condition: Condition::propulsive(Speed::Knots(120.0), 16_500.0 * N_PER_LBF),
+        faults: vec![],
+        options: ModelOptions {
+            coupling,
+            absorbers,
+            ..quasi_steady()
+        },
+        fuselage: Some(Arc::new(presets::load("sh60").unwrap().unwrap())),
+    };
+    for coupling in [Coupling::OneWay, Coupling::TwoWay] {
+        let bare = run_case(&spec("sh60", coupling, true)).unwrap();
+        let off = run_case(&spec("sh60-bifilar", coupling, false)).unwrap();
+        let on = run_case(&spec("sh60-bifilar", coupling, true)).unwrap();
+        assert_eq!(bare.hub, off.hub, "{coupling:?}");
+        assert_eq!(bare.stations, off.stations, "{coupling:?}");
+        assert_ne!(bare.stations, on.stations, "{coupling:?}");
+    }
+}

@@ -91,6 +91,7 @@ pub mod raw {
         pub tip_harmonics: Option<usize>,
         pub tracker_azimuth_deg: Option<f64>,
         pub coupling: Option<String>,
+        pub absorbers: Option<bool>,
     }
 
     #[derive(Debug, Deserialize)]
@@ -735,6 +736,7 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
         tip_harmonics,
         tracker_azimuth_deg,
         coupling,
+        absorbers: raw.absorbers.unwrap_or(true),
     })
 }
 

@@ -186,6 +186,8 @@ pub struct ModelChoice {
     /// Fixed-frame azimuth of the blade tracker, deg.
     pub tracker_azimuth_deg: f64,
     pub coupling: crate::case::Coupling,
+    /// Whether the rotor's hub absorbers act (`[model] absorbers = false` runs it without them).
+    pub absorbers: bool,
 }
 
 impl ModelChoice {
@@ -208,6 +210,7 @@ impl ModelChoice {
         o.tip_harmonics = self.tip_harmonics;
         o.tracker_azimuth_deg = self.tracker_azimuth_deg;
         o.coupling = self.coupling;
+        o.absorbers = self.absorbers;
         o
     }
     fn canonical(&self) -> serde_json::Value {
@@ -223,6 +226,9 @@ impl ModelChoice {
         // Only when two-way, so that the ids of one-way campaigns stay.
         if self.coupling != crate::case::Coupling::OneWay {
             doc["coupling"] = json!(self.coupling.name());
+        }
+        if !self.absorbers {
+            doc["absorbers"] = json!(false);
         }
         doc
     }

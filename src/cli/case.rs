@@ -88,6 +88,10 @@ pub struct CaseArgs {
     /// airframe).
     #[arg(long, default_value = "one-way", value_parser = ["one-way", "two-way"])]
     pub coupling: String,
+    /// The rotor's hub absorbers (its `[[bifilar]]` sets, e.g. the sh60-bifilar preset's): on
+    /// (as the rotor file has them) or off (the same rotor without them).
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    pub absorbers: String,
     /// Fixed-frame azimuth of the blade tracker, deg (180: the nose).
     #[arg(long, default_value_t = 180.0, allow_negative_numbers = true)]
     pub tracker_azimuth_deg: f64,
@@ -430,6 +434,7 @@ pub(super) fn spec_of(
             args.coupling
         ))
     })?;
+    options.absorbers = args.absorbers == "on";
     if options.coupling == crate::case::Coupling::TwoWay && fuselage.is_none() {
         return Err(CliError::config(anyhow::anyhow!(
             "--coupling two-way needs an airframe (--fuselage sh60 or a fuselage file)"

@@ -70,6 +70,7 @@ pub struct CaseRow {
     pub flap_sin_deg: Option<f64>,
     pub aero: String,
     pub coupling: &'static str,
+    pub absorber_sets: u32,
     pub inflow: String,
     pub modes: u32,
     pub status: Status,
@@ -187,6 +188,11 @@ pub fn case_rows(
         aero: campaign.model.aero_name().into(),
         inflow: campaign.model.inflow_name().into(),
         coupling: campaign.model.coupling.name(),
+        absorber_sets: if campaign.model.absorbers {
+            campaign.rotor.bifilars.len() as u32
+        } else {
+            0
+        },
         modes: campaign.model.modes as u32,
         status: Status::Converged,
         message: None,

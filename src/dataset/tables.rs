@@ -328,6 +328,14 @@ pub static CASES: &[Column<CaseRow>] = &[
         |r| Cell::Str(Some(r.coupling))
     ),
     col!(
+        "absorber_sets",
+        UInt32,
+        false,
+        "",
+        "hub absorber sets acting (the rotor's [[bifilar]] entries; 0 without or with them off)",
+        |r| Cell::U32(Some(r.absorber_sets))
+    ),
+    col!(
         "modes",
         UInt32,
         false,
