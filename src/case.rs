@@ -134,6 +134,11 @@ impl Coupling {
 /// with a margin, far below the model's own accuracy for vibration.
 pub const COUPLING_TOL: f64 = 1e-4;
 
+/// Hub motions below this (m; rotations times the radius) count as zero in the two-way test of
+/// convergence: an axisymmetric rotor's hub motion is rounding (about 1e-15 m) whose relative
+/// change never settles, and a nanometre is far below any vibration.
+pub const COUPLING_FLOOR_M: f64 = 1e-9;
+
 /// Iterations of the two-way coupling before a case is recorded as not converged.
 pub const COUPLING_MAX_ITERATIONS: usize = 40;
 
@@ -570,7 +575,7 @@ pub fn run_case_warm(
         &solve_options,
         warm.map(|w| &w.trim),
     )?;
-    let outcome = solved.outcome;
+    let mut outcome = solved.outcome;
     if !outcome.converged {
         return Err(CaseError::TrimNotConverged {
             iterations: outcome.iterations,
@@ -623,7 +628,7 @@ pub fn run_case_warm(
             let change = max_abs(&g.iter().zip(&xs).map(|(a, b)| a - b).collect::<Vec<_>>());
             let size = max_abs(&g);
             coupling = (it, if size > 0.0 { change / size } else { 0.0 });
-            if change <= COUPLING_TOL * size {
+            if change <= COUPLING_TOL * size.max(COUPLING_FLOOR_M) {
                 // The hub's motion is vibratory and barely moves the mean loads: re-trim once
                 // the two have converged at the current controls, and only when the mean loads
                 // moved past the trim's tolerance; the next pass checks the coupling again.
@@ -648,7 +653,12 @@ pub fn run_case_warm(
                     });
                 }
                 x = again.x;
-                jacobian = again.outcome.jacobian;
+                jacobian = again.outcome.jacobian.clone();
+                // The case reports the trim that stands (the last one's residual) and every
+                // trim iteration it took.
+                let iterations = outcome.iterations + again.outcome.iterations;
+                outcome = again.outcome;
+                outcome.iterations = iterations;
                 op = problem.operating(&x);
                 e = model.evaluate(&op, &trim_periodic, false)?;
                 mixer = crate::linalg::Anderson::new(5);

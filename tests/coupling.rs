@@ -1,6 +1,6 @@
 //! Two-way rotor-fuselage coupling (issue 16): the limits with closed forms.
 
-use std::ops::{Add, Div};
+use std::ops::{Add, Div, Mul};
 use std::sync::Arc;
 
 use rotorfault::case::{CaseResult, CaseSpec, Condition, Coupling, ModelOptions, Speed, run_case};
@@ -233,4 +233,127 @@ fn absorbers_off_is_the_rotor_without_them() {
         assert_eq!(bare.stations, off.stations, "{coupling:?}");
         assert_ne!(bare.stations, on.stations, "{coupling:?}");
     }
+}
+
+/// A healthy rotor in hover is axisymmetric: its hub carries no vibration, so its hub's motion
+/// is rounding and the two-way case is the one-way case (the iteration's test has an absolute
+/// floor, else the relative change of rounding never settles).
+#[test]
+fn an_axisymmetric_rotor_converges_at_once() {
+    let mut rotor = rotors::load("sh60").unwrap().unwrap();
+    rotor.helicopter = None;
+    let spec = CaseSpec {
+        rotor,
+        condition: Condition::wind_tunnel(Speed::AdvanceRatio(0.0), 0.07, 0.0),
+        faults: vec![],
+        options: quasi_steady(),
+        fuselage: Some(Arc::new(presets::load("sh60").unwrap().unwrap())),
+    };
+    let (one, two) = (run(&spec, Coupling::OneWay), run(&spec, Coupling::TwoWay));
+    assert!(
+        two.convergence.coupling_iterations <= 2,
+        "{:?}",
+        two.convergence
+    );
+    for c in 0..6 {
+        for (a, b) in one.hub[c].iter().zip(&two.hub[c]) {
+            assert!(a.minus(b).magnitude() < 1e-6, "{c}: {a:?} {b:?}");
+        }
+    }
+}
+
+/// The hub's tilt, the Coriolis terms of the base motion and the hub-moment path against a
+/// closed form. A pitch link 0.5 deg off on blade 1 of the articulated SH-60 in hover whirls a
+/// 1/rev hub moment M around the hub (progressive). The airframe is immovable but for two
+/// identical modes, hub roll and hub pitch, each of inertia I_m, frequency 1.3/rev, damping 2 %.
+/// Under a progressive tilt every blade sees a steady tilt in its own frame, its flap follows
+/// (the tip-path plane keeps its place in space), and the blades' centrifugal forces, now
+/// oblique to the hub, push back through the hinge offset e: a moment -K Theta with
+/// K = (Nb / 2) e Omega^2 int_e^R m r dr. So Theta = M / (I_m D + K) coupled against
+/// M / (I_m D) on a still hub, and with I_m Omega^2 = K the ratio is D / (D + Omega^2) =
+/// 0.4088 + 0.0182i (D = w_j^2 - W^2 + 2 i z w_j W at W = Omega). Leaving out the Coriolis
+/// terms would give -2.14 - 0.53i, their sign flipped -0.30 - 0.03i; a wrong phase convention
+/// would answer the regressive whirl.
+///
+/// The blades' aerodynamic damping adds to K in proportion to the density (1 / ratio is linear
+/// in it), so the ratio is taken at 0.11 and 0.22 kg/m^3 and extrapolated to zero density.
+/// Measured: 0.40884 + 0.01843i against 0.40884 + 0.01819i, 5.8e-4 (at 0.11 and 0.22 kg/m^3
+/// the ratio itself is 0.4086 + 0.0045i and 0.4074 - 0.0093i). The closed form leaves out the
+/// blades' lag; tolerance 5e-3, a hundredth of what a missing or flipped Coriolis term makes.
+#[test]
+fn a_tilting_hub_is_held_by_the_blades_centrifugal_forces() {
+    let mut rotor = rotors::load("sh60").unwrap().unwrap();
+    rotor.helicopter = None;
+    let omega = rotor.omega_rad_s;
+    let nb = rotor.num_blades() as f64;
+    let faults = vec![("pitch_link:0.5deg".parse().unwrap(), 1)];
+    // K from the healthy blade (the fault changes no mass).
+    let b = &rotor.blades[0];
+    let e = b.root.flap_hinge_m;
+    let k = 0.5 * nb * e * omega * omega * b.mass_moment(e, b.tip_m(), 1);
+    let (wj, zeta) = (1.3 * omega, 0.02);
+    let i_m = k / (omega * omega);
+    let mode = |name: &str, axis: usize, shapes: Vec<f64>| {
+        let mut hub = [0.0; 6];
+        hub[axis] = 1.0;
+        Mode {
+            name: name.into(),
+            frequency_hz: wj / (2.0 * std::f64::consts::PI),
+            damping_ratio: zeta,
+            generalized_mass_kg: i_m,
+            hub,
+            stations: shapes,
+        }
+    };
+    let station = |name: &str| Station {
+        name: name.into(),
+        position_m: [0.0; 3],
+        direction: [0.0, 0.0, 1.0],
+    };
+    let airframe = Arc::new(Fuselage {
+        name: "hub roll and pitch".into(),
+        mass_kg: 1e15,
+        inertia_kg_m2: [[1e15, 0.0, 0.0], [0.0, 1e15, 0.0], [0.0, 0.0, 1e15]],
+        cg_m: [0.0; 3],
+        stations: vec![station("roll"), station("pitch")],
+        combinations: vec![],
+        modes: vec![
+            mode("roll", 3, vec![1.0, 0.0]),
+            mode("pitch", 4, vec![0.0, 1.0]),
+        ],
+    });
+    let ratio = |density: f64| -> C {
+        let mut condition = Condition::wind_tunnel(Speed::AdvanceRatio(0.0), 0.07, 0.0);
+        condition.density_kg_m3 = density;
+        let spec = CaseSpec {
+            rotor: rotor.clone(),
+            condition,
+            faults: faults.clone(),
+            options: quasi_steady(),
+            fuselage: Some(airframe.clone()),
+        };
+        let (one, two) = (run(&spec, Coupling::OneWay), run(&spec, Coupling::TwoWay));
+        let v = |r: &CaseResult| C::of(&r.stations[0].velocity_m_s[0]);
+        // A progressive whirl: the pitch station reads -i times the roll station.
+        let (roll, pitch) = (
+            two.stations[0].velocity_m_s[0],
+            two.stations[1].velocity_m_s[0],
+        );
+        let (r, p) = (C::of(&roll), C::of(&pitch));
+        let progressive = p.add(r.mul(C::new(0.0, 1.0))).abs() / r.abs();
+        assert!(progressive < 1e-6, "{density}: roll {r:?} pitch {p:?}");
+        v(&two).div(v(&one))
+    };
+    let one = C::new(1.0, 0.0);
+    let (r1, r2) = (ratio(0.11), ratio(0.22));
+    // 1 / R linear in the density: 1 / R0 = 2 / R(0.11) - 1 / R(0.22).
+    let inv0 = one.div(r1).scale(2.0).add(one.div(r2).scale(-1.0));
+    let got = one.div(inv0);
+    let d = C::new(wj * wj - omega * omega, 2.0 * zeta * wj * omega).scale(1.0 / (omega * omega));
+    let want = d.div(d.add(one));
+    let err = got.add(want.scale(-1.0)).abs() / want.abs();
+    assert!(
+        err < 5e-3,
+        "coupled / uncoupled at zero density {got:?}, closed form {want:?}: {err:.2e}"
+    );
 }
