@@ -188,7 +188,7 @@ fn main() {
         println!("![{title}](img/{file})\n");
     }
     absorbers(&c, &by, &speeds);
-    coupled(&c, &speeds);
+    coupled(&c, &results, &speeds);
 }
 
 /// A plot against flight speed from zero to the largest value into `docs/img/FILE`, and its
@@ -271,7 +271,11 @@ fn with_lateral_seats(fus: &Fuselage) -> Fuselage {
 /// Seed 001 in full (issue 16 item 4): every case of the campaign solved with each of the four
 /// models, the 4/rev seat vibration of the baseline and the faults' 1/rev change at the four
 /// seat accelerometers against speed.
-fn coupled(c: &campaign::Campaign, speeds: &[i64]) {
+///
+/// The one-way cases are `one_way` (the campaign's, in plan order) with the seats' response
+/// taken again on this airframe, with or without the absorbers: on a still hub the absorbers
+/// act on the airframe's side only, so the rotor's solution is the same.
+fn coupled(c: &campaign::Campaign, one_way: &[CaseResult], speeds: &[i64]) {
     let plan = c.plan();
     let airframe = std::sync::Arc::new(with_lateral_seats(
         c.fuselage.as_deref().expect("the campaign has an airframe"),
@@ -286,6 +290,14 @@ fn coupled(c: &campaign::Campaign, speeds: &[i64]) {
             spec.rotor = rotorfault::rotor::presets::load(MODELS[m].2)
                 .expect("a preset")
                 .expect("parses");
+            if MODELS[m].3 == Coupling::OneWay {
+                let r = &one_way[p.index];
+                let (omega, nb) = (spec.rotor.omega_rad_s, spec.rotor.num_blades());
+                return CaseResult {
+                    stations: airframe.response_with(&r.hub, omega, 2 * nb, &spec.rotor.bifilars),
+                    ..r.clone()
+                };
+            }
             spec.options.coupling = MODELS[m].3;
             spec.fuselage = Some(airframe.clone());
             run_case(&spec).expect("every coupled seed 001 case converges")

@@ -142,6 +142,9 @@ pub const COUPLING_FLOOR_M: f64 = 1e-9;
 /// Iterations of the two-way coupling before a case is recorded as not converged.
 pub const COUPLING_MAX_ITERATIONS: usize = 40;
 
+/// The differences the two-way iteration's Anderson mixing keeps.
+const COUPLING_ANDERSON_DEPTH: usize = 5;
+
 impl ModelOptions {
     /// Defaults for an aerodynamic model: the unsteady and dynamic-stall options sample 72
     /// azimuths per revolution (the indicial states alias the quasi-steady lift at 48, moving hub moments
@@ -575,17 +578,20 @@ pub fn run_case_warm(
         &solve_options,
         warm.map(|w| &w.trim),
     )?;
-    let mut outcome = solved.outcome;
-    if !outcome.converged {
-        return Err(CaseError::TrimNotConverged {
-            iterations: outcome.iterations,
-            residual: outcome.norm,
-        });
-    }
+    let trimmed = |outcome: trim::TrimOutcome| {
+        if outcome.converged {
+            Ok(outcome)
+        } else {
+            Err(CaseError::TrimNotConverged {
+                iterations: outcome.iterations,
+                residual: outcome.norm,
+            })
+        }
+    };
+    let mut outcome = trimmed(solved.outcome)?;
     let mut x = solved.x;
     let mut op = problem.operating(&x);
     let mut e = model.evaluate(&op, &trim_periodic, false)?;
-    let mut jacobian = outcome.jacobian.clone();
     let mut coupling = (0, 0.0);
     if let (true, Some(fus)) = (coupled, &spec.fuselage) {
         // The hub's motion as a vector: harmonics 1..=2 Nb, cosines then sines of the six
@@ -620,7 +626,7 @@ pub fn run_case_warm(
         };
         let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         let mut xs = model.hub_motion().map_or_else(|| vec![0.0; 12 * nh], pack);
-        let mut mixer = crate::linalg::Anderson::new(5);
+        let mut mixer = crate::linalg::Anderson::new(COUPLING_ANDERSON_DEPTH);
         let mut converged = false;
         for it in 1..=COUPLING_MAX_ITERATIONS {
             let hub = e.hub.harmonics(nh);
@@ -642,26 +648,19 @@ pub fn run_case_warm(
                     &solve_options,
                     Some(&trim::TrimStart {
                         x: x.clone(),
-                        jacobian: jacobian.clone(),
+                        jacobian: outcome.jacobian.clone(),
                         axisymmetric,
                     }),
                 )?;
-                if !again.outcome.converged {
-                    return Err(CaseError::TrimNotConverged {
-                        iterations: again.outcome.iterations,
-                        residual: again.outcome.norm,
-                    });
-                }
                 x = again.x;
-                jacobian = again.outcome.jacobian.clone();
                 // The case reports the trim that stands (the last one's residual) and every
                 // trim iteration it took.
                 let iterations = outcome.iterations + again.outcome.iterations;
-                outcome = again.outcome;
+                outcome = trimmed(again.outcome)?;
                 outcome.iterations = iterations;
                 op = problem.operating(&x);
                 e = model.evaluate(&op, &trim_periodic, false)?;
-                mixer = crate::linalg::Anderson::new(5);
+                mixer = crate::linalg::Anderson::new(COUPLING_ANDERSON_DEPTH);
                 continue;
             }
             xs = mixer.next(&xs, &g);
@@ -678,7 +677,7 @@ pub fn run_case_warm(
     let next = WarmStart {
         trim: trim::TrimStart {
             x: x.clone(),
-            jacobian,
+            jacobian: outcome.jacobian.clone(),
             axisymmetric,
         },
         rotor: model.warm(),

@@ -7,6 +7,15 @@ use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{ColMut, MatRef};
 
 /// Dot product with four independent accumulators (lets the compiler use SIMD).
+/// The cross product a x b of two 3-vectors.
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);

@@ -251,12 +251,7 @@ pub fn tilt_with_hub(hub: &mut HubHistory, motion: &crate::dynamics::base::BaseM
         let d = motion.state(psi, omega).d;
         let a = [d[3], d[4], d[5]];
         for o in [0, 3] {
-            let f = [0, 1, 2].map(|c| hub.loads[o + c][i]);
-            let axf = [
-                a[1] * f[2] - a[2] * f[1],
-                a[2] * f[0] - a[0] * f[2],
-                a[0] * f[1] - a[1] * f[0],
-            ];
+            let axf = crate::linalg::cross(a, [0, 1, 2].map(|c| hub.loads[o + c][i]));
             for c in 0..3 {
                 hub.loads[o + c][i] += axf[c];
             }

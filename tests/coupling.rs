@@ -14,6 +14,17 @@ fn run(spec: &CaseSpec, coupling: Coupling) -> CaseResult {
     run_case(&s).unwrap()
 }
 
+/// The model's ratio of coupled to uncoupled response `got` against the closed form's `want`,
+/// to `tol` of its size.
+fn assert_ratio(got: C, want: C, tol: f64) {
+    let err = got.add(want.scale(-1.0)).abs() / want.abs();
+    assert!(
+        err < tol,
+        "coupled / uncoupled {got:?}, closed form {want:?} (|want| {:.3}): {err:.2e} (tolerance {tol:.1e})",
+        want.abs()
+    );
+}
+
 fn quasi_steady() -> ModelOptions {
     ModelOptions::for_aero(rotorfault::aero::AeroKind::QuasiSteady)
 }
@@ -110,12 +121,7 @@ fn a_rigid_rotor_on_a_one_mode_airframe_is_the_closed_form() {
     let m_r: f64 = damaged.blades.iter().map(|b| b.mass_kg()).sum();
     let (got, d) = coupled_over_uncoupled(rotor, faults, 1.3, 2.0 * m_r, 0.11);
     let want = d.div(d.add(C::new(-m_r * omega * omega, 0.0)));
-    let err = got.add(want.scale(-1.0)).abs() / want.abs();
-    assert!(
-        err < 2.5e-3,
-        "coupled / uncoupled {got:?}, closed form {want:?} (|want| {:.3}): {err:.2e}",
-        want.abs()
-    );
+    assert_ratio(got, want, 2.5e-3);
 }
 
 /// The same with the articulated SH-60 rotor (lag damper removed, density 0.11 kg/m^3): the
@@ -154,12 +160,7 @@ fn an_articulated_rotor_on_a_one_mode_airframe_lags_as_coleman_says() {
     let apparent = m_r + lag;
     let (got, d) = coupled_over_uncoupled(rotor, faults, 2.0, 4.0 * m_r, 0.11);
     let want = d.div(d.add(C::new(-apparent * omega * omega, 0.0)));
-    let err = got.add(want.scale(-1.0)).abs() / want.abs();
-    assert!(
-        err < 4e-3,
-        "coupled / uncoupled {got:?}, closed form {want:?} (|want| {:.3}): {err:.2e}",
-        want.abs()
-    );
+    assert_ratio(got, want, 4e-3);
 }
 
 /// The ratio of the two-way to the one-way hub motion under a `faults` rotor in hover
@@ -351,9 +352,5 @@ fn a_tilting_hub_is_held_by_the_blades_centrifugal_forces() {
     let got = one.div(inv0);
     let d = C::new(wj * wj - omega * omega, 2.0 * zeta * wj * omega).scale(1.0 / (omega * omega));
     let want = d.div(d.add(one));
-    let err = got.add(want.scale(-1.0)).abs() / want.abs();
-    assert!(
-        err < 5e-3,
-        "coupled / uncoupled at zero density {got:?}, closed form {want:?}: {err:.2e}"
-    );
+    assert_ratio(got, want, 5e-3);
 }

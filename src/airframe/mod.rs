@@ -42,6 +42,8 @@
 
 pub mod file;
 
+use crate::linalg::cross;
+
 /// A table y(x), linear between its points and held at its end values beyond them.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Curve {
@@ -196,14 +198,6 @@ pub struct AirframeLoads {
     pub stabilator_alpha_deg: f64,
     pub tail_rotor_thrust_n: f64,
     pub tail_rotor_power_w: f64,
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn add(a: &mut [f64; 3], b: [f64; 3]) {

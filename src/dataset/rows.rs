@@ -217,21 +217,22 @@ pub fn case_rows(
         Err(e) => {
             row.status = Status::of(e);
             row.message = Some(e.to_string());
-            if let CaseError::TrimNotConverged {
-                iterations,
-                residual,
-            } = e
-            {
-                row.trim_iterations = Some(*iterations as u32);
-                row.trim_residual = Some(*residual);
-            }
-            if let CaseError::CouplingNotConverged {
-                iterations,
-                residual,
-            } = e
-            {
-                row.coupling_iterations = Some(*iterations as u32);
-                row.coupling_residual = Some(*residual);
+            match e {
+                CaseError::TrimNotConverged {
+                    iterations,
+                    residual,
+                } => {
+                    row.trim_iterations = Some(*iterations as u32);
+                    row.trim_residual = Some(*residual);
+                }
+                CaseError::CouplingNotConverged {
+                    iterations,
+                    residual,
+                } => {
+                    row.coupling_iterations = Some(*iterations as u32);
+                    row.coupling_residual = Some(*residual);
+                }
+                _ => {}
             }
             return CaseRows {
                 case: vec![row],

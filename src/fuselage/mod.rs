@@ -250,31 +250,35 @@ impl Fuselage {
 
     /// The hub centre's in-plane acceleration (x, y) at frequency `w` under hub loads `loads`.
     pub fn hub_acceleration(&self, w: f64, loads: [C; 6]) -> [C; 2] {
+        let a = self.hub_accelerations(w, loads);
+        [a[0], a[1]]
+    }
+
+    /// The hub centre's six accelerations (translations along x, y, z; angular about them) at
+    /// frequency `w` under hub loads `loads`: the rigid body's and the elastic modes' at the
+    /// hub, whose translations are those of a station there.
+    fn hub_accelerations(&self, w: f64, loads: [C; 6]) -> [C; 6] {
         let motion = self.motion(w, loads);
-        [0, 1].map(|i| {
-            let mut d = [0.0; 3];
-            d[i] = 1.0;
-            motion.at(self, [0.0; 3], d, |md| md.hub[i])
+        std::array::from_fn(|i| {
+            if i < 3 {
+                let mut d = [0.0; 3];
+                d[i] = 1.0;
+                motion.at(self, [0.0; 3], d, |md| md.hub[i])
+            } else {
+                (self.modes.iter())
+                    .zip(&motion.eta_acc)
+                    .fold(motion.alpha[i - 3], |acc, (md, e)| {
+                        acc.add(e.scale(md.hub[i]))
+                    })
+            }
         })
     }
 
     /// The hub centre's six displacements (x, y, z in m, rotations about them in rad) at
-    /// angular frequency `w` > 0 under hub loads `loads`: the rigid body's and the elastic
-    /// modes' accelerations at the hub over -w^2.
+    /// angular frequency `w` > 0 under hub loads `loads`: its accelerations over -w^2.
     pub fn hub_displacement(&self, w: f64, loads: [C; 6]) -> [C; 6] {
-        let motion = self.motion(w, loads);
-        let arm = self.cg_m.map(|c| -c);
-        let axr = cross(motion.alpha, arm);
-        let mut acc: [C; 6] = std::array::from_fn(|i| match i {
-            0..3 => motion.a_cg[i].add(axr[i]),
-            _ => motion.alpha[i - 3],
-        });
-        for (md, e) in self.modes.iter().zip(&motion.eta_acc) {
-            for (a, &h) in acc.iter_mut().zip(&md.hub) {
-                *a = a.add(e.scale(h));
-            }
-        }
-        acc.map(|a| a.scale(-1.0 / (w * w)))
+        self.hub_accelerations(w, loads)
+            .map(|a| a.scale(-1.0 / (w * w)))
     }
 
     /// The hub's motion under the rotor's hub harmonics (`hub[c]` holds harmonics 0.. of
