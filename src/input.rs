@@ -24,6 +24,8 @@ pub enum FileKind {
     SignatureIndex,
     /// An airfoil table (C81, `crate::aero::c81`).
     AirfoilTable,
+    /// An evaluation's JSON (`evaluate --format json`), read by `report --evaluation`.
+    Evaluation,
 }
 
 const MIB: u64 = 1 << 20;
@@ -36,7 +38,8 @@ impl FileKind {
     /// is kilobytes). Signature index: 4 GiB (a campaign at the planner's limit of 5 million
     /// cases, with 4 stations x 8 harmonics and 4 blades, is about 3.2 GB). Airfoil table:
     /// 8 MiB (the largest the fixed C81 header can describe, 99 Mach numbers by 99 angles in
-    /// each of the three tables, is about 0.3 MB).
+    /// each of the three tables, is about 0.3 MB). Evaluation: 256 MiB (its per-record outcomes
+    /// are about 1 KB each: a quarter of a million records).
     pub const fn cap(self) -> u64 {
         match self {
             FileKind::Toml => 8 * MIB,
@@ -44,6 +47,7 @@ impl FileKind {
             FileKind::Record => 1024 * MIB,
             FileKind::SignatureIndex => 4096 * MIB,
             FileKind::AirfoilTable => 8 * MIB,
+            FileKind::Evaluation => 256 * MIB,
         }
     }
     fn name(self) -> &'static str {
@@ -53,6 +57,7 @@ impl FileKind {
             FileKind::Record => "a record",
             FileKind::SignatureIndex => "a signature index",
             FileKind::AirfoilTable => "an airfoil table",
+            FileKind::Evaluation => "an evaluation",
         }
     }
 }

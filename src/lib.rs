@@ -47,7 +47,9 @@
 //! - [`control`]: higher-harmonic control of the trailing-edge flap (the T-matrix
 //!   minimum-vibration controller on trimmed cases).
 //! - [`harmonics`], [`classify`]: harmonic analysis in the project's convention; Table 4.
-//! - [`plot`]: small SVG line plots (fan plots).
+//! - [`plot`]: small SVG plots (line plots, bar charts, clock charts, carpet maps, count
+//!   matrices).
+//! - [`report`]: the dataset report, one self-contained HTML page of figures and tables.
 //! - [`input`]: TOML reading with file, line and key in every error.
 //! - [`campaign`]: campaign files and the planner (cases with stable ids, shards).
 //! - [`runner`]: the parallel campaign runner (rayon), resumable by whole files.
@@ -78,6 +80,7 @@ pub mod input;
 pub mod linalg;
 pub mod loads;
 pub mod plot;
+pub mod report;
 pub mod rotor;
 pub mod runner;
 pub mod structure;

@@ -1004,6 +1004,8 @@ fn charts(
             ),
             panels,
             notes: about.clone(),
+            from_zero: false,
+            value_labels: true,
         };
         out.push((format!("{stem}-track.svg"), chart.to_svg()));
     }

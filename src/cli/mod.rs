@@ -18,6 +18,7 @@ mod diagnose;
 mod featuremap;
 mod hhc;
 mod modes;
+mod report;
 mod shell;
 
 use std::ffi::OsString;
@@ -77,6 +78,8 @@ pub enum Command {
     Finalize(campaign::FinalizeArgs),
     /// Feature maps (seed 000 Tables 6-9) of a dataset, optionally beside the seed's.
     Featuremap(featuremap::FeaturemapArgs),
+    /// One self-contained HTML page of a dataset: provenance, feature maps and the seeds' figures.
+    Report(report::ReportArgs),
     /// Diagnose a measured record (seat vibration and track) against a signature database.
     Diagnose(diagnose::DiagnoseArgs),
     /// Score the classifier on records built from a hold-out campaign.
@@ -173,6 +176,7 @@ where
         Command::Run(a) => campaign::run(a),
         Command::Finalize(a) => campaign::finalize_cmd(a),
         Command::Featuremap(a) => featuremap::run(a),
+        Command::Report(a) => report::run(a),
         Command::Diagnose(a) => diagnose::run(a),
         Command::Evaluate(a) => diagnose::evaluate(a),
         Command::Convert(a) => convert::run(a),

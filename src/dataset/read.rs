@@ -27,6 +27,16 @@ pub struct CaseRecord {
     /// Dissimilarity draw (rotor instance), None without dissimilarity.
     pub draw: Option<u32>,
     pub status: String,
+    /// Why the case did not converge or failed (None when converged).
+    pub message: Option<String>,
+    /// Rotor preset or file as the campaign wrote it.
+    pub rotor: String,
+    /// Wind-tunnel thrust target CT/sigma (None for a propulsive trim).
+    pub ct_over_sigma_target: Option<f64>,
+    /// The campaign's flap input: harmonic, cosine and sine amplitudes, deg (None without).
+    pub flap_harmonic: Option<u32>,
+    pub flap_cos_deg: Option<f64>,
+    pub flap_sin_deg: Option<f64>,
 }
 
 /// One `harmonics` row.
@@ -100,7 +110,7 @@ pub fn fingerprint(dir: &Path) -> Result<u64, DatasetError> {
 }
 
 /// The `cases` columns [`cases`] reads.
-const CASE_COLUMNS: [&str; 12] = [
+const CASE_COLUMNS: [&str; 18] = [
     "case_id",
     "condition_id",
     "fault_name",
@@ -113,6 +123,12 @@ const CASE_COLUMNS: [&str; 12] = [
     "mu_input",
     "weight_lb",
     "draw",
+    "message",
+    "rotor",
+    "ct_over_sigma_target",
+    "flap_harmonic",
+    "flap_cos_deg",
+    "flap_sin_deg",
 ];
 
 /// Every case of the dataset at `dir`.
@@ -134,6 +150,13 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
             let (sev, kt, mu) = (f("severity")?, f("speed_kt")?, f("mu_input")?);
             let weight = f("weight_lb")?;
             let draw = col::<UInt32Array>(&b, "draw", &p)?;
+            let (message, rotor) = (s("message")?, s("rotor")?);
+            let (ct, fc, fs) = (
+                f("ct_over_sigma_target")?,
+                f("flap_cos_deg")?,
+                f("flap_sin_deg")?,
+            );
+            let fh = col::<UInt32Array>(&b, "flap_harmonic", &p)?;
             for i in 0..b.num_rows() {
                 out.push(CaseRecord {
                     case_id: id.value(i).to_string(),
@@ -151,6 +174,12 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                     weight_lb: opt_f64(weight, i),
                     draw: (!draw.is_null(i)).then(|| draw.value(i)),
                     status: status.value(i).to_string(),
+                    message: opt_str(message, i),
+                    rotor: rotor.value(i).to_string(),
+                    ct_over_sigma_target: opt_f64(ct, i),
+                    flap_harmonic: (!fh.is_null(i)).then(|| fh.value(i)),
+                    flap_cos_deg: opt_f64(fc, i),
+                    flap_sin_deg: opt_f64(fs, i),
                 });
             }
         }
@@ -197,4 +226,58 @@ pub fn harmonics_where(
         }
     }
     Ok(out)
+}
+
+/// Where a dataset came from, as its files say: the footer of its first `cases` file, its
+/// `_SUCCESS` marker and its files' times.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Provenance {
+    pub campaign_name: Option<String>,
+    pub campaign_hash: Option<String>,
+    /// The campaign file's full text, as the run read it.
+    pub campaign_text: Option<String>,
+    pub plan_cases: Option<usize>,
+    pub shard_count: Option<usize>,
+    pub crate_version: Option<String>,
+    pub git_commit: Option<String>,
+    pub conventions: Option<String>,
+    /// `finalize` checked every file and wrote `_SUCCESS`.
+    pub finalized: bool,
+    /// The newest data file's modification time, seconds since 1970 (UTC).
+    pub written_unix_s: Option<u64>,
+    /// Data files of the `cases` and `harmonics` tables.
+    pub files: usize,
+}
+
+/// The [`Provenance`] of the dataset at `dir` (its run directory or its `data/`).
+pub fn provenance(dir: &Path) -> Result<Provenance, DatasetError> {
+    use super::io::keys;
+    let cases = files(dir, Table::Cases)?;
+    let harmonics = files(dir, Table::Harmonics)?;
+    let first = io::facts(&cases[0], Table::Cases)?;
+    let text = |k: &str| first.get(k).map(str::to_string);
+    let number = |k: &str| first.get(k).and_then(|v| v.parse().ok());
+    let mut newest = None;
+    for p in cases.iter().chain(&harmonics) {
+        let m = std::fs::metadata(p).map_err(|e| DatasetError::io(p, e))?;
+        let t = m
+            .modified()
+            .ok()
+            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+            .map(|d| d.as_secs());
+        newest = newest.max(t);
+    }
+    Ok(Provenance {
+        campaign_name: text(keys::CAMPAIGN_NAME),
+        campaign_hash: text(keys::CAMPAIGN_HASH),
+        campaign_text: io::campaign_text(&cases[0])?,
+        plan_cases: number(keys::PLAN_CASES),
+        shard_count: number(keys::SHARD_COUNT),
+        crate_version: text(keys::CRATE_VERSION),
+        git_commit: text(keys::GIT_COMMIT).filter(|c| !c.is_empty()),
+        conventions: text(keys::CONVENTIONS),
+        finalized: super::is_complete(dir),
+        written_unix_s: newest,
+        files: cases.len() + harmonics.len(),
+    })
 }

@@ -204,13 +204,19 @@ fn html_escape(s: &str) -> String {
 
 /// A self-contained HTML page: the table, with cells shaded by their strongest class.
 pub fn to_html(rows: &[Row]) -> String {
-    let mut s = String::from(
+    format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>rotorfault feature map</title>\n\
-         <style>body{font-family:sans-serif}table{border-collapse:collapse}\
-         td,th{border:1px solid #999;padding:3px 6px;font-size:13px}\
-         .o{background:#fff2b3}.s{background:#f4a582}</style></head><body>\n\
-         <table>\n<tr><th>fault</th>",
-    );
+         <style>body{{font-family:sans-serif}}table{{border-collapse:collapse}}\
+         td,th{{border:1px solid #999;padding:3px 6px;font-size:13px}}\
+         .o{{background:#fff2b3}}.s{{background:#f4a582}}</style></head><body>\n{}</body></html>\n",
+        to_html_fragment(rows)
+    )
+}
+
+/// The feature map's table and its legend as an HTML fragment (cells of class `o` moderate,
+/// `s` significant), for a page that brings its own style ([`to_html`], the dataset report).
+pub fn to_html_fragment(rows: &[Row]) -> String {
+    let mut s = String::from("<table class=\"featuremap\">\n<tr><th>fault</th>");
     for (t, ..) in COLUMNS {
         s.push_str(&format!("<th>{}</th>", html_escape(t)));
     }
@@ -234,7 +240,7 @@ pub fn to_html(rows: &[Row]) -> String {
     }
     s.push_str(
         "</table>\n<p>n-o: moderate change of the n/rev harmonic; n-&#9679;: significant; \
-         n&phi;-&#9679;: significant phase change only; -: nothing above negligible.</p>\n</body></html>\n",
+         nφ-&#9679;: significant phase change only; -: nothing above negligible.</p>\n",
     );
     s
 }
@@ -677,17 +683,24 @@ pub fn comparison_to_csv(cells: &[Compared]) -> String {
 /// agreement, then the table, cells that disagree shaded.
 pub fn comparison_to_html(cells: &[Compared], dataset: &str) -> String {
     let title = format!("{dataset}: feature map against seed 000");
-    let mut s = format!(
+    format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title>\n\
          <style>body{{font-family:sans-serif}}table{{border-collapse:collapse}}\
          td,th{{border:1px solid #999;padding:3px 6px;font-size:13px}}\
-         .no{{background:#f4a582}}</style></head><body>\n<h1>{t}</h1>\n",
+         .no{{background:#f4a582}}</style></head><body>\n<h1>{t}</h1>\n{}</body></html>\n",
+        comparison_to_html_fragment(cells),
         t = html_escape(&title)
-    );
+    )
+}
+
+/// The comparison's agreement, table and legend as an HTML fragment (rows that disagree of
+/// class `no`).
+pub fn comparison_to_html_fragment(cells: &[Compared]) -> String {
+    let mut s = String::new();
     for line in agreement_text(&Agreement::of(cells)) {
         s.push_str(&format!("<p>{}</p>\n", html_escape(&line)));
     }
-    s.push_str("<table>\n<tr>");
+    s.push_str("<table class=\"comparison\">\n<tr>");
     for h in COMPARISON_COLUMNS {
         s.push_str(&format!("<th>{}</th>", html_escape(h)));
     }
@@ -705,7 +718,7 @@ pub fn comparison_to_html(cells: &[Compared], dataset: &str) -> String {
     }
     s.push_str(
         "</table>\n<p>Classes: - negligible, o moderate, &#9679; significant (seed 000 Table 4); \
-         shaded rows disagree in class.</p>\n</body></html>\n",
+         shaded rows disagree in class.</p>\n",
     );
     s
 }

@@ -46,6 +46,11 @@ pub struct BarChart {
     pub panels: Vec<BarPanel>,
     /// Lines of text under the panels.
     pub notes: Vec<String>,
+    /// The value axes start at zero (magnitudes) instead of running symmetric around it
+    /// (signed values such as track); a negative value then has no bar.
+    pub from_zero: bool,
+    /// The value written at each bar's end (off for charts too dense to read them).
+    pub value_labels: bool,
 }
 
 /// Where a panel draws: its value axis, in SVG user units (px).
@@ -117,8 +122,17 @@ impl BarChart {
         } else {
             1.0
         };
-        let tick = tick_step(0.0, want, 3.0);
+        let tick = tick_step(0.0, want, if self.from_zero { 5.0 } else { 3.0 });
         let range = ((want / tick).ceil() * tick).max(tick);
+        if self.from_zero {
+            return PanelLayout {
+                top,
+                zero_y: top + PH,
+                px_per_unit: PH / range,
+                range,
+                tick,
+            };
+        }
         PanelLayout {
             top,
             zero_y: top + PH / 2.0,
@@ -224,7 +238,8 @@ impl BarChart {
             );
             // Grid and value ticks.
             let n = (l.range / l.tick).round() as i64;
-            for i in -n..=n {
+            let first = if self.from_zero { 0 } else { -n };
+            for i in first..=n {
                 let v = i as f64 * l.tick + 0.0;
                 let y = l.y(v);
                 let _ = writeln!(
@@ -264,19 +279,27 @@ impl BarChart {
                     esc(name)
                 );
                 for (j, ser) in p.series.iter().enumerate() {
-                    let Some(v) = ser.values.get(c).and_then(finite) else {
+                    let Some(value) = ser.values.get(c).and_then(finite) else {
                         continue;
                     };
-                    let v = v.clamp(-l.range, l.range);
+                    if self.from_zero && value < 0.0 {
+                        continue;
+                    }
+                    let v = value.clamp(-l.range, l.range);
                     let (ya, yb) = (l.y(v.max(0.0)), l.y(v.min(0.0)));
                     let x = x0 + bw * j as f64;
                     let _ = writeln!(
                         s,
-                        r#"<rect class="bar" x="{x:.2}" y="{ya:.2}" width="{:.2}" height="{:.2}" fill="{}"/>"#,
+                        r#"<rect class="bar" x="{x:.2}" y="{ya:.2}" width="{:.2}" height="{:.2}" fill="{}" data-series="{}" data-category="{}" data-value="{value}"/>"#,
                         bw - 2.0,
                         (yb - ya).max(0.5),
-                        esc(&ser.color)
+                        esc(&ser.color),
+                        esc(&ser.name),
+                        esc(name)
                     );
+                    if !self.value_labels {
+                        continue;
+                    }
                     // The value at the bar's end.
                     let ty = if v >= 0.0 { ya - 4.0 } else { yb + 13.0 };
                     let _ = writeln!(
@@ -351,6 +374,8 @@ mod tests {
                 },
             ],
             notes: vec!["a note".into()],
+            from_zero: false,
+            value_labels: true,
         }
     }
 
@@ -444,6 +469,8 @@ mod tests {
             limit_label: String::new(),
             panels: Vec::new(),
             notes: Vec::new(),
+            from_zero: false,
+            value_labels: true,
         };
         assert!(roxmltree::Document::parse(&empty.to_svg()).is_ok());
     }

@@ -49,9 +49,21 @@ impl Carpet {
                 } else {
                     (mix(255.0, 213.0), mix(255.0, 94.0), mix(255.0, 0.0))
                 };
+                // A cell without a value is light grey (never a colour computed from a NaN).
+                let fill = if v.is_finite() {
+                    format!("#{r:02x}{g:02x}{b:02x}")
+                } else {
+                    "#eeeeee".into()
+                };
+                let data = if v.is_finite() {
+                    format!(" data-value=\"{v}\"")
+                } else {
+                    String::new()
+                };
                 let _ = writeln!(
                     s,
-                    "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"#{r:02x}{g:02x}{b:02x}\" stroke=\"#ddd\"/>"
+                    "<rect class=\"cell\" x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"{fill}\" stroke=\"#ddd\" data-x=\"{}\" data-y=\"{}\"{data}/>",
+                    self.xs[i], self.ys[j]
                 );
                 let ink = if t.abs() > 0.6 { "white" } else { "#222" };
                 let text = if v.is_finite() {
@@ -137,7 +149,8 @@ mod tests {
             marks: vec![(0.0, 1.0, "seed".into())],
         };
         let s = c.to_svg();
-        assert_eq!(s.matches("<rect x=").count(), 6);
+        assert_eq!(s.matches("<rect class=\"cell\"").count(), 6);
+        assert!(s.contains("fill=\"#eeeeee\"") && !s.contains("NaN"));
         assert!(s.contains("a &lt; b") && s.contains(">seed<") && s.contains(">-<"));
         // Saturated blue for -200, white for 0.
         assert!(s.contains("fill=\"#0072b2\"") && s.contains("fill=\"#ffffff\""));

@@ -43,10 +43,21 @@ pub struct LinePlot {
     pub annotations: Vec<(f64, f64, String)>,
 }
 
-const PALETTE: [&str; 12] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
-    "#bcbd22", "#7f7f7f", "#393b79", "#ad494a",
+/// Series colours: Okabe and Ito's colour-blind-safe palette without its yellow (too pale on
+/// white); a series past the seventh is drawn dashed, so that two series never look alike.
+pub const PALETTE: [&str; 7] = [
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000",
 ];
+
+/// The dash pattern of the `k`-th series drawn from [`PALETTE`] (0-based): solid for the
+/// first round of colours, dashed for the second, dotted after.
+fn dash_of(k: usize) -> &'static str {
+    match k / PALETTE.len() {
+        0 => "",
+        1 => r#" stroke-dasharray="7 4""#,
+        _ => r#" stroke-dasharray="2 3""#,
+    }
+}
 
 /// Colour-blind-safe colours (Okabe and Ito's palette) and a neutral grey for reference lines.
 pub mod okabe_ito {
@@ -215,18 +226,25 @@ impl LinePlot {
             if ser.points.is_empty() {
                 continue;
             }
-            let color = match (&ser.color, ser.style) {
-                (Some(c), _) => c.clone(),
-                (None, Style::Reference) => "#999".to_string(),
+            let (color, dash) = match (&ser.color, ser.style) {
+                (Some(c), _) => (c.clone(), ""),
+                (None, Style::Reference) => ("#999".to_string(), ""),
                 (None, Style::LineMarkers) => {
                     ci += 1;
-                    PALETTE[(ci - 1) % PALETTE.len()].to_string()
+                    (
+                        PALETTE[(ci - 1) % PALETTE.len()].to_string(),
+                        dash_of(ci - 1),
+                    )
                 }
             };
-            let pts: Vec<String> = ser
+            let finite: Vec<(f64, f64)> = ser
                 .points
                 .iter()
+                .copied()
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
+            let pts: Vec<String> = finite
+                .iter()
                 .map(|&(x, y)| format!("{:.1},{:.1}", sx(x), sy(y)))
                 .collect();
             match ser.style {
@@ -240,15 +258,21 @@ impl LinePlot {
                 Style::LineMarkers => {
                     let _ = writeln!(
                         s,
-                        r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="1.8"/>"#,
+                        r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="1.8"{dash}/>"#,
                         pts.join(" ")
                     );
-                    for p in &pts {
-                        let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
-                        let _ =
-                            writeln!(s, r#"<circle cx="{x}" cy="{y}" r="2.5" fill="{color}"/>"#);
+                    // Each marker carries its values (shortest round-trip text), so that what
+                    // a figure shows can be read back from it.
+                    for &(x, y) in &finite {
+                        let _ = writeln!(
+                            s,
+                            r#"<circle class="point" cx="{:.1}" cy="{:.1}" r="2.5" fill="{color}" data-series="{}" data-x="{x}" data-y="{y}"/>"#,
+                            sx(x),
+                            sy(y),
+                            esc(&ser.name)
+                        );
                     }
-                    legend.push((ser.name.clone(), color));
+                    legend.push((ser.name.clone(), color, dash));
                 }
             }
         }
@@ -264,12 +288,12 @@ impl LinePlot {
                 );
             }
         }
-        for (i, (name, color)) in legend.iter().enumerate() {
+        for (i, (name, color, dash)) in legend.iter().enumerate() {
             let y = MT + 10.0 + 18.0 * i as f64;
             let x = ML + pw + 12.0;
             let _ = writeln!(
                 s,
-                r#"<line x1="{x}" y1="{y}" x2="{}" y2="{y}" stroke="{color}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#,
+                r#"<line x1="{x}" y1="{y}" x2="{}" y2="{y}" stroke="{color}" stroke-width="2"{dash}/><text x="{}" y="{}">{}</text>"#,
                 x + 18.0,
                 x + 24.0,
                 y + 4.0,

@@ -226,8 +226,12 @@ impl ClockChart {
                 );
                 let _ = writeln!(
                     s,
-                    "<circle class=\"tip\" cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"5\" fill=\"{}\" stroke=\"{color}\" stroke-width=\"2\"/>",
-                    if ser.filled { color.as_str() } else { "white" }
+                    "<circle class=\"tip\" cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"5\" fill=\"{}\" stroke=\"{color}\" stroke-width=\"2\" data-series=\"{}\" data-label=\"{}\" data-hours=\"{}\" data-magnitude=\"{}\"/>",
+                    if ser.filled { color.as_str() } else { "white" },
+                    esc(&ser.name),
+                    esc(&v.label),
+                    v.hours,
+                    v.magnitude
                 );
                 let _ = writeln!(
                     s,

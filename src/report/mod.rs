@@ -1,0 +1,517 @@
+//! The dataset report: one self-contained HTML page of a dataset (`rotorfault report`), with
+//! its provenance, feature maps (seed 000 Tables 6-9), harmonic bar charts of every fault
+//! baseline beside damaged (seed 000 Figs. 5-27), seat vibration and track against speed (seed
+//! 001), 1/rev clock charts per blade, severity sweeps against the thresholds, carpet maps of
+//! flap inputs (seed 002) and, when given, an evaluation's confusion matrix and robustness
+//! curves.
+//!
+//! Every figure carries the values it shows twice: in its SVG (`data-*` attributes of the bars,
+//! points, vectors and cells) and in a table under it whose rows name the dataset rows they come
+//! from (case, baseline case, source, component, blade, harmonic, quantity), so that a reader
+//! (or a test) can check each number against the dataset with any Parquet reader.
+//!
+//! Pure: [`build`] works on records read by [`crate::dataset::read`] and evaluation JSON text
+//! handed in; reading the dataset and writing the page belong to the caller.
+
+mod evaluation;
+mod figures;
+mod html;
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+
+pub use evaluation::{Evaluation, EvaluationError};
+
+use crate::classify::Thresholds;
+use crate::dataset::read::{CaseRecord, HarmonicRecord, Provenance};
+
+/// What [`build`] is asked for.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Thresholds of the feature maps, the clock charts' limit and the severity sweeps.
+    pub thresholds: Thresholds,
+    /// The flight speed of the per-fault figures (the nearest the dataset has); None: the
+    /// speed with the most faulted cases (the fastest of a tie).
+    pub speed_kt: Option<f64>,
+    /// Put the feature maps beside seed 000's Tables 6-9.
+    pub compare_seed000: bool,
+    /// Highest harmonic of the bar charts.
+    pub max_harmonic: u32,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            thresholds: *Thresholds::table4(),
+            speed_kt: None,
+            compare_seed000: false,
+            max_harmonic: 8,
+        }
+    }
+}
+
+/// Which number of a dataset row a figure shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// hypot(cos, sin) of the row.
+    Magnitude,
+    /// atan2(sin, cos) of the row, deg.
+    PhaseDeg,
+    /// The row's `cos` (a track row's signed deviation).
+    Cos,
+    /// hypot of the vector change from the baseline case's row.
+    ChangeMagnitude,
+    /// atan2 of the vector change from the baseline case's row, deg.
+    ChangePhaseDeg,
+    /// 100 (magnitude / the baseline case's magnitude - 1): percent change of a magnitude.
+    MagnitudeChangePct,
+    /// A number of the evaluation (not a dataset row).
+    Evaluation,
+}
+
+impl Quantity {
+    /// The name in the figures' data tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Magnitude => "magnitude",
+            Quantity::PhaseDeg => "phase_deg",
+            Quantity::Cos => "cos",
+            Quantity::ChangeMagnitude => "change_magnitude",
+            Quantity::ChangePhaseDeg => "change_phase_deg",
+            Quantity::MagnitudeChangePct => "magnitude_change_pct",
+            Quantity::Evaluation => "evaluation",
+        }
+    }
+}
+
+/// One value a figure shows and the dataset row it comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Datum {
+    /// The series and category (or point) it is drawn as.
+    pub label: String,
+    /// The case (None: a number of the evaluation).
+    pub case_id: Option<String>,
+    /// The baseline case a change is taken from.
+    pub baseline_case_id: Option<String>,
+    pub source: String,
+    pub component: String,
+    pub blade: Option<u32>,
+    pub harmonic: u32,
+    pub quantity: Quantity,
+    /// What the quantity is divided by to give `value` (1, or a threshold the figure scales
+    /// by).
+    pub scale: f64,
+    pub value: f64,
+}
+
+/// One figure: an SVG document and the values it shows.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// Unique within the report: the page's anchor and the standalone file's name.
+    pub id: String,
+    pub caption: String,
+    pub svg: String,
+    pub data: Vec<Datum>,
+}
+
+/// One section of the page.
+#[derive(Clone, Debug)]
+pub struct Section {
+    /// The anchor (`provenance`, `featuremaps`, `harmonics`, `trends`, `clock`, `severity`,
+    /// `carpets`, `evaluation`): every report has all of them.
+    pub id: &'static str,
+    pub title: String,
+    /// Paragraphs of plain text.
+    pub paragraphs: Vec<String>,
+    /// Warnings (what is missing or left out, and why), plain text.
+    pub notes: Vec<String>,
+    /// HTML fragments written by this crate (tables), in order, before the figures.
+    pub html: Vec<String>,
+    pub figures: Vec<Figure>,
+}
+
+impl Section {
+    fn new(id: &'static str, title: &str) -> Self {
+        Section {
+            id,
+            title: title.to_string(),
+            paragraphs: Vec::new(),
+            notes: Vec::new(),
+            html: Vec::new(),
+            figures: Vec::new(),
+        }
+    }
+}
+
+/// The report.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The dataset's name as the page shows it.
+    pub dataset: String,
+    pub sections: Vec<Section>,
+}
+
+impl Report {
+    /// Every figure, in page order.
+    pub fn figures(&self) -> impl Iterator<Item = &Figure> {
+        self.sections.iter().flat_map(|s| &s.figures)
+    }
+
+    /// The self-contained HTML page.
+    pub fn to_html(&self) -> String {
+        html::page(self)
+    }
+}
+
+/// The report of a dataset: `name` (as the page shows it), its provenance, its records, and
+/// the evaluations to show.
+pub fn build(
+    name: &str,
+    provenance: &Provenance,
+    cases: &[CaseRecord],
+    harmonics: &[HarmonicRecord],
+    evaluations: &[Evaluation],
+    options: &Options,
+) -> Report {
+    let data = Data::new(cases, harmonics);
+    let sections = vec![
+        figures::provenance(name, provenance, &data),
+        figures::featuremaps(&data, options),
+        figures::harmonics(&data, options),
+        figures::trends(&data, options),
+        figures::clock(&data, options),
+        figures::severity(&data, options),
+        figures::carpets(&data),
+        figures::evaluations(evaluations),
+    ];
+    Report {
+        dataset: name.to_string(),
+        sections,
+    }
+}
+
+/// The flight condition of a case, without its fault: the cases of one regime differ only in
+/// what is seeded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+struct Regime {
+    /// Speed, hundredths of a knot.
+    speed: Option<i64>,
+    /// Advance ratio when the campaign gave the speed as one, 1e-4.
+    mu: Option<i64>,
+    /// Gross weight, lb.
+    weight: Option<i64>,
+    /// CT/sigma target, 1e-5.
+    ct: Option<i64>,
+    draw: Option<u32>,
+}
+
+impl Regime {
+    fn of(c: &CaseRecord) -> Self {
+        Regime {
+            speed: c.speed_kt.map(|v| (v * 100.0).round() as i64),
+            mu: c.mu_input.map(|v| (v * 1e4).round() as i64),
+            weight: c.weight_lb.map(|v| v.round() as i64),
+            ct: c.ct_over_sigma_target.map(|v| (v * 1e5).round() as i64),
+            draw: c.draw,
+        }
+    }
+
+    fn speed_kt(&self) -> Option<f64> {
+        self.speed.map(|s| s as f64 / 100.0)
+    }
+
+    /// The same regime at another speed (given in knots).
+    fn at_speed(mut self, speed: Option<i64>) -> Self {
+        self.speed = speed;
+        self.mu = None;
+        self
+    }
+
+    fn label(&self) -> String {
+        let mut parts = Vec::new();
+        match (self.mu, self.speed_kt()) {
+            (Some(mu), Some(v)) => parts.push(format!(
+                "mu {} ({} kt)",
+                crate::input::show_number(mu as f64 / 1e4),
+                crate::input::show_number(round2(v))
+            )),
+            (None, Some(v)) => parts.push(format!("{} kt", crate::input::show_number(round2(v)))),
+            (_, None) => parts.push("speed not recorded".into()),
+        }
+        if let Some(w) = self.weight {
+            parts.push(format!("{w} lb"));
+        }
+        if let Some(ct) = self.ct {
+            parts.push(format!(
+                "CT/sigma {}",
+                crate::input::show_number(ct as f64 / 1e5)
+            ));
+        }
+        if let Some(d) = self.draw {
+            parts.push(format!("rotor instance {d}"));
+        }
+        parts.join(", ")
+    }
+}
+
+fn round2(v: f64) -> f64 {
+    (v * 100.0).round() / 100.0
+}
+
+/// The records, indexed.
+struct Data<'a> {
+    cases: &'a [CaseRecord],
+    harmonics: &'a [HarmonicRecord],
+    rows: HashMap<&'a str, HashMap<RowKey<'a>, &'a HarmonicRecord>>,
+    /// condition_id -> its converged baseline.
+    baseline: HashMap<&'a str, &'a CaseRecord>,
+    /// Blades of the rotor (the largest blade number of any row; 4 without any).
+    blades: u32,
+    /// Fault entries in the order the campaign lists them (first appearance).
+    fault_names: Vec<&'a str>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct RowKey<'a> {
+    source: &'a str,
+    component: &'a str,
+    unit: &'a str,
+    blade: Option<u32>,
+    harmonic: u32,
+}
+
+impl<'a> Data<'a> {
+    fn new(cases: &'a [CaseRecord], harmonics: &'a [HarmonicRecord]) -> Self {
+        let mut rows: HashMap<&str, HashMap<RowKey, &HarmonicRecord>> = HashMap::new();
+        let mut blades = 0;
+        for h in harmonics {
+            blades = blades.max(h.blade.unwrap_or(0));
+            rows.entry(h.case_id.as_str()).or_default().insert(
+                RowKey {
+                    source: &h.source,
+                    component: &h.component,
+                    unit: &h.unit,
+                    blade: h.blade,
+                    harmonic: h.harmonic,
+                },
+                h,
+            );
+        }
+        let baseline = cases
+            .iter()
+            .filter(|c| c.fault_kind.is_none() && c.status == "converged")
+            .map(|c| (c.condition_id.as_str(), c))
+            .collect();
+        let mut fault_names: Vec<&str> = Vec::new();
+        for c in cases.iter().filter(|c| !c.fault_kind.is_none()) {
+            if !fault_names.contains(&c.fault_name.as_str()) {
+                fault_names.push(&c.fault_name);
+            }
+        }
+        Data {
+            cases,
+            harmonics,
+            rows,
+            baseline,
+            blades: if blades == 0 { 4 } else { blades },
+            fault_names,
+        }
+    }
+
+    fn row(
+        &self,
+        case: &str,
+        source: &str,
+        component: &str,
+        unit: &str,
+        blade: Option<u32>,
+        harmonic: u32,
+    ) -> Option<&'a HarmonicRecord> {
+        self.rows
+            .get(case)?
+            .get(&RowKey {
+                source,
+                component,
+                unit,
+                blade,
+                harmonic,
+            })
+            .copied()
+    }
+
+    /// The components a source has rows of, with their units (a component may have rows in
+    /// two: a station's velocity and acceleration), in a stable order: the documented one
+    /// where it is known.
+    fn components(&self, source: &str) -> Vec<(&'a str, &'a str)> {
+        let mut seen: BTreeSet<(&str, &str)> = BTreeSet::new();
+        for rows in self.rows.values() {
+            for k in rows.keys() {
+                if k.source == source {
+                    seen.insert((k.component, k.unit));
+                }
+            }
+        }
+        let order = |c: &str| -> usize {
+            ["flap", "lag", "torsion", "fx", "fy", "fz", "mx", "my", "mz"]
+                .iter()
+                .position(|x| *x == c)
+                .unwrap_or(usize::MAX)
+        };
+        let mut v: Vec<(&str, &str)> = seen.into_iter().collect();
+        v.sort_by_key(|(c, _)| (order(c), *c));
+        v
+    }
+
+    /// The converged faulted cases (no flap input) that have a converged baseline.
+    fn signature_cases(&self) -> impl Iterator<Item = (&'a CaseRecord, &'a CaseRecord)> + '_ {
+        self.cases
+            .iter()
+            .filter(|c| {
+                !c.fault_kind.is_none() && c.status == "converged" && c.flap_harmonic.is_none()
+            })
+            .filter_map(|c| Some((c, *self.baseline.get(c.condition_id.as_str())?)))
+    }
+
+    /// The regime of the per-fault figures: at the requested speed (the nearest the dataset
+    /// has), the one with the most faulted cases; ties go to the faster, then the earlier.
+    /// With the note to show when the request was not met exactly.
+    fn reference_regime(&self, speed_kt: Option<f64>) -> Option<(Regime, Option<String>)> {
+        let mut count: BTreeMap<Regime, usize> = BTreeMap::new();
+        for (c, _) in self.signature_cases() {
+            *count.entry(Regime::of(c)).or_default() += 1;
+        }
+        let mut note = None;
+        let candidates: Vec<(Regime, usize)> = match speed_kt {
+            Some(want) => {
+                let nearest = count
+                    .keys()
+                    .filter_map(|r| r.speed_kt())
+                    .min_by(|a, b| (a - want).abs().total_cmp(&(b - want).abs()))?;
+                if (nearest - want).abs() > 0.005 {
+                    note = Some(format!(
+                        "no faulted case at {} kt: the figures show the nearest speed the dataset has, {} kt",
+                        crate::input::show_number(want),
+                        crate::input::show_number(round2(nearest))
+                    ));
+                }
+                count
+                    .into_iter()
+                    .filter(|(r, _)| r.speed_kt() == Some(nearest))
+                    .collect()
+            }
+            None => count.into_iter().collect(),
+        };
+        candidates
+            .into_iter()
+            .max_by(|(ra, na), (rb, nb)| na.cmp(nb).then(ra.speed.cmp(&rb.speed)).then(rb.cmp(ra)))
+            .map(|(r, _)| (r, note))
+    }
+
+    /// A fault entry's cases of a regime with their baselines.
+    fn fault_cases(&self, name: &str, regime: Regime) -> Vec<(&'a CaseRecord, &'a CaseRecord)> {
+        self.signature_cases()
+            .filter(|(c, _)| c.fault_name == name && Regime::of(c) == regime)
+            .collect()
+    }
+}
+
+/// The first blade of a case's faults (the one its tip response is shown of).
+fn first_blade(c: &CaseRecord) -> Option<u32> {
+    c.fault_blades.split(',').next()?.trim().parse().ok()
+}
+
+/// The most severe of `cases` (largest |severity|; then the lowest blade, then the first).
+fn most_severe<'a>(
+    cases: &[(&'a CaseRecord, &'a CaseRecord)],
+) -> Option<(&'a CaseRecord, &'a CaseRecord)> {
+    cases.iter().copied().reduce(|best, x| {
+        let key = |c: &CaseRecord| {
+            (
+                c.severity.map_or(0.0, f64::abs),
+                std::cmp::Reverse(first_blade(c).unwrap_or(u32::MAX)),
+            )
+        };
+        let (kb, kx) = (key(best.0), key(x.0));
+        if kx.0 > kb.0 || (kx.0 == kb.0 && kx.1 > kb.1) {
+            x
+        } else {
+            best
+        }
+    })
+}
+
+/// "pitch_link -1.5 deg on blade 1" for a case.
+fn fault_label(c: &CaseRecord) -> String {
+    let sev = match (c.severity, &c.severity_unit) {
+        (Some(v), Some(u)) => format!(" {} {u}", crate::input::show_number(v)),
+        (Some(v), None) => format!(" {}", crate::input::show_number(v)),
+        _ => String::new(),
+    };
+    let blades = if c.fault_blades.contains(',') {
+        format!(" on blades {}", c.fault_blades)
+    } else if c.fault_blades.is_empty() {
+        String::new()
+    } else {
+        format!(" on blade {}", c.fault_blades)
+    };
+    format!("{}{sev}{blades}", c.fault_name)
+}
+
+/// A name made safe as an HTML id and a file name: lowercase letters, digits and '-'.
+fn slug(s: &str) -> String {
+    let mut out = String::new();
+    for ch in s.chars() {
+        if ch.is_ascii_alphanumeric() {
+            out.push(ch.to_ascii_lowercase());
+        } else if !out.ends_with('-') {
+            out.push('-');
+        }
+    }
+    let t = out.trim_matches('-');
+    if t.is_empty() {
+        "x".into()
+    } else {
+        t.to_string()
+    }
+}
+
+/// "YYYY-MM-DD HH:MM UTC" of seconds since 1970.
+pub fn utc_text(unix_s: u64) -> String {
+    let days = (unix_s / 86_400) as i64;
+    let rem = unix_s % 86_400;
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02} UTC",
+        rem / 3600,
+        (rem % 3600) / 60
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utc_text_is_the_civil_date() {
+        assert_eq!(utc_text(0), "1970-01-01 00:00 UTC");
+        // 2000-02-29 12:34 (a leap day of a century leap year).
+        assert_eq!(utc_text(951_827_640), "2000-02-29 12:34 UTC");
+        // 2026-12-24 20:40 UTC.
+        assert_eq!(utc_text(1_798_144_800), "2026-12-24 20:40 UTC");
+    }
+
+    #[test]
+    fn slugs_are_ids_and_file_names() {
+        assert_eq!(slug("Pitch link / -1.5 deg"), "pitch-link-1-5-deg");
+        assert_eq!(slug("../.."), "x");
+        assert_eq!(slug("trim_tab"), "trim-tab");
+    }
+}
