@@ -18,6 +18,7 @@ mod fuselage_track;
 mod fuzz;
 mod presets;
 mod properties;
+mod report;
 mod rigid_flapping;
 mod runs_hardening;
 mod seed000;

@@ -40,7 +40,7 @@ pub struct ReportArgs {
     pub svg_dir: Option<PathBuf>,
     /// Flight speed of the per-fault figures, kt (the nearest the dataset has); default: the
     /// speed with the most faulted cases.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub speed_kt: Option<f64>,
     /// Put the feature maps beside a seed's tables.
     #[arg(long, value_enum)]

@@ -343,16 +343,20 @@ pub(super) fn featuremaps(data: &Data, o: &Options) -> Section {
         "Each row is a faulted case against the baseline of its condition; each cell lists the harmonics whose change is not negligible under the thresholds (seed 000 Table 4 unless the report was given others): n-o moderate, n-● significant, nφ-● significant phase change only, - none. Cells are shaded by their strongest class: pale yellow moderate, orange significant."
             .into(),
     );
-    let mut by_regime: BTreeMap<Regime, Vec<_>> = BTreeMap::new();
-    for s in &sigs {
-        by_regime
-            .entry(Regime::of(&s.case))
-            .or_default()
-            .push(s.clone());
+    // Grouped by regime without copying a signature: sorted, then contiguous runs.
+    let mut sigs = sigs;
+    sigs.sort_by_key(|s| Regime::of(&s.case));
+    let mut by_regime: Vec<(Regime, &[crate::diagnose::signatures::Signature])> = Vec::new();
+    let mut start = 0;
+    for i in 1..=sigs.len() {
+        if i == sigs.len() || Regime::of(&sigs[i].case) != Regime::of(&sigs[start].case) {
+            by_regime.push((Regime::of(&sigs[start].case), &sigs[start..i]));
+            start = i;
+        }
     }
     let mut shown = 0;
     let mut left = Vec::new();
-    for (r, group) in &by_regime {
+    for &(r, group) in &by_regime {
         if shown + group.len() > MAX_MAP_ROWS && shown > 0 {
             left.push(r.label());
             continue;
@@ -502,7 +506,7 @@ fn bar_figure(
             let values = (1..=top)
                 .map(|n| {
                     let h = data.row(&case.case_id, source, comp, unit, blade, n)?;
-                    if phase && !(magnitude(h) > 1e-6 * largest) {
+                    if phase && magnitude(h) <= 1e-6 * largest {
                         return None;
                     }
                     let d = datum(format!("{comp} {n}/rev {who}"), case, None, h, None, q, 1.0)?;
@@ -950,6 +954,10 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
     sec
 }
 
+/// A quantity a severity sweep may draw: source, component, unit, blade, harmonic, and its
+/// change over the moderate threshold at the most severe case.
+type Candidate<'a> = (&'a str, &'a str, &'a str, Option<u32>, u32, f64);
+
 pub(super) fn severity(data: &Data, o: &Options) -> Section {
     let mut sec = Section::new(
         "severity",
@@ -996,7 +1004,7 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
             continue;
         };
         // Candidate quantities: the faulty blade's tip, the hub and the stations, 1..=max.
-        let mut keys: Vec<(&str, &str, &str, Option<u32>, u32, f64)> = Vec::new();
+        let mut keys: Vec<Candidate> = Vec::new();
         let max = o.max_harmonic.max(nb);
         for (source, blade) in [("tip", blade), ("hub", None), ("station", None)] {
             for (comp, unit) in data.components(source) {

@@ -16,6 +16,7 @@
 mod evaluation;
 mod figures;
 mod html;
+pub mod sample;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
@@ -268,6 +269,8 @@ struct Data<'a> {
     blades: u32,
     /// Fault entries in the order the campaign lists them (first appearance).
     fault_names: Vec<&'a str>,
+    /// Per source, its (component, unit) pairs ([`Data::components`]).
+    components: HashMap<&'a str, Vec<(&'a str, &'a str)>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -283,8 +286,10 @@ impl<'a> Data<'a> {
     fn new(cases: &'a [CaseRecord], harmonics: &'a [HarmonicRecord]) -> Self {
         let mut rows: HashMap<&str, HashMap<RowKey, &HarmonicRecord>> = HashMap::new();
         let mut blades = 0;
+        let mut seen: BTreeSet<(&str, &str, &str)> = BTreeSet::new();
         for h in harmonics {
             blades = blades.max(h.blade.unwrap_or(0));
+            seen.insert((&h.source, &h.component, &h.unit));
             rows.entry(h.case_id.as_str()).or_default().insert(
                 RowKey {
                     source: &h.source,
@@ -307,6 +312,19 @@ impl<'a> Data<'a> {
                 fault_names.push(&c.fault_name);
             }
         }
+        let order = |c: &str| -> usize {
+            ["flap", "lag", "torsion", "fx", "fy", "fz", "mx", "my", "mz"]
+                .iter()
+                .position(|x| *x == c)
+                .unwrap_or(usize::MAX)
+        };
+        let mut components: HashMap<&str, Vec<(&str, &str)>> = HashMap::new();
+        for (source, comp, unit) in seen {
+            components.entry(source).or_default().push((comp, unit));
+        }
+        for v in components.values_mut() {
+            v.sort_by_key(|&(c, u)| (order(c), c, u));
+        }
         Data {
             cases,
             harmonics,
@@ -314,6 +332,7 @@ impl<'a> Data<'a> {
             baseline,
             blades: if blades == 0 { 4 } else { blades },
             fault_names,
+            components,
         }
     }
 
@@ -342,23 +361,7 @@ impl<'a> Data<'a> {
     /// two: a station's velocity and acceleration), in a stable order: the documented one
     /// where it is known.
     fn components(&self, source: &str) -> Vec<(&'a str, &'a str)> {
-        let mut seen: BTreeSet<(&str, &str)> = BTreeSet::new();
-        for rows in self.rows.values() {
-            for k in rows.keys() {
-                if k.source == source {
-                    seen.insert((k.component, k.unit));
-                }
-            }
-        }
-        let order = |c: &str| -> usize {
-            ["flap", "lag", "torsion", "fx", "fy", "fz", "mx", "my", "mz"]
-                .iter()
-                .position(|x| *x == c)
-                .unwrap_or(usize::MAX)
-        };
-        let mut v: Vec<(&str, &str)> = seen.into_iter().collect();
-        v.sort_by_key(|(c, _)| (order(c), *c));
-        v
+        self.components.get(source).cloned().unwrap_or_default()
     }
 
     /// The converged faulted cases (no flap input) that have a converged baseline.
@@ -498,6 +501,275 @@ pub fn utc_text(unix_s: u64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sample::Sample;
+
+    fn small() -> Sample {
+        Sample {
+            speeds: vec![0.0, 80.0, 120.0],
+            severities: vec![-1.0, 0.5, 1.0],
+            faults: vec!["pitch_link", "tab"],
+            draws: 0,
+            blades: 4,
+        }
+    }
+
+    fn evaluations() -> Vec<Evaluation> {
+        let scores = r#"{"records": 10, "moderate_records": 8, "kind_accuracy": 0.75,
+            "blade_accuracy": 0.875, "equivalent_accuracy": 0.75, "confusion": [
+            {"truth": "tab", "predicted": "tab", "count": 3},
+            {"truth": "tab", "predicted": "pitch_link", "count": 1},
+            {"truth": "pitch_link", "predicted": "pitch_link", "count": 4}]}"#;
+        let sweep = r#"{"holdout": "h", "axes": [{"label": "sensor noise, in/s", "points": [
+            {"value": 0, "kind_accuracy": 1, "blade_accuracy": 1, "right_correction": 1},
+            {"value": 0.05, "kind_accuracy": 0.5, "blade_accuracy": 0.75, "right_correction": 0.5}]}]}"#;
+        vec![
+            Evaluation::parse("scores.json", scores).unwrap(),
+            Evaluation::parse("sweep.json", sweep).unwrap(),
+        ]
+    }
+
+    fn report_of(cases: &[CaseRecord], rows: &[HarmonicRecord]) -> Report {
+        build(
+            "sample",
+            &Provenance::default(),
+            cases,
+            rows,
+            &evaluations(),
+            &Options::default(),
+        )
+    }
+
+    /// The attribute values of `attr` in an SVG text.
+    fn attrs(svg: &str, attr: &str) -> Vec<String> {
+        let doc = roxmltree::Document::parse(svg).expect("the SVG parses");
+        doc.descendants()
+            .filter_map(|n| n.attribute(attr).map(str::to_string))
+            .collect()
+    }
+
+    /// The page is well-formed XML with every section; every figure's SVG parses, has data,
+    /// and every value its marks carry is one of its table's; no NaN or inf anywhere.
+    #[test]
+    fn the_page_has_every_section_and_every_figure_shows_its_table() {
+        let (cases, rows) = small().records();
+        let r = report_of(&cases, &rows);
+        let page = r.to_html();
+        let doc = roxmltree::Document::parse_with_options(
+            &page,
+            roxmltree::ParsingOptions {
+                allow_dtd: true,
+                ..Default::default()
+            },
+        )
+        .expect("the page is well-formed XML");
+        let ids: Vec<&str> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("section"))
+            .filter_map(|n| n.attribute("id"))
+            .collect();
+        assert_eq!(
+            ids,
+            [
+                "provenance",
+                "featuremaps",
+                "harmonics",
+                "trends",
+                "clock",
+                "severity",
+                "carpets",
+                "evaluation"
+            ]
+        );
+        for s in &r.sections {
+            if !["provenance", "featuremaps", "carpets"].contains(&s.id) {
+                assert!(!s.figures.is_empty(), "section {} has figures", s.id);
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        for f in r.figures() {
+            assert!(seen.insert(f.id.clone()), "figure id {} is unique", f.id);
+            assert!(!f.data.is_empty(), "{} shows something", f.id);
+            let table: std::collections::HashSet<String> =
+                f.data.iter().map(|d| d.value.to_string()).collect();
+            for attr in ["data-value", "data-y", "data-magnitude"] {
+                for v in attrs(&f.svg, attr) {
+                    assert!(table.contains(&v), "{}: {attr} {v} is in its table", f.id);
+                }
+            }
+            for d in &f.data {
+                assert!(d.value.is_finite() && d.scale.is_finite() && d.scale > 0.0);
+            }
+        }
+        for bad in ["NaN", "inf\"", ">inf<", "-inf"] {
+            assert!(!page.contains(bad), "the page has no {bad}");
+        }
+    }
+
+    /// Every change is taken from the baseline of the faulted case's own condition, and every
+    /// value is the quantity of the dataset rows it names.
+    #[test]
+    fn every_value_is_its_rows_quantity_against_its_own_baseline() {
+        let (cases, rows) = small().records();
+        let r = report_of(&cases, &rows);
+        let case = |id: &str| cases.iter().find(|c| c.case_id == id).unwrap();
+        let row = |id: &str, d: &Datum| {
+            rows.iter()
+                .filter(|h| {
+                    h.case_id == id
+                        && h.source == d.source
+                        && h.component == d.component
+                        && h.blade == d.blade
+                        && h.harmonic == d.harmonic
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut checked = 0;
+        for d in r.figures().flat_map(|f| &f.data) {
+            let Some(id) = &d.case_id else { continue };
+            if let Some(b) = &d.baseline_case_id {
+                let (c, b) = (case(id), case(b));
+                assert!(b.fault_kind.is_none() && b.condition_id == c.condition_id);
+            }
+            // One of the rows of that key (a station has one per unit) gives the value.
+            let ok = row(id, d).iter().any(|h| {
+                let base = d.baseline_case_id.as_ref().map(|b| row(b, d));
+                let bh = base
+                    .as_ref()
+                    .and_then(|v| v.iter().find(|x| x.unit == h.unit).copied());
+                figures_value(d.quantity, h, bh).is_some_and(|v| {
+                    (v / d.scale - d.value).abs() <= 1e-12 * d.value.abs().max(1.0)
+                })
+            });
+            assert!(ok, "{d:?} is its rows' value");
+            checked += 1;
+        }
+        assert!(checked > 400, "{checked} values checked");
+    }
+
+    fn figures_value(q: Quantity, h: &HarmonicRecord, b: Option<&HarmonicRecord>) -> Option<f64> {
+        // Written again here, from the schema's definitions, not taken from figures.rs.
+        let m = |h: &HarmonicRecord| (h.cos * h.cos + h.sin * h.sin).sqrt();
+        Some(match q {
+            Quantity::Magnitude => m(h),
+            Quantity::PhaseDeg => h.sin.atan2(h.cos) * 180.0 / std::f64::consts::PI,
+            Quantity::Cos => h.cos,
+            Quantity::ChangeMagnitude => {
+                let b = b?;
+                ((h.cos - b.cos).powi(2) + (h.sin - b.sin).powi(2)).sqrt()
+            }
+            Quantity::ChangePhaseDeg => {
+                let b = b?;
+                (h.sin - b.sin).atan2(h.cos - b.cos) * 180.0 / std::f64::consts::PI
+            }
+            Quantity::MagnitudeChangePct => 100.0 * (m(h) / m(b?) - 1.0),
+            Quantity::Evaluation => return None,
+        })
+    }
+
+    /// A case that did not converge and a condition whose baseline failed are said, listed
+    /// and left out; no figure is empty or draws them.
+    #[test]
+    fn failed_cases_and_missing_baselines_are_said_and_left_out() {
+        let (mut cases, rows) = small().records();
+        let failed = cases
+            .iter()
+            .position(|c| c.fault_name == "tab" && c.speed_kt == Some(80.0))
+            .unwrap();
+        cases[failed].status = "not_converged".into();
+        cases[failed].message = Some("trim did not converge in 30 iterations".into());
+        let base120 = cases
+            .iter()
+            .position(|c| c.fault_kind.is_none() && c.speed_kt == Some(120.0))
+            .unwrap();
+        cases[base120].status = "failed".into();
+        let r = report_of(&cases, &rows);
+        let prov = &r.sections[0];
+        assert!(
+            prov.notes.iter().any(|n| n.contains("did not converge")),
+            "{:?}",
+            prov.notes
+        );
+        assert!(
+            prov.notes
+                .iter()
+                .any(|n| n.contains("no converged baseline") && n.contains("120 kt")),
+            "{:?}",
+            prov.notes
+        );
+        let page = r.to_html();
+        assert!(page.contains("trim did not converge in 30 iterations"));
+        let left: Vec<&str> = cases
+            .iter()
+            .filter(|c| c.status != "converged" || c.speed_kt == Some(120.0))
+            .map(|c| c.case_id.as_str())
+            .collect();
+        for f in r.figures() {
+            assert!(!f.data.is_empty(), "{} is not empty", f.id);
+            for d in &f.data {
+                assert!(
+                    !d.case_id.as_deref().is_some_and(|id| left.contains(&id)),
+                    "{} draws {:?}, which has no signature",
+                    f.id,
+                    d.case_id
+                );
+            }
+        }
+        // Nothing converged with a baseline: every per-fault section says so.
+        let mut none = cases.clone();
+        for c in none.iter_mut().filter(|c| c.fault_kind.is_none()) {
+            c.status = "failed".into();
+        }
+        let r = report_of(&none, &rows);
+        for s in &r.sections[1..6] {
+            assert!(s.figures.is_empty() && !s.notes.is_empty(), "{}", s.id);
+        }
+    }
+
+    /// Flap inputs on a grid draw one carpet per harmonic, zero at the flap at rest.
+    #[test]
+    fn flap_inputs_draw_carpets_against_the_flap_at_rest() {
+        let s = Sample {
+            speeds: vec![100.0],
+            severities: vec![],
+            faults: vec![],
+            draws: 0,
+            blades: 4,
+        };
+        let (proto, proto_rows) = s.records();
+        let mut cases = Vec::new();
+        let mut rows = Vec::new();
+        let mut k = 0;
+        for &c in &[-1.0, 0.0, 1.0] {
+            for &sn in &[-1.0, 0.0, 1.0] {
+                let mut case = proto[0].clone();
+                case.case_id = format!("flap{k}");
+                case.condition_id = format!("cond{k}");
+                case.flap_harmonic = Some(4);
+                (case.flap_cos_deg, case.flap_sin_deg) = (Some(c), Some(sn));
+                for h in &proto_rows {
+                    let mut h = h.clone();
+                    h.case_id = case.case_id.clone();
+                    if h.source == "hub" && h.harmonic == 4 {
+                        h.cos *= 1.0 + 0.2 * c + 0.1 * sn;
+                        h.sin *= 1.0 + 0.2 * c + 0.1 * sn;
+                    }
+                    rows.push(h);
+                }
+                cases.push(case);
+                k += 1;
+            }
+        }
+        let r = report_of(&cases, &rows);
+        let carpets = r.sections.iter().find(|s| s.id == "carpets").unwrap();
+        assert_eq!(carpets.figures.len(), 1);
+        let f = &carpets.figures[0];
+        assert_eq!(f.data.len(), 27, "3 forces x 9 cells");
+        let at = |label: &str| f.data.iter().find(|d| d.label == label).unwrap().value;
+        assert_eq!(at("fz at cos 0 sin 0"), 0.0);
+        assert!((at("fz at cos 1 sin 0") - 20.0).abs() < 1e-9);
+        assert!((at("fx at cos -1 sin -1") + 30.0).abs() < 1e-9);
+        assert_eq!(attrs(&f.svg, "data-value").len(), 27);
+    }
 
     #[test]
     fn utc_text_is_the_civil_date() {
