@@ -532,8 +532,8 @@ fn man_pages_for_the_tool_and_every_subcommand() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     files.sort();
-    assert_eq!(files.len(), 13, "{files:?}");
-    assert_eq!(listed.lines().count(), 13, "{listed}");
+    assert_eq!(files.len(), 14, "{files:?}");
+    assert_eq!(listed.lines().count(), 14, "{listed}");
     let run = std::fs::read_to_string(out.join("rotorfault-run.1")).unwrap();
     assert!(run.contains(".TH rotorfault-run 1"), "{}", &run[..200]);
     assert!(

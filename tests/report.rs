@@ -47,16 +47,28 @@ fn the_report_of_a_campaign_shows_its_dataset_values() {
     let ds = dataset(tmp.path());
     let page_path = tmp.path().join("page.html");
     let figs = tmp.path().join("figs");
+    // Evaluations as `evaluate` writes them (the campaign diagnosed against itself).
+    let holdout = repo("tests/data/report_campaign.toml");
     let eval = tmp.path().join("eval.json");
-    std::fs::write(
-        &eval,
-        r#"{"schema_version": 1, "records": 6, "moderate_records": 5, "kind_accuracy": 0.8,
-            "family_accuracy": 0.8, "equivalent_accuracy": 0.6, "blade_accuracy": 1.0,
-            "confusion": [{"truth": "tab", "predicted": "tab", "count": 2},
-                          {"truth": "pitch_link", "predicted": "pitch_link", "count": 2},
-                          {"truth": "pitch_link", "predicted": "tab", "count": 1}]}"#,
-    )
-    .unwrap();
+    let sweep = tmp.path().join("sweep.json");
+    for (file, extra) in [(&eval, None), (&sweep, Some("noise"))] {
+        let mut args = vec![
+            "evaluate",
+            "--db",
+            ds.to_str().unwrap(),
+            "--holdout",
+            holdout.to_str().unwrap(),
+            "--format",
+            "json",
+            "-q",
+        ];
+        if let Some(axis) = extra {
+            args.extend(["--sweep", axis]);
+        }
+        let (code, out, err) = rf(&args);
+        assert_eq!(code, Some(0), "{err}");
+        std::fs::write(file, out).unwrap();
+    }
     let (code, out, err) = rf(&[
         "report",
         ds.to_str().unwrap(),
@@ -66,6 +78,8 @@ fn the_report_of_a_campaign_shows_its_dataset_values() {
         figs.to_str().unwrap(),
         "--evaluation",
         eval.to_str().unwrap(),
+        "--evaluation",
+        sweep.to_str().unwrap(),
     ]);
     assert_eq!(code, Some(0), "{err}");
     assert!(
@@ -179,9 +193,10 @@ fn the_report_of_a_campaign_shows_its_dataset_values() {
     assert!(checked > 300, "{checked} values checked");
     // As many standalone files as figures, nothing else.
     assert_eq!(std::fs::read_dir(&figs).unwrap().count(), figures.len());
-    // The evaluation's confusion matrix is drawn with its counts.
+    // The evaluation's confusion matrix and the sweep's curve are drawn.
     assert!(page.contains("id=\"evaluation-0-confusion\""));
-    assert!(page.contains("fault type 80.0 % right"));
+    assert!(page.contains("id=\"evaluation-1-sweep-0\""));
+    assert!(page.contains("accuracy against sensor noise"));
 }
 
 /// `-o -` (the default) is the page on the standard output; a speed the dataset lacks is
