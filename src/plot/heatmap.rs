@@ -62,7 +62,7 @@ impl Carpet {
                 };
                 let _ = writeln!(
                     s,
-                    "<rect class=\"cell\" x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"{fill}\" stroke=\"#ddd\" data-x=\"{}\" data-y=\"{}\"{data}/>",
+                    "<rect class=\"cell\" x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"{fill}\" stroke=\"#ddd\" data-at-x=\"{}\" data-at-y=\"{}\"{data}/>",
                     self.xs[i], self.ys[j]
                 );
                 let ink = if t.abs() > 0.6 { "white" } else { "#222" };

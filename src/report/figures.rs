@@ -549,6 +549,7 @@ fn bar_figure(
         value_labels: false,
     };
     Some(Figure {
+        wide: false,
         id: format!(
             "harmonics-{}-{}-{source}-{}",
             slug(&c.fault_name),
@@ -721,6 +722,7 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
             let y = axis(rows.iter().map(|d| d.value), true);
             let id = format!("trend-station-{}-{n}", slug(comp));
             sec.figures.push(Figure {
+                wide: false,
                 caption: format!(
                     "{n}/rev vibration at station {comp} against speed ({}).",
                     if cond.is_empty() {
@@ -790,6 +792,7 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
         let y = axis([-m, m].into_iter(), true);
         let id = format!("trend-track-{comp}");
         sec.figures.push(Figure {
+            wide: false,
             caption: format!(
                 "{comp} track of each fault's (first) faulty blade against speed: its deviation from the rotor's mean."
             ),
@@ -935,6 +938,7 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
         };
         let id = format!("clock-{}", slug(name));
         sec.figures.push(Figure {
+            wide: false,
             caption: format!(
                 "{label}: change of the 1/rev vibration at each station, per faulty blade ({}).",
                 r.label()
@@ -1102,6 +1106,7 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
         let unit = top.severity_unit.clone().unwrap_or_default();
         let id = format!("severity-{}", slug(name));
         sec.figures.push(Figure {
+            wide: false,
             caption: format!(
                 "{name} on blade(s) {blades}: change over the moderate threshold against severity ({}).",
                 r.label()
@@ -1240,6 +1245,7 @@ pub(super) fn carpets(data: &Data) -> Section {
         }
         let id = format!("carpet-{n}rev-{}", slug(&r.label()));
         sec.figures.push(Figure {
+            wide: true,
             caption: format!(
                 "{nb}/rev hub forces against a {n}/rev flap input ({}), change from the flap at rest (case {}).",
                 r.label(),
@@ -1316,6 +1322,7 @@ pub(super) fn evaluations(evals: &[Evaluation]) -> Section {
                     ));
                 }
                 sec.figures.push(Figure {
+            wide: false,
                     id: format!("evaluation-{k}-confusion"),
                     caption: format!("{name}: confusion matrix (rows the true fault, columns the diagnosis; shading the share of the row)."),
                     svg: crate::plot::CountMatrix {
@@ -1371,6 +1378,7 @@ pub(super) fn evaluations(evals: &[Evaluation]) -> Section {
                     }
                     let id = format!("evaluation-{k}-sweep-{a}");
                     sec.figures.push(Figure {
+                        wide: false,
                         caption: format!("{name}: accuracy against {}.", curve.label),
                         svg: LinePlot {
                             title: format!("accuracy against {}", curve.label),

@@ -29,6 +29,7 @@ table.featuremap .s{background:#f4a582}
 table.comparison tr.no{background:#f4a582}
 .figures{display:grid;grid-template-columns:repeat(auto-fill,minmax(600px,1fr));gap:18px}
 figure{margin:0;border:1px solid #ddd;padding:8px;background:#fff}
+figure.wide{grid-column:1/-1}
 figure svg{max-width:100%;height:auto;display:block}
 figcaption{font-size:13px;margin-top:6px}
 details{margin:6px 0;font-size:13px}
@@ -102,7 +103,12 @@ fn section(s: &mut String, sec: &Section) {
 }
 
 fn figure(s: &mut String, f: &Figure) {
-    let _ = writeln!(s, "<figure id=\"{}\">", esc(&f.id));
+    let _ = writeln!(
+        s,
+        "<figure id=\"{}\"{}>",
+        esc(&f.id),
+        if f.wide { " class=\"wide\"" } else { "" }
+    );
     // The SVG inline, without an XML declaration (plot never writes one).
     s.push_str(f.svg.trim());
     let _ = writeln!(s, "\n<figcaption>{}</figcaption>", esc(&f.caption));

@@ -91,7 +91,8 @@ pub struct Datum {
     pub label: String,
     /// The case (None: a number of the evaluation).
     pub case_id: Option<String>,
-    /// The baseline case a change is taken from.
+    /// The case a change is taken from: the fault-free case of the same condition, or for a
+    /// carpet map the flap at rest.
     pub baseline_case_id: Option<String>,
     pub source: String,
     pub component: String,
@@ -112,6 +113,8 @@ pub struct Figure {
     pub caption: String,
     pub svg: String,
     pub data: Vec<Datum>,
+    /// Drawn across the page's width (a grid of panels too dense for half of it).
+    pub wide: bool,
 }
 
 /// One section of the page.
@@ -769,6 +772,13 @@ mod tests {
         assert!((at("fz at cos 1 sin 0") - 20.0).abs() < 1e-9);
         assert!((at("fx at cos -1 sin -1") + 30.0).abs() < 1e-9);
         assert_eq!(attrs(&f.svg, "data-value").len(), 27);
+        let table: std::collections::HashSet<String> =
+            f.data.iter().map(|d| d.value.to_string()).collect();
+        for attr in ["data-value", "data-y", "data-magnitude"] {
+            for v in attrs(&f.svg, attr) {
+                assert!(table.contains(&v), "{attr} {v} is in the carpet's table");
+            }
+        }
     }
 
     #[test]

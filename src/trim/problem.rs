@@ -208,7 +208,10 @@ impl TrimProblem for WindTunnel {
         // Blade-average 1/rev flapping (hinge angle; tip flap / R for hingeless).
         let (b1c, b1s) = first_harmonic_flapping(e, self.hingeless, s.radius_m);
         let mut r = vec![fz / (s.ct_target * s.norm_force_n) - 1.0, b1c, b1s];
-        r.extend(self.inflow.state_residuals(&at, &aero_loads(e, &s)));
+        // The rotor's moments of lift only when a model has states to answer them.
+        if self.inflow.states() > 0 {
+            r.extend(self.inflow.state_residuals(&at, &aero_loads(e, &s)));
+        }
         r
     }
     fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>) {
@@ -380,7 +383,10 @@ impl TrimProblem for Propulsive {
             (my + rxf[1] + af.moment_n_m[1]) / (w * s.radius_m),
             lam - self.inflow.mean_inflow(ct, mu, al),
         ];
-        r.extend(self.inflow.state_residuals(&at, &aero_loads(e, &s)));
+        // The rotor's moments of lift only when a model has states to answer them.
+        if self.inflow.states() > 0 {
+            r.extend(self.inflow.state_residuals(&at, &aero_loads(e, &s)));
+        }
         r
     }
     fn axisymmetric_reduction(&self) -> (Vec<usize>, Vec<usize>) {

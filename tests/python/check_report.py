@@ -8,7 +8,8 @@
    its table.
 2. Numbers: every table row that names a case is recomputed from the dataset read by DuckDB
    (harmonics: cos and sin; a change against the baseline the row names, which must be the
-   fault-free case of the same condition), and the provenance's counts from pyarrow.
+   fault-free case of the same condition, or for a carpet map the flap at rest), and the
+   provenance's counts from pyarrow.
 3. With --browser: headless Chromium (Debian's chromium and chromium-driver, through Selenium)
    loads the page from its file with no console message and no network request but the page
    itself, every figure is laid out with a size, and a full-page screenshot is written.
@@ -101,7 +102,7 @@ def numbers(root, tables, dataset):
     cases = {
         r[0]: r[1:]
         for r in con.execute(
-            f"SELECT case_id, condition_id, fault_kind, status "
+            f"SELECT case_id, condition_id, fault_kind, status, flap_harmonic, flap_cos_deg, flap_sin_deg "
             f"FROM read_parquet('{data}/cases/*.parquet')"
         ).fetchall()
     }
@@ -133,7 +134,15 @@ def numbers(root, tables, dataset):
             key = (case, source, comp, blade, int(n))
             check(case in cases, f"{fid}: {label}: case {case} is in the dataset")
             check(cases.get(case, ("", "", ""))[2] == "converged", f"{fid}: {label}: case {case} converged")
-            if base:
+            if base and q == "magnitude_change_pct":
+                # A carpet's reference: the flap at rest (no input, or the grid's zero input).
+                b = cases.get(base)
+                at_rest = b is not None and (b[3] is None or (b[4] == 0 and b[5] == 0))
+                check(
+                    b is not None and b[1] == "none" and b[2] == "converged" and at_rest,
+                    f"{fid}: {label}: {base} is a converged case with the flap at rest",
+                )
+            elif base:
                 b = cases.get(base)
                 check(
                     b is not None and b[1] == "none" and b[0] == cases[case][0] and b[2] == "converged",
