@@ -142,8 +142,8 @@ fn the_report_of_a_campaign_shows_its_dataset_values() {
             .collect();
         assert!(!trs.is_empty(), "{id} shows values");
         for r in trs {
-            let [label, cid, base, source, comp, blade, n, q, scale, v] = &r[..] else {
-                panic!("{id}: a row of ten cells: {r:?}");
+            let [label, cid, base, source, comp, blade, n, unit, q, scale, v] = &r[..] else {
+                panic!("{id}: a row of eleven cells: {r:?}");
             };
             let v: f64 = v.parse().unwrap();
             if cid.is_empty() {
@@ -168,11 +168,12 @@ fn the_report_of_a_campaign_shows_its_dataset_values() {
                             && h.component == *comp
                             && h.blade == blade
                             && h.harmonic == n
+                            && h.unit == *unit
                     })
                     .collect::<Vec<_>>()
             };
             let ok = of(cid).iter().any(|h| {
-                let bh = b.and_then(|b| of(&b.case_id).into_iter().find(|x| x.unit == h.unit));
+                let bh = b.and_then(|b| of(&b.case_id).into_iter().next());
                 let deg = 180.0 / std::f64::consts::PI;
                 let want = match (q.as_str(), bh) {
                     ("magnitude", _) => (h.cos.powi(2) + h.sin.powi(2)).sqrt(),

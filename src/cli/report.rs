@@ -102,7 +102,9 @@ pub(super) fn run(args: &ReportArgs) -> Result<String, CliError> {
     super::warn_if_incomplete(&args.dataset);
     let provenance = read::provenance(&args.dataset).map_err(not_dataset)?;
     let cases = read::cases(&args.dataset).map_err(not_dataset)?;
-    let harmonics = read::harmonics(&args.dataset).map_err(not_dataset)?;
+    // Every source the page draws (the pitch-link loads are not: a tenth of the rows).
+    let harmonics = read::harmonics_where(&args.dataset, |source, _, _| source != "pitch_link")
+        .map_err(not_dataset)?;
     let name = provenance.campaign_name.clone().unwrap_or_else(|| {
         args.dataset
             .file_name()

@@ -37,6 +37,14 @@ pub struct CaseRecord {
     pub flap_harmonic: Option<u32>,
     pub flap_cos_deg: Option<f64>,
     pub flap_sin_deg: Option<f64>,
+    /// Pressure altitude, ft (None when the campaign gave a density).
+    pub altitude_ft: Option<f64>,
+    /// Shaft angle of a wind-tunnel trim, deg.
+    pub shaft_deg: Option<f64>,
+    /// The model the case ran, as the `cases` columns name it: fuselage, trim mode, aero,
+    /// inflow, coupling, absorber sets and modes per blade joined by spaces (cases of one
+    /// condition at one speed share it).
+    pub model: String,
 }
 
 /// One `harmonics` row.
@@ -110,7 +118,7 @@ pub fn fingerprint(dir: &Path) -> Result<u64, DatasetError> {
 }
 
 /// The `cases` columns [`cases`] reads.
-const CASE_COLUMNS: [&str; 18] = [
+const CASE_COLUMNS: [&str; 27] = [
     "case_id",
     "condition_id",
     "fault_name",
@@ -129,6 +137,15 @@ const CASE_COLUMNS: [&str; 18] = [
     "flap_harmonic",
     "flap_cos_deg",
     "flap_sin_deg",
+    "altitude_ft",
+    "shaft_deg",
+    "fuselage",
+    "trim_mode",
+    "aero",
+    "inflow",
+    "coupling",
+    "absorber_sets",
+    "modes",
 ];
 
 /// Every case of the dataset at `dir`.
@@ -157,6 +174,18 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                 f("flap_sin_deg")?,
             );
             let fh = col::<UInt32Array>(&b, "flap_harmonic", &p)?;
+            let (alt, shaft) = (f("altitude_ft")?, f("shaft_deg")?);
+            let model = [
+                s("fuselage")?,
+                s("trim_mode")?,
+                s("aero")?,
+                s("inflow")?,
+                s("coupling")?,
+            ];
+            let (absorbers, modes) = (
+                col::<UInt32Array>(&b, "absorber_sets", &p)?,
+                col::<UInt32Array>(&b, "modes", &p)?,
+            );
             for i in 0..b.num_rows() {
                 out.push(CaseRecord {
                     case_id: id.value(i).to_string(),
@@ -180,6 +209,18 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                     flap_harmonic: (!fh.is_null(i)).then(|| fh.value(i)),
                     flap_cos_deg: opt_f64(fc, i),
                     flap_sin_deg: opt_f64(fs, i),
+                    altitude_ft: opt_f64(alt, i),
+                    shaft_deg: opt_f64(shaft, i),
+                    model: format!(
+                        "{} {} {} {} {} {} absorber set(s) {} modes",
+                        model[0].value(i),
+                        model[1].value(i),
+                        model[2].value(i),
+                        model[3].value(i),
+                        model[4].value(i),
+                        absorbers.value(i),
+                        modes.value(i)
+                    ),
                 });
             }
         }

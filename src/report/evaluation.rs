@@ -42,6 +42,8 @@ pub struct ScoresJson {
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 pub struct ConfusionJson {
+    /// The seeded fault (evaluate writes it as `true`).
+    #[serde(rename = "true")]
     pub truth: String,
     pub predicted: String,
     pub count: usize,
@@ -151,7 +153,7 @@ mod tests {
     fn scores_sweeps_and_garbage_are_told_apart() {
         let s = r#"{"records": 3, "moderate_records": 2, "kind_accuracy": 0.5,
             "blade_accuracy": 1.0, "equivalent_accuracy": 0.5, "extra": 1,
-            "confusion": [{"truth": "tab", "predicted": "tab", "count": 1}]}"#;
+            "confusion": [{"true": "tab", "predicted": "tab", "count": 1}]}"#;
         assert!(matches!(
             Evaluation::parse("a.json", s),
             Ok(Evaluation::Scores { .. })

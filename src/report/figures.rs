@@ -67,6 +67,7 @@ fn datum(
         component: h.component.clone(),
         blade: h.blade,
         harmonic: h.harmonic,
+        unit: h.unit.clone(),
         quantity: q,
         scale,
         value,
@@ -155,7 +156,7 @@ pub(super) fn provenance(name: &str, p: &Provenance, data: &Data) -> Section {
             },
         ],
         vec![
-            "written".into(),
+            "files written (newest modification time)".into(),
             p.written_unix_s
                 .map(utc_text)
                 .unwrap_or_else(|| "not recorded".into()),
@@ -280,7 +281,7 @@ pub(super) fn provenance(name: &str, p: &Provenance, data: &Data) -> Section {
                 vec![
                     c.case_id.clone(),
                     fault_label(c),
-                    Regime::of(c).label(),
+                    data.label(&Regime::of(c)),
                     c.status.clone(),
                     c.message.clone().unwrap_or_default(),
                 ]
@@ -289,8 +290,11 @@ pub(super) fn provenance(name: &str, p: &Provenance, data: &Data) -> Section {
         let mut t = table(&["case", "fault", "condition", "status", "why"], &rows);
         if failed.len() > MAX_LISTED {
             t.push_str(&format!(
-                "<p>and {} more (`SELECT * FROM cases WHERE status <> 'converged'`)</p>\n",
-                failed.len() - MAX_LISTED
+                "<p>{}</p>\n",
+                esc(&format!(
+                    "and {} more (`SELECT * FROM cases WHERE status <> 'converged'`)",
+                    failed.len() - MAX_LISTED
+                ))
             ));
         }
         sec.html.push(format!(
@@ -305,7 +309,7 @@ pub(super) fn provenance(name: &str, p: &Provenance, data: &Data) -> Section {
         .filter(|c| !data.baseline.contains_key(c.condition_id.as_str()))
         .collect();
     if !orphans.is_empty() {
-        let conds: BTreeSet<String> = orphans.iter().map(|c| Regime::of(c).label()).collect();
+        let conds: BTreeSet<String> = orphans.iter().map(|c| data.label(&Regime::of(c))).collect();
         sec.notes.push(format!(
             "{} converged faulted case(s) have no converged baseline (the fault-free case of their condition), so no signature: {}. They are left out of the feature maps and figures.",
             orphans.len(),
@@ -333,10 +337,7 @@ pub(super) fn featuremaps(data: &Data, o: &Options) -> Section {
         .filter(|s| s.case.flap_harmonic.is_none())
         .collect();
     if sigs.is_empty() {
-        sec.notes.push(
-            "No converged faulted case has a converged baseline: there is no signature to map."
-                .into(),
-        );
+        sec.notes.push(nothing_to_compare(data));
         return sec;
     }
     sec.paragraphs.push(
@@ -358,14 +359,18 @@ pub(super) fn featuremaps(data: &Data, o: &Options) -> Section {
     let mut left = Vec::new();
     for &(r, group) in &by_regime {
         if shown + group.len() > MAX_MAP_ROWS && shown > 0 {
-            left.push(r.label());
+            left.push(data.label(&r));
             continue;
         }
         shown += group.len();
         let rows = featuremap::build(group, &featuremap::Filter::default());
         sec.html.push(format!(
             "<h3>{}</h3>\n{}",
-            esc(&format!("{} ({} faulted cases)", r.label(), group.len())),
+            esc(&format!(
+                "{} ({} faulted cases)",
+                data.label(&r),
+                group.len()
+            )),
             featuremap::to_html_fragment(&rows)
         ));
     }
@@ -394,6 +399,27 @@ pub(super) fn featuremaps(data: &Data, o: &Options) -> Section {
     sec
 }
 
+/// Why a dataset has no signature: no faulted case (flap inputs aside), none converged, or
+/// no converged baseline for those that did.
+fn nothing_to_compare(data: &Data) -> String {
+    let faulted: Vec<&CaseRecord> = data
+        .cases
+        .iter()
+        .filter(|c| !c.fault_kind.is_none() && c.flap_harmonic.is_none())
+        .collect();
+    if faulted.is_empty() {
+        "The dataset has no faulted case (flap inputs aside): there is no signature to draw.".into()
+    } else if !faulted.iter().any(|c| c.status == "converged") {
+        format!(
+            "None of the dataset's {} faulted cases converged: there is no signature to draw.",
+            faulted.len()
+        )
+    } else {
+        "No converged faulted case has a converged baseline (the fault-free case of its condition): there is no signature to draw."
+            .into()
+    }
+}
+
 /// The reference regime of a per-fault section, or the section with a note saying there is
 /// none.
 fn reference(data: &Data, o: &Options, sec: &mut Section) -> Option<Regime> {
@@ -405,10 +431,7 @@ fn reference(data: &Data, o: &Options, sec: &mut Section) -> Option<Regime> {
             Some(r)
         }
         None => {
-            sec.notes.push(
-                "No converged faulted case has a converged baseline: there is nothing to compare."
-                    .into(),
-            );
+            sec.notes.push(nothing_to_compare(data));
             None
         }
     }
@@ -434,8 +457,8 @@ pub(super) fn harmonics(data: &Data, o: &Options) -> Section {
         return sec;
     };
     sec.paragraphs.push(format!(
-        "At {}: for each fault entry its most severe case, the faulty blade's tip response and the fixed-frame hub loads at harmonics 1 to {}, magnitude and phase (the harmonic is magnitude cos(n psi - phase), psi in blade 1's azimuth), the baseline (blue) beside the damaged rotor (vermilion). Another speed: `rotorfault report DATASET --speed-kt V`.",
-        r.label(),
+        "At {}: for each fault entry its most severe case, the faulty blade's tip response and the fixed-frame hub loads at harmonics 1 to {}, magnitude and phase (the harmonic is magnitude cos(n psi - phase), psi the faulty blade's own azimuth for the tip and blade 1's for the hub), the baseline (blue) beside the damaged rotor (vermilion). Another speed: `rotorfault report DATASET --speed-kt V`.",
+        data.label(&r),
         o.max_harmonic
     ));
     for name in drawn_faults(data, &mut sec) {
@@ -443,7 +466,7 @@ pub(super) fn harmonics(data: &Data, o: &Options) -> Section {
         let Some((c, b)) = most_severe(&cases) else {
             sec.notes.push(format!(
                 "{name}: no converged case with a converged baseline at {}: not drawn.",
-                r.label()
+                data.label(&r)
             ));
             continue;
         };
@@ -558,7 +581,7 @@ fn bar_figure(
         ),
         caption: format!(
             "{label} ({}), {what}: {} of harmonics 1-{top}, baseline case {} beside case {}.{}",
-            Regime::of(c).label(),
+            data.label(&Regime::of(c)),
             if phase { "phase" } else { "magnitude" },
             b.case_id,
             c.case_id,
@@ -574,18 +597,21 @@ fn bar_figure(
 }
 
 /// The station components with velocity rows (in/s: the RT&B measure, which the thresholds
-/// are in), else those with acceleration rows.
-fn stations<'a>(data: &Data<'a>) -> Vec<(&'a str, &'a str)> {
-    let all = data.components("station");
-    let v: Vec<_> = all.iter().copied().filter(|(_, u)| *u == "in/s").collect();
-    if v.is_empty() { all } else { v }
-}
-
-/// The station components with velocity rows only.
+/// are in).
 fn velocity_stations<'a>(data: &Data<'a>) -> Vec<(&'a str, &'a str)> {
     let mut v = data.components("station");
     v.retain(|(_, u)| *u == "in/s");
     v
+}
+
+/// [`velocity_stations`], else the stations' acceleration rows.
+fn stations<'a>(data: &Data<'a>) -> Vec<(&'a str, &'a str)> {
+    let v = velocity_stations(data);
+    if v.is_empty() {
+        data.components("station")
+    } else {
+        v
+    }
 }
 
 pub(super) fn trends(data: &Data, o: &Options) -> Section {
@@ -596,15 +622,15 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
     let Some(r) = reference(data, o, &mut sec) else {
         return sec;
     };
-    let base = r.at_speed(None);
-    let same = |c: &CaseRecord| Regime::of(c).at_speed(None) == base;
+    let base = r.without_speed();
+    let same = |c: &CaseRecord| Regime::of(c).without_speed() == base;
     let speeds: BTreeSet<i64> = data
         .signature_cases()
         .filter(|(c, _)| same(c))
         .filter_map(|(c, _)| Regime::of(c).speed)
         .collect();
     let cond = {
-        let l = base.label();
+        let l = data.label(&base);
         l.strip_prefix("speed not recorded, ")
             .or(l.strip_prefix("speed not recorded"))
             .unwrap_or(&l)
@@ -751,7 +777,7 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
         let mut rows = Vec::new();
         let mut series = Vec::new();
         for (name, sev, blades) in &drawn {
-            let blade = blades.split(',').next().and_then(|b| b.trim().parse().ok());
+            let blade = super::first_of(blades);
             let mut pts = Vec::new();
             for &s in &speed_list {
                 let Some(c) = case_at(name, *sev, blades, s) else {
@@ -790,7 +816,7 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
         let x = axis(speed_list.iter().map(|&s| s as f64 / 100.0), true);
         let m = rows.iter().map(|d| d.value.abs()).fold(0.0, f64::max);
         let y = axis([-m, m].into_iter(), true);
-        let id = format!("trend-track-{comp}");
+        let id = format!("trend-track-{}", slug(comp));
         sec.figures.push(Figure {
             wide: false,
             caption: format!(
@@ -840,7 +866,10 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
     let (moderate, _) = o
         .thresholds
         .pair(crate::classify::Measure::StationVelocityInS);
-    let rotor = data.cases.first().map_or("", |c| c.rotor.as_str());
+    let rotor = data
+        .signature_cases()
+        .find(|(c, _)| Regime::of(c) == r)
+        .map_or("", |(c, _)| c.rotor.as_str());
     let aircraft = crate::diagnose::record::aircraft(rotor);
     let conventions = aircraft.map(crate::diagnose::record::Conventions::of);
     let hours = |phase: f64| match &conventions {
@@ -849,7 +878,7 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
     };
     sec.paragraphs.push(format!(
         "At {}: for each fault entry at its largest severity, the change of each station's 1/rev velocity from the baseline, one vector per faulty blade (or blade set), as an RT&B phase meter shows it: the clock angle {}, the length the change's magnitude. The dashed circle is the moderate threshold ({} in/s). A fault that moves with the blade turns its vector by 12/Nb hours from one blade to the next.",
-        r.label(),
+        data.label(&r),
         match &conventions {
             Some(c) => format!(
                 "from the {}'s tach (blade 1 at azimuth {} deg when it fires), running with the rotor",
@@ -888,7 +917,7 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
                 let label = format!("blade {}", c.fault_blades);
                 let (Some(m), Some(p)) = (
                     datum(
-                        format!("{comp} {label}"),
+                        format!("{comp} {label}: change magnitude"),
                         c,
                         Some(b),
                         h,
@@ -897,7 +926,7 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
                         1.0,
                     ),
                     datum(
-                        format!("{comp} {label}"),
+                        format!("{comp} {label}: change phase"),
                         c,
                         Some(b),
                         h,
@@ -941,7 +970,7 @@ pub(super) fn clock(data: &Data, o: &Options) -> Section {
             wide: false,
             caption: format!(
                 "{label}: change of the 1/rev vibration at each station, per faulty blade ({}).",
-                r.label()
+                data.label(&r)
             ),
             svg: ClockChart {
                 title: format!("{label}: 1/rev change per faulty blade"),
@@ -971,8 +1000,8 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
         return sec;
     };
     sec.paragraphs.push(format!(
-        "At {}: for each fault entry with two or more severities, the vector change from the baseline of the (at most four) quantities that change most, over the moderate threshold of their measure: 1 is moderate, the upper dashed line significant. A straight line through the origin is a linear signature.",
-        r.label()
+        "At {}: for each fault entry with two or more severities, the vector change from the baseline of the (at most four) quantities that change most, over the moderate threshold of their measure: 1 is moderate, the upper dashed line significant. A linear signature is a straight line through the origin on either side of it (a V when the severities have both signs: the change's magnitude grows with |severity|).",
+        data.label(&r)
     ));
     let nb = data.blades;
     for name in drawn_faults(data, &mut sec) {
@@ -1003,7 +1032,7 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
                 .unwrap_or(0.0)
                 .total_cmp(&b.0.severity.unwrap_or(0.0))
         });
-        let blade: Option<u32> = blades.split(',').next().and_then(|b| b.trim().parse().ok());
+        let blade = super::first_of(blades);
         let Some((top, top_base)) = most_severe(&group) else {
             continue;
         };
@@ -1109,7 +1138,7 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
             wide: false,
             caption: format!(
                 "{name} on blade(s) {blades}: change over the moderate threshold against severity ({}).",
-                r.label()
+                data.label(&r)
             ),
             svg: LinePlot {
                 title: format!("{name}: signature against severity"),
@@ -1140,6 +1169,18 @@ pub(super) fn carpets(data: &Data) -> Section {
         .iter()
         .filter(|c| c.flap_harmonic.is_some())
         .collect();
+    // A carpet is of the fault-free rotor on a grid of inputs; faulted cases with inputs are
+    // another study (left out, and said).
+    let faulted = flap.iter().filter(|c| !c.fault_kind.is_none()).count();
+    let flap: Vec<&CaseRecord> = flap
+        .into_iter()
+        .filter(|c| c.fault_kind.is_none() && c.flap_cos_deg.is_some() && c.flap_sin_deg.is_some())
+        .collect();
+    if faulted > 0 {
+        sec.notes.push(format!(
+            "{faulted} faulted case(s) with flap inputs are not drawn: the carpets are of the fault-free rotor."
+        ));
+    }
     if flap.is_empty() {
         sec.paragraphs.push(
             "The dataset has no flap-input axes (a campaign's [flap_inputs]): no carpet map."
@@ -1149,7 +1190,7 @@ pub(super) fn carpets(data: &Data) -> Section {
     }
     let nb = data.blades;
     sec.paragraphs.push(format!(
-        "Change of the {nb}/rev hub forces' magnitudes from the flap at rest, percent (blue a reduction, vermilion a rise, saturating at 100 %), on the campaign's grid of cosine and sine inputs; the ring marks the grid's smallest vertical force. Grey cells did not converge."
+        "Change of the {nb}/rev hub forces' magnitudes from the flap at rest, percent (blue a reduction, vermilion a rise, saturating at 100 %), on the campaign's grid of cosine and sine inputs; the ring marks the grid's smallest vertical force. A grey cell has no value (the case did not converge)."
     ));
     let mut groups: BTreeMap<(u32, Regime), Vec<&CaseRecord>> = BTreeMap::new();
     for c in &flap {
@@ -1170,17 +1211,21 @@ pub(super) fn carpets(data: &Data) -> Section {
             })
             .or_else(|| {
                 data.cases.iter().find(|c| {
-                    c.flap_harmonic.is_none() && c.status == "converged" && Regime::of(c) == r
+                    c.flap_harmonic.is_none()
+                        && c.fault_kind.is_none()
+                        && c.status == "converged"
+                        && Regime::of(c) == r
                 })
             });
         let Some(rest) = rest else {
             sec.notes.push(format!(
                 "{n}/rev flap input at {}: no converged case with the flap at rest to compare with: not drawn.",
-                r.label()
+                data.label(&r)
             ));
             continue;
         };
-        let key = |v: Option<f64>| (v.unwrap_or(f64::NAN) * 1e6).round() as i64;
+        // Inputs to a millionth of a degree (both are present: filtered above).
+        let key = |v: Option<f64>| (v.unwrap_or(0.0) * 1e6).round() as i64;
         let xs: BTreeSet<i64> = cases.iter().map(|c| key(c.flap_cos_deg)).collect();
         let ys: BTreeSet<i64> = cases.iter().map(|c| key(c.flap_sin_deg)).collect();
         let (xs, ys): (Vec<i64>, Vec<i64>) = (xs.into_iter().collect(), ys.into_iter().collect());
@@ -1243,12 +1288,12 @@ pub(super) fn carpets(data: &Data) -> Section {
         if panels.is_empty() {
             continue;
         }
-        let id = format!("carpet-{n}rev-{}", slug(&r.label()));
+        let id = format!("carpet-{n}rev-{}", slug(&data.label(&r)));
         sec.figures.push(Figure {
             wide: true,
             caption: format!(
                 "{nb}/rev hub forces against a {n}/rev flap input ({}), change from the flap at rest (case {}).",
-                r.label(),
+                data.label(&r),
                 rest.case_id
             ),
             svg: crate::plot::grid(
@@ -1281,11 +1326,17 @@ pub(super) fn evaluations(evals: &[Evaluation]) -> Section {
             component: String::new(),
             blade: None,
             harmonic: 0,
+            unit: String::new(),
             quantity: Quantity::Evaluation,
             scale: 1.0,
             value,
         };
         match e {
+            Evaluation::Scores { name, scores: s } if s.confusion.is_empty() => {
+                sec.notes.push(format!(
+                    "{name}: no record of moderate or larger severity was scored: no confusion matrix."
+                ));
+            }
             Evaluation::Scores { name, scores: s } => {
                 sec.paragraphs.push(format!(
                     "{name}: {} records ({} single faults of moderate or larger severity): fault type {:.1} % right, blade {:.1} %, right correction {:.1} %.",
@@ -1348,6 +1399,11 @@ pub(super) fn evaluations(evals: &[Evaluation]) -> Section {
                     sweep.holdout
                 ));
                 for (a, curve) in sweep.axes.iter().enumerate() {
+                    if curve.points.is_empty() {
+                        sec.notes
+                            .push(format!("{name}: {} has no point.", curve.label));
+                        continue;
+                    }
                     let mut data = Vec::new();
                     let mut series = Vec::new();
                     for (what, get) in [

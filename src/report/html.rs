@@ -115,14 +115,14 @@ fn figure(s: &mut String, f: &Figure) {
     let _ = writeln!(
         s,
         "<details><summary>values shown ({})</summary>\n<table class=\"figure-data\" data-figure=\"{}\">\n\
-         <tr><th>label</th><th>case</th><th>baseline</th><th>source</th><th>component</th><th>blade</th><th>harmonic</th><th>quantity</th><th>scale</th><th>value</th></tr>",
+         <tr><th>label</th><th>case</th><th>baseline</th><th>source</th><th>component</th><th>blade</th><th>harmonic</th><th>unit</th><th>quantity</th><th>scale</th><th>value</th></tr>",
         f.data.len(),
         esc(&f.id)
     );
     for d in &f.data {
         let _ = writeln!(
             s,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             esc(&d.label),
             esc(d.case_id.as_deref().unwrap_or("")),
             esc(d.baseline_case_id.as_deref().unwrap_or("")),
@@ -130,6 +130,7 @@ fn figure(s: &mut String, f: &Figure) {
             esc(&d.component),
             d.blade.map(|b| b.to_string()).unwrap_or_default(),
             d.harmonic,
+            esc(&d.unit),
             d.quantity.name(),
             d.scale,
             d.value

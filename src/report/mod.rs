@@ -98,6 +98,8 @@ pub struct Datum {
     pub component: String,
     pub blade: Option<u32>,
     pub harmonic: u32,
+    /// The row's unit (a station has rows in two: in/s and g).
+    pub unit: String,
     pub quantity: Quantity,
     /// What the quantity is divided by to give `value` (1, or a threshold the figure scales
     /// by).
@@ -187,9 +189,27 @@ pub fn build(
         figures::carpets(&data),
         figures::evaluations(evaluations),
     ];
-    Report {
+    let mut r = Report {
         dataset: name.to_string(),
         sections,
+    };
+    unique_ids(&mut r);
+    r
+}
+
+/// Figure ids made unique (two fault names may slug alike: "Pitch link" and "pitch_link"), by
+/// a suffix `-2`, `-3`, ... on the later ones.
+fn unique_ids(r: &mut Report) {
+    let mut seen: std::collections::HashSet<String> = std::collections::HashSet::new();
+    for f in r.sections.iter_mut().flat_map(|s| s.figures.iter_mut()) {
+        let mut id = f.id.clone();
+        let mut k = 2;
+        while seen.contains(&id) {
+            id = format!("{}-{k}", f.id);
+            k += 1;
+        }
+        seen.insert(id.clone());
+        f.id = id;
     }
 }
 
@@ -205,7 +225,14 @@ struct Regime {
     weight: Option<i64>,
     /// CT/sigma target, 1e-5.
     ct: Option<i64>,
+    /// Pressure altitude, ft.
+    altitude: Option<i64>,
+    /// Shaft angle of a wind-tunnel trim, 1e-3 deg.
+    shaft: Option<i64>,
     draw: Option<u32>,
+    /// Hash of the rotor and the model (fuselage, trim mode, aerodynamics, inflow, coupling,
+    /// absorbers, modes): [`Data::label`] names it when a dataset has more than one.
+    model: u64,
 }
 
 impl Regime {
@@ -215,7 +242,13 @@ impl Regime {
             mu: c.mu_input.map(|v| (v * 1e4).round() as i64),
             weight: c.weight_lb.map(|v| v.round() as i64),
             ct: c.ct_over_sigma_target.map(|v| (v * 1e5).round() as i64),
+            altitude: c.altitude_ft.map(|v| v.round() as i64),
+            shaft: c.shaft_deg.map(|v| (v * 1e3).round() as i64),
             draw: c.draw,
+            model: crate::hash::Fnv64::new()
+                .field(&c.rotor)
+                .field(&c.model)
+                .finish(),
         }
     }
 
@@ -223,9 +256,9 @@ impl Regime {
         self.speed.map(|s| s as f64 / 100.0)
     }
 
-    /// The same regime at another speed (given in knots).
-    fn at_speed(mut self, speed: Option<i64>) -> Self {
-        self.speed = speed;
+    /// The regime without its speed: what a trend against speed holds fixed.
+    fn without_speed(mut self) -> Self {
+        self.speed = None;
         self.mu = None;
         self
     }
@@ -248,6 +281,15 @@ impl Regime {
             parts.push(format!(
                 "CT/sigma {}",
                 crate::input::show_number(ct as f64 / 1e5)
+            ));
+        }
+        if let Some(a) = self.altitude {
+            parts.push(format!("{a} ft"));
+        }
+        if let Some(sh) = self.shaft {
+            parts.push(format!(
+                "shaft {} deg",
+                crate::input::show_number(sh as f64 / 1e3)
             ));
         }
         if let Some(d) = self.draw {
@@ -274,6 +316,8 @@ struct Data<'a> {
     fault_names: Vec<&'a str>,
     /// Per source, its (component, unit) pairs ([`Data::components`]).
     components: HashMap<&'a str, Vec<(&'a str, &'a str)>>,
+    /// [`Regime::model`] to the rotor and model it hashes.
+    models: BTreeMap<u64, String>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -328,7 +372,12 @@ impl<'a> Data<'a> {
         for v in components.values_mut() {
             v.sort_by_key(|&(c, u)| (order(c), c, u));
         }
+        let models = cases
+            .iter()
+            .map(|c| (Regime::of(c).model, format!("{} {}", c.rotor, c.model)))
+            .collect();
         Data {
+            models,
             cases,
             harmonics,
             rows,
@@ -336,6 +385,16 @@ impl<'a> Data<'a> {
             blades: if blades == 0 { 4 } else { blades },
             fault_names,
             components,
+        }
+    }
+
+    /// A regime as the page names it: its condition, and its rotor and model when the
+    /// dataset has more than one.
+    fn label(&self, r: &Regime) -> String {
+        let l = r.label();
+        match self.models.get(&r.model) {
+            Some(m) if self.models.len() > 1 => format!("{l}, {m}"),
+            _ => l,
         }
     }
 
@@ -422,7 +481,12 @@ impl<'a> Data<'a> {
 
 /// The first blade of a case's faults (the one its tip response is shown of).
 fn first_blade(c: &CaseRecord) -> Option<u32> {
-    c.fault_blades.split(',').next()?.trim().parse().ok()
+    first_of(&c.fault_blades)
+}
+
+/// The first blade of a `fault_blades` list ("2,4": 2).
+fn first_of(blades: &str) -> Option<u32> {
+    blades.split(',').next()?.trim().parse().ok()
 }
 
 /// The most severe of `cases` (largest |severity|; then the lowest blade, then the first).
@@ -519,9 +583,9 @@ mod tests {
     fn evaluations() -> Vec<Evaluation> {
         let scores = r#"{"records": 10, "moderate_records": 8, "kind_accuracy": 0.75,
             "blade_accuracy": 0.875, "equivalent_accuracy": 0.75, "confusion": [
-            {"truth": "tab", "predicted": "tab", "count": 3},
-            {"truth": "tab", "predicted": "pitch_link", "count": 1},
-            {"truth": "pitch_link", "predicted": "pitch_link", "count": 4}]}"#;
+            {"true": "tab", "predicted": "tab", "count": 3},
+            {"true": "tab", "predicted": "pitch_link", "count": 1},
+            {"true": "pitch_link", "predicted": "pitch_link", "count": 4}]}"#;
         let sweep = r#"{"holdout": "h", "axes": [{"label": "sensor noise, in/s", "points": [
             {"value": 0, "kind_accuracy": 1, "blade_accuracy": 1, "right_correction": 1},
             {"value": 0.05, "kind_accuracy": 0.5, "blade_accuracy": 0.75, "right_correction": 0.5}]}]}"#;
@@ -633,8 +697,8 @@ mod tests {
                 let (c, b) = (case(id), case(b));
                 assert!(b.fault_kind.is_none() && b.condition_id == c.condition_id);
             }
-            // One of the rows of that key (a station has one per unit) gives the value.
-            let ok = row(id, d).iter().any(|h| {
+            // The row of that key and unit gives the value.
+            let ok = row(id, d).iter().filter(|h| h.unit == d.unit).any(|h| {
                 let base = d.baseline_case_id.as_ref().map(|b| row(b, d));
                 let bh = base
                     .as_ref()
@@ -726,6 +790,57 @@ mod tests {
         for s in &r.sections[1..6] {
             assert!(s.figures.is_empty() && !s.notes.is_empty(), "{}", s.id);
         }
+    }
+
+    /// Two conditions at the same speeds (sea level and 5,000 ft) are two regimes: no figure
+    /// mixes them (each value's label is drawn once) and every change is against the
+    /// baseline of its own condition.
+    #[test]
+    fn conditions_at_one_speed_are_not_mixed() {
+        let (mut cases, mut rows) = small().records();
+        let n = cases.len();
+        for i in 0..n {
+            let mut c = cases[i].clone();
+            let old = c.case_id.clone();
+            c.case_id = format!("{old}-alt");
+            c.condition_id = format!("{}-alt", c.condition_id);
+            c.altitude_ft = Some(5000.0);
+            let more: Vec<HarmonicRecord> = rows
+                .iter()
+                .filter(|h| h.case_id == old)
+                .map(|h| HarmonicRecord {
+                    case_id: c.case_id.clone(),
+                    cos: 2.0 * h.cos + 0.01,
+                    sin: 0.5 * h.sin,
+                    ..h.clone()
+                })
+                .collect();
+            rows.extend(more);
+            cases.push(c);
+        }
+        let r = report_of(&cases, &rows);
+        let case = |id: &str| cases.iter().find(|c| c.case_id == id).unwrap();
+        for f in r.figures() {
+            let mut labels = std::collections::HashSet::new();
+            let mut altitudes = std::collections::HashSet::new();
+            for d in &f.data {
+                assert!(labels.insert(&d.label), "{}: {} drawn twice", f.id, d.label);
+                if let Some(id) = &d.case_id {
+                    altitudes.insert(case(id).altitude_ft.map(|a| a as i64));
+                    if let Some(b) = &d.baseline_case_id {
+                        assert_eq!(case(b).condition_id, case(id).condition_id, "{}", f.id);
+                    }
+                }
+            }
+            assert!(altitudes.len() <= 1, "{} mixes altitudes", f.id);
+        }
+        // The feature maps have a table per condition: six.
+        let maps = &r.sections[1];
+        assert_eq!(
+            maps.html.iter().filter(|h| h.starts_with("<h3>")).count(),
+            6
+        );
+        assert!(maps.html.iter().any(|h| h.contains("5000 ft")));
     }
 
     /// Flap inputs on a grid draw one carpet per harmonic, zero at the flap at rest.

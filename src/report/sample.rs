@@ -67,6 +67,11 @@ impl Sample {
                         flap_harmonic: None,
                         flap_cos_deg: None,
                         flap_sin_deg: None,
+                        altitude_ft: None,
+                        shaft_deg: None,
+                        model:
+                            "sh60 propulsive quasi-steady uniform one-way 0 absorber set(s) 6 modes"
+                                .into(),
                     });
                     let effect = sev.unwrap_or(0.0);
                     let fb = blade.unwrap_or(0);

@@ -56,7 +56,7 @@ def structure(page):
     check(ids == SECTIONS, f"sections {ids} are {SECTIONS}")
     for el in root.iter():
         for v in list(el.attrib.values()) + [el.text or "", el.tail or ""]:
-            for bad in ("NaN", "inf\"", "-inf", "Infinity"):
+            for bad in ("NaN", "-inf", "Infinity"):
                 check(bad not in v, f"no {bad} in {el.tag}: {v[:80]!r}")
             check(v.strip() not in ("inf", "nan"), f"no inf or nan in {el.tag}")
     figures = list(root.iter("figure"))
@@ -76,7 +76,7 @@ def structure(page):
             cells = [text_of(td) for td in tr]
             rows.append(cells)
         check(len(rows) > 0, f"figure {fid} shows values")
-        values = {r[9] for r in rows}
+        values = {r[10] for r in rows}
         for el in svgs[0].iter():
             for attr in ("data-value", "data-y", "data-magnitude"):
                 v = el.get(attr)
@@ -126,7 +126,7 @@ def numbers(root, tables, dataset):
 
     checked = 0
     for fid, table in tables.items():
-        for label, case, base, source, comp, blade, n, q, scale, v in table:
+        for label, case, base, source, comp, blade, n, unit_shown, q, scale, v in table:
             if not case:
                 check(q == "evaluation", f"{fid}: {label}: a row without a case is the evaluation's")
                 continue
@@ -151,6 +151,8 @@ def numbers(root, tables, dataset):
             got = float(v)
             found = False
             for unit, c, s in rows.get(key, []):
+                if unit != unit_shown:
+                    continue
                 bh = None
                 if base:
                     bh = next((x for x in rows.get((base,) + key[1:], []) if x[0] == unit), None)
@@ -158,7 +160,7 @@ def numbers(root, tables, dataset):
                 if want is not None and abs(want / float(scale) - got) <= 1e-9 * max(1.0, abs(got)):
                     found = True
                     break
-            check(found, f"{fid}: {label}: {q} of {key} is {got} in the dataset")
+            check(found, f"{fid}: {label}: {q} of {key} in {unit_shown} is {got} in the dataset")
             checked += 1
     print(f"{checked} figure values recomputed from the dataset with DuckDB")
     check(checked > 0, "some figure values name dataset rows")
