@@ -3,14 +3,14 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::evaluation::Evaluation;
-use super::html::esc;
 use super::{
     Data, Datum, Figure, Options, Quantity, Regime, Section, fault_label, first_blade, most_severe,
-    slug, utc_text,
+    slug,
 };
 use crate::classify::quantity;
 use crate::dataset::read::{CaseRecord, HarmonicRecord, Provenance};
 use crate::plot::bars::{BarChart, BarPanel, BarSeries};
+use crate::plot::esc;
 use crate::plot::heatmap::Carpet;
 use crate::plot::polar::{ClockChart, ClockSeries, ClockVector};
 use crate::plot::{LinePlot, PALETTE, Series, Style, okabe_ito};
@@ -158,7 +158,7 @@ pub(super) fn provenance(name: &str, p: &Provenance, data: &Data) -> Section {
         vec![
             "files written (newest modification time)".into(),
             p.written_unix_s
-                .map(utc_text)
+                .map(crate::dataset::lock::utc)
                 .unwrap_or_else(|| "not recorded".into()),
         ],
         vec![
@@ -747,9 +747,9 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
             let x = axis(speed_list.iter().map(|&s| s as f64 / 100.0), true);
             let y = axis(rows.iter().map(|d| d.value), true);
             let id = format!("trend-station-{}-{n}", slug(comp));
-            sec.figures.push(Figure {
-                wide: false,
-                caption: format!(
+            sec.figures.push(line_figure(
+                id,
+                format!(
                     "{n}/rev vibration at station {comp} against speed ({}).",
                     if cond.is_empty() {
                         "all conditions"
@@ -757,7 +757,7 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
                         &cond
                     }
                 ),
-                svg: LinePlot {
+                LinePlot {
                     title: format!("{n}/rev vibration at {comp}"),
                     x_label: "speed, kt".into(),
                     y_label: format!("{n}/rev magnitude, {unit}"),
@@ -765,11 +765,9 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
                     y_range: y,
                     series,
                     annotations: Vec::new(),
-                }
-                .to_svg_with_id(&format!("clip-{id}")),
-                id,
-                data: rows,
-            });
+                },
+                rows,
+            ));
         }
     }
     // Track of the faulty blade.
@@ -817,12 +815,12 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
         let m = rows.iter().map(|d| d.value.abs()).fold(0.0, f64::max);
         let y = axis([-m, m].into_iter(), true);
         let id = format!("trend-track-{}", slug(comp));
-        sec.figures.push(Figure {
-            wide: false,
-            caption: format!(
+        sec.figures.push(line_figure(
+id,
+format!(
                 "{comp} track of each fault's (first) faulty blade against speed: its deviation from the rotor's mean."
             ),
-            svg: LinePlot {
+LinePlot {
                 title: format!("{comp} track of the faulty blade"),
                 x_label: "speed, kt".into(),
                 y_label: format!("{comp} track deviation, {unit}"),
@@ -830,13 +828,23 @@ pub(super) fn trends(data: &Data, o: &Options) -> Section {
                 y_range: y,
                 series,
                 annotations: Vec::new(),
-            }
-            .to_svg_with_id(&format!("clip-{id}")),
-            id,
-            data: rows,
-        });
+},
+rows,
+));
     }
     sec
+}
+
+/// A line plot as a figure: its clip path named after the figure, so that every plot of the
+/// page has its own.
+fn line_figure(id: String, caption: String, plot: LinePlot, data: Vec<Datum>) -> Figure {
+    Figure {
+        svg: plot.to_svg_with_id(&format!("clip-{id}")),
+        id,
+        caption,
+        data,
+        wide: false,
+    }
 }
 
 /// "pitch_link -11 clicks (blade 1)".
@@ -1134,13 +1142,13 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
         });
         let unit = top.severity_unit.clone().unwrap_or_default();
         let id = format!("severity-{}", slug(name));
-        sec.figures.push(Figure {
-            wide: false,
-            caption: format!(
+        sec.figures.push(line_figure(
+id,
+format!(
                 "{name} on blade(s) {blades}: change over the moderate threshold against severity ({}).",
                 data.label(&r)
             ),
-            svg: LinePlot {
+LinePlot {
                 title: format!("{name}: signature against severity"),
                 x_label: format!("severity, {unit}"),
                 y_label: "change / moderate threshold".into(),
@@ -1148,11 +1156,9 @@ pub(super) fn severity(data: &Data, o: &Options) -> Section {
                 y_range: y,
                 series,
                 annotations,
-            }
-            .to_svg_with_id(&format!("clip-{id}")),
-            id,
-            data: rows,
-        });
+},
+rows,
+));
     }
     if sec.figures.is_empty() {
         sec.paragraphs.push(
@@ -1433,10 +1439,10 @@ pub(super) fn evaluations(evals: &[Evaluation]) -> Section {
                         });
                     }
                     let id = format!("evaluation-{k}-sweep-{a}");
-                    sec.figures.push(Figure {
-                        wide: false,
-                        caption: format!("{name}: accuracy against {}.", curve.label),
-                        svg: LinePlot {
+                    sec.figures.push(line_figure(
+                        id,
+                        format!("{name}: accuracy against {}.", curve.label),
+                        LinePlot {
                             title: format!("accuracy against {}", curve.label),
                             x_label: curve.label.clone(),
                             y_label: "accuracy, %".into(),
@@ -1444,11 +1450,9 @@ pub(super) fn evaluations(evals: &[Evaluation]) -> Section {
                             y_range: (0.0, 100.0),
                             series,
                             annotations: Vec::new(),
-                        }
-                        .to_svg_with_id(&format!("clip-{id}")),
-                        id,
+                        },
                         data,
-                    });
+                    ));
                 }
             }
         }

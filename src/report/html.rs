@@ -5,14 +5,7 @@
 use std::fmt::Write as _;
 
 use super::{Figure, Report, Section};
-
-/// Text escaped for HTML element content or a double-quoted attribute value.
-pub(super) fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+use crate::plot::esc;
 
 const STYLE: &str = "\
 body{font-family:Helvetica,Arial,sans-serif;margin:0 auto;max-width:1340px;padding:0 18px 40px;color:#222;line-height:1.4}

@@ -544,27 +544,6 @@ fn slug(s: &str) -> String {
     }
 }
 
-/// "YYYY-MM-DD HH:MM UTC" of seconds since 1970.
-pub fn utc_text(unix_s: u64) -> String {
-    let days = (unix_s / 86_400) as i64;
-    let rem = unix_s % 86_400;
-    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02} {:02}:{:02} UTC",
-        rem / 3600,
-        (rem % 3600) / 60
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -894,15 +873,6 @@ mod tests {
                 assert!(table.contains(&v), "{attr} {v} is in the carpet's table");
             }
         }
-    }
-
-    #[test]
-    fn utc_text_is_the_civil_date() {
-        assert_eq!(utc_text(0), "1970-01-01 00:00 UTC");
-        // 2000-02-29 12:34 (a leap day of a century leap year).
-        assert_eq!(utc_text(951_827_640), "2000-02-29 12:34 UTC");
-        // 2026-12-24 20:40 UTC.
-        assert_eq!(utc_text(1_798_144_800), "2026-12-24 20:40 UTC");
     }
 
     #[test]
