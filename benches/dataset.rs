@@ -1,6 +1,7 @@
-//! Benchmarks of the campaign machinery around `run_case`: planning a 5,208-case campaign, and
+//! Benchmarks of the campaign machinery around `run_case`: planning a 5,208-case campaign,
 //! turning one chunk of 64 hover cases into its two Parquet files (rows, Arrow batches, Zstd
-//! encoding). The end-to-end runner figures (cases per second, parallel efficiency, memory) are
+//! encoding), and deriving the deltas and features tables of 10,000 cases from their batches
+//! (finalize; without reading or encoding the files). The end-to-end runner figures (cases per second, parallel efficiency, memory) are
 //! measured with the binary; README "Performance".
 
 use std::hint::black_box;
@@ -8,6 +9,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rotorfault::campaign;
+use rotorfault::dataset::derived::Builder;
 use rotorfault::dataset::io::{RunInfo, encode};
 use rotorfault::dataset::rows::{CaseRows, case_rows};
 use rotorfault::dataset::{ChunkId, Table, tables};
@@ -61,6 +63,49 @@ fn bench(c: &mut Criterion) {
             let h =
                 encode(Table::Harmonics, tables::HARMONICS, &harm, &run, id, 64).expect("encodes");
             black_box((a.len(), h.len()))
+        })
+    });
+
+    // The derived tables of a 10,000-case dataset (finalize): the solved hover cases repeated
+    // under new ids, every fifth a baseline of its condition.
+    let n = 10_000;
+    let mut cases = Vec::with_capacity(n);
+    let mut harm = Vec::new();
+    for i in 0..n {
+        let r = &rows[i % rows.len()];
+        let id = format!("{i:016x}");
+        let mut c = r.case[0].clone();
+        c.case_id = id.clone();
+        c.case_index = i as u64;
+        c.condition_id = format!("cond{}", i / 5);
+        c.fault_kind = if i % 5 == 0 { "none" } else { "moisture" }.into();
+        cases.push(c);
+        harm.extend(r.harmonics.iter().map(|h| {
+            let mut h = h.clone();
+            h.case_id = id.clone();
+            h
+        }));
+    }
+    let cb = tables::batch(tables::CASES, tables::schema(Table::Cases), &cases).expect("batch");
+    let hb: Vec<_> = harm
+        .chunks(65_536)
+        .map(|c| tables::batch(tables::HARMONICS, tables::schema(Table::Harmonics), c))
+        .collect::<Result<_, _>>()
+        .expect("batch");
+    g.bench_function("derive_deltas_and_features_10000_cases", |b| {
+        b.iter(|| {
+            let mut d = Builder::new(std::slice::from_ref(&cb)).expect("cases");
+            for h in &hb {
+                d.add_harmonics(h).expect("harmonics");
+            }
+            let d = d.finish().expect("one row per quantity");
+            let rows: usize = d
+                .deltas(65_536)
+                .expect("deltas")
+                .map(|b| b.expect("batch").num_rows())
+                .sum();
+            let features = d.features().expect("features");
+            black_box((rows, features.num_columns()))
         })
     });
     g.finish();

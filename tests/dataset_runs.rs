@@ -97,7 +97,12 @@ cases_per_file = {per_file}
 
 /// Parses the column table of `schemas/TABLE.md`: (name, type, nullable, unit).
 fn documented(t: Table) -> Vec<(String, String, bool, String)> {
-    let text = std::fs::read_to_string(root().join(format!("schemas/{}.md", t.name()))).unwrap();
+    documented_in(t.name())
+}
+
+/// Parses the column table of `schemas/NAME.md`: (name, type, nullable, unit).
+fn documented_in(name: &str) -> Vec<(String, String, bool, String)> {
+    let text = std::fs::read_to_string(root().join(format!("schemas/{name}.md"))).unwrap();
     let mut out = Vec::new();
     let mut in_columns = false;
     for line in text.lines() {
@@ -121,7 +126,7 @@ fn documented(t: Table) -> Vec<(String, String, bool, String)> {
             unit.to_string(),
         ));
     }
-    assert!(!out.is_empty(), "no columns documented for {}", t.name());
+    assert!(!out.is_empty(), "no columns documented for {name}");
     out
 }
 
@@ -207,6 +212,145 @@ fn written_files_have_the_documented_schema_and_metadata() {
             .unwrap();
     assert_eq!(m["plan_cases"], 2);
     assert_eq!(m["status_counts"]["converged"], 2);
+}
+
+/// A file's fields as (name, type, nullable, unit metadata).
+fn fields(path: &Path) -> Vec<(String, String, bool, String)> {
+    let f = std::fs::File::open(path).unwrap();
+    let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+    b.schema()
+        .fields()
+        .iter()
+        .map(|f| {
+            let unit = f.metadata().get("unit").cloned().unwrap_or_default();
+            (
+                f.name().clone(),
+                f.data_type().to_string(),
+                f.is_nullable(),
+                unit,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn finalize_derives_the_documented_deltas_and_features_and_a_dataset_card() {
+    let dir = tempfile::tempdir().unwrap();
+    // 60,000 lb is beyond rotor stall: its baseline and its faulted case fail, so one faulted
+    // case has deltas and two rows of features are null.
+    let c = write(
+        dir.path(),
+        "d.toml",
+        "name = \"d\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000, 60000]\n[[fault]]\nkind = \"pitch_link\"\nunit = \"deg\"\nseverity = [-1]\nblades = [1]\n[output]\nhistories = true\n",
+    );
+    let out = dir.path().join("out");
+    let (code, _, err) = run_campaign(&c, &out, &[]);
+    assert_eq!(code, Some(1), "{err}");
+    let root_d = out.join("d");
+    let data = root_d.join("data");
+    // deltas: the documented columns, types, nullability and units (field metadata and the
+    // footer's units map).
+    let deltas = data.join("deltas/part-00000.parquet");
+    let got = fields(&deltas);
+    assert_eq!(got, documented_in("deltas"));
+    let facts = io::facts(
+        &data.join("cases/part-s0000-of-0001-c00000.parquet"),
+        Table::Cases,
+    )
+    .unwrap();
+    let f = std::fs::File::open(&deltas).unwrap();
+    let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+    let kv: BTreeMap<String, String> = b
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .unwrap()
+        .iter()
+        .filter_map(|kv| Some((kv.key.clone(), kv.value.clone()?)))
+        .collect();
+    assert_eq!(kv[keys::TABLE], "deltas");
+    assert_eq!(kv[keys::DERIVED_FROM], "cases,harmonics");
+    assert_eq!(
+        Some(kv[keys::CAMPAIGN_HASH].as_str()),
+        facts.get(keys::CAMPAIGN_HASH)
+    );
+    let units: serde_json::Value = serde_json::from_str(&kv[keys::UNITS]).unwrap();
+    for (name, _, _, unit) in documented_in("deltas") {
+        assert_eq!(
+            units.get(&name).and_then(|u| u.as_str()).unwrap_or(""),
+            unit
+        );
+    }
+    // One converged faulted case beside a converged baseline: one row per quantity they have.
+    let harmonics_per_case = 66 + 96 + 64 + 8;
+    let rows: usize = b.build().unwrap().map(|b| b.unwrap().num_rows()).sum();
+    assert_eq!(rows, harmonics_per_case);
+    // features: the documented label columns, then Float64 columns with units.
+    let got = fields(&data.join("features/part-00000.parquet"));
+    let doc = documented_in("features");
+    let cases_units: BTreeMap<_, _> = documented(Table::Cases)
+        .into_iter()
+        .map(|(n, _, _, u)| (n, u))
+        .collect();
+    for (g, d) in got.iter().zip(&doc) {
+        assert_eq!((&g.0, &g.1, g.2), (&d.0, &d.1, d.2));
+        assert_eq!(g.3, d.3, "{}", d.0);
+        if d.0 != "baseline_case_id" {
+            assert_eq!(cases_units[&d.0], d.3, "{}: as in cases", d.0);
+        }
+    }
+    let features = &got[doc.len()..];
+    // Hub 6 x (1 mean + 10 x 4), tips 4 x 3 x (1 + 5 x 4), pitch links 4 x (1 + 5 x 4),
+    // stations 4 x 8 x 2 units x 4, track 4 x 2.
+    assert_eq!(
+        features.len(),
+        6 * 41 + 12 * 21 + 4 * 21 + 4 * 8 * 2 * 4 + 8
+    );
+    assert!(
+        features
+            .iter()
+            .all(|f| f.1 == "Float64" && f.2 && !f.3.is_empty())
+    );
+    assert!(
+        features
+            .iter()
+            .any(|f| f.0 == "hub_mx_1p_mag_lb_in" && f.3 == "lb-in")
+    );
+    assert!(
+        features
+            .iter()
+            .any(|f| f.0 == "station_pilot_vertical_4p_phase_deg_g")
+    );
+    // The card names a config per table.
+    let card = std::fs::read_to_string(root_d.join("README.md")).unwrap();
+    for t in ["cases", "harmonics", "histories", "deltas", "features"] {
+        assert!(
+            card.contains(&format!(
+                "- config_name: {t}\n  data_files: \"data/{t}/*.parquet\""
+            )),
+            "{t}"
+        );
+    }
+    assert!(card.contains("4 cases, 2 converged, 2 failed"), "{card}");
+    // --no-derived: neither table, nor their configs or manifest entries.
+    let (code, stdout, err) = rf(&["finalize", "--no-derived", root_d.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!stdout.contains("deltas"), "{stdout}");
+    assert!(!data.join("deltas").exists() && !data.join("features").exists());
+    let card = std::fs::read_to_string(root_d.join("README.md")).unwrap();
+    assert!(!card.contains("config_name: deltas"));
+    let m = std::fs::read_to_string(root_d.join("manifest.json")).unwrap();
+    assert!(!m.contains("deltas") && !m.contains("features"));
+    let (code, _, err) = rf(&["finalize", "--verify", root_d.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    // A stray file in a derived table's directory: finalize refuses rather than delete it.
+    std::fs::create_dir_all(data.join("features")).unwrap();
+    std::fs::write(data.join("features/mine.parquet"), b"x").unwrap();
+    let (code, _, err) = rf(&["finalize", root_d.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("holds files finalize did not write"), "{err}");
+    assert!(data.join("features/mine.parquet").exists());
+    assert!(!root_d.join("_SUCCESS").exists());
 }
 
 // --- Exit codes and existing output.

@@ -259,7 +259,8 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
         serde_json::from_str(&std::fs::read_to_string(root.join("manifest.json")).unwrap())
             .unwrap();
     let mut n = 0;
-    for t in ["cases", "harmonics"] {
+    // The run's tables and the two finalize derives from them.
+    for t in ["cases", "harmonics", "deltas", "features"] {
         for f in m["tables"][t]["files"].as_array().unwrap() {
             let bytes = std::fs::read(root.join(f["path"].as_str().unwrap())).unwrap();
             assert_eq!(
@@ -270,7 +271,9 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
             n += 1;
         }
     }
-    assert_eq!(n, 4);
+    assert_eq!(n, 6);
+    assert_eq!(m["tables"]["deltas"]["derived_from"], "cases,harmonics");
+    assert!(m["tables"]["cases"].get("derived_from").is_none());
     // Every key is documented in schemas/manifest.md, and every documented key is written.
     let doc = std::fs::read_to_string(crate::util::repo("schemas/manifest.md")).unwrap();
     let section = |title: &str| -> std::collections::BTreeSet<String> {
@@ -288,14 +291,39 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
         v.as_object().unwrap().keys().cloned().collect()
     };
     assert_eq!(keys(&m), section("Keys"));
-    assert_eq!(keys(&m["tables"]["cases"]), section("Table entries"));
+    let entries: std::collections::BTreeSet<String> = m["tables"]
+        .as_object()
+        .unwrap()
+        .values()
+        .flat_map(&keys)
+        .collect();
+    assert_eq!(entries, section("Table entries"));
     assert_eq!(
         keys(&m["tables"]["cases"]["files"][0]),
         section("File entries")
     );
     let (code, stdout, err) = rf(&["finalize", "--verify", root.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{err}");
-    assert!(stdout.contains("4 files"), "{stdout}");
+    assert!(stdout.contains("6 files"), "{stdout}");
+    // A derived table changed after finalize is caught too, and a finalize writes it again.
+    let features = root.join("data/features/part-00000.parquet");
+    let clean = std::fs::read(&features).unwrap();
+    let mut flipped = clean.clone();
+    flipped[clean.len() / 2] ^= 1;
+    std::fs::write(&features, &flipped).unwrap();
+    let (code, _, err) = rf(&["finalize", "--verify", root.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("features/part-00000.parquet: SHA-256"),
+        "{err}"
+    );
+    let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        std::fs::read(&features).unwrap(),
+        clean,
+        "derived again, byte for byte"
+    );
     // A flip in the footer (the campaign text), which no page checksum covers.
     let p = root.join("data/cases/part-s0000-of-0001-c00001.parquet");
     let mut bytes = std::fs::read(&p).unwrap();

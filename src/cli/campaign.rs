@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use super::CliError;
 use crate::campaign::{self, Campaign};
 use crate::dataset::Layout;
-use crate::dataset::finalize::{FinalizeError, finalize};
+use crate::dataset::finalize::{FinalizeError, Options, finalize_with};
 use crate::runner::{self, Existing, Progress, RunError, Shard};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -86,6 +86,9 @@ pub struct RunArgs {
     /// No progress display (--progress none).
     #[arg(short, long, conflicts_with = "progress")]
     pub quiet: bool,
+    /// When the run finalizes itself (unsharded), skip the derived deltas and features tables.
+    #[arg(long)]
+    pub no_derived: bool,
 }
 
 const RUN_HELP: &str = "Runs the campaign's cases on a thread pool (one case per task) and writes a Parquet dataset:
@@ -93,8 +96,9 @@ OUT/NAME/data/cases/*.parquet (one row per case) and OUT/NAME/data/harmonics/*.p
 blade-tip and pitch-link harmonics, long format); schemas/ documents every column. Files are
 written whole (staging file, fsync, rename), so a killed run leaves only complete files and
 --resume finishes it without losing or repeating a case. A case that does not converge is a
-row with its status and message. An unsharded run finalizes itself (manifest.json and
-_SUCCESS beside data/).
+row with its status and message. An unsharded run finalizes itself (see `rotorfault finalize
+--help`: the derived deltas and features tables, the dataset card README.md, manifest.json
+and _SUCCESS).
 
 Sharding: case i of the plan belongs to shard i mod N. Without --shard-index the index comes
 from SLURM_ARRAY_TASK_ID (as it is: the task id is the shard), JOB_COMPLETION_INDEX
@@ -120,9 +124,13 @@ Examples:
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
 Checks that every shard's files are present, readable (every page's CRC-32), of one campaign,
-campaign text and schema, and hold every planned case exactly once; then writes
+campaign text and schema, and hold every planned case exactly once; then derives two tables
+from cases and harmonics (unless --no-derived): data/deltas (each faulted case minus its
+baseline, per quantity and harmonic, long) and data/features (one row per case, one column per
+quantity, harmonic and part, units in the names and in the field metadata); then writes the
+dataset card OUT/NAME/README.md (Hugging Face `datasets` loads each table by name from it),
 OUT/NAME/manifest.json (with each file's SHA-256) and OUT/NAME/_SUCCESS. It first removes any
-earlier manifest.json and _SUCCESS, so a failed finalize leaves neither. With --verify it only
+earlier card, manifest.json, _SUCCESS and derived tables, so a failed finalize leaves none. With --verify it only
 reads: every file's size and SHA-256 against manifest.json, and no file beside them.
 Exit 1 when shards are missing or files disagree or changed (the message lists them), 2 when
 DIR is not a run directory, is in use by a run, or cannot be written; 3 on an I/O error.")]
@@ -133,6 +141,9 @@ pub struct FinalizeArgs {
     /// Check the files against manifest.json (sizes and SHA-256) without writing anything.
     #[arg(long)]
     pub verify: bool,
+    /// Skip the derived deltas and features tables (data/deltas, data/features).
+    #[arg(long, conflicts_with = "verify")]
+    pub no_derived: bool,
 }
 
 fn load(path: &Path) -> Result<Campaign, CliError> {
@@ -596,7 +607,10 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     let data = layout.data();
     let _ = writeln!(out, "\ndataset: {}", data.display());
     if shard.count == 1 {
-        let m = finalize(&layout.root).map_err(|e| match e {
+        let options = Options {
+            derived: !args.no_derived,
+        };
+        let m = finalize_with(&layout.root, options).map_err(|e| match e {
             FinalizeError::Dataset(d) => CliError::dataset(d),
             FinalizeError::Lock(l) => CliError::config(l),
             other => CliError::io(anyhow::anyhow!("{other}")),
@@ -648,23 +662,38 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
             v.bytes
         ));
     }
-    let m = finalize(&args.dir).map_err(finalize_error)?;
+    let options = Options {
+        derived: !args.no_derived,
+    };
+    let m = finalize_with(&args.dir, options).map_err(finalize_error)?;
     let counts: Vec<String> = m
         .status_counts
         .iter()
         .map(|(k, v)| format!("{v} {k}"))
         .collect();
-    Ok(format!(
-        "{}: campaign {} (hash {}), {} cases in {} shard(s): {}\nwrote {} and {}\n",
+    let mut out = format!(
+        "{}: campaign {} (hash {}), {} cases in {} shard(s): {}\n",
         args.dir.display(),
         m.campaign_name,
         m.campaign_hash,
         m.plan_cases,
         m.shard_count,
         counts.join(", "),
+    );
+    for d in crate::dataset::derived::Derived::ALL {
+        if let Some(rows) = m.json["tables"][d.name()]["rows"].as_u64() {
+            let dir = args.dir.join("data").join(d.name());
+            let _ = writeln!(out, "wrote {} ({rows} rows)", dir.display());
+        }
+    }
+    let _ = writeln!(
+        out,
+        "wrote {}, {} and {}",
+        args.dir.join("README.md").display(),
         args.dir.join("manifest.json").display(),
         args.dir.join("_SUCCESS").display()
-    ))
+    );
+    Ok(out)
 }
 
 #[cfg(test)]

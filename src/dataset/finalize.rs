@@ -16,6 +16,7 @@ use std::path::Path;
 
 use arrow::array::{Array, StringArray};
 
+use super::derived::{self, Builder, Derived};
 use super::io::{self, DatasetError, FileFacts, keys};
 use super::{ChunkId, Layout, SCHEMA_VERSION, Table};
 
@@ -73,6 +74,9 @@ struct ManifestTable {
     rows: usize,
     files: Vec<ManifestFile>,
     glob: String,
+    /// The tables a derived table is computed from (absent for a table the run writes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    derived_from: Option<&'static str>,
 }
 
 /// One Parquet file of the manifest, with its size and SHA-256.
@@ -133,8 +137,27 @@ fn strings(path: &Path, t: Table, column: &str) -> Result<Vec<String>, DatasetEr
     Ok(out)
 }
 
-/// Checks the run directory `root` (`OUT/NAME`) and writes its manifest and `_SUCCESS`.
+/// What finalize writes besides the manifest and `_SUCCESS`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// The `deltas` and `features` tables ([`super::derived`]), from `cases` and `harmonics`.
+    pub derived: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { derived: true }
+    }
+}
+
+/// [`finalize_with`] the default options: the derived tables and the dataset card too.
 pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
+    finalize_with(root, Options::default())
+}
+
+/// Checks the run directory `root` (`OUT/NAME`), derives the `deltas` and `features` tables
+/// (unless `options` say not to), and writes the dataset card, the manifest and `_SUCCESS`.
+pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, FinalizeError> {
     let layout = Layout {
         root: root.to_path_buf(),
     };
@@ -149,8 +172,14 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
     }
     let _lock = super::lock::exclusive(root, "rotorfault finalize")?;
     // A finalize that fails leaves no success behind: remove the old marker first.
-    for p in [layout.success(), layout.manifest()] {
+    for p in [layout.success(), layout.manifest(), layout.card()] {
         remove_if_present(&p)?;
+    }
+    // The derived tables are rewritten from the checked data (or not at all).
+    for d in Derived::ALL {
+        let dir = layout.derived_dir(d);
+        remove_if_present(&dir.join(Derived::FILE))?;
+        let _ = std::fs::remove_dir(&dir);
     }
     let mut problems = Vec::new();
     let mut facts: BTreeMap<(&'static str, ChunkId), FileFacts> = BTreeMap::new();
@@ -174,7 +203,12 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
     if let Ok(rd) = std::fs::read_dir(layout.data()) {
         for e in rd.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if !Table::ALL.iter().any(|t| t.name() == name) {
+            if Derived::ALL.iter().any(|d| d.name() == name) {
+                problems.push(format!(
+                    "{}: holds files finalize did not write (data/{name}/ is rewritten by finalize)",
+                    e.path().display()
+                ));
+            } else if !Table::ALL.iter().any(|t| t.name() == name) {
                 problems.push(format!("{}: unexpected entry in data/", e.path().display()));
             }
         }
@@ -339,8 +373,23 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
                 rows,
                 files,
                 glob: format!("data/{}/*.parquet", t.name()),
+                derived_from: None,
             },
         );
+    }
+    if options.derived && tables.contains(&Table::Harmonics) {
+        let cases: Vec<_> = expected
+            .iter()
+            .map(|(c, _)| layout.part(Table::Cases, *c))
+            .collect();
+        let harmonics: Vec<_> = expected
+            .iter()
+            .map(|(c, _)| layout.part(Table::Harmonics, *c))
+            .collect();
+        let run = (get(keys::CAMPAIGN_NAME), hash.clone());
+        for (d, t) in write_derived(&layout, &cases, &harmonics, &run)? {
+            table_docs.insert(d.name().to_string(), t);
+        }
     }
     let doc = ManifestDoc {
         schema_version: SCHEMA_VERSION,
@@ -360,6 +409,22 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
     text.push('\n');
     let w =
         |p: &Path, b: &[u8]| crate::atomic::write_atomic(p, b).map_err(|e| DatasetError::io(p, e));
+    let description = io::campaign_text(&first.path)?
+        .and_then(|t| super::card::description_of(&t))
+        .unwrap_or_default();
+    let card = super::card::card(&super::card::CardInput {
+        campaign_name: &get(keys::CAMPAIGN_NAME),
+        description: &description,
+        crate_version: &get(keys::CRATE_VERSION),
+        git_commit: first.get(keys::GIT_COMMIT),
+        status_counts: &status_counts,
+        tables: &doc
+            .tables
+            .iter()
+            .map(|(k, v)| (k.clone(), v.rows, v.files.len()))
+            .collect::<Vec<_>>(),
+    });
+    w(&layout.card(), card.as_bytes())?;
     w(&layout.manifest(), text.as_bytes())?;
     w(&layout.success(), format!("{hash}\n").as_bytes())?;
     // Staging files left by killed processes are of no use once every chunk is in place.
@@ -372,6 +437,106 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
         status_counts,
         json: manifest,
     })
+}
+
+/// The `harmonics` columns the derived tables read.
+const HARMONIC_COLUMNS: [&str; 10] = [
+    "case_id",
+    "source",
+    "component",
+    "blade",
+    "harmonic",
+    "cos",
+    "sin",
+    "magnitude",
+    "phase_deg",
+    "unit",
+];
+
+/// Derives the `deltas` and `features` tables from the (checked) `cases` and `harmonics`
+/// files, installs each as one file, and returns their manifest entries.
+fn write_derived(
+    layout: &Layout,
+    cases: &[std::path::PathBuf],
+    harmonics: &[std::path::PathBuf],
+    (campaign_name, campaign_hash): &(String, String),
+) -> Result<Vec<(Derived, ManifestTable)>, FinalizeError> {
+    let mismatch = |p: &Path, e: derived::DeriveError| DatasetError::Mismatch {
+        path: p.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut batches = Vec::new();
+    for p in cases {
+        batches.extend(io::read_columns(
+            p,
+            Table::Cases,
+            Some(derived::FEATURE_LABELS),
+        )?);
+    }
+    let dir = layout.data();
+    let mut b = Builder::new(&batches).map_err(|e| mismatch(&dir, e))?;
+    drop(batches);
+    for p in harmonics {
+        for h in io::read_columns(p, Table::Harmonics, Some(&HARMONIC_COLUMNS))? {
+            b.add_harmonics(&h).map_err(|e| mismatch(p, e))?;
+        }
+    }
+    let b = b.finish().map_err(|e| mismatch(&dir, e))?;
+    let mut out = Vec::new();
+    for d in Derived::ALL {
+        let mut rows = 0;
+        let (schema, batches, sorted_by): (_, Box<dyn Iterator<Item = _>>, _) = match d {
+            // Faulted cases in plan order, each quantity in the features' order.
+            Derived::Deltas => (
+                derived::schema_of(derived::DELTAS),
+                Box::new(b.deltas(65_536).map_err(|e| mismatch(&dir, e))?),
+                Vec::new(),
+            ),
+            Derived::Features => {
+                let f = b.features().map_err(|e| mismatch(&dir, e))?;
+                // case_index, the second column.
+                (f.schema(), Box::new(std::iter::once(Ok(f))), vec![1])
+            }
+        };
+        let batches = batches.inspect(|b| rows += b.as_ref().map_or(0, |b| b.num_rows()));
+        let units: serde_json::Map<String, serde_json::Value> = schema
+            .fields()
+            .iter()
+            .filter_map(|f| {
+                let unit = f.metadata().get("unit")?;
+                Some((f.name().clone(), serde_json::Value::from(unit.as_str())))
+            })
+            .collect();
+        let mut meta = io::common_metadata(d.name(), campaign_name, campaign_hash);
+        meta.push(io::kv(keys::DERIVED_FROM, "cases,harmonics"));
+        meta.push(io::kv(
+            keys::UNITS,
+            serde_json::Value::Object(units).to_string(),
+        ));
+        let bytes = io::encode_batches(d.name(), schema.clone(), batches, meta, sorted_by)?;
+        let dir = layout.derived_dir(d);
+        for dir in [&dir, &layout.staging()] {
+            std::fs::create_dir_all(dir).map_err(|e| DatasetError::io(dir, e))?;
+        }
+        let path = dir.join(Derived::FILE);
+        crate::atomic::write_atomic_via(&path, &layout.staging(), &bytes)
+            .map_err(|e| DatasetError::io(&path, e))?;
+        out.push((
+            d,
+            ManifestTable {
+                rows,
+                files: vec![ManifestFile {
+                    path: format!("data/{}/{}", d.name(), Derived::FILE),
+                    rows,
+                    bytes: bytes.len() as u64,
+                    sha256: sha256_file(&path)?,
+                }],
+                glob: format!("data/{}/*.parquet", d.name()),
+                derived_from: Some("cases,harmonics"),
+            },
+        ));
+    }
+    Ok(out)
 }
 
 /// What [`verify`] found.
@@ -418,8 +583,21 @@ pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
         .as_object()
         .ok_or_else(|| not("manifest.json has no tables".into()))?;
     let (mut files, mut bytes) = (0, 0);
-    for t in Table::ALL {
-        let listed: Vec<&serde_json::Value> = match tables.get(t.name()) {
+    // The run's tables hold chunk files; a derived table, its one file.
+    let dirs = Table::ALL
+        .map(|t| (t.name(), false))
+        .into_iter()
+        .chain(Derived::ALL.map(|d| (d.name(), true)));
+    for (tname, derived) in dirs {
+        let table_dir = layout.data().join(tname);
+        let ours = |n: &str| {
+            if derived {
+                n == Derived::FILE
+            } else {
+                ChunkId::parse(n).is_some()
+            }
+        };
+        let listed: Vec<&serde_json::Value> = match tables.get(tname) {
             None => Vec::new(),
             Some(e) => e["files"]
                 .as_array()
@@ -431,14 +609,14 @@ pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
             // Only DATA/TABLE/part-....parquet: a manifest names nothing outside data/.
             let rel = f["path"].as_str().unwrap_or_default();
             let name = rel
-                .strip_prefix(&format!("data/{}/", t.name()))
-                .filter(|n| ChunkId::parse(n).is_some());
+                .strip_prefix(&format!("data/{tname}/"))
+                .filter(|n| ours(n));
             let Some(name) = name else {
-                problems.push(format!("manifest.json: {rel:?} is not a {} file", t.name()));
+                problems.push(format!("manifest.json: {rel:?} is not a {tname} file"));
                 continue;
             };
             names.insert(name.to_string());
-            let p = layout.table_dir(t).join(name);
+            let p = table_dir.join(name);
             let size = match std::fs::metadata(&p) {
                 Ok(md) => md.len(),
                 Err(e) => {
@@ -473,14 +651,20 @@ pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
             files += 1;
             bytes += size;
         }
-        let listing = io::list(&layout.table_dir(t))?;
-        for (_, p) in listing.parts {
+        let listing = io::list(&table_dir)?;
+        let parts = listing.parts.into_iter().map(|(_, p)| p);
+        let (more, strays): (Vec<_>, Vec<_>) = listing.strays.into_iter().partition(|p| {
+            derived
+                && p.file_name()
+                    .is_some_and(|n| n.to_string_lossy() == Derived::FILE)
+        });
+        for p in parts.chain(more) {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
             if !name.is_some_and(|n| names.contains(&n)) {
                 problems.push(format!("{}: not in the manifest", p.display()));
             }
         }
-        for p in listing.strays {
+        for p in strays {
             problems.push(format!("{}: not a data file of this layout", p.display()));
         }
     }

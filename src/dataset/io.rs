@@ -15,7 +15,7 @@ use arrow::array::RecordBatch;
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::basic::{Compression, ZstdLevel};
-use parquet::file::metadata::KeyValue;
+use parquet::file::metadata::{KeyValue, SortingColumn};
 use parquet::file::properties::{EnabledStatistics, WriterProperties};
 
 use super::tables::{self, Column};
@@ -69,6 +69,8 @@ pub mod keys {
     pub const UNITS: &str = "rotorfault.units";
     /// The tables the run writes, comma-separated.
     pub const TABLES: &str = "rotorfault.tables";
+    /// The tables a derived table (`deltas`, `features`) is computed from.
+    pub const DERIVED_FROM: &str = "rotorfault.derived_from";
 }
 
 /// What a file says about the run that wrote it.
@@ -83,7 +85,7 @@ pub struct RunInfo {
     pub tables: Vec<Table>,
 }
 
-fn kv(k: &str, v: impl Into<String>) -> KeyValue {
+pub fn kv(k: &str, v: impl Into<String>) -> KeyValue {
     KeyValue::new(k.to_string(), v.into())
 }
 
@@ -102,17 +104,13 @@ pub fn encode<R>(
     };
     let schema = tables::schema(t);
     let batch = tables::batch(cols, schema.clone(), rows).map_err(|e| enc(&e))?;
-    let (version, commit) = code_version();
     let units: serde_json::Map<String, serde_json::Value> = cols
         .iter()
         .filter(|c| !c.unit.is_empty())
         .map(|c| (c.name.to_string(), serde_json::Value::from(c.unit)))
         .collect();
-    let mut meta = vec![
-        kv(keys::SCHEMA_VERSION, SCHEMA_VERSION),
-        kv(keys::TABLE, t.name()),
-        kv(keys::CAMPAIGN_NAME, run.campaign_name.clone()),
-        kv(keys::CAMPAIGN_HASH, run.campaign_hash.clone()),
+    let mut meta = common_metadata(t.name(), &run.campaign_name, &run.campaign_hash);
+    meta.extend([
         kv(keys::CAMPAIGN, run.campaign_text.clone()),
         kv(keys::PLAN_CASES, run.plan_cases.to_string()),
         kv(keys::SHARD, chunk.shard.to_string()),
@@ -120,8 +118,6 @@ pub fn encode<R>(
         kv(keys::CHUNK, chunk.chunk.to_string()),
         kv(keys::CHUNK_CASES, chunk_cases.to_string()),
         kv(keys::CASES_PER_FILE, run.cases_per_file.to_string()),
-        kv(keys::CRATE_VERSION, version.clone()),
-        kv(keys::CONVENTIONS, CONVENTIONS),
         kv(keys::UNITS, serde_json::Value::Object(units).to_string()),
         kv(
             keys::TABLES,
@@ -131,25 +127,76 @@ pub fn encode<R>(
                 .collect::<Vec<_>>()
                 .join(","),
         ),
-    ];
-    if let Some(c) = commit {
-        meta.push(kv(keys::GIT_COMMIT, c));
-    }
+    ]);
+    encode_batches(
+        t.name(),
+        schema,
+        [Ok::<_, DatasetError>(batch)],
+        meta,
+        Vec::new(),
+    )
+}
+
+/// Encodes record batches (taken one at a time) as one Parquet file, with the dataset's writer settings (Zstd level
+/// 3, row groups of at most 65,536 rows, chunk statistics, page CRCs, no page index), footer
+/// metadata `meta` and the rows' declared sort order `sorted_by` (column indices, ascending).
+pub fn encode_batches<E: std::fmt::Display>(
+    table: &'static str,
+    schema: arrow::datatypes::SchemaRef,
+    batches: impl IntoIterator<Item = Result<RecordBatch, E>>,
+    meta: Vec<KeyValue>,
+    sorted_by: Vec<usize>,
+) -> Result<Vec<u8>, DatasetError> {
+    let enc = |e: &dyn std::fmt::Display| DatasetError::Encode {
+        table,
+        message: e.to_string(),
+    };
+    let (version, _) = code_version();
     let level = ZstdLevel::try_new(3).map_err(|e| enc(&e))?;
+    let sorting: Vec<SortingColumn> = sorted_by
+        .iter()
+        .map(|&c| SortingColumn {
+            column_idx: c as i32,
+            descending: false,
+            nulls_first: true,
+        })
+        .collect();
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(level))
         .set_max_row_group_row_count(Some(65_536))
         .set_created_by(format!("rotorfault {version}"))
         .set_key_value_metadata(Some(meta))
+        .set_sorting_columns((!sorting.is_empty()).then_some(sorting))
         // No page index: its offsets would move when the page checksums go in.
         .set_statistics_enabled(EnabledStatistics::Chunk)
         .set_offset_index_disabled(true)
         .build();
     let mut buf = Vec::new();
     let mut w = ArrowWriter::try_new(&mut buf, schema, Some(props)).map_err(|e| enc(&e))?;
-    w.write(&batch).map_err(|e| enc(&e))?;
+    // Batch by batch, as the iterator builds them.
+    for b in batches {
+        w.write(&b.map_err(|e| enc(&e))?).map_err(|e| enc(&e))?;
+    }
     w.close().map_err(|e| enc(&e))?;
     super::checksum::add_page_crcs(buf).map_err(|e| enc(&e))
+}
+
+/// The footer keys every file of the run `campaign_name` (hash `campaign_hash`) carries:
+/// schema version, table, campaign, code version and conventions.
+pub fn common_metadata(table: &str, campaign_name: &str, campaign_hash: &str) -> Vec<KeyValue> {
+    let (version, commit) = code_version();
+    let mut meta = vec![
+        kv(keys::SCHEMA_VERSION, SCHEMA_VERSION),
+        kv(keys::TABLE, table),
+        kv(keys::CAMPAIGN_NAME, campaign_name),
+        kv(keys::CAMPAIGN_HASH, campaign_hash),
+        kv(keys::CRATE_VERSION, version),
+        kv(keys::CONVENTIONS, CONVENTIONS),
+    ];
+    if let Some(c) = commit {
+        meta.push(kv(keys::GIT_COMMIT, c));
+    }
+    meta
 }
 
 /// Writes an encoded file into its place in the layout, atomically.

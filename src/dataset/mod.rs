@@ -6,7 +6,10 @@
 //! OUT/NAME/data/cases/part-s0000-of-0001-c00000.parquet      one row per case
 //! OUT/NAME/data/harmonics/part-s0000-of-0001-c00000.parquet  long table of harmonics
 //! OUT/NAME/data/histories/...                                 only with [output] histories
+//! OUT/NAME/data/deltas/part-00000.parquet                     derived by finalize: faulted - baseline
+//! OUT/NAME/data/features/part-00000.parquet                   derived by finalize: one wide row per case
 //! OUT/NAME/manifest.json, OUT/NAME/_SUCCESS                   written by finalize
+//! OUT/NAME/README.md                                          dataset card, written by finalize
 //! OUT/NAME/.staging/                                          staging files, renamed into data/
 //! OUT/NAME/.lock, OUT/NAME/.lock.sSSSS-of-NNNN                advisory locks ([`lock`])
 //! ```
@@ -25,7 +28,9 @@
 //! Each table's columns are defined once, in [`tables`]; `schemas/*.md` documents them and a
 //! test checks that the files' Arrow schema is the documented one.
 
+pub mod card;
 pub mod checksum;
+pub mod derived;
 pub mod finalize;
 pub mod io;
 pub mod lock;
@@ -82,6 +87,14 @@ impl Layout {
     }
     pub fn table_dir(&self, t: Table) -> PathBuf {
         self.data().join(t.name())
+    }
+    /// The directory of a table derived at finalize ([`derived`]).
+    pub fn derived_dir(&self, d: derived::Derived) -> PathBuf {
+        self.data().join(d.name())
+    }
+    /// The dataset card (`README.md`, which Hugging Face `datasets` reads), written by finalize.
+    pub fn card(&self) -> PathBuf {
+        self.root.join("README.md")
     }
     pub fn staging(&self) -> PathBuf {
         self.root.join(".staging")

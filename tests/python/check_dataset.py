@@ -138,7 +138,9 @@ if check("manifest.json exists", manifest_path.exists(), manifest_path):
         statuses[c["status"]] = statuses.get(c["status"], 0) + 1
     check("manifest: status_counts are the cases' statuses",
           manifest.get("status_counts") == statuses, (manifest.get("status_counts"), statuses))
-    for table, rows_read in [("cases", len(cases)), ("harmonics", len(harm))]:
+    derived_rows = {t: sum(pq.read_metadata(f).num_rows for f in (data / t).glob("*.parquet"))
+                    for t in ["deltas", "features"]}
+    for table, rows_read in [("cases", len(cases)), ("harmonics", len(harm))] + sorted(derived_rows.items()):
         entry = manifest.get("tables", {}).get(table, {})
         check(f"manifest: {table} rows", entry.get("rows") == rows_read,
               (entry.get("rows"), rows_read))
@@ -233,6 +235,142 @@ with guarded("duckdb: the 1/rev Fx join runs"):
     check("duckdb: footer key rotorfault.campaign_hash",
           any(k[0] == b"rotorfault.campaign_hash" for k in kv), kv)
     print(f"duckdb: {len(rows)} rows of 1/rev Fx by fault and severity")
+
+
+# ---- The derived tables finalize writes, against plain Python over the per-file rows.
+def ident(s):
+    """A name as a column-name part (schemas/features.md): lower-case ASCII letters and digits,
+    anything else `_`."""
+    return "".join(ch.lower() if ch.isascii() and ch.isalnum() else "_" for ch in s)
+
+
+def feature_names(h, shared):
+    """{part: column} of one harmonics row, by the naming rule of schemas/features.md."""
+    blade = f"_b{h['blade']}" if h["blade"] is not None else ""
+    p = f"{ident(h['source'])}_{ident(h['component'])}{blade}_{h['harmonic']}p"
+    u = ident(h["unit"])
+    if h["harmonic"] == 0:
+        return {"cos": f"{p}_{u}"}
+    return {"cos": f"{p}_cos_{u}", "sin": f"{p}_sin_{u}", "magnitude": f"{p}_mag_{u}",
+            "phase_deg": f"{p}_phase_deg_{u}" if shared else f"{p}_phase_deg"}
+
+
+def hkey(h):
+    return (h["source"], h["component"], h["blade"], h["harmonic"], h["unit"])
+
+
+first_baseline = {}
+for c in sorted(cases, key=lambda c: c["case_index"]):
+    if c["fault_kind"] == "none":
+        first_baseline.setdefault(c["condition_id"], c["case_id"])
+harm_of = {}
+for h in harm:
+    harm_of.setdefault(h["case_id"], {})[hkey(h)] = h
+want_deltas = {}
+for c in cases:
+    b = first_baseline.get(c["condition_id"])
+    if c["fault_kind"] == "none" or b is None:
+        continue
+    for k, h in harm_of.get(c["case_id"], {}).items():
+        hb = harm_of.get(b, {}).get(k)
+        if hb is not None:
+            want_deltas[(c["case_id"],) + k] = (b, h["cos"] - hb["cos"], h["sin"] - hb["sin"])
+
+
+def check_deltas(label, got_rows):
+    """Checks rows of the deltas table (dicts) against the per-file computation."""
+    got = {(r["case_id"], r["source"], r["component"], r["blade"], r["harmonic"], r["unit"]): r
+           for r in got_rows}
+    check(f"{label}: one row per faulted case and quantity its baseline has",
+          len(got) == len(got_rows) and set(got) == set(want_deltas),
+          f"{len(got_rows)} rows, {len(got)} keys, {len(want_deltas)} expected; "
+          f"missing {sorted(set(want_deltas) - set(got))[:3]}, extra {sorted(set(got) - set(want_deltas))[:3]}")
+    bad = []
+    for k, (b, dc, ds_) in want_deltas.items():
+        r = got.get(k)
+        if r is None:
+            continue
+        m = math.hypot(dc, ds_)
+        ok = (r["baseline_case_id"] == b and value_close(r["cos"], dc, exact_tol)
+              and value_close(r["sin"], ds_, exact_tol) and value_close(r["magnitude"], m, exact_tol)
+              and (m < 1e-9 or angle_diff(r["phase_deg"], math.degrees(math.atan2(ds_, dc))) < 1e-6))
+        c = by_id[k[0]]
+        ok = ok and (r["fault_name"], r["fault_kind"], norm(r["fault_blade"]), norm(r["severity"])) == \
+            (c["fault_name"], c["fault_kind"], norm(c["fault_blade"]), norm(c["severity"]))
+        if not ok:
+            bad.append((k, r, (b, dc, ds_)))
+    check(f"{label}: values are the faulted case's minus its baseline's", not bad, bad[:2])
+    return len(got_rows)
+
+
+manifest_tables = json.loads(manifest_path.read_text()).get("tables", {}) if manifest_path.exists() else {}
+for table in ["deltas", "features"]:
+    check(f"manifest: lists the derived table {table}", table in manifest_tables, sorted(manifest_tables))
+with guarded("derived: the deltas table"):
+    deltas_t = pq.read_table(data / "deltas")
+    print(f"deltas: {check_deltas('deltas table (pyarrow)', deltas_t.to_pylist())} rows checked")
+with guarded("derived: the features table"):
+    feat = pq.read_table(data / "features")
+    rows = feat.to_pylist()
+    check("features: one row per case, in case_index order",
+          [r["case_id"] for r in rows] == [c["case_id"] for c in sorted(cases, key=lambda c: c["case_index"])],
+          len(rows))
+    units_of = {}
+    for h in harm:
+        units_of.setdefault((h["source"], h["component"], h["blade"], h["harmonic"]), set()).add(h["unit"])
+    want_cols, want_cells, col_unit = {}, {}, {}
+    for h in harm:
+        shared = len(units_of[(h["source"], h["component"], h["blade"], h["harmonic"])]) > 1
+        for part, name in feature_names(h, shared).items():
+            want_cols[name] = True
+            want_cells[(h["case_id"], name)] = h[part]
+            col_unit[name] = "deg" if part == "phase_deg" else h["unit"]
+    labels = ["case_id", "case_index", "condition_id", "baseline_case_id", "fault_name",
+              "fault_kind", "fault_blade", "fault_blades", "fault_count", "severity",
+              "severity_unit", "draw", "rotor", "speed_kt", "mu", "weight_lb", "ct_over_sigma",
+              "altitude_ft", "density_kg_m3", "status"]
+    names = feat.schema.names
+    check("features: the label columns, then one column per quantity, harmonic and part",
+          names[:len(labels)] == labels and set(names[len(labels):]) == set(want_cols)
+          and len(names) == len(labels) + len(want_cols),
+          f"labels {names[:len(labels)]}; missing {sorted(set(want_cols) - set(names))[:4]}, "
+          f"extra {sorted(set(names[len(labels):]) - set(want_cols))[:4]}")
+    bad = []
+    for r in rows:
+        c = by_id[r["case_id"]]
+        for k in labels:
+            want = first_baseline.get(c["condition_id"]) if k == "baseline_case_id" and \
+                c["fault_kind"] != "none" else (None if k == "baseline_case_id" else c[k])
+            if norm(r[k]) != norm(want):
+                bad.append((r["case_id"], k, r[k], want))
+        for name in want_cols:
+            if name in r and not value_close(norm(r[name]), want_cells.get((r["case_id"], name)), exact_tol):
+                bad.append((r["case_id"], name, r[name], want_cells.get((r["case_id"], name))))
+    check("features: every cell is the case's label or its harmonics row's value (null without one)",
+          not bad, bad[:3])
+    wrong_units = [(n, feat.schema.field(n).metadata) for n in want_cols if n in names
+                   and (feat.schema.field(n).metadata or {}).get(b"unit", b"").decode() != col_unit[n]]
+    check("features: each column's unit in its field metadata", not wrong_units, wrong_units[:3])
+    print(f"features: {len(rows)} rows x {len(names)} columns checked")
+    # Polars and DuckDB read the same table.
+    check("features: Polars reads the same shape", pl.read_parquet(data / "features" / "*.parquet").shape
+          == (len(rows), len(names)))
+    check("deltas: DuckDB counts the same rows",
+          duckdb.sql(f"SELECT count(*) FROM '{data}/deltas/*.parquet'").fetchall()[0][0] == deltas_t.num_rows)
+with guarded("dataset card: Hugging Face datasets loads every table by name"):
+    import os
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    os.environ.setdefault("HF_DATASETS_CACHE", str(root.parent / ".hf-cache"))
+    import datasets
+    datasets.disable_progress_bars()
+    for table, entry in manifest_tables.items():
+        d = datasets.load_dataset(str(root), table, split="train")
+        check(f"datasets: config {table} has the manifest's rows", d.num_rows == entry["rows"],
+              (d.num_rows, entry["rows"]))
+    d = datasets.load_dataset(str(root), "features", split="train")
+    check("datasets: features columns as pyarrow reads them", d.column_names == feat.schema.names)
+    check("datasets: features values as pyarrow reads them",
+          d.data.table.column("hub_fz_1p_mag_lb").to_pylist() == feat.column("hub_fz_1p_mag_lb").to_pylist())
 
 
 # ---- The README's queries, each against an independent computation.
@@ -367,9 +505,31 @@ def check_query_4(n, scope):
     return len(df)
 
 
+def check_query_5(n, code):
+    """The deltas table computed in SQL: the same rows as the per-file computation, and as the
+    table finalize wrote."""
+    rel = duckdb.sql(code)
+    cols = [c for c in pq.read_schema(next((data / "deltas").glob("*.parquet"))).names]
+    check(f"query {n}: the deltas table's columns", rel.columns == cols, (rel.columns, cols))
+    got = [dict(zip(rel.columns, r)) for r in rel.fetchall()]
+    check_deltas(f"query {n} (deltas in SQL)", got)
+    table = {(r["case_id"], r["source"], r["component"], r["blade"], r["harmonic"], r["unit"]): r
+             for r in pq.read_table(data / "deltas").to_pylist()}
+    differ = [r for r in got if any(
+        not value_close(norm(r[k]), norm(table.get((r["case_id"], r["source"], r["component"],
+                                                     r["blade"], r["harmonic"], r["unit"]), {}).get(k)),
+                        exact_tol) if isinstance(r[k], float) else
+        r[k] != table.get((r["case_id"], r["source"], r["component"], r["blade"], r["harmonic"],
+                           r["unit"]), {}).get(k)
+        for k in cols if k != "phase_deg")]
+    check(f"query {n}: equals the deltas table finalize wrote", not differ and len(got) == len(table),
+          (len(got), len(table), differ[:2]))
+    return len(got)
+
+
 # Position in the README's queries block -> (language, check). A new query needs its own check.
 CHECKS = [("sql", check_query_1), ("sql", check_query_2),
-          ("python", check_query_3), ("python", check_query_4)]
+          ("python", check_query_3), ("python", check_query_4), ("sql", check_query_5)]
 
 readme = (repo / "README.md").read_text()
 block = readme.split("<!-- queries:begin -->")[1].split("<!-- queries:end -->")[0]
