@@ -10,9 +10,9 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rotorfault::campaign;
 use rotorfault::dataset::derived::Builder;
-use rotorfault::dataset::io::{RunInfo, encode};
+use rotorfault::dataset::io::{self, RunInfo, encode};
 use rotorfault::dataset::rows::{CaseRows, case_rows};
-use rotorfault::dataset::{ChunkId, Table, tables};
+use rotorfault::dataset::{ChunkId, Layout, Table, compact, tables};
 use rotorfault::runner::run_one;
 
 fn bench(c: &mut Criterion) {
@@ -92,6 +92,68 @@ fn bench(c: &mut Criterion) {
         .map(|c| tables::batch(tables::HARMONICS, tables::schema(Table::Harmonics), c))
         .collect::<Result<_, _>>()
         .expect("batch");
+    // Compaction of the same 10,000 cases from 157 chunk files of 64 cases (finalize
+    // --compact without the checks): read, sort into partitions, encode, write.
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let layout = Layout::new(dir.path(), "bench");
+    for d in [
+        layout.table_dir(Table::Cases),
+        layout.table_dir(Table::Harmonics),
+        layout.staging(),
+    ] {
+        std::fs::create_dir_all(d).expect("mkdir");
+    }
+    let per_case = harm.len() / n;
+    let mut files = (Vec::new(), Vec::new());
+    for (k, start) in (0..n).step_by(64).enumerate() {
+        let end = (start + 64).min(n);
+        let id = ChunkId {
+            shard: 0,
+            shard_count: 1,
+            chunk: k,
+        };
+        let c = encode(
+            Table::Cases,
+            tables::CASES,
+            &cases[start..end],
+            &run,
+            id,
+            end - start,
+        )
+        .expect("encodes");
+        let h = &harm[start * per_case..end * per_case];
+        let h = encode(
+            Table::Harmonics,
+            tables::HARMONICS,
+            h,
+            &run,
+            id,
+            end - start,
+        )
+        .expect("encodes");
+        io::install(&layout, Table::Cases, id, &c).expect("writes");
+        io::install(&layout, Table::Harmonics, id, &h).expect("writes");
+        files.0.push(layout.part(Table::Cases, id));
+        files.1.push(layout.part(Table::Harmonics, id));
+    }
+    let meta = io::common_metadata("bench", "bench", "0");
+    g.bench_function("compact_10000_cases", |b| {
+        b.iter(|| {
+            let c =
+                compact::compact_table(&layout, Table::Cases, &files.0, &files.0, &meta, 128 << 20)
+                    .expect("compacts");
+            let h = compact::compact_table(
+                &layout,
+                Table::Harmonics,
+                &files.1,
+                &files.0,
+                &meta,
+                128 << 20,
+            )
+            .expect("compacts");
+            black_box((c.len(), h.len()))
+        })
+    });
     g.bench_function("derive_deltas_and_features_10000_cases", |b| {
         b.iter(|| {
             let mut d = Builder::new(std::slice::from_ref(&cb)).expect("cases");

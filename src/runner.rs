@@ -344,6 +344,15 @@ pub fn run_shard(
             .map(|(_, p)| p)
             .collect())
     };
+    // A compacted dataset has no chunk files left to resume or replace, only its partitions.
+    for t in Table::ALL {
+        if !io::list(&layout.table_dir(t))?.compacted.is_empty() {
+            return Err(RunError::Config(format!(
+                "{} was compacted (finalize --compact): a run cannot resume or replace it; run into another --out",
+                layout.root.display()
+            )));
+        }
+    }
     let mut present = Vec::new();
     let mut kept_files = Vec::new();
     for &t in &Table::ALL {

@@ -29,7 +29,7 @@ fn rows(data: &Path, t: Table, skip: &[&str]) -> BTreeMap<(String, usize), Vec<(
     let mut out = BTreeMap::new();
     let listing = io::list(&data.join(t.name())).unwrap();
     assert!(listing.strays.is_empty(), "{:?}", listing.strays);
-    for (_, p) in listing.parts {
+    for p in io::table_files(&data.join(t.name())).unwrap() {
         for b in io::read(&p, t).unwrap() {
             add_rows(&b, skip, &mut out);
         }
@@ -196,6 +196,11 @@ fn written_files_have_the_documented_schema_and_metadata() {
         );
         assert!(facts.get(keys::CONVENTIONS).unwrap().contains("atan2"));
         assert_eq!(facts.get(keys::SHARD), Some("0"));
+        let created = facts.get(keys::CREATED_AT).unwrap_or_default();
+        assert!(
+            created.len() == 20 && created.starts_with("20") && created.ends_with('Z'),
+            "{created:?}"
+        );
     }
     // Hover: 2 cases; per case 6 hub x 11 harmonics, 4 blades x (3 tip + 1 pitch link) x 6,
     // 4 stations and combinations of the sh60 airframe x 8 harmonics x (velocity,
@@ -351,6 +356,124 @@ fn finalize_derives_the_documented_deltas_and_features_and_a_dataset_card() {
     assert!(err.contains("holds files finalize did not write"), "{err}");
     assert!(data.join("features/mine.parquet").exists());
     assert!(!root_d.join("_SUCCESS").exists());
+}
+
+/// Copies a directory tree.
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_tree(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn compaction_partitions_by_fault_kind_and_every_reader_here_sees_the_same_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = write(dir.path(), "k.toml", &forward_campaign("k", 2));
+    let out = dir.path().join("out");
+    let (code, _, err) = run_campaign(&c, &out, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let root = out.join("k");
+    let chunked = dir.path().join("chunked");
+    copy_tree(&root, &chunked);
+    let before_map = rf(&["featuremap", root.to_str().unwrap()]);
+    assert_eq!(before_map.0, Some(0), "{}", before_map.2);
+    // A compaction killed after writing some compacted files: the chunk files are the data,
+    // the stray partition is removed and written again.
+    let stray = root.join("data/cases/fault_kind=tab");
+    std::fs::create_dir_all(&stray).unwrap();
+    std::fs::write(stray.join("part-00000.parquet"), b"half a file").unwrap();
+    // 5 kB files: several per partition.
+    let (code, stdout, err) = rf(&[
+        "finalize",
+        root.to_str().unwrap(),
+        "--compact",
+        "--target-size-mb",
+        "0.005",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("compacted cases into"), "{stdout}");
+    let data = root.join("data");
+    for t in [Table::Cases, Table::Harmonics] {
+        let l = io::list(&data.join(t.name())).unwrap();
+        assert!(l.parts.is_empty() && l.strays.is_empty(), "{l:?}");
+        assert!(
+            l.compacted.len() > 4,
+            "{}: {} files",
+            t.name(),
+            l.compacted.len()
+        );
+        for p in &l.compacted {
+            let kind = p.parent().unwrap().file_name().unwrap().to_string_lossy();
+            assert!(kind.starts_with("fault_kind="), "{}", p.display());
+        }
+        // Our readers: the same rows as the chunked dataset (the partition column from the path).
+        assert_eq!(
+            rows(&data, t, &[]),
+            rows(&chunked.join("data"), t, &[]),
+            "{}",
+            t.name()
+        );
+    }
+    // The files leave the partition column out and declare their order.
+    let first = &io::list(&data.join("cases")).unwrap().compacted[0];
+    let f = std::fs::File::open(first).unwrap();
+    let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+    assert!(b.schema().field_with_name("fault_kind").is_err());
+    let sorting = b.metadata().row_group(0).sorting_columns().unwrap().clone();
+    let names: Vec<&str> = sorting
+        .iter()
+        .map(|s| b.schema().field(s.column_idx as usize).name().as_str())
+        .collect();
+    assert_eq!(names, ["speed_kt", "case_id"]);
+    // Cases sorted by speed, then case id, within each file.
+    let speeds = rows(&data, Table::Cases, &[]);
+    for p in io::list(&data.join("cases")).unwrap().compacted {
+        let ids = io::case_ids(&p).unwrap();
+        let key = |id: &String| {
+            let r = &speeds[&(id.clone(), 0)];
+            let s = &r.iter().find(|(k, _)| k == "speed_kt").unwrap().1;
+            (s.parse::<f64>().unwrap() as i64, id.clone())
+        };
+        let keys: Vec<_> = ids.iter().map(key).collect();
+        assert!(keys.windows(2).all(|w| w[0] <= w[1]), "{}", p.display());
+    }
+    // The feature map, the manifest, --verify; a second finalize and a resume are refused.
+    let after_map = rf(&["featuremap", root.to_str().unwrap()]);
+    assert_eq!(after_map.1, before_map.1);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["partition_by"], "fault_kind");
+    assert_eq!(m["tables"]["cases"]["glob"], "data/cases/**/*.parquet");
+    let (code, stdout, err) = rf(&["finalize", "--verify", root.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("match manifest.json"), "{stdout}");
+    let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("compacted already"), "{err}");
+    assert!(
+        root.join("_SUCCESS").exists() && root.join("manifest.json").exists(),
+        "a refused finalize leaves the dataset as it was"
+    );
+    let (code, _, err) = run_campaign(&c, &out, &["--resume"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("was compacted"), "{err}");
+    // A compacted file outside its partition directory is an error, not rows of no kind.
+    let moved = data.join("cases/part-00000.parquet");
+    std::fs::rename(first, &moved).unwrap();
+    let err = io::read(&moved, Table::Cases).unwrap_err().to_string();
+    assert!(
+        err.contains("outside its fault_kind=VALUE directory"),
+        "{err}"
+    );
+    let (code, _, err) = rf(&["finalize", "--verify", root.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
 }
 
 // --- Exit codes and existing output.

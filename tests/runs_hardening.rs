@@ -273,6 +273,18 @@ fn the_manifest_holds_each_files_sha256_and_finalize_verify_checks_them() {
     }
     assert_eq!(n, 6);
     assert_eq!(m["tables"]["deltas"]["derived_from"], "cases,harmonics");
+    // Timestamps: UTC, YYYY-MM-DDTHH:MM:SSZ; the data's are not after the manifest's.
+    let stamp = |v: &serde_json::Value| {
+        let s = v.as_str().unwrap_or_default().to_string();
+        let b = s.as_bytes();
+        assert!(
+            b.len() == 20 && b[4] == b'-' && b[10] == b'T' && b[19] == b'Z',
+            "{s:?}"
+        );
+        s
+    };
+    assert!(stamp(&m["data_created_at"]) <= stamp(&m["created_at"]));
+    assert!(m["partition_by"].is_null());
     assert!(m["tables"]["cases"].get("derived_from").is_none());
     // Every key is documented in schemas/manifest.md, and every documented key is written.
     let doc = std::fs::read_to_string(crate::util::repo("schemas/manifest.md")).unwrap();

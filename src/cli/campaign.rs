@@ -130,8 +130,18 @@ baseline, per quantity and harmonic, long) and data/features (one row per case, 
 quantity, harmonic and part, units in the names and in the field metadata); then writes the
 dataset card OUT/NAME/README.md (Hugging Face `datasets` loads each table by name from it),
 OUT/NAME/manifest.json (with each file's SHA-256) and OUT/NAME/_SUCCESS. It first removes any
-earlier card, manifest.json, _SUCCESS and derived tables, so a failed finalize leaves none. With --verify it only
-reads: every file's size and SHA-256 against manifest.json, and no file beside them.
+earlier card, manifest.json, _SUCCESS and derived tables, so a failed finalize leaves none.
+
+With --compact it then rewrites the run's tables as few files of about --target-size-mb each,
+Hive-partitioned by fault kind (data/TABLE/fault_kind=KIND/part-NNNNN.parquet, the partition
+column in the path only, as Spark writes it), cases sorted by speed_kt then case_id, the other
+tables by case_id, with the order in each file's sorting_columns; every compacted file is in
+place before the chunk files go. Read a compacted table as a directory or with
+data/TABLE/**/*.parquet. A compacted dataset cannot be resumed or finalized again (--verify
+checks it).
+
+With --verify it only reads: every file's size and SHA-256 against manifest.json, and no file
+beside them.
 Exit 1 when shards are missing or files disagree or changed (the message lists them), 2 when
 DIR is not a run directory, is in use by a run, or cannot be written; 3 on an I/O error.")]
 pub struct FinalizeArgs {
@@ -144,6 +154,23 @@ pub struct FinalizeArgs {
     /// Skip the derived deltas and features tables (data/deltas, data/features).
     #[arg(long, conflicts_with = "verify")]
     pub no_derived: bool,
+    /// After the checks, rewrite the run's chunk files as few large files, Hive-partitioned by
+    /// fault kind (data/TABLE/fault_kind=KIND/part-NNNNN.parquet); the chunk files go.
+    #[arg(long, conflicts_with = "verify")]
+    pub compact: bool,
+    /// The size of a compacted file, MB (10^6 bytes).
+    #[arg(long, value_name = "MB", default_value_t = 128.0, requires = "compact",
+          value_parser = positive_mb)]
+    pub target_size_mb: f64,
+}
+
+fn positive_mb(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1e6 => Ok(v),
+        _ => Err(format!(
+            "{s:?} is not a size in MB above 0 (at most 1000000)"
+        )),
+    }
 }
 
 fn load(path: &Path) -> Result<Campaign, CliError> {
@@ -609,6 +636,7 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     if shard.count == 1 {
         let options = Options {
             derived: !args.no_derived,
+            compact: None,
         };
         let m = finalize_with(&layout.root, options).map_err(|e| match e {
             FinalizeError::Dataset(d) => CliError::dataset(d),
@@ -664,6 +692,9 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
     }
     let options = Options {
         derived: !args.no_derived,
+        compact: args
+            .compact
+            .then(|| (args.target_size_mb * 1e6).round().max(1.0) as u64),
     };
     let m = finalize_with(&args.dir, options).map_err(finalize_error)?;
     let counts: Vec<String> = m
@@ -684,6 +715,25 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
         if let Some(rows) = m.json["tables"][d.name()]["rows"].as_u64() {
             let dir = args.dir.join("data").join(d.name());
             let _ = writeln!(out, "wrote {} ({rows} rows)", dir.display());
+        }
+    }
+    if let Some(p) = m.json["partition_by"].as_str() {
+        for t in crate::dataset::Table::ALL {
+            let files = m.json["tables"][t.name()]["files"]
+                .as_array()
+                .map_or(0, Vec::len);
+            if files > 0 {
+                let _ = writeln!(
+                    out,
+                    "compacted {} into {files} file(s) partitioned by {p}: {}",
+                    t.name(),
+                    args.dir
+                        .join("data")
+                        .join(t.name())
+                        .join("**/*.parquet")
+                        .display()
+                );
+            }
         }
     }
     let _ = writeln!(

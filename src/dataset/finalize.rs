@@ -1,5 +1,7 @@
-//! Finalizing a run directory: check every shard and table, then write `manifest.json` and
-//! `_SUCCESS` beside the data directory.
+//! Finalizing a run directory: check every shard and table, derive the `deltas` and
+//! `features` tables ([`super::derived`]), optionally compact the run's tables into Hive
+//! partitions ([`super::compact`]), then write the dataset card ([`super::card`]),
+//! `manifest.json` and `_SUCCESS` beside the data directory.
 //!
 //! Finalize holds the directory's lock ([`super::lock`]) throughout, and first removes any
 //! `_SUCCESS` and `manifest.json` of an earlier finalize: one that fails leaves neither, so a
@@ -65,6 +67,12 @@ struct ManifestDoc {
     shard_count: usize,
     cases_per_file: usize,
     status_counts: BTreeMap<String, usize>,
+    /// When finalize wrote the manifest, UTC.
+    created_at: String,
+    /// When the newest chunk's rows were computed (its files' `rotorfault.created_at`).
+    data_created_at: Option<String>,
+    /// The Hive partition column of a compacted dataset (null: the run's chunk files).
+    partition_by: Option<&'static str>,
     tables: BTreeMap<String, ManifestTable>,
 }
 
@@ -142,11 +150,16 @@ fn strings(path: &Path, t: Table, column: &str) -> Result<Vec<String>, DatasetEr
 pub struct Options {
     /// The `deltas` and `features` tables ([`super::derived`]), from `cases` and `harmonics`.
     pub derived: bool,
+    /// Compact the run's tables ([`super::compact`]) into files of about this many bytes.
+    pub compact: Option<u64>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { derived: true }
+        Options {
+            derived: true,
+            compact: None,
+        }
     }
 }
 
@@ -171,6 +184,20 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         ));
     }
     let _lock = super::lock::exclusive(root, "rotorfault finalize")?;
+    // Compacted files: left by a compaction that did not finish (beside the chunk files,
+    // which are the data: they go), or the dataset is compacted already (nothing to check
+    // but against its manifest).
+    for t in Table::ALL {
+        let l = io::list(&layout.table_dir(t))?;
+        if !l.compacted.is_empty() && l.parts.is_empty() {
+            return Err(not(
+                "compacted already (finalize --compact removed its chunk files): `rotorfault finalize --verify` checks it against manifest.json",
+            ));
+        }
+        if !l.compacted.is_empty() {
+            super::compact::remove_compacted(&layout.table_dir(t))?;
+        }
+    }
     // A finalize that fails leaves no success behind: remove the old marker first.
     for p in [layout.success(), layout.manifest(), layout.card()] {
         remove_if_present(&p)?;
@@ -377,6 +404,12 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
             },
         );
     }
+    // Timestamps in one fixed format: the greatest is the newest.
+    let data_created: Option<String> = facts
+        .values()
+        .filter_map(|f| f.get(keys::CREATED_AT))
+        .max()
+        .map(str::to_string);
     if options.derived && tables.contains(&Table::Harmonics) {
         let cases: Vec<_> = expected
             .iter()
@@ -387,11 +420,79 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
             .map(|(c, _)| layout.part(Table::Harmonics, *c))
             .collect();
         let run = (get(keys::CAMPAIGN_NAME), hash.clone());
-        for (d, t) in write_derived(&layout, &cases, &harmonics, &run)? {
+        for (d, t) in write_derived(&layout, &cases, &harmonics, &run, data_created.as_deref())? {
             table_docs.insert(d.name().to_string(), t);
         }
     }
+    // From a chunk file's footer, before compaction removes them.
+    let description = io::campaign_text(&first.path)?
+        .and_then(|t| super::card::description_of(&t))
+        .unwrap_or_default();
+    if let Some(target) = options.compact {
+        let chunk_files = |t: Table| -> Vec<std::path::PathBuf> {
+            expected.iter().map(|(c, _)| layout.part(t, *c)).collect()
+        };
+        let cases = chunk_files(Table::Cases);
+        let text = io::campaign_text(&cases[0])?.unwrap_or_default();
+        let mut written = Vec::new();
+        for &t in &tables {
+            let files = chunk_files(t);
+            let Some(f) = facts.get(&(t.name(), expected[0].0)) else {
+                continue;
+            };
+            // The run's footer keys, without the chunk's.
+            let mut meta: Vec<_> = f
+                .metadata
+                .iter()
+                .filter(|(k, _)| {
+                    ![
+                        keys::SHARD,
+                        keys::CHUNK,
+                        keys::CHUNK_CASES,
+                        keys::CREATED_AT,
+                    ]
+                    .contains(&k.as_str())
+                })
+                .map(|(k, v)| io::kv(k, v.clone()))
+                .collect();
+            meta.push(io::kv(keys::CAMPAIGN, text.clone()));
+            if let Some(c) = &data_created {
+                meta.push(io::kv(keys::CREATED_AT, c.clone()));
+            }
+            written.push((
+                t,
+                super::compact::compact_table(&layout, t, &files, &cases, &meta, target)?,
+            ));
+        }
+        // Every compacted file is in place: the chunk files can go.
+        for &t in &tables {
+            for p in chunk_files(t) {
+                std::fs::remove_file(&p).map_err(|e| DatasetError::io(&p, e))?;
+            }
+        }
+        for (t, files) in written {
+            let mut entries = Vec::new();
+            for w in files {
+                entries.push(ManifestFile {
+                    path: format!("data/{}/{}", t.name(), w.name),
+                    rows: w.rows,
+                    bytes: w.bytes,
+                    sha256: sha256_file(&w.path)?,
+                });
+            }
+            table_docs.insert(
+                t.name().to_string(),
+                ManifestTable {
+                    rows: entries.iter().map(|f| f.rows).sum(),
+                    files: entries,
+                    glob: format!("data/{}/**/*.parquet", t.name()),
+                    derived_from: None,
+                },
+            );
+        }
+    }
     let doc = ManifestDoc {
+        partition_by: options.compact.map(|_| super::compact::PARTITION_BY),
         schema_version: SCHEMA_VERSION,
         campaign_name: get(keys::CAMPAIGN_NAME),
         campaign_hash: hash.clone(),
@@ -401,6 +502,8 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         shard_count,
         cases_per_file: per_file,
         status_counts: status_counts.clone(),
+        created_at: super::lock::utc_now(),
+        data_created_at: data_created,
         tables: table_docs,
     };
     // Through a value, whose map orders the keys (the file's layout since schema version 1).
@@ -409,9 +512,6 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
     text.push('\n');
     let w =
         |p: &Path, b: &[u8]| crate::atomic::write_atomic(p, b).map_err(|e| DatasetError::io(p, e));
-    let description = io::campaign_text(&first.path)?
-        .and_then(|t| super::card::description_of(&t))
-        .unwrap_or_default();
     let card = super::card::card(&super::card::CardInput {
         campaign_name: &get(keys::CAMPAIGN_NAME),
         description: &description,
@@ -439,6 +539,17 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
     })
 }
 
+/// Whether `rel` (relative to a table directory) is a compacted file's place,
+/// `KEY=VALUE/.../part-NNNNN.parquet`.
+fn is_compacted_path(rel: &str) -> bool {
+    let parts: Vec<&str> = rel.split('/').collect();
+    parts.len() >= 2
+        && io::is_compacted_name(parts[parts.len() - 1])
+        && parts[..parts.len() - 1]
+            .iter()
+            .all(|p| p.contains('=') && !p.contains("..") && !p.starts_with('.'))
+}
+
 /// The `harmonics` columns the derived tables read.
 const HARMONIC_COLUMNS: [&str; 10] = [
     "case_id",
@@ -460,6 +571,7 @@ fn write_derived(
     cases: &[std::path::PathBuf],
     harmonics: &[std::path::PathBuf],
     (campaign_name, campaign_hash): &(String, String),
+    created_at: Option<&str>,
 ) -> Result<Vec<(Derived, ManifestTable)>, FinalizeError> {
     let mismatch = |p: &Path, e: derived::DeriveError| DatasetError::Mismatch {
         path: p.to_path_buf(),
@@ -509,6 +621,9 @@ fn write_derived(
             .collect();
         let mut meta = io::common_metadata(d.name(), campaign_name, campaign_hash);
         meta.push(io::kv(keys::DERIVED_FROM, "cases,harmonics"));
+        if let Some(c) = created_at {
+            meta.push(io::kv(keys::CREATED_AT, c));
+        }
         meta.push(io::kv(
             keys::UNITS,
             serde_json::Value::Object(units).to_string(),
@@ -594,7 +709,7 @@ pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
             if derived {
                 n == Derived::FILE
             } else {
-                ChunkId::parse(n).is_some()
+                ChunkId::parse(n).is_some() || is_compacted_path(n)
             }
         };
         let listed: Vec<&serde_json::Value> = match tables.get(tname) {
@@ -658,8 +773,11 @@ pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
                 && p.file_name()
                     .is_some_and(|n| n.to_string_lossy() == Derived::FILE)
         });
-        for p in parts.chain(more) {
-            let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
+        for p in parts.chain(listing.compacted).chain(more) {
+            let name = p
+                .strip_prefix(&table_dir)
+                .ok()
+                .map(|n| n.to_string_lossy().into_owned());
             if !name.is_some_and(|n| names.contains(&n)) {
                 problems.push(format!("{}: not in the manifest", p.display()));
             }

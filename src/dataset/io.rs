@@ -71,6 +71,12 @@ pub mod keys {
     pub const TABLES: &str = "rotorfault.tables";
     /// The tables a derived table (`deltas`, `features`) is computed from.
     pub const DERIVED_FROM: &str = "rotorfault.derived_from";
+    /// A compacted file ([`super::super::compact`]): the columns its directory path holds as
+    /// Hive partitions (`fault_kind=tab/`), comma-separated, which the file itself leaves out.
+    pub const PARTITION_BY: &str = "rotorfault.partition_by";
+    /// When the file's rows were computed, UTC (`YYYY-MM-DDTHH:MM:SSZ`): a chunk file's
+    /// encoding; a derived or compacted file's newest input chunk.
+    pub const CREATED_AT: &str = "rotorfault.created_at";
 }
 
 /// What a file says about the run that wrote it.
@@ -119,6 +125,7 @@ pub fn encode<R>(
         kv(keys::CHUNK_CASES, chunk_cases.to_string()),
         kv(keys::CASES_PER_FILE, run.cases_per_file.to_string()),
         kv(keys::UNITS, serde_json::Value::Object(units).to_string()),
+        kv(keys::CREATED_AT, super::lock::utc_now()),
         kv(
             keys::TABLES,
             run.tables
@@ -222,6 +229,8 @@ pub struct FileFacts {
     /// FNV-1a hash of the campaign text in the footer (which `metadata` leaves out), so that
     /// files written from different texts of one campaign can be told apart.
     pub campaign_text_hash: Option<String>,
+    /// A compacted file's partition columns and their values, from its path.
+    pub partition: Vec<(String, String)>,
 }
 
 impl FileFacts {
@@ -249,9 +258,41 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
+    let md = b.metadata().file_metadata();
+    let partition_by: Vec<String> = md
+        .key_value_metadata()
+        .and_then(|kvs| kvs.iter().find(|kv| kv.key == keys::PARTITION_BY))
+        .and_then(|kv| kv.value.as_deref())
+        .map(|v| {
+            v.split(',')
+                .filter(|c| !c.is_empty())
+                .map(str::to_string)
+                .collect()
+        })
+        .unwrap_or_default();
+    let in_path = partition_values(path);
+    let mut partition = Vec::new();
+    for c in &partition_by {
+        match in_path.iter().find(|(k, _)| k == c) {
+            Some(kv) => partition.push(kv.clone()),
+            None => {
+                return Err(DatasetError::Mismatch {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "a compacted file outside its {c}=VALUE directory (its footer says the path holds {c})"
+                    ),
+                });
+            }
+        }
+    }
     let want = tables::schema(t);
-    let got = b.schema();
-    if got.fields() != want.fields() {
+    let want: Vec<_> = want
+        .fields()
+        .iter()
+        .filter(|f| !partition_by.contains(f.name()))
+        .collect();
+    let got: Vec<_> = b.schema().fields().iter().collect();
+    if got != want {
         return Err(DatasetError::Mismatch {
             path: path.to_path_buf(),
             message: format!(
@@ -260,7 +301,6 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
             ),
         });
     }
-    let md = b.metadata().file_metadata();
     let campaign_text_hash = md
         .key_value_metadata()
         .and_then(|kvs| kvs.iter().find(|kv| kv.key == keys::CAMPAIGN))
@@ -283,7 +323,50 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         bytes,
         metadata,
         campaign_text_hash,
+        partition,
     })
+}
+
+/// The Hive partition values of a path: its `KEY=VALUE` components, percent-decoded.
+pub fn partition_values(path: &Path) -> Vec<(String, String)> {
+    path.components()
+        .filter_map(|c| {
+            let c = c.as_os_str().to_str()?;
+            let (k, v) = c.split_once('=')?;
+            Some((k.to_string(), percent_decode(v)?))
+        })
+        .collect()
+}
+
+/// A partition value as a directory name's part: ASCII letters, digits and `_.+-` as they
+/// are, every other byte as `%XX` (the escaping Hive, Spark, pyarrow and DuckDB undo).
+pub fn percent_encode(v: &str) -> String {
+    let mut o = String::with_capacity(v.len());
+    for b in v.bytes() {
+        if b.is_ascii_alphanumeric() || b"_.+-".contains(&b) {
+            o.push(b as char);
+        } else {
+            o.push_str(&format!("%{b:02X}"));
+        }
+    }
+    o
+}
+
+fn percent_decode(v: &str) -> Option<String> {
+    let mut out = Vec::with_capacity(v.len());
+    let b = v.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
 }
 
 /// The campaign text in a file's footer.
@@ -312,7 +395,7 @@ pub fn read_columns(
     t: Table,
     columns: Option<&[&str]>,
 ) -> Result<Vec<RecordBatch>, DatasetError> {
-    facts(path, t)?;
+    let facts = facts(path, t)?;
     let f = File::open(path).map_err(|e| DatasetError::io(path, e))?;
     let corrupt = |e: &dyn std::fmt::Display| DatasetError::Corrupt {
         path: path.to_path_buf(),
@@ -327,9 +410,48 @@ pub fn read_columns(
         builder = builder.with_projection(mask);
     }
     let reader = builder.build().map_err(|e| corrupt(&e))?;
-    reader
+    let batches = reader
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| corrupt(&e))?;
+    if facts.partition.is_empty() {
+        return Ok(batches);
+    }
+    // A compacted file: its partition columns come back from the path, in the table's order.
+    let schema = tables::schema(t);
+    batches
+        .into_iter()
+        .map(|b| with_partition_columns(&b, &schema, &facts.partition, columns))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| corrupt(&e))
+}
+
+/// `b` with the constant columns of `partition` (Utf8 columns of `schema`) put back where
+/// `schema` has them, among the columns the reader asked for (`columns`; all with None).
+fn with_partition_columns(
+    b: &RecordBatch,
+    schema: &arrow::datatypes::Schema,
+    partition: &[(String, String)],
+    columns: Option<&[&str]>,
+) -> Result<RecordBatch, arrow::error::ArrowError> {
+    let mut fields = Vec::new();
+    let mut arrays: Vec<arrow::array::ArrayRef> = Vec::new();
+    for f in schema.fields() {
+        if columns.is_some_and(|c| !c.contains(&f.name().as_str())) {
+            continue;
+        }
+        if let Some((_, v)) = partition.iter().find(|(k, _)| k == f.name()) {
+            let a = arrow::array::StringArray::from(vec![v.as_str(); b.num_rows()]);
+            fields.push(f.clone());
+            arrays.push(std::sync::Arc::new(a));
+        } else if let Some(c) = b.column_by_name(f.name()) {
+            fields.push(f.clone());
+            arrays.push(c.clone());
+        }
+    }
+    RecordBatch::try_new(
+        std::sync::Arc::new(arrow::datatypes::Schema::new(fields)),
+        arrays,
+    )
 }
 
 /// The `case_id` column of a cases file, in row order.
@@ -353,28 +475,70 @@ pub fn case_ids(path: &Path) -> Result<Vec<String>, DatasetError> {
 pub struct Listing {
     /// Data files with their chunk ids, sorted.
     pub parts: Vec<(ChunkId, PathBuf)>,
+    /// Files of a compacted table (`KEY=VALUE/part-NNNNN.parquet`), sorted.
+    pub compacted: Vec<PathBuf>,
     /// Anything else (which readers of the directory would trip over).
     pub strays: Vec<PathBuf>,
 }
 
-/// The `.parquet` files of a table directory with their chunk ids; other names are strays.
+/// Whether `name` is a compacted file's name, `part-NNNNN.parquet`.
+pub fn is_compacted_name(name: &str) -> bool {
+    name.strip_prefix("part-")
+        .and_then(|n| n.strip_suffix(".parquet"))
+        .is_some_and(|n| n.len() == 5 && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The `.parquet` files of a table directory with their chunk ids, and the files of its
+/// `KEY=VALUE` partition directories; other names are strays.
 pub fn list(dir: &Path) -> Result<Listing, DatasetError> {
-    let mut parts = Vec::new();
-    let mut strays = Vec::new();
+    let mut l = Listing::default();
     let rd = match std::fs::read_dir(dir) {
         Ok(rd) => rd,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Listing::default()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(l),
         Err(e) => return Err(DatasetError::io(dir, e)),
     };
     for entry in rd {
         let entry = entry.map_err(|e| DatasetError::io(dir, e))?;
         let name = entry.file_name().to_string_lossy().into_owned();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         match ChunkId::parse(&name) {
-            Some(id) => parts.push((id, entry.path())),
-            None => strays.push(entry.path()),
+            Some(id) if !is_dir => l.parts.push((id, entry.path())),
+            _ if is_dir && name.contains('=') => list_partition(&entry.path(), &mut l)?,
+            _ => l.strays.push(entry.path()),
         }
     }
-    parts.sort();
-    strays.sort();
-    Ok(Listing { parts, strays })
+    l.parts.sort();
+    l.compacted.sort();
+    l.strays.sort();
+    Ok(l)
+}
+
+fn list_partition(dir: &Path, l: &mut Listing) -> Result<(), DatasetError> {
+    for entry in std::fs::read_dir(dir).map_err(|e| DatasetError::io(dir, e))? {
+        let entry = entry.map_err(|e| DatasetError::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if is_dir && name.contains('=') {
+            list_partition(&entry.path(), l)?;
+        } else if !is_dir && is_compacted_name(&name) {
+            l.compacted.push(entry.path());
+        } else {
+            l.strays.push(entry.path());
+        }
+    }
+    Ok(())
+}
+
+/// The data files of a table directory: its chunk files, or, once compacted, its partitions'
+/// files. Both at once is an error (a compaction that did not finish: finalize again).
+pub fn table_files(dir: &Path) -> Result<Vec<PathBuf>, DatasetError> {
+    let l = list(dir)?;
+    match (l.parts.is_empty(), l.compacted.is_empty()) {
+        (false, false) => Err(DatasetError::Mismatch {
+            path: dir.to_path_buf(),
+            message: "holds both chunk files and compacted files (a compaction that did not finish): run `rotorfault finalize --compact` on it again".into(),
+        }),
+        (true, _) => Ok(l.compacted),
+        (false, true) => Ok(l.parts.into_iter().map(|(_, p)| p).collect()),
+    }
 }

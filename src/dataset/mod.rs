@@ -30,6 +30,7 @@
 
 pub mod card;
 pub mod checksum;
+pub mod compact;
 pub mod derived;
 pub mod finalize;
 pub mod io;

@@ -85,14 +85,14 @@ fn opt_f64(a: &Float64Array, i: usize) -> Option<f64> {
 }
 
 fn files(dir: &Path, t: Table) -> Result<Vec<PathBuf>, DatasetError> {
-    let l = io::list(&data_dir(dir).join(t.name()))?;
-    if l.parts.is_empty() {
+    let files = io::table_files(&data_dir(dir).join(t.name()))?;
+    if files.is_empty() {
         return Err(DatasetError::Mismatch {
             path: data_dir(dir).join(t.name()),
             message: format!("no {} files: is this a rotorfault dataset?", t.name()),
         });
     }
-    Ok(l.parts.into_iter().map(|(_, p)| p).collect())
+    Ok(files)
 }
 
 /// A fingerprint of the dataset at `dir`: the names, sizes and modification times of its
@@ -118,8 +118,9 @@ pub fn fingerprint(dir: &Path) -> Result<u64, DatasetError> {
 }
 
 /// The `cases` columns [`cases`] reads.
-const CASE_COLUMNS: [&str; 27] = [
+const CASE_COLUMNS: [&str; 28] = [
     "case_id",
+    "case_index",
     "condition_id",
     "fault_name",
     "fault_kind",
@@ -148,9 +149,11 @@ const CASE_COLUMNS: [&str; 27] = [
     "modes",
 ];
 
-/// Every case of the dataset at `dir`.
+/// Every case of the dataset at `dir`, in plan order (`case_index`), whatever the layout of
+/// its files (chunked or compacted).
 pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
     let mut out = Vec::new();
+    let mut order = Vec::new();
     for p in files(dir, Table::Cases)? {
         for b in io::read_columns(&p, Table::Cases, Some(&CASE_COLUMNS))? {
             let s = |n| col::<StringArray>(&b, n, &p);
@@ -186,7 +189,9 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                 col::<UInt32Array>(&b, "absorber_sets", &p)?,
                 col::<UInt32Array>(&b, "modes", &p)?,
             );
+            let index = col::<arrow::array::UInt64Array>(&b, "case_index", &p)?;
             for i in 0..b.num_rows() {
+                order.push(index.value(i));
                 out.push(CaseRecord {
                     case_id: id.value(i).to_string(),
                     condition_id: cond.value(i).to_string(),
@@ -225,7 +230,9 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
             }
         }
     }
-    Ok(out)
+    let mut both: Vec<(u64, CaseRecord)> = order.into_iter().zip(out).collect();
+    both.sort_by_key(|(i, _)| *i);
+    Ok(both.into_iter().map(|(_, c)| c).collect())
 }
 
 /// Every harmonic row of the dataset at `dir`.

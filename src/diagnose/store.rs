@@ -213,13 +213,9 @@ pub fn agrees_with_dataset(
         )));
     }
     // The rotor and the sensors, from the first harmonics file that has track rows.
-    for p in crate::dataset::io::list(
+    for p in crate::dataset::io::table_files(
         &read::data_dir(dir).join(crate::dataset::Table::Harmonics.name()),
-    )?
-    .parts
-    .into_iter()
-    .map(|(_, p)| p)
-    {
+    )? {
         let mut nb = 0u32;
         let mut keys = std::collections::BTreeSet::new();
         for b in crate::dataset::io::read(&p, crate::dataset::Table::Harmonics)? {

@@ -27,7 +27,7 @@ import pyarrow as pa
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
-from checks import Checks
+from checks import Checks, norm
 
 root = pathlib.Path(sys.argv[1])
 data = root / "data"
@@ -38,17 +38,6 @@ check = TALLY.check
 guarded = TALLY.guarded
 
 
-
-
-def norm(v):
-    """One value as plain Python: None for null and NaN, numpy scalars unwrapped."""
-    if v is None or v is pd.NA or v is pd.NaT:
-        return None
-    if hasattr(v, "item") and not isinstance(v, (str, bytes)):
-        v = v.item()
-    if isinstance(v, float) and math.isnan(v):
-        return None
-    return v
 
 
 def rounded_tol(x):

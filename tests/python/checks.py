@@ -4,8 +4,21 @@ failed check instead of the end of the run; the last line is `NAME: N passed, M 
 when the script dies outside a guarded block, and the exit code is 1 when M > 0."""
 
 import contextlib
+import math
 import sys
 import traceback
+
+
+def norm(v):
+    """One value as plain Python: None for null and NaN (and pandas' NA and NaT), numpy scalars
+    unwrapped."""
+    if v is None or type(v).__name__ in ("NAType", "NaTType"):
+        return None
+    if hasattr(v, "item") and not isinstance(v, (str, bytes)):
+        v = v.item()
+    if isinstance(v, float) and math.isnan(v):
+        return None
+    return v
 
 
 class Checks:
