@@ -65,7 +65,7 @@ pub enum RunError {
 }
 
 /// Progress of a run, reported after every case.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Progress {
     /// Cases of this shard finished, including those kept from a previous run.
     pub done: usize,
@@ -74,6 +74,51 @@ pub struct Progress {
     pub kept: usize,
     /// Cases that did not converge or failed.
     pub failed: usize,
+    /// The case just finished (none in the first report, before any case runs).
+    pub case: Option<CaseNote>,
+}
+
+/// What a progress report says of the case it follows (`run -v` prints it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseNote {
+    pub case_index: u64,
+    pub case_id: String,
+    /// Fault name, severity, blades and condition: `pitch_link -1 deg blade 1, 80 kt`.
+    pub label: String,
+    pub status: &'static str,
+    pub message: Option<String>,
+    pub wall_time_s: f64,
+}
+
+impl CaseNote {
+    fn of(r: &crate::dataset::rows::CaseRow) -> Self {
+        let mut label = r.fault_name.clone();
+        if let Some(s) = r.severity {
+            label.push_str(&format!(" {s}"));
+            if let Some(u) = &r.severity_unit {
+                label.push_str(&format!(" {u}"));
+            }
+        }
+        if !r.fault_blades.is_empty() {
+            label.push_str(&format!(" blade {}", r.fault_blades));
+        }
+        match (r.speed_kt, r.mu_input) {
+            (Some(v), _) => label.push_str(&format!(", {v} kt")),
+            (None, Some(mu)) => label.push_str(&format!(", mu {mu}")),
+            _ => {}
+        }
+        if let Some(w) = r.weight_lb {
+            label.push_str(&format!(", {w} lb"));
+        }
+        CaseNote {
+            case_index: r.case_index,
+            case_id: r.case_id.clone(),
+            label,
+            status: r.status.as_str(),
+            message: r.message.clone(),
+            wall_time_s: r.wall_time_s,
+        }
+    }
 }
 
 /// Counts of a finished shard.
@@ -394,7 +439,15 @@ pub fn run_shard(
             campaign.name
         )));
     }
-    for p in [layout.success(), layout.manifest()] {
+    for p in [layout.success(), layout.manifest()]
+        .into_iter()
+        .chain(crate::dataset::card::ours(&layout.card()).then(|| layout.card()))
+        .chain(crate::dataset::derived::Derived::ALL.map(|d| {
+            layout
+                .derived_dir(d)
+                .join(crate::dataset::derived::Derived::FILE)
+        }))
+    {
         match std::fs::remove_file(&p) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -420,6 +473,7 @@ pub fn run_shard(
         total: shard_cases,
         kept,
         failed: 0,
+        case: None,
     });
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -441,6 +495,7 @@ pub fn run_shard(
                         total: shard_cases,
                         kept,
                         failed: failed.load(Ordering::Relaxed),
+                        case: Some(CaseNote::of(&r.case[0])),
                     });
                     (r, next)
                 };

@@ -337,6 +337,17 @@ fn finalize_derives_the_documented_deltas_and_features_and_a_dataset_card() {
         );
     }
     assert!(card.contains("4 cases, 2 converged, 2 failed"), "{card}");
+    // A README.md of the user's own is neither removed nor replaced.
+    std::fs::write(root_d.join("README.md"), "my notes\n").unwrap();
+    let (code, _, err) = rf(&["finalize", root_d.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(root_d.join("README.md")).unwrap(),
+        "my notes\n"
+    );
+    std::fs::remove_file(root_d.join("README.md")).unwrap();
+    let (code, _, err) = rf(&["finalize", root_d.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
     // --no-derived: neither table, nor their configs or manifest entries.
     let (code, stdout, err) = rf(&["finalize", "--no-derived", root_d.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{err}");
@@ -388,11 +399,13 @@ fn compaction_partitions_by_fault_kind_and_every_reader_here_sees_the_same_rows(
     let stray = root.join("data/cases/fault_kind=tab");
     std::fs::create_dir_all(&stray).unwrap();
     std::fs::write(stray.join("part-00000.parquet"), b"half a file").unwrap();
-    // 5 kB files: several per partition.
+    // 5 kB files: several per partition. Without the derived tables, finalize itself
+    // creates nothing in the staging directory, which the run's own finalize removed.
     let (code, stdout, err) = rf(&[
         "finalize",
         root.to_str().unwrap(),
         "--compact",
+        "--no-derived",
         "--target-size-mb",
         "0.005",
     ]);
@@ -454,13 +467,44 @@ fn compaction_partitions_by_fault_kind_and_every_reader_here_sees_the_same_rows(
     let (code, stdout, err) = rf(&["finalize", "--verify", root.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{err}");
     assert!(stdout.contains("match manifest.json"), "{stdout}");
+    // A compaction killed while removing the chunk files (one left, no _SUCCESS): finalize
+    // completes it from its manifest; on a finished one it is a re-check.
+    let leftover = data.join("cases/part-s0000-of-0001-c00000.parquet");
+    std::fs::copy(
+        chunked.join("data/cases/part-s0000-of-0001-c00000.parquet"),
+        &leftover,
+    )
+    .unwrap();
+    std::fs::remove_file(root.join("_SUCCESS")).unwrap();
+    let manifest_before = std::fs::read(root.join("manifest.json")).unwrap();
     let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("compacted already"), "{err}");
-    assert!(
-        root.join("_SUCCESS").exists() && root.join("manifest.json").exists(),
-        "a refused finalize leaves the dataset as it was"
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!leftover.exists() && root.join("_SUCCESS").exists());
+    assert_eq!(
+        std::fs::read(root.join("manifest.json")).unwrap(),
+        manifest_before
     );
+    let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    // A compacted file that changed: nothing is removed, the mismatch is the error.
+    let victim = io::list(&data.join("harmonics")).unwrap().compacted[0].clone();
+    let clean = std::fs::read(&victim).unwrap();
+    std::fs::write(&victim, &clean[..clean.len() - 1]).unwrap();
+    std::fs::copy(
+        chunked.join("data/cases/part-s0000-of-0001-c00000.parquet"),
+        &leftover,
+    )
+    .unwrap();
+    let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("nothing was removed") && leftover.exists(),
+        "{err}"
+    );
+    std::fs::write(&victim, &clean).unwrap();
+    std::fs::remove_file(&leftover).unwrap();
+    let (code, _, err) = rf(&["finalize", root.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
     let (code, _, err) = run_campaign(&c, &out, &["--resume"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("was compacted"), "{err}");
@@ -488,11 +532,24 @@ fn partly_failing_campaign_exits_1_with_a_valid_dataset() {
         "name = \"p\"\nrotor = \"sh60\"\n[conditions]\nspeed_kt = [0]\nweight_lb = [16000, 60000]\n[[fault]]\nkind = \"pitch_link\"\nunit = \"deg\"\nseverity = [-1]\nblades = [1]\n",
     );
     let out = dir.path().join("out");
-    let (code, stdout, err) = run_campaign(&c, &out, &[]);
+    let (code, stdout, err) = run_campaign(&c, &out, &["-v"]);
     assert_eq!(code, Some(1), "{err}");
     assert!(
         stdout.contains("2 converged, 0 not converged, 2 failed"),
         "{stdout}"
+    );
+    // -v: a line per case on stderr, the failed ones with their reason.
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("case ")).collect();
+    assert_eq!(lines.len(), 4, "{err}");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("pitch_link -1 deg blade 1, 0 kt, 60000 lb: failed (")),
+        "{err}"
+    );
+    assert_eq!(
+        lines.iter().filter(|l| l.contains(": converged, ")).count(),
+        2
     );
     assert!(
         err.contains("2 of 4 cases did not converge or failed"),

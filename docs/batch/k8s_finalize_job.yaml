@@ -25,8 +25,11 @@ spec:
         - name: finalize
           image: registry.example.org/rotorfault:latest   # the image of the shard job
           command: ["rotorfault", "finalize", "/data/out/training_grid"]
+          # Finalize holds the derived tables' case-by-quantity matrix: about 60 kB per case
+          # (the 5,784-case training grid: under 512 Mi; 10,000 cases: 600 Mi). Raise the
+          # request with the campaign, or add --no-derived to the command.
           resources:
-            requests: { cpu: "1", memory: 512Mi }
+            requests: { cpu: "1", memory: 1Gi }
           volumeMounts:
             - { name: data, mountPath: /data }
       volumes:

@@ -89,6 +89,10 @@ pub struct RunArgs {
     /// When the run finalizes itself (unsharded), skip the derived deltas and features tables.
     #[arg(long)]
     pub no_derived: bool,
+    /// A line per finished case on stderr: plan index, case id, fault, condition, status (and
+    /// why, when it did not converge) and wall time.
+    #[arg(short, long)]
+    pub verbose: bool,
 }
 
 const RUN_HELP: &str = "Runs the campaign's cases on a thread pool (one case per task) and writes a Parquet dataset:
@@ -136,9 +140,10 @@ With --compact it then rewrites the run's tables as few files of about --target-
 Hive-partitioned by fault kind (data/TABLE/fault_kind=KIND/part-NNNNN.parquet, the partition
 column in the path only, as Spark writes it), cases sorted by speed_kt then case_id, the other
 tables by case_id, with the order in each file's sorting_columns; every compacted file is in
-place before the chunk files go. Read a compacted table as a directory or with
-data/TABLE/**/*.parquet. A compacted dataset cannot be resumed or finalized again (--verify
-checks it).
+place before the manifest is written, and the manifest before the chunk files go: a finalize
+after a kill removes a half-written compaction, or completes one from its manifest (checking
+every compacted file first). Read a compacted table as a directory or with
+data/TABLE/**/*.parquet. A compacted dataset cannot be resumed; finalize on it re-checks it.
 
 With --verify it only reads: every file's size and SHA-256 against manifest.json, and no file
 beside them.
@@ -433,8 +438,22 @@ fn shard_from(
 pub(super) struct Reporter {
     bar: Option<indicatif::ProgressBar>,
     log: bool,
+    /// A line per finished case (`run -v`).
+    cases: bool,
     start: Instant,
     last: Mutex<Option<Instant>>,
+}
+
+/// The line `run -v` prints for a finished case.
+fn case_line(c: &runner::CaseNote) -> String {
+    let why = match &c.message {
+        Some(m) if c.status != "converged" => format!(" ({m})"),
+        _ => String::new(),
+    };
+    format!(
+        "case {} {} {}: {}{why}, {:.3} s",
+        c.case_index, c.case_id, c.label, c.status, c.wall_time_s
+    )
 }
 
 /// The bar's rate, rounded (one decimal, or none from 100 cases/s): "-" until a case is done
@@ -509,12 +528,27 @@ impl Reporter {
         Reporter {
             bar,
             log,
+            cases: false,
             start: Instant::now(),
             last: Mutex::new(None),
         }
     }
 
+    /// Also a line per finished case, above the bar or among the log lines.
+    pub(super) fn with_case_lines(mut self, on: bool) -> Self {
+        self.cases = on;
+        self
+    }
+
     pub(super) fn update(&self, p: Progress) {
+        if let Some(c) = p.case.as_ref().filter(|_| self.cases) {
+            match &self.bar {
+                Some(b) => b.println(case_line(c)),
+                None => {
+                    let _ = writeln!(std::io::stderr(), "{}", case_line(c));
+                }
+            }
+        }
         if let Some(b) = &self.bar {
             // The cases of this run: kept ones (--resume) are neither counted in its rate nor
             // left for its time.
@@ -589,7 +623,7 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     } else {
         args.progress
     };
-    let reporter = Reporter::new(progress, total);
+    let reporter = Reporter::new(progress, total).with_case_lines(args.verbose);
     let t0 = Instant::now();
     let result = runner::run_shard(&c, &layout, shard, jobs, existing, &|p| reporter.update(p));
     reporter.finish();
@@ -752,6 +786,25 @@ mod tests {
 
     /// The bar's rate and time left say "-" before the first case (they read "0/s" and "0s"),
     /// then round: a decimal below 100 cases/s, whole seconds, minutes, hours.
+    #[test]
+    fn a_case_line_says_which_case_how_it_ended_and_why() {
+        let mut c = runner::CaseNote {
+            case_index: 7,
+            case_id: "c1cd1be69e28f439".into(),
+            label: "pitch_link -1 deg blade 1, 80 kt, 16000 lb".into(),
+            status: "converged",
+            message: Some("ignored when converged".into()),
+            wall_time_s: 0.03125,
+        };
+        assert_eq!(
+            case_line(&c),
+            "case 7 c1cd1be69e28f439 pitch_link -1 deg blade 1, 80 kt, 16000 lb: converged, 0.031 s"
+        );
+        c.status = "failed";
+        c.message = Some("CT/sigma 0.19 beyond stall".into());
+        assert!(case_line(&c).ends_with(": failed (CT/sigma 0.19 beyond stall), 0.031 s"));
+    }
+
     #[test]
     fn the_bars_rate_and_time_left_before_and_after_the_first_case() {
         assert_eq!(rate_text(0, 3.0), "- cases/s");

@@ -1494,6 +1494,7 @@ fn with_progress<T>(
             total: total.max(done),
             kept: 0,
             failed,
+            case: None,
         });
     };
     let out = work(&on_case);

@@ -19,8 +19,19 @@ pub struct CardInput<'a> {
     pub crate_version: &'a str,
     pub git_commit: Option<&'a str>,
     pub status_counts: &'a BTreeMap<String, usize>,
-    /// (table, rows, files), as in the manifest.
-    pub tables: &'a [(String, usize, usize)],
+    /// (table, rows, files, glob), as in the manifest.
+    pub tables: &'a [(String, usize, usize, String)],
+    /// The Hive partition column of a compacted dataset.
+    pub partition_by: Option<&'a str>,
+}
+
+/// The first line of a card's front matter after `---`: how finalize knows a `README.md` is
+/// one it wrote (and may replace) rather than the user's own.
+const MARK: &str = "pretty_name: \"rotorfault dataset ";
+
+/// Whether the file at `path` is a card finalize wrote.
+pub fn ours(path: &std::path::Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|t| t.starts_with(&format!("---\n{MARK}")))
 }
 
 /// The campaign file's top-level `description`, if it has one.
@@ -96,13 +107,9 @@ pub fn card(c: &CardInput) -> String {
         "tags:\n- rotorcraft\n- helicopter\n- vibration\n- health-monitoring\n- simulation\n",
     );
     o.push_str("configs:\n");
-    for (t, _, _) in c.tables {
+    for (t, _, _, glob) in c.tables {
         let _ = writeln!(o, "- config_name: {t}");
-        let _ = writeln!(
-            o,
-            "  data_files: {}",
-            yaml_str(&format!("data/{t}/*.parquet"))
-        );
+        let _ = writeln!(o, "  data_files: {}", yaml_str(glob));
         if t == "cases" {
             o.push_str("  default: true\n");
         }
@@ -128,15 +135,21 @@ pub fn card(c: &CardInput) -> String {
         status.join(", ")
     );
     o.push_str("| table | rows | files | a row is |\n|---|---|---|---|\n");
-    for (t, rows, files) in c.tables {
+    for (t, rows, files, _) in c.tables {
         let _ = writeln!(o, "| `{t}` | {rows} | {files} | {} |", row_of(t));
+    }
+    if let Some(p) = c.partition_by {
+        let _ = writeln!(
+            o,
+            "\nCompacted (`finalize --compact`): `cases`, `harmonics` and `histories` are Hive-partitioned by `{p}` (`data/TABLE/{p}=VALUE/part-NNNNN.parquet`), the column in the directory names only; DuckDB (`hive_partitioning = true`), Polars (`hive_partitioning=True`), pyarrow, pandas and Spark read it back from there; Hugging Face `datasets` does not (join on `case_id` with `features` or `deltas`, which carry `fault_kind`)."
+        );
     }
     o.push_str("\n## Reading it\n\n");
     o.push_str("```python\nfrom datasets import load_dataset  # Hugging Face datasets\nfeatures = load_dataset(\"path/to/this/directory\", \"features\", split=\"train\")\n\nimport polars as pl\ncases = pl.read_parquet(\"data/cases/*.parquet\")\n```\n\n");
     o.push_str("```sql\n-- DuckDB\nSELECT fault_kind, count(*) FROM 'data/cases/*.parquet' GROUP BY ALL;\n```\n\n");
     let _ = writeln!(o, "Conventions: {CONVENTIONS}.\n");
     o.push_str("## Columns\n\n");
-    for (t, _, _) in c.tables {
+    for (t, _, _, _) in c.tables {
         let _ = writeln!(o, "### `{t}`\n");
         match t.as_str() {
             "cases" => column_table(&mut o, &columns(Table::Cases)),
@@ -146,7 +159,7 @@ pub fn card(c: &CardInput) -> String {
             "features" => {
                 let _ = writeln!(
                     o,
-                    "The `cases` columns {}, with `baseline_case_id` after `condition_id` (null for a baseline), then one float64 column per quantity, harmonic and part, named `SOURCE_COMPONENT[_bBLADE]_Np_PART_UNIT`: `hub_fz_4p_cos_lb`, `hub_fz_4p_sin_lb`, `hub_fz_4p_mag_lb`, `hub_fz_4p_phase_deg`, `tip_flap_b2_1p_mag_in`, `station_pilot_vertical_1p_mag_in_s`; harmonic 0 has one column, the mean (`hub_fz_0p_lb`; track rows: `track_flap_b1_0p_in`); a quantity given in two units (station velocity `in_s` and acceleration `g`) has the unit after `phase_deg` too. The values are the `harmonics` table's `cos`, `sin`, `magnitude` and `phase_deg`; each field's metadata carries its unit, source, component, blade, harmonic and part. A case without harmonics (not converged) has nulls.",
+                    "The `cases` columns {}, with `baseline_case_id` after `condition_id` (null for a baseline, and for a faulted case whose condition has none), then one float64 column per quantity, harmonic and part, named `SOURCE_COMPONENT[_bBLADE]_Np_PART_UNIT`: `hub_fz_4p_cos_lb`, `hub_fz_4p_sin_lb`, `hub_fz_4p_mag_lb`, `hub_fz_4p_phase_deg`, `tip_flap_b2_1p_mag_in`, `station_pilot_vertical_1p_mag_in_s`; harmonic 0 has one column, the mean (`hub_fz_0p_lb`; track rows: `track_flap_b1_0p_in`); a quantity given in two units (station velocity `in_s` and acceleration `g`) has the unit after `phase_deg` too. The values are the `harmonics` table's `cos`, `sin`, `magnitude` and `phase_deg`; each field's metadata carries its unit, source, component, blade, harmonic and part. A case without harmonics (not converged) has nulls.",
                     FEATURE_LABELS
                         .iter()
                         .map(|n| format!("`{n}`"))
@@ -168,11 +181,12 @@ mod tests {
     #[test]
     fn the_card_names_a_config_per_table_and_its_description() {
         let counts = BTreeMap::from([("converged".to_string(), 9), ("failed".to_string(), 1)]);
+        let g = |t: &str| format!("data/{t}/*.parquet");
         let tables = vec![
-            ("cases".to_string(), 10, 2),
-            ("deltas".to_string(), 900, 1),
-            ("features".to_string(), 10, 1),
-            ("harmonics".to_string(), 1800, 2),
+            ("cases".to_string(), 10, 2, g("cases")),
+            ("deltas".to_string(), 900, 1, g("deltas")),
+            ("features".to_string(), 10, 1, g("features")),
+            ("harmonics".to_string(), 1800, 2, g("harmonics")),
         ];
         let text = card(&CardInput {
             campaign_name: "smoke",
@@ -181,6 +195,7 @@ mod tests {
             git_commit: Some("abc"),
             status_counts: &counts,
             tables: &tables,
+            partition_by: None,
         });
         let front = text.split("---\n").nth(1).unwrap();
         for t in ["cases", "deltas", "features", "harmonics"] {

@@ -165,6 +165,14 @@ pub fn compact_table(
         let end = start + kinds[start..].iter().take_while(|k| *k == kind).count();
         let part_dir = dir.join(format!("{PARTITION_BY}={}", io::percent_encode(kind)));
         std::fs::create_dir_all(&part_dir).map_err(|e| DatasetError::io(&part_dir, e))?;
+        if (end - start).div_ceil(rows_per_file) > 99_999 {
+            return Err(mismatch(
+                &dir,
+                format!(
+                    "{kind}: more than 99,999 files of about {target_bytes} bytes: give a larger --target-size-mb"
+                ),
+            ));
+        }
         for (k, at) in (start..end).step_by(rows_per_file).enumerate() {
             let len = rows_per_file.min(end - at);
             let name = format!("part-{k:05}.parquet");
@@ -245,6 +253,12 @@ mod tests {
         }
         // A malformed escape is no partition value at all.
         assert!(io::partition_values(Path::new("/d/fault_kind=%zz/part-00000.parquet")).is_empty());
+        // The nearest directory is the file's partition.
+        let p = Path::new("/lake/fault_kind=all/run/data/cases/fault_kind=tab/part-00000.parquet");
+        assert_eq!(
+            io::partition_values(p),
+            [("fault_kind".to_string(), "tab".to_string())]
+        );
         assert!(io::is_compacted_name("part-00042.parquet"));
         for bad in [
             "part-0042.parquet",

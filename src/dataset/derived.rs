@@ -579,7 +579,7 @@ impl Derivation {
                     .collect();
                 fields.push(
                     Field::new("baseline_case_id", DataType::Utf8, true).with_metadata(
-                        field_metadata("", "the baseline of a faulted case: same condition_id, fault kind none (null for a baseline)"),
+                        field_metadata("", "the baseline of a faulted case: same condition_id, fault kind none (null for a baseline, and for a faulted case whose condition has none)"),
                     ),
                 );
                 arrays.push(Arc::new(b));
@@ -594,7 +594,7 @@ impl Derivation {
             for (name, part, unit) in key.columns(prefixes[&key.prefix()] > 1) {
                 if !seen.insert(name.clone()) || self.labels.schema().index_of(&name).is_ok() {
                     return Err(DeriveError::Harmonics(format!(
-                        "two quantities make the feature column {name} (component names that differ only in punctuation?)"
+                        "two quantities make the feature column {name} (component names that differ only in case or punctuation?); `finalize --no-derived` finalizes without the derived tables"
                     )));
                 }
                 let values: Float64Array = (0..n)

@@ -184,14 +184,18 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         ));
     }
     let _lock = super::lock::exclusive(root, "rotorfault finalize")?;
-    // Compacted files: left by a compaction that did not finish (beside the chunk files,
-    // which are the data: they go), or the dataset is compacted already (nothing to check
-    // but against its manifest).
+    // A compaction's manifest: the compaction is done or was killed while removing the chunk
+    // files; either way its files are checked against the manifest and it is completed.
+    if let Some(m) = compaction_manifest(&layout)? {
+        return roll_forward(&layout, m);
+    }
+    // Compacted files without one: left by a compaction killed while writing them, beside the
+    // chunk files, which are the data: the compacted files go.
     for t in Table::ALL {
         let l = io::list(&layout.table_dir(t))?;
         if !l.compacted.is_empty() && l.parts.is_empty() {
             return Err(not(
-                "compacted already (finalize --compact removed its chunk files): `rotorfault finalize --verify` checks it against manifest.json",
+                "compacted, but its manifest.json is gone: there is nothing left to check its files against",
             ));
         }
         if !l.compacted.is_empty() {
@@ -199,8 +203,11 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         }
     }
     // A finalize that fails leaves no success behind: remove the old marker first.
-    for p in [layout.success(), layout.manifest(), layout.card()] {
+    for p in [layout.success(), layout.manifest()] {
         remove_if_present(&p)?;
+    }
+    if super::card::ours(&layout.card()) {
+        remove_if_present(&layout.card())?;
     }
     // The derived tables are rewritten from the checked data (or not at all).
     for d in Derived::ALL {
@@ -434,6 +441,8 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         };
         let cases = chunk_files(Table::Cases);
         let text = io::campaign_text(&cases[0])?.unwrap_or_default();
+        let staging = layout.staging();
+        std::fs::create_dir_all(&staging).map_err(|e| DatasetError::io(&staging, e))?;
         let mut written = Vec::new();
         for &t in &tables {
             let files = chunk_files(t);
@@ -459,15 +468,15 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
             if let Some(c) = &data_created {
                 meta.push(io::kv(keys::CREATED_AT, c.clone()));
             }
-            written.push((
-                t,
-                super::compact::compact_table(&layout, t, &files, &cases, &meta, target)?,
-            ));
-        }
-        // Every compacted file is in place: the chunk files can go.
-        for &t in &tables {
-            for p in chunk_files(t) {
-                std::fs::remove_file(&p).map_err(|e| DatasetError::io(&p, e))?;
+            match super::compact::compact_table(&layout, t, &files, &cases, &meta, target) {
+                Ok(w) => written.push((t, w)),
+                Err(e) => {
+                    // No half compaction beside the chunk files (a glob would read both).
+                    for &t in &tables {
+                        let _ = super::compact::remove_compacted(&layout.table_dir(t));
+                    }
+                    return Err(e.into());
+                }
             }
         }
         for (t, files) in written {
@@ -521,11 +530,21 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         tables: &doc
             .tables
             .iter()
-            .map(|(k, v)| (k.clone(), v.rows, v.files.len()))
+            .map(|(k, v)| (k.clone(), v.rows, v.files.len(), v.glob.clone()))
             .collect::<Vec<_>>(),
+        partition_by: doc.partition_by,
     });
-    w(&layout.card(), card.as_bytes())?;
+    // A README.md of the user's own stays as it is (and the dataset goes without a card).
+    if !layout.card().exists() {
+        w(&layout.card(), card.as_bytes())?;
+    }
+    // The manifest of a compaction is its journal: written once every compacted file is in
+    // place, and before any chunk file goes, so that a finalize after a kill completes the
+    // compaction from it ([`roll_forward`]) instead of undoing it.
     w(&layout.manifest(), text.as_bytes())?;
+    if options.compact.is_some() {
+        remove_chunk_files(&layout)?;
+    }
     w(&layout.success(), format!("{hash}\n").as_bytes())?;
     // Staging files left by killed processes are of no use once every chunk is in place.
     let _ = std::fs::remove_dir_all(layout.staging());
@@ -536,6 +555,96 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         shard_count,
         status_counts,
         json: manifest,
+    })
+}
+
+/// The manifest of a compaction (`partition_by` set), if `layout` has one.
+fn compaction_manifest(layout: &Layout) -> Result<Option<serde_json::Value>, FinalizeError> {
+    let text = match std::fs::read_to_string(layout.manifest()) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(DatasetError::io(&layout.manifest(), e).into()),
+    };
+    let m: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    Ok(m["partition_by"].is_string().then_some(m))
+}
+
+/// Removes the chunk files of the run's tables (compaction has replaced them).
+fn remove_chunk_files(layout: &Layout) -> Result<(), FinalizeError> {
+    for t in Table::ALL {
+        for (_, p) in io::list(&layout.table_dir(t))?.parts {
+            std::fs::remove_file(&p).map_err(|e| DatasetError::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Completes a compaction from its manifest `m`: every file it lists must have its size and
+/// SHA-256 (else nothing is removed and the mismatches are the error); then the chunk files
+/// left are removed and `_SUCCESS` written. On a finished compaction this is a re-check.
+fn roll_forward(layout: &Layout, m: serde_json::Value) -> Result<Manifest, FinalizeError> {
+    let mut problems = Vec::new();
+    for (t, entry) in m["tables"].as_object().into_iter().flatten() {
+        for f in entry["files"].as_array().into_iter().flatten() {
+            let rel = f["path"].as_str().unwrap_or_default();
+            let name = rel.strip_prefix(&format!("data/{t}/")).unwrap_or_default();
+            if !(ChunkId::parse(name).is_some() || is_compacted_path(name) || name == Derived::FILE)
+            {
+                problems.push(format!("manifest.json: {rel:?} is not a {t} file"));
+                continue;
+            }
+            let p = layout.data().join(t).join(name);
+            match std::fs::metadata(&p) {
+                Ok(md) if Some(md.len()) == f["bytes"].as_u64() => {}
+                Ok(md) => {
+                    problems.push(format!(
+                        "{}: {} bytes, the manifest says {}",
+                        p.display(),
+                        md.len(),
+                        f["bytes"]
+                    ));
+                    continue;
+                }
+                Err(e) => {
+                    problems.push(format!("{}: {e}", p.display()));
+                    continue;
+                }
+            }
+            if f["sha256"].as_str() != Some(sha256_file(&p)?.as_str()) {
+                problems.push(format!(
+                    "{}: SHA-256 differs from the manifest's",
+                    p.display()
+                ));
+            }
+        }
+    }
+    if !problems.is_empty() {
+        problems.push(
+            "the compaction's files do not match its manifest.json: nothing was removed".into(),
+        );
+        return Err(FinalizeError::Incomplete {
+            dir: layout.root.clone(),
+            problems,
+        });
+    }
+    remove_chunk_files(layout)?;
+    let hash = m["campaign_hash"].as_str().unwrap_or_default().to_string();
+    crate::atomic::write_atomic(&layout.success(), format!("{hash}\n").as_bytes())
+        .map_err(|e| DatasetError::io(&layout.success(), e))?;
+    let _ = std::fs::remove_dir_all(layout.staging());
+    let status_counts = m["status_counts"]
+        .as_object()
+        .into_iter()
+        .flatten()
+        .map(|(k, v)| (k.clone(), v.as_u64().unwrap_or(0) as usize))
+        .collect();
+    Ok(Manifest {
+        campaign_name: m["campaign_name"].as_str().unwrap_or_default().to_string(),
+        campaign_hash: hash,
+        plan_cases: m["plan_cases"].as_u64().unwrap_or(0) as usize,
+        shard_count: m["shard_count"].as_u64().unwrap_or(0) as usize,
+        status_counts,
+        json: m,
     })
 }
 

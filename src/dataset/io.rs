@@ -327,15 +327,21 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
     })
 }
 
-/// The Hive partition values of a path: its `KEY=VALUE` components, percent-decoded.
+/// The Hive partition values of a path: its `KEY=VALUE` components, percent-decoded, the
+/// nearest to the file first (a directory above the dataset named like a partition, say
+/// `/lake/fault_kind=all/`, does not override the file's own).
 pub fn partition_values(path: &Path) -> Vec<(String, String)> {
-    path.components()
-        .filter_map(|c| {
-            let c = c.as_os_str().to_str()?;
-            let (k, v) = c.split_once('=')?;
-            Some((k.to_string(), percent_decode(v)?))
-        })
-        .collect()
+    let mut out: Vec<(String, String)> = Vec::new();
+    for c in path.components().rev() {
+        let Some((k, v)) = c.as_os_str().to_str().and_then(|c| c.split_once('=')) else {
+            continue;
+        };
+        let Some(v) = percent_decode(v) else { continue };
+        if !out.iter().any(|(x, _)| x == k) {
+            out.push((k.to_string(), v));
+        }
+    }
+    out
 }
 
 /// A partition value as a directory name's part: ASCII letters, digits and `_.+-` as they
@@ -485,7 +491,7 @@ pub struct Listing {
 pub fn is_compacted_name(name: &str) -> bool {
     name.strip_prefix("part-")
         .and_then(|n| n.strip_suffix(".parquet"))
-        .is_some_and(|n| n.len() == 5 && n.bytes().all(|b| b.is_ascii_digit()))
+        .is_some_and(|n| n.len() >= 5 && n.bytes().all(|b| b.is_ascii_digit()))
 }
 
 /// The `.parquet` files of a table directory with their chunk ids, and the files of its
@@ -536,7 +542,7 @@ pub fn table_files(dir: &Path) -> Result<Vec<PathBuf>, DatasetError> {
     match (l.parts.is_empty(), l.compacted.is_empty()) {
         (false, false) => Err(DatasetError::Mismatch {
             path: dir.to_path_buf(),
-            message: "holds both chunk files and compacted files (a compaction that did not finish): run `rotorfault finalize --compact` on it again".into(),
+            message: "holds both chunk files and compacted files (a compaction that did not finish): `rotorfault finalize` on it completes or undoes it".into(),
         }),
         (true, _) => Ok(l.compacted),
         (false, true) => Ok(l.parts.into_iter().map(|(_, p)| p).collect()),

@@ -152,5 +152,18 @@ with tempfile.TemporaryDirectory() as tmp:
                 check(f"{table}: {name} answers fault_kind = {kind} without the other partitions",
                       bag(got, cols) == bag(want, cols), f"{len(got)} rows, {len(want)} expected")
 
+with guarded("dataset card: Hugging Face datasets loads every table of the compacted dataset"):
+    import json
+    import os
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")
+    os.environ.setdefault("HF_DATASETS_CACHE", str(compacted.parent.parent / ".hf-cache-compacted"))
+    import datasets
+    datasets.disable_progress_bars()
+    manifest = json.loads((compacted.parent / "manifest.json").read_text())
+    for table, entry in manifest["tables"].items():
+        d = datasets.load_dataset(str(compacted.parent), table, split="train")
+        check(f"datasets: compacted config {table} has the manifest's rows",
+              d.num_rows == entry["rows"], (d.num_rows, entry["rows"]))
+
 print(f"compacted: {len(kinds)} partitions ({', '.join(kinds)}); pruning checked on {kind}")
 TALLY.finish()
