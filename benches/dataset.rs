@@ -137,16 +137,17 @@ fn bench(c: &mut Criterion) {
         files.1.push(layout.part(Table::Harmonics, id));
     }
     let meta = io::common_metadata("bench", "bench", "0");
+    let facts = compact::case_facts(&files.0).expect("cases");
     g.bench_function("compact_10000_cases", |b| {
         b.iter(|| {
             let c =
-                compact::compact_table(&layout, Table::Cases, &files.0, &files.0, &meta, 128 << 20)
+                compact::compact_table(&layout, Table::Cases, &files.0, &facts, &meta, 128 << 20)
                     .expect("compacts");
             let h = compact::compact_table(
                 &layout,
                 Table::Harmonics,
                 &files.1,
-                &files.0,
+                &facts,
                 &meta,
                 128 << 20,
             )

@@ -43,6 +43,8 @@ pub struct Written {
     pub path: PathBuf,
     pub rows: usize,
     pub bytes: u64,
+    /// SHA-256 of the bytes written.
+    pub sha256: String,
 }
 
 fn mismatch(path: &Path, message: String) -> DatasetError {
@@ -62,8 +64,11 @@ fn strings<'a>(
         .ok_or_else(|| mismatch(path, format!("no Utf8 column {name}")))
 }
 
-/// Each case's fault kind and speed, from the `cases` files.
-fn case_facts(files: &[PathBuf]) -> Result<HashMap<String, (String, Option<f64>)>, DatasetError> {
+/// Each case's fault kind and speed (what places and orders its rows).
+pub type CaseFacts = HashMap<String, (String, Option<f64>)>;
+
+/// The [`CaseFacts`] of the `cases` files, read once for every table compacted.
+pub fn case_facts(files: &[PathBuf]) -> Result<CaseFacts, DatasetError> {
     let mut out = HashMap::new();
     for p in files {
         for b in io::read_columns(
@@ -92,12 +97,11 @@ pub fn compact_table(
     layout: &Layout,
     t: Table,
     files: &[PathBuf],
-    cases: &[PathBuf],
+    facts: &CaseFacts,
     meta: &[KeyValue],
     target_bytes: u64,
 ) -> Result<Vec<Written>, DatasetError> {
     let dir = layout.table_dir(t);
-    let facts = case_facts(cases)?;
     let mut batches = Vec::new();
     let mut in_bytes = 0u64;
     for p in files {
@@ -196,6 +200,7 @@ pub fn compact_table(
                 path,
                 rows: len,
                 bytes: bytes.len() as u64,
+                sha256: super::finalize::sha256_bytes(&bytes),
             });
         }
         start = end;

@@ -105,6 +105,15 @@ fn remove_if_present(p: &Path) -> Result<(), DatasetError> {
     }
 }
 
+/// The SHA-256 of bytes, as 64 lower-case hex digits.
+pub fn sha256_bytes(b: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(b)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// The SHA-256 of a file, as 64 lower-case hex digits.
 pub fn sha256_file(path: &Path) -> Result<String, DatasetError> {
     use sha2::Digest;
@@ -443,6 +452,7 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         let text = io::campaign_text(&cases[0])?.unwrap_or_default();
         let staging = layout.staging();
         std::fs::create_dir_all(&staging).map_err(|e| DatasetError::io(&staging, e))?;
+        let case_facts = super::compact::case_facts(&cases)?;
         let mut written = Vec::new();
         for &t in &tables {
             let files = chunk_files(t);
@@ -468,7 +478,7 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
             if let Some(c) = &data_created {
                 meta.push(io::kv(keys::CREATED_AT, c.clone()));
             }
-            match super::compact::compact_table(&layout, t, &files, &cases, &meta, target) {
+            match super::compact::compact_table(&layout, t, &files, &case_facts, &meta, target) {
                 Ok(w) => written.push((t, w)),
                 Err(e) => {
                     // No half compaction beside the chunk files (a glob would read both).
@@ -486,7 +496,7 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
                     path: format!("data/{}/{}", t.name(), w.name),
                     rows: w.rows,
                     bytes: w.bytes,
-                    sha256: sha256_file(&w.path)?,
+                    sha256: w.sha256,
                 });
             }
             table_docs.insert(
@@ -558,6 +568,37 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
     })
 }
 
+/// Checks the file `p` against its manifest entry `f` (size, then SHA-256): its size, or the
+/// problem found.
+fn check_listed(p: &Path, f: &serde_json::Value) -> Result<Result<u64, String>, DatasetError> {
+    let size = match std::fs::metadata(p) {
+        Ok(md) => md.len(),
+        Err(e) => return Ok(Err(format!("{}: {e}", p.display()))),
+    };
+    if Some(size) != f["bytes"].as_u64() {
+        return Ok(Err(format!(
+            "{}: {size} bytes, the manifest says {}",
+            p.display(),
+            f["bytes"]
+        )));
+    }
+    let want = f["sha256"].as_str().unwrap_or_default();
+    if want.is_empty() {
+        return Ok(Err(format!(
+            "{}: the manifest has no SHA-256 for it",
+            p.display()
+        )));
+    }
+    let got = sha256_file(p)?;
+    if got != want {
+        return Ok(Err(format!(
+            "{}: SHA-256 {got}, the manifest says {want}: the file changed since finalize",
+            p.display()
+        )));
+    }
+    Ok(Ok(size))
+}
+
 /// The manifest of a compaction (`partition_by` set), if `layout` has one.
 fn compaction_manifest(layout: &Layout) -> Result<Option<serde_json::Value>, FinalizeError> {
     let text = match std::fs::read_to_string(layout.manifest()) {
@@ -594,27 +635,8 @@ fn roll_forward(layout: &Layout, m: serde_json::Value) -> Result<Manifest, Final
                 continue;
             }
             let p = layout.data().join(t).join(name);
-            match std::fs::metadata(&p) {
-                Ok(md) if Some(md.len()) == f["bytes"].as_u64() => {}
-                Ok(md) => {
-                    problems.push(format!(
-                        "{}: {} bytes, the manifest says {}",
-                        p.display(),
-                        md.len(),
-                        f["bytes"]
-                    ));
-                    continue;
-                }
-                Err(e) => {
-                    problems.push(format!("{}: {e}", p.display()));
-                    continue;
-                }
-            }
-            if f["sha256"].as_str() != Some(sha256_file(&p)?.as_str()) {
-                problems.push(format!(
-                    "{}: SHA-256 differs from the manifest's",
-                    p.display()
-                ));
+            if let Err(problem) = check_listed(&p, f)? {
+                problems.push(problem);
             }
         }
     }
@@ -753,7 +775,7 @@ fn write_derived(
                     path: format!("data/{}/{}", d.name(), Derived::FILE),
                     rows,
                     bytes: bytes.len() as u64,
-                    sha256: sha256_file(&path)?,
+                    sha256: sha256_bytes(&bytes),
                 }],
                 glob: format!("data/{}/*.parquet", d.name()),
                 derived_from: Some("cases,harmonics"),
@@ -841,37 +863,13 @@ pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
             };
             names.insert(name.to_string());
             let p = table_dir.join(name);
-            let size = match std::fs::metadata(&p) {
-                Ok(md) => md.len(),
-                Err(e) => {
-                    problems.push(format!("{}: {e}", p.display()));
+            let size = match check_listed(&p, f)? {
+                Ok(size) => size,
+                Err(problem) => {
+                    problems.push(problem);
                     continue;
                 }
             };
-            if Some(size) != f["bytes"].as_u64() {
-                problems.push(format!(
-                    "{}: {size} bytes, the manifest says {}",
-                    p.display(),
-                    f["bytes"]
-                ));
-                continue;
-            }
-            let want = f["sha256"].as_str().unwrap_or_default();
-            if want.is_empty() {
-                problems.push(format!(
-                    "{}: the manifest has no SHA-256 for it",
-                    p.display()
-                ));
-                continue;
-            }
-            let got = sha256_file(&p)?;
-            if got != want {
-                problems.push(format!(
-                    "{}: SHA-256 {got}, the manifest says {want}: the file changed since finalize",
-                    p.display()
-                ));
-                continue;
-            }
             files += 1;
             bytes += size;
         }
