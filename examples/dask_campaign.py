@@ -28,6 +28,7 @@ import json
 import pathlib
 import subprocess
 import sys
+import uuid
 
 
 def run_shard(binary, campaign, out, index, count, threads):
@@ -49,8 +50,10 @@ def finalize(binary, root, _shards_done):
 
 
 def campaign_name(binary, campaign):
-    p = subprocess.run([binary, "plan", campaign, "--format", "json"], capture_output=True,
-                       text=True, check=True)
+    p = subprocess.run([binary, "plan", campaign, "--format", "json", "--calibrate", "0"],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"rotorfault plan {campaign}: {p.stderr.strip()}")
     return json.loads(p.stdout)["campaign"]
 
 
@@ -79,21 +82,22 @@ def main():
     campaign = str(pathlib.Path(a.campaign).resolve())
     out = str(pathlib.Path(a.out).resolve())
     root = str(pathlib.Path(out) / campaign_name(binary, campaign))
-    if a.scheduler:
-        client = Client(a.scheduler)
-    else:
-        cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    with client:
+    cluster = None if a.scheduler else LocalCluster(
+        n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    # Keys unique to this invocation: a scheduler shared by two runs would merge equal keys.
+    tag = uuid.uuid4().hex[:12]
+    with Client(a.scheduler or cluster) as client:
         shards = [client.submit(run_shard, binary, campaign, out, i, a.shards, a.threads,
-                                key=f"rotorfault-shard-{i}-of-{a.shards}", retries=2, pure=False)
+                                key=f"rotorfault-{tag}-shard-{i}-of-{a.shards}", retries=2,
+                                pure=False)
                   for i in range(a.shards)]
-        done = client.submit(finalize, binary, root, shards, key="rotorfault-finalize",
+        done = client.submit(finalize, binary, root, shards, key=f"rotorfault-{tag}-finalize",
                              retries=1, pure=False)
         for line in client.gather(shards):
             print(line)
         print(client.gather(done))
+    if cluster is not None:
+        cluster.close()
 
     import pyarrow.dataset as ds
     data = pathlib.Path(root) / "data"

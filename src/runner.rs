@@ -393,7 +393,7 @@ pub fn run_shard(
     for t in Table::ALL {
         if !io::list(&layout.table_dir(t))?.compacted.is_empty() {
             return Err(RunError::Config(format!(
-                "{} was compacted (finalize --compact): a run cannot resume or replace it; run into another --out",
+                "{} holds compacted files (finalize --compact): a run cannot resume or replace a compacted dataset; run into another --out (after a compaction that did not finish, `rotorfault finalize` completes or undoes it)",
                 layout.root.display()
             )));
         }

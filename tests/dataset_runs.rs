@@ -507,7 +507,7 @@ fn compaction_partitions_by_fault_kind_and_every_reader_here_sees_the_same_rows(
     assert_eq!(code, Some(0), "{err}");
     let (code, _, err) = run_campaign(&c, &out, &["--resume"]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("was compacted"), "{err}");
+    assert!(err.contains("holds compacted files"), "{err}");
     // A compacted file outside its partition directory is an error, not rows of no kind.
     let moved = data.join("cases/part-00000.parquet");
     std::fs::rename(first, &moved).unwrap();

@@ -16,8 +16,9 @@
 //! `target_bytes` at the input's bytes per row.
 //!
 //! Finalize calls this after its checks, with the chunk files as input: every compacted file
-//! is written (staging file, fsync, rename) before any chunk file is removed, so a killed
-//! compaction leaves every chunk file, and finalize starts again from them.
+//! is written (staging file, fsync, rename), then the manifest, then the chunk files go. A
+//! compaction killed before its manifest leaves every chunk file (finalize removes the half
+//! compaction and starts again); one killed after it is completed from the manifest.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -167,8 +168,6 @@ pub fn compact_table(
     while start < n {
         let kind = &kinds[start];
         let end = start + kinds[start..].iter().take_while(|k| *k == kind).count();
-        let part_dir = dir.join(format!("{PARTITION_BY}={}", io::percent_encode(kind)));
-        std::fs::create_dir_all(&part_dir).map_err(|e| DatasetError::io(&part_dir, e))?;
         if (end - start).div_ceil(rows_per_file) > 99_999 {
             return Err(mismatch(
                 &dir,
@@ -177,6 +176,8 @@ pub fn compact_table(
                 ),
             ));
         }
+        let part_dir = dir.join(format!("{PARTITION_BY}={}", io::percent_encode(kind)));
+        std::fs::create_dir_all(&part_dir).map_err(|e| DatasetError::io(&part_dir, e))?;
         for (k, at) in (start..end).step_by(rows_per_file).enumerate() {
             let len = rows_per_file.min(end - at);
             let name = format!("part-{k:05}.parquet");
@@ -256,8 +257,13 @@ mod tests {
                 "{dir}"
             );
         }
-        // A malformed escape is no partition value at all.
-        assert!(io::partition_values(Path::new("/d/fault_kind=%zz/part-00000.parquet")).is_empty());
+        // A malformed escape is an empty value (which a read refuses), not an outer one.
+        assert_eq!(
+            io::partition_values(Path::new(
+                "/d/fault_kind=x/fault_kind=%zz/part-00000.parquet"
+            )),
+            [(PARTITION_BY.to_string(), String::new())]
+        );
         // The nearest directory is the file's partition.
         let p = Path::new("/lake/fault_kind=all/run/data/cases/fault_kind=tab/part-00000.parquet");
         assert_eq!(

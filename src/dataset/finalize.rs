@@ -606,8 +606,24 @@ fn compaction_manifest(layout: &Layout) -> Result<Option<serde_json::Value>, Fin
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(DatasetError::io(&layout.manifest(), e).into()),
     };
-    let m: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-    Ok(m["partition_by"].is_string().then_some(m))
+    match serde_json::from_str::<serde_json::Value>(&text) {
+        Ok(m) => Ok(m["partition_by"].is_string().then_some(m)),
+        // Unreadable beside compacted files, it may be the only record of a compaction whose
+        // chunk files are gone: nothing is removed on a guess.
+        Err(e) => {
+            for t in Table::ALL {
+                if !io::list(&layout.table_dir(t))?.compacted.is_empty() {
+                    return Err(FinalizeError::NotADataset {
+                        dir: layout.root.clone(),
+                        message: format!(
+                            "manifest.json is not JSON ({e}) and the dataset holds compacted files: restore it, or remove the compacted files if the chunk files are all there"
+                        ),
+                    });
+                }
+            }
+            Ok(None)
+        }
+    }
 }
 
 /// Removes the chunk files of the run's tables (compaction has replaced them).
@@ -625,13 +641,25 @@ fn remove_chunk_files(layout: &Layout) -> Result<(), FinalizeError> {
 /// left are removed and `_SUCCESS` written. On a finished compaction this is a re-check.
 fn roll_forward(layout: &Layout, m: serde_json::Value) -> Result<Manifest, FinalizeError> {
     let mut problems = Vec::new();
+    let derived = |t: &str| Derived::ALL.iter().any(|d| d.name() == t);
+    let run_table = |t: &str| Table::ALL.iter().any(|x| x.name() == t);
     for (t, entry) in m["tables"].as_object().into_iter().flatten() {
+        if !derived(t) && !run_table(t) {
+            problems.push(format!("manifest.json: {t:?} is not a table of a dataset"));
+            continue;
+        }
         for f in entry["files"].as_array().into_iter().flatten() {
             let rel = f["path"].as_str().unwrap_or_default();
             let name = rel.strip_prefix(&format!("data/{t}/")).unwrap_or_default();
-            if !(ChunkId::parse(name).is_some() || is_compacted_path(name) || name == Derived::FILE)
-            {
-                problems.push(format!("manifest.json: {rel:?} is not a {t} file"));
+            let ours = if derived(t) {
+                name == Derived::FILE
+            } else {
+                is_compacted_path(name)
+            };
+            if !ours {
+                problems.push(format!(
+                    "manifest.json: {rel:?} is not a compacted {t} file"
+                ));
                 continue;
             }
             let p = layout.data().join(t).join(name);
@@ -644,6 +672,34 @@ fn roll_forward(layout: &Layout, m: serde_json::Value) -> Result<Manifest, Final
         problems.push(
             "the compaction's files do not match its manifest.json: nothing was removed".into(),
         );
+        return Err(FinalizeError::Incomplete {
+            dir: layout.root.clone(),
+            problems,
+        });
+    }
+    // Only chunk files of the compacted run go, and only from tables it compacted.
+    for t in Table::ALL {
+        let listed = m["tables"][t.name()]["files"]
+            .as_array()
+            .is_some_and(|f| !f.is_empty());
+        for (_, p) in io::list(&layout.table_dir(t))?.parts {
+            let same = io::facts(&p, t).is_ok_and(|f| {
+                f.get(keys::CAMPAIGN_HASH) == m["campaign_hash"].as_str()
+                    && f.get(keys::PLAN_CASES).and_then(|v| v.parse::<u64>().ok())
+                        == m["plan_cases"].as_u64()
+                    && f.get(keys::SHARD_COUNT).and_then(|v| v.parse::<u64>().ok())
+                        == m["shard_count"].as_u64()
+            });
+            if !listed || !same {
+                problems.push(format!(
+                    "{}: not a chunk file of the run this compaction replaced (left alone)",
+                    p.display()
+                ));
+            }
+        }
+    }
+    if !problems.is_empty() {
+        problems.push("move those files away (they are another run's) and finalize again".into());
         return Err(FinalizeError::Incomplete {
             dir: layout.root.clone(),
             problems,

@@ -274,7 +274,13 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
     let mut partition = Vec::new();
     for c in &partition_by {
         match in_path.iter().find(|(k, _)| k == c) {
-            Some(kv) => partition.push(kv.clone()),
+            Some(kv) if !kv.1.is_empty() => partition.push(kv.clone()),
+            Some(_) => {
+                return Err(DatasetError::Mismatch {
+                    path: path.to_path_buf(),
+                    message: format!("a compacted file whose {c}= directory holds no valid value"),
+                });
+            }
             None => {
                 return Err(DatasetError::Mismatch {
                     path: path.to_path_buf(),
@@ -336,10 +342,11 @@ pub fn partition_values(path: &Path) -> Vec<(String, String)> {
         let Some((k, v)) = c.as_os_str().to_str().and_then(|c| c.split_once('=')) else {
             continue;
         };
-        let Some(v) = percent_decode(v) else { continue };
-        if !out.iter().any(|(x, _)| x == k) {
-            out.push((k.to_string(), v));
+        if out.iter().any(|(x, _)| x == k) {
+            continue;
         }
+        // The nearest directory of a key is its value, malformed or not (then none).
+        out.push((k.to_string(), percent_decode(v).unwrap_or_default()));
     }
     out
 }
