@@ -448,15 +448,11 @@ pub fn run_shard(
                 .join(crate::dataset::derived::Derived::FILE)
         }))
     {
-        match std::fs::remove_file(&p) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(DatasetError::io(&p, e).into()),
-        }
+        layout.remove(&p)?;
     }
     if existing == Existing::Force {
         for p in &present {
-            std::fs::remove_file(p).map_err(|e| DatasetError::io(p, e))?;
+            layout.remove(p)?;
         }
     }
 

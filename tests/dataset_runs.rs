@@ -935,27 +935,60 @@ fn the_slurm_submit_script_submits_the_array_then_its_finalize() {
 }
 
 /// `--out s3://bucket/x` used to write a local directory `./s3:` and print a query for the
-/// bucket: object-store URLs are refused, with the reason, before anything is written.
+/// bucket. Now an object-store URL is the store's (tests/object_store.rs and CI's
+/// check_s3.py drive one): a store that does not answer is an I/O error (exit 3) naming the
+/// URL, a URL that cannot name a dataset or a scheme this tool does not read exits 2; nothing
+/// is written where the command runs, the local copy only under ROTORFAULT_CACHE_DIR.
 #[test]
-fn an_object_store_url_is_refused_not_written_as_a_local_directory() {
+fn an_object_store_url_is_the_stores_never_a_local_directory() {
     let dir = tempfile::tempdir().unwrap();
+    let cwd = dir.path().join("cwd");
+    std::fs::create_dir(&cwd).unwrap();
     let c = crate::util::repo("campaigns/smoke.toml");
     let bin = env!("CARGO_BIN_EXE_rotorfault");
-    for args in [
-        vec!["run", c.to_str().unwrap(), "--out", "s3://bucket/x"],
-        vec!["finalize", "gs://bucket/x/smoke"],
-        vec!["featuremap", "az://container/x/smoke"],
-    ] {
+    let cases: [(&[&str], i32, &str); 6] = [
+        (
+            &["run", c.to_str().unwrap(), "--out", "s3://bucket/x"],
+            3,
+            "s3://bucket/x/smoke",
+        ),
+        (
+            &["finalize", "s3://bucket/x/smoke"],
+            3,
+            "s3://bucket/x/smoke",
+        ),
+        (
+            &["featuremap", "s3://bucket/x/smoke"],
+            3,
+            "s3://bucket/x/smoke",
+        ),
+        (&["finalize", "s3://bucket/../x"], 2, "\"..\""),
+        (&["featuremap", "hdfs://n/x"], 2, "not a scheme"),
+        (
+            &["run", c.to_str().unwrap(), "--out", "s3://"],
+            2,
+            "no bucket",
+        ),
+    ];
+    for (args, code, says) in cases {
         let o = Command::new(bin)
-            .args(&args)
-            .current_dir(dir.path())
+            .args(args)
+            .current_dir(&cwd)
+            .env("ROTORFAULT_CACHE_DIR", dir.path().join("cache"))
+            .env("AWS_ACCESS_KEY_ID", "k")
+            .env("AWS_SECRET_ACCESS_KEY", "s")
+            .env("AWS_REGION", "us-east-1")
+            // Nothing listens on port 1: refused at once (and retried a few times).
+            .env("AWS_ENDPOINT_URL", "http://127.0.0.1:1")
+            .env("AWS_ALLOW_HTTP", "true")
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains("object storage"), "{args:?}: {err}");
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert_eq!(
-            std::fs::read_dir(dir.path()).unwrap().count(),
+            std::fs::read_dir(&cwd).unwrap().count(),
             0,
             "{args:?} wrote"
         );

@@ -16,6 +16,7 @@ mod featuremap;
 mod flap;
 mod fuselage_track;
 mod fuzz;
+mod object_store;
 mod presets;
 mod properties;
 mod report;

@@ -62,9 +62,9 @@ pub struct RunArgs {
     /// The campaign file (TOML; `-`: standard input).
     pub campaign: PathBuf,
     /// Output directory; the dataset goes to OUT/NAME/data/{cases,harmonics}/*.parquet. A local
-    /// or mounted path (object-store URLs are refused).
-    #[arg(short, long, default_value = "out", value_parser = super::output_dir)]
-    pub out: PathBuf,
+    /// path or an object-store URL (s3://BUCKET/PREFIX, gs://, az://; see below).
+    #[arg(short, long, default_value = "out", value_parser = super::output_place)]
+    pub out: super::Place,
     /// Worker threads (default: this machine's cores).
     #[arg(short, long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: Option<u32>,
@@ -116,6 +116,16 @@ A run holds its directory (a sharded run, its shard) under an advisory lock: a s
 it exits 2 and names the holder (pid, host, start time). --resume refuses files written from
 another text of the campaign file (an edited description or comment).
 
+Object storage (--out s3://BUCKET/PREFIX, gs://, az://; also every dataset argument of finalize,
+featuremap, report, diagnose --db and evaluate --db): the run works in a local copy of the
+dataset under $ROTORFAULT_CACHE_DIR (default ~/.cache/rotorfault/SCHEME/BUCKET/PREFIX/NAME),
+first brought up to date from the store (so --resume keeps what the store holds, whichever
+machine wrote it), and uploads each file as one PUT as soon as it is complete, a chunk's cases
+file last; finalize then uploads its files with manifest.json after the data and _SUCCESS last.
+Credentials and endpoint from the store's usual variables (AWS_ACCESS_KEY_ID, AWS_REGION,
+AWS_ENDPOINT_URL, AWS_ALLOW_HTTP=true for http; GOOGLE_SERVICE_ACCOUNT; AZURE_STORAGE_*). The
+store has no lock: run one task per shard index.
+
 Exit codes: 0 every case converged; 1 some cases did not converge or failed (the dataset is
 still complete and valid); 2 usage or configuration error, output directory in use or not
 writable (do not retry); 3 I/O error (retry).
@@ -123,7 +133,8 @@ writable (do not retry); 3 I/O error (retry).
 Examples:
   rotorfault run campaigns/smoke.toml
   rotorfault run campaigns/training_grid.toml --out /scratch/rf --shard-count 16   # in a Slurm array
-  rotorfault run campaigns/ganguli1995_forward.toml --resume";
+  rotorfault run campaigns/ganguli1995_forward.toml --resume
+  rotorfault run campaigns/smoke.toml --out s3://my-bucket/rotorfault   # then s3://my-bucket/rotorfault/smoke";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
@@ -150,9 +161,10 @@ beside them.
 Exit 1 when shards are missing or files disagree or changed (the message lists them), 2 when
 DIR is not a run directory, is in use by a run, or cannot be written; 3 on an I/O error.")]
 pub struct FinalizeArgs {
-    /// The run directory OUT/NAME.
-    #[arg(value_parser = super::local_path)]
-    pub dir: PathBuf,
+    /// The run directory OUT/NAME, local or in an object store (s3://, gs://, az://: checked
+    /// and finalized in a local copy, the results uploaded, _SUCCESS last).
+    #[arg(value_parser = super::place)]
+    pub dir: super::Place,
     /// Check the files against manifest.json (sizes and SHA-256) without writing anything.
     #[arg(long)]
     pub verify: bool,
@@ -616,7 +628,19 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
         (_, true) => Existing::Force,
         _ => Existing::Refuse,
     };
-    let layout = Layout::new(&args.out, &c.name);
+    let place = args.out.join(&c.name);
+    let remote = place.remote()?;
+    let layout = match (&remote, &place) {
+        (None, super::Place::Local(root)) => Layout::at(root),
+        (None, super::Place::Store(_)) => unreachable!("a store place has a remote"),
+        (Some(r), _) => {
+            // This shard's chunk files and the dataset's other files (a stale manifest or
+            // _SUCCESS the run removes); other shards' chunks stay in the store only.
+            let (index, count) = (shard.index, shard.count);
+            super::pull(r, |rel| crate::dataset::remote::of_shard(rel, index, count))?;
+            Layout::mirrored(std::sync::Arc::clone(r))
+        }
+    };
     let total = runner::chunks(&c, shard).iter().map(|x| x.len).sum();
     let progress = if args.quiet {
         ProgressArg::None
@@ -627,6 +651,9 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     let t0 = Instant::now();
     let result = runner::run_shard(&c, &layout, shard, jobs, existing, &|p| reporter.update(p));
     reporter.finish();
+    if let Some(r) = &remote {
+        r.save_state().map_err(CliError::dataset)?;
+    }
     let s = result.map_err(|e| match e {
         RunError::Config(m) => CliError::config(anyhow::anyhow!(m)),
         RunError::Lock(l) => CliError::config(l),
@@ -665,31 +692,37 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     for (name, k, bad) in &s.by_fault {
         let _ = writeln!(out, "{name:<30} {k:>7} {bad:>7}");
     }
-    let data = layout.data();
-    let _ = writeln!(out, "\ndataset: {}", data.display());
+    let data = place.join("data");
+    let _ = writeln!(out, "\ndataset: {data}");
     if shard.count == 1 {
         let options = Options {
             derived: !args.no_derived,
             compact: None,
         };
-        let m = finalize_with(&layout.root, options).map_err(|e| match e {
+        let finalized = finalize_with(&layout.root, options);
+        if let Some(r) = &remote
+            && !matches!(finalized, Err(FinalizeError::Lock(_)))
+        {
+            r.sync().map_err(CliError::dataset)?;
+        }
+        let m = finalized.map_err(|e| match e {
             FinalizeError::Dataset(d) => CliError::dataset(d),
             FinalizeError::Lock(l) => CliError::config(l),
             other => CliError::io(anyhow::anyhow!("{other}")),
         })?;
-        let _ = writeln!(out, "manifest: {}", layout.manifest().display());
+        let _ = writeln!(out, "manifest: {}", place.join("manifest.json"));
         let _ = writeln!(
             out,
-            "query:   duckdb -c \"SELECT fault_kind, count(*) FROM '{}/cases/*.parquet' GROUP BY ALL\"",
-            data.display()
+            "query:   duckdb -c \"SELECT fault_kind, count(*) FROM '{data}/cases/*.parquet' GROUP BY ALL\"{}",
+            if remote.is_some() {
+                "   (DuckDB's httpfs extension, and a secret for the store)"
+            } else {
+                ""
+            }
         );
         debug_assert_eq!(m.plan_cases, c.case_count());
     } else {
-        let _ = writeln!(
-            out,
-            "when every shard is done: rotorfault finalize {}",
-            layout.root.display()
-        );
+        let _ = writeln!(out, "when every shard is done: rotorfault finalize {place}");
     }
     let bad = s.not_converged + s.failed;
     if bad > 0 {
@@ -713,15 +746,13 @@ fn finalize_error(e: FinalizeError) -> CliError {
 }
 
 pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
+    let (dir, remote) = args.dir.open()?;
     if args.verify {
-        let v = crate::dataset::finalize::verify(&args.dir).map_err(finalize_error)?;
+        // Of the store's dataset: the copy was just made its bytes.
+        let v = crate::dataset::finalize::verify(&dir).map_err(finalize_error)?;
         return Ok(format!(
             "{}: campaign {} (hash {}): {} files, {} bytes, match manifest.json (sizes and SHA-256)\n",
-            args.dir.display(),
-            v.campaign_name,
-            v.campaign_hash,
-            v.files,
-            v.bytes
+            args.dir, v.campaign_name, v.campaign_hash, v.files, v.bytes
         ));
     }
     let options = Options {
@@ -730,7 +761,15 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
             .compact
             .then(|| (args.target_size_mb * 1e6).round().max(1.0) as u64),
     };
-    let m = finalize_with(&args.dir, options).map_err(finalize_error)?;
+    let finalized = finalize_with(&dir, options);
+    // A failed finalize leaves no manifest or _SUCCESS, nor an unfinished compaction: the store
+    // follows it too (only a copy another process holds is left alone).
+    if let Some(r) = &remote
+        && !matches!(finalized, Err(FinalizeError::Lock(_)))
+    {
+        r.sync().map_err(CliError::dataset)?;
+    }
+    let m = finalized.map_err(finalize_error)?;
     let counts: Vec<String> = m
         .status_counts
         .iter()
@@ -738,7 +777,7 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
         .collect();
     let mut out = format!(
         "{}: campaign {} (hash {}), {} cases in {} shard(s): {}\n",
-        args.dir.display(),
+        args.dir,
         m.campaign_name,
         m.campaign_hash,
         m.plan_cases,
@@ -747,8 +786,11 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
     );
     for d in crate::dataset::derived::Derived::ALL {
         if let Some(rows) = m.json["tables"][d.name()]["rows"].as_u64() {
-            let dir = args.dir.join("data").join(d.name());
-            let _ = writeln!(out, "wrote {} ({rows} rows)", dir.display());
+            let _ = writeln!(
+                out,
+                "wrote {} ({rows} rows)",
+                args.dir.join("data").join(d.name())
+            );
         }
     }
     if let Some(p) = m.json["partition_by"].as_str() {
@@ -761,11 +803,7 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
                     out,
                     "compacted {} into {files} file(s) partitioned by {p}: {}",
                     t.name(),
-                    args.dir
-                        .join("data")
-                        .join(t.name())
-                        .join("**/*.parquet")
-                        .display()
+                    args.dir.join("data").join(t.name()).join("**/*.parquet")
                 );
             }
         }
@@ -773,9 +811,9 @@ pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
     let _ = writeln!(
         out,
         "wrote {}, {} and {}",
-        args.dir.join("README.md").display(),
-        args.dir.join("manifest.json").display(),
-        args.dir.join("_SUCCESS").display()
+        args.dir.join("README.md"),
+        args.dir.join("manifest.json"),
+        args.dir.join("_SUCCESS")
     );
     Ok(out)
 }

@@ -487,8 +487,9 @@ pub struct DiagnoseArgs {
     /// campaigns/sh60_holdout.toml, and cached under $XDG_CACHE_HOME/rotorfault or
     /// ~/.cache/rotorfault, keyed by the code version). A DB/calibration.toml written by
     /// `evaluate --calibrate` sets the likelihood temperature.
-    #[arg(long, value_parser = super::local_path)]
-    pub db: Option<PathBuf>,
+    /// Local or in an object store (s3://, gs://, az://: read through a local copy).
+    #[arg(long, value_parser = super::place)]
+    pub db: Option<super::Place>,
     /// Thresholds file (default: the shipped seed 000 Table 4).
     #[arg(long)]
     pub thresholds: Option<PathBuf>,
@@ -658,7 +659,7 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
     let measured = measured::read(&args.record, &regime).map_err(measured_error)?;
     let reduction = measured.reduction.clone();
     let db = match &args.db {
-        Some(p) => p.clone(),
+        Some(p) => p.fetch()?,
         None => default_db()?,
     };
     // Left to the process's exit to free: dropping 10,000 entries one by one costs
@@ -1167,9 +1168,10 @@ Example:
   rotorfault evaluate --db out/sh60_signatures --holdout campaigns/sh60_test.toml \\
       --sweep all --sweep-svg robustness.svg      # accuracy against each mismatch")]
 pub struct EvaluateArgs {
-    /// The signature database: a run directory OUT/NAME.
-    #[arg(long, value_parser = super::local_path)]
-    pub db: PathBuf,
+    /// The signature database: a run directory OUT/NAME, local or in an object store (s3://,
+    /// gs://, az://: read through a local copy; --calibrate's file is uploaded there).
+    #[arg(long, value_parser = super::place)]
+    pub db: super::Place,
     /// Worker threads for the hold-out's cases and the diagnoses (default: this machine's
     /// cores).
     #[arg(short, long, value_parser = clap::value_parser!(u32).range(1..=1024))]
@@ -1373,7 +1375,8 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
             dissimilarity_scale: args.dissimilarity_scale,
         },
     );
-    let ix = load_db(&args.db)?;
+    let (db, db_store) = args.db.open()?;
+    let ix = load_db(&db)?;
     let opts =
         EvalOptions {
             noise_in_s: args.noise_in_s,
@@ -1395,11 +1398,11 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
             ..EvalOptions::default()
         };
     if !args.sweep.is_empty() {
-        return sweep(args, &holdout, &ix, &t, &opts);
+        return sweep(args, &db, &holdout, &ix, &t, &opts);
     }
     // The database's own calibration (fitted on another hold-out set), read before any
     // --calibrate replaces it: its reliability on these records is an out-of-sample check.
-    let db_temperature = database::read_calibration(&args.db).map_err(database_error)?;
+    let db_temperature = database::read_calibration(&db).map_err(database_error)?;
     let (outcomes, notes) = with_progress(args, holdout.plan().len(), |on_case| {
         crate::diagnose::evaluate::evaluate_with(&holdout, &ix, &t, &opts, on_case)
     });
@@ -1412,7 +1415,10 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
                 "--calibrate: no scored record to calibrate on"
             ))
         })?;
-        database::write_calibration(&args.db, c, &holdout.name).map_err(database_error)?;
+        database::write_calibration(&db, c, &holdout.name).map_err(database_error)?;
+        if let Some(r) = &db_store {
+            r.sync().map_err(CliError::dataset)?;
+        }
     }
     if let Some(p) = &args.svg {
         let svg = crate::diagnose::evaluate::to_svg(&s);
@@ -1505,6 +1511,7 @@ fn with_progress<T>(
 /// `evaluate --sweep`: the robustness study's tables (or JSON) and figure.
 fn sweep(
     args: &EvaluateArgs,
+    db: &std::path::Path,
     holdout: &crate::campaign::Campaign,
     ix: &crate::diagnose::index::SignatureIndex,
     t: &crate::classify::Thresholds,
@@ -1517,10 +1524,9 @@ fn sweep(
         robustness::sweep(holdout, ix, t, opts, &sweeps, on_case)
     });
     if let Some(p) = &args.sweep_svg {
-        let db = args.db.file_name().map_or_else(
-            || args.db.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        let db = db
+            .file_name()
+            .map_or_else(|| args.db.to_string(), |n| n.to_string_lossy().into_owned());
         let title = format!(
             "Diagnosis of {} against {db}, one mismatch at a time",
             holdout.name

@@ -40,9 +40,10 @@ Examples:
   rotorfault featuremap out/yang_sh60_speed_sweep --speed-kt 80 --format csv
   rotorfault featuremap out/ganguli1995_hover --format html > table6.html")]
 pub struct FeaturemapArgs {
-    /// A run directory OUT/NAME (or its data/ directory).
-    #[arg(value_parser = super::local_path)]
-    pub dataset: PathBuf,
+    /// A run directory OUT/NAME (or its data/ directory), local or in an object store
+    /// (s3://, gs://, az://: read through a local copy, see `rotorfault run --help`).
+    #[arg(value_parser = super::place)]
+    pub dataset: super::Place,
     /// Keep cases at this flight speed, kt.
     #[arg(long, conflicts_with = "mu")]
     pub speed_kt: Option<f64>,
@@ -75,9 +76,10 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         crate::dataset::io::DatasetError::Io { .. } => CliError::io(e),
         other => CliError::config(other),
     };
-    super::warn_if_incomplete(&args.dataset);
-    let cases = read::cases(&args.dataset).map_err(not_dataset)?;
-    let harmonics = read::harmonics(&args.dataset).map_err(not_dataset)?;
+    let dataset = args.dataset.fetch()?;
+    super::warn_if_incomplete(&dataset);
+    let cases = read::cases(&dataset).map_err(not_dataset)?;
+    let harmonics = read::harmonics(&dataset).map_err(not_dataset)?;
     let sigs = signatures(&cases, &harmonics, &t);
     let filter = Filter {
         speed_kt: args.speed_kt,
@@ -89,7 +91,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
     if rows.is_empty() {
         return Err(CliError::config(anyhow::anyhow!(
             "{}: no converged faulted case with a baseline matches the selection",
-            args.dataset.display()
+            args.dataset
         )));
     }
     if let Some(Compare::Seed000) = args.compare {
@@ -97,7 +99,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         if cells.is_empty() {
             return Err(CliError::config(anyhow::anyhow!(
                 "none of the seed 000 cases (the ganguli1995_hover or ganguli1995_forward fault names at the seed severities, in hover or at mu = 0.3) is in {}",
-                args.dataset.display()
+                args.dataset
             )));
         }
         let a = featuremap::Agreement::of(&cells);
@@ -118,9 +120,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
             ),
             Format::Md => featuremap::comparison_to_markdown(&cells),
             Format::Csv => featuremap::comparison_to_csv(&cells),
-            Format::Html => {
-                featuremap::comparison_to_html(&cells, &args.dataset.display().to_string())
-            }
+            Format::Html => featuremap::comparison_to_html(&cells, &args.dataset.to_string()),
         });
     }
     Ok(match args.format {

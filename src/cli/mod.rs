@@ -334,9 +334,124 @@ fn write_stdout(s: &str) -> std::io::Result<()> {
     }
 }
 
-/// A dataset or output path from the command line: local (or a mounted bucket). An
-/// object-store URL (`s3://`, `gs://`, `az://`, any `scheme://`) is refused here rather than
-/// taken as a relative directory named `s3:`; `file://` gives its path.
+/// A dataset or an output directory on the command line: a local path, or an object-store URL
+/// (`s3://`, `gs://`, `az://`), read and written through a local copy that the store follows
+/// ([`crate::dataset::remote`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Place {
+    Local(std::path::PathBuf),
+    /// The URL, without a trailing `/`.
+    Store(String),
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::Local(p) => write!(f, "{}", p.display()),
+            Place::Store(u) => f.write_str(u),
+        }
+    }
+}
+
+impl Place {
+    /// `self/name`.
+    pub fn join(&self, name: &str) -> Place {
+        match self {
+            Place::Local(p) => Place::Local(p.join(name)),
+            Place::Store(u) => Place::Store(format!("{u}/{name}")),
+        }
+    }
+
+    /// The store's dataset and its local copy, the client configured from the environment
+    /// (`None` for a local path). A URL that cannot name a dataset is the user's error.
+    pub fn remote(
+        &self,
+    ) -> Result<Option<std::sync::Arc<crate::dataset::remote::Remote>>, CliError> {
+        match self {
+            Place::Local(_) => Ok(None),
+            Place::Store(u) => crate::dataset::remote::Remote::open(u)
+                .map(|r| Some(std::sync::Arc::new(r)))
+                .map_err(CliError::config),
+        }
+    }
+
+    /// The dataset's directory to read: the path itself, or the copy of the store's dataset
+    /// brought up to date (what changed is downloaded; stderr says how much).
+    pub fn fetch(&self) -> Result<std::path::PathBuf, CliError> {
+        Ok(self.open()?.0)
+    }
+
+    /// [`Place::fetch`], and the store's dataset whose copy it is (to upload what the command
+    /// then writes into the copy).
+    pub fn open(
+        &self,
+    ) -> Result<
+        (
+            std::path::PathBuf,
+            Option<std::sync::Arc<crate::dataset::remote::Remote>>,
+        ),
+        CliError,
+    > {
+        match (self, self.remote()?) {
+            (_, Some(r)) => {
+                pull(&r, |_| true)?;
+                Ok((r.root().to_path_buf(), Some(r)))
+            }
+            (Place::Local(p), None) => Ok((p.clone(), None)),
+            (Place::Store(_), None) => unreachable!("a store place has a remote"),
+        }
+    }
+}
+
+/// [`crate::dataset::remote::Remote::pull`], with a line on stderr when anything moved.
+pub(crate) fn pull(
+    r: &crate::dataset::remote::Remote,
+    want: impl Fn(&str) -> bool,
+) -> Result<(), CliError> {
+    let m = r.pull(want).map_err(CliError::dataset)?;
+    if m.files + m.removed > 0 {
+        let _ = writeln!(
+            std::io::stderr(),
+            "{}: {} file(s) ({:.1} MB) fetched into {}, {} unchanged, {} removed there",
+            r.url(),
+            m.files,
+            m.bytes as f64 / 1e6,
+            r.root().display(),
+            m.unchanged,
+            m.removed
+        );
+    }
+    Ok(())
+}
+
+/// [`Place`] from the command line: an object-store URL or a local path (`file://` gives its
+/// path); another `scheme://` is refused rather than taken as a relative directory `scheme:`.
+pub fn place(s: &str) -> Result<Place, String> {
+    if crate::dataset::remote::is_url(s) {
+        let url = s.trim_end_matches('/');
+        if url
+            .split_once("://")
+            .is_none_or(|(_, rest)| rest.is_empty())
+        {
+            return Err(format!("{s}: no bucket or container after the scheme"));
+        }
+        return Ok(Place::Store(url.to_string()));
+    }
+    local_path(s).map(Place::Local)
+}
+
+/// An output directory: [`place`], and not `-` (a directory cannot go to the standard output;
+/// `./-` names a directory called -).
+pub fn output_place(s: &str) -> Result<Place, String> {
+    match crate::dataset::remote::is_url(s) {
+        true => place(s),
+        false => output_dir(s).map(Place::Local),
+    }
+}
+
+/// A local path from the command line. An object-store URL or any other `scheme://` is
+/// refused here rather than taken as a relative directory named `s3:`; `file://` gives its
+/// path.
 pub fn local_path(s: &str) -> Result<std::path::PathBuf, String> {
     if let Some((scheme, rest)) = s.split_once("://") {
         let is_scheme = scheme
@@ -350,10 +465,14 @@ pub fn local_path(s: &str) -> Result<std::path::PathBuf, String> {
             if scheme.eq_ignore_ascii_case("file") {
                 return Ok(std::path::PathBuf::from(rest));
             }
-            return Err(format!(
-                "{scheme}:// is object storage, which this version does not read or write; give \
-                 a local path, or mount the bucket (s3fs, gcsfuse, rclone mount) and give its path"
-            ));
+            let what = if crate::dataset::remote::is_url(s) {
+                "object storage, which only dataset arguments (run --out, finalize, featuremap, \
+                 report, diagnose --db, evaluate --db) read and write"
+            } else {
+                "not a scheme this tool reads (s3://, gs://, az:// for datasets; file:// or a \
+                 path for files)"
+            };
+            return Err(format!("{scheme}:// is {what}; give a local path here"));
         }
     }
     Ok(std::path::PathBuf::from(s))
@@ -447,13 +566,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn object_store_urls_are_refused_and_local_paths_kept() {
-        for url in ["s3://b/x", "gs://b", "az://c/d", "S3://b", "hdfs+x://n/p"] {
+    fn urls_are_places_of_datasets_and_local_paths_kept() {
+        for url in ["s3://b/x", "gs://b", "az://c/d", "S3://b"] {
             assert!(
                 local_path(url).unwrap_err().contains("object storage"),
                 "{url}"
             );
+            assert_eq!(place(url).unwrap(), Place::Store(url.to_string()), "{url}");
         }
+        assert_eq!(
+            place("s3://b/x/").unwrap().join("smoke"),
+            Place::Store("s3://b/x/smoke".into())
+        );
+        assert!(place("s3://").unwrap_err().contains("no bucket"));
+        for url in ["hdfs+x://n/p", "http://h/p"] {
+            assert!(
+                local_path(url).unwrap_err().contains("not a scheme"),
+                "{url}"
+            );
+            assert!(place(url).is_err(), "{url}");
+        }
+        assert_eq!(
+            place("./out").unwrap(),
+            Place::Local(std::path::PathBuf::from("./out"))
+        );
         for (arg, path) in [
             ("out", "out"),
             ("/scratch/rf", "/scratch/rf"),

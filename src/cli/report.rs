@@ -28,9 +28,10 @@ Examples:
   rotorfault evaluate campaigns/sh60_holdout.toml --format json > eval.json
   rotorfault report out/sh60_signatures --evaluation eval.json -o signatures.html")]
 pub struct ReportArgs {
-    /// A run directory OUT/NAME (or its data/ directory).
-    #[arg(value_parser = super::local_path)]
-    pub dataset: PathBuf,
+    /// A run directory OUT/NAME (or its data/ directory), local or in an object store
+    /// (s3://, gs://, az://: read through a local copy, see `rotorfault run --help`).
+    #[arg(value_parser = super::place)]
+    pub dataset: super::Place,
     /// The page, written atomically; `-` (the default) is the standard output.
     #[arg(short, long, default_value = "-")]
     pub out: PathBuf,
@@ -99,17 +100,18 @@ pub(super) fn run(args: &ReportArgs) -> Result<String, CliError> {
         crate::dataset::io::DatasetError::Io { .. } => CliError::dataset(e),
         other => CliError::config(other),
     };
-    super::warn_if_incomplete(&args.dataset);
-    let provenance = read::provenance(&args.dataset).map_err(not_dataset)?;
-    let cases = read::cases(&args.dataset).map_err(not_dataset)?;
+    let dataset = args.dataset.fetch()?;
+    super::warn_if_incomplete(&dataset);
+    let provenance = read::provenance(&dataset).map_err(not_dataset)?;
+    let cases = read::cases(&dataset).map_err(not_dataset)?;
     // Every source the page draws (the pitch-link loads are not: a tenth of the rows).
-    let harmonics = read::harmonics_where(&args.dataset, |source, _, _| source != "pitch_link")
+    let harmonics = read::harmonics_where(&dataset, |source, _, _| source != "pitch_link")
         .map_err(not_dataset)?;
     let name = provenance.campaign_name.clone().unwrap_or_else(|| {
-        args.dataset
+        dataset
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| args.dataset.display().to_string())
+            .unwrap_or_else(|| args.dataset.to_string())
     });
     let options = Options {
         thresholds,

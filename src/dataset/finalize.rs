@@ -180,9 +180,7 @@ pub fn finalize(root: &Path) -> Result<Manifest, FinalizeError> {
 /// Checks the run directory `root` (`OUT/NAME`), derives the `deltas` and `features` tables
 /// (unless `options` say not to), and writes the dataset card, the manifest and `_SUCCESS`.
 pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, FinalizeError> {
-    let layout = Layout {
-        root: root.to_path_buf(),
-    };
+    let layout = Layout::at(root);
     let not = |m: &str| FinalizeError::NotADataset {
         dir: root.to_path_buf(),
         message: m.to_string(),
@@ -856,9 +854,7 @@ pub struct Verified {
 /// and SHA-256, and `data/` holds no file the manifest does not list. Catches any change to a
 /// file since finalize, footers included (which no page checksum covers).
 pub fn verify(root: &Path) -> Result<Verified, FinalizeError> {
-    let layout = Layout {
-        root: root.to_path_buf(),
-    };
+    let layout = Layout::at(root);
     let not = |m: String| FinalizeError::NotADataset {
         dir: root.to_path_buf(),
         message: m,

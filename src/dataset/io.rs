@@ -34,6 +34,9 @@ pub enum DatasetError {
     Corrupt { path: PathBuf, message: String },
     #[error("{}: {message}", path.display())]
     Mismatch { path: PathBuf, message: String },
+    /// An object store refused or failed a request, or its URL cannot name a dataset.
+    #[error("{url}: {message}")]
+    Remote { url: String, message: String },
     #[error("encoding {table}: {message}")]
     Encode {
         table: &'static str,
@@ -206,7 +209,8 @@ pub fn common_metadata(table: &str, campaign_name: &str, campaign_hash: &str) ->
     meta
 }
 
-/// Writes an encoded file into its place in the layout, atomically.
+/// Writes an encoded file into its place in the layout, atomically (and, when the layout
+/// mirrors an object store, as one PUT there once it is in place).
 pub fn install(
     layout: &Layout,
     t: Table,
@@ -215,7 +219,11 @@ pub fn install(
 ) -> Result<(), DatasetError> {
     let path = layout.part(t, chunk);
     crate::atomic::write_atomic_via(&path, &layout.staging(), bytes)
-        .map_err(|e| DatasetError::io(&path, e))
+        .map_err(|e| DatasetError::io(&path, e))?;
+    match &layout.remote {
+        Some(r) => r.put(&path, bytes),
+        None => Ok(()),
+    }
 }
 
 /// Footer facts of one file, read without its data.

@@ -36,6 +36,7 @@ pub mod finalize;
 pub mod io;
 pub mod lock;
 pub mod read;
+pub mod remote;
 pub mod rows;
 pub mod tables;
 
@@ -75,12 +76,40 @@ impl Table {
 pub struct Layout {
     /// `OUT/NAME`.
     pub root: PathBuf,
+    /// The object store the directory mirrors ([`remote`]): every file installed in it is
+    /// uploaded, every file removed from it deleted there.
+    pub remote: Option<std::sync::Arc<remote::Remote>>,
 }
 
 impl Layout {
     pub fn new(out: &Path, campaign: &str) -> Self {
+        Layout::at(&out.join(campaign))
+    }
+    /// The run directory `root` itself.
+    pub fn at(root: &Path) -> Self {
         Layout {
-            root: out.join(campaign),
+            root: root.to_path_buf(),
+            remote: None,
+        }
+    }
+    /// The local copy of an object-store dataset, which the store follows.
+    pub fn mirrored(remote: std::sync::Arc<remote::Remote>) -> Self {
+        Layout {
+            root: remote.root().to_path_buf(),
+            remote: Some(remote),
+        }
+    }
+    /// Removes the file `p` of the directory if it is there (and its object, when mirrored);
+    /// a directory in its place is an error, not removed.
+    pub fn remove(&self, p: &Path) -> Result<(), io::DatasetError> {
+        match std::fs::remove_file(p) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io::DatasetError::io(p, e)),
+        }
+        match &self.remote {
+            Some(r) => r.remove(p),
+            None => Ok(()),
         }
     }
     pub fn data(&self) -> PathBuf {

@@ -22,7 +22,7 @@ import polars as pl
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
-from checks import Checks, norm
+from checks import Checks, bag
 
 chunked = pathlib.Path(sys.argv[1]) / "data"
 compacted = pathlib.Path(sys.argv[2]) / "data"
@@ -30,10 +30,6 @@ TALLY = Checks("compacted")
 check = TALLY.check
 guarded = TALLY.guarded
 
-
-def bag(rows, columns):
-    """The rows as a sorted list of tuples of `columns` (a multiset)."""
-    return sorted((tuple(norm(r[c]) for c in columns) for r in rows), key=repr)
 
 
 def files_of(table):

@@ -21,6 +21,12 @@ def norm(v):
     return v
 
 
+def bag(rows, columns):
+    """The rows (dicts) as a sorted list of tuples of `columns`, normalised: a multiset, to
+    compare what two readers or two layouts return whatever their row order."""
+    return sorted((tuple(norm(r[c]) for c in columns) for r in rows), key=repr)
+
+
 class Checks:
     def __init__(self, name):
         self.name = name
