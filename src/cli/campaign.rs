@@ -630,10 +630,20 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     };
     let place = args.out.join(&c.name);
     let remote = place.remote()?;
+    let mut _copy_lock = None;
     let layout = match (&remote, &place) {
         (None, super::Place::Local(root)) => Layout::at(root),
         (None, super::Place::Store(_)) => unreachable!("a store place has a remote"),
         (Some(r), _) => {
+            // Held to the last upload; shared by the shards of one copy.
+            _copy_lock = Some(
+                crate::dataset::lock::mirror(
+                    r.root(),
+                    shard.count > 1,
+                    &format!("rotorfault run {} into {place}", c.name),
+                )
+                .map_err(CliError::config)?,
+            );
             // This shard's chunk files and the dataset's other files (a stale manifest or
             // _SUCCESS the run removes); other shards' chunks stay in the store only.
             let (index, count) = (shard.index, shard.count);
@@ -651,14 +661,13 @@ pub(super) fn run(args: &RunArgs) -> Result<String, CliError> {
     let t0 = Instant::now();
     let result = runner::run_shard(&c, &layout, shard, jobs, existing, &|p| reporter.update(p));
     reporter.finish();
-    if let Some(r) = &remote {
-        r.save_state().map_err(CliError::dataset)?;
-    }
+    let saved = remote.as_ref().map_or(Ok(()), |r| r.save_state());
     let s = result.map_err(|e| match e {
         RunError::Config(m) => CliError::config(anyhow::anyhow!(m)),
         RunError::Lock(l) => CliError::config(l),
         RunError::Dataset(d) => CliError::dataset(d),
     })?;
+    saved.map_err(CliError::dataset)?;
     let elapsed = t0.elapsed().as_secs_f64();
 
     let mut out = String::new();
@@ -746,7 +755,10 @@ fn finalize_error(e: FinalizeError) -> CliError {
 }
 
 pub(super) fn finalize_cmd(args: &FinalizeArgs) -> Result<String, CliError> {
-    let (dir, remote) = args.dir.open()?;
+    let opened = args
+        .dir
+        .open_locked(&format!("rotorfault finalize {}", args.dir))?;
+    let (dir, remote) = (opened.dir.clone(), opened.remote.clone());
     if args.verify {
         // Of the store's dataset: the copy was just made its bytes.
         let v = crate::dataset::finalize::verify(&dir).map_err(finalize_error)?;

@@ -606,10 +606,14 @@ fn thresholds(path: Option<&Path>) -> Result<Thresholds, CliError> {
 /// The signature index of a database (built once from its Parquet files and cached beside
 /// them as `signatures.rfidx`), with a warning for a dataset that was not finalized and a note
 /// when the cache cannot be written.
-fn load_db(db: &Path) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
+/// `shown` names the database as the user gave it.
+fn load_db(
+    db: &Path,
+    shown: &dyn std::fmt::Display,
+) -> Result<crate::diagnose::index::SignatureIndex, CliError> {
     use crate::diagnose::store::{Provenance, load_index_trusting};
     use std::io::Write as _;
-    super::warn_if_incomplete(db);
+    super::warn_if_incomplete(db, shown);
     let verified = crate::diagnose::database::verified_dir();
     let (ix, how) = load_index_trusting(db, verified.as_deref()).map_err(CliError::config)?;
     if let Provenance::NotCached(why) = how {
@@ -658,13 +662,17 @@ pub(super) fn run(args: &DiagnoseArgs) -> Result<String, CliError> {
     };
     let measured = measured::read(&args.record, &regime).map_err(measured_error)?;
     let reduction = measured.reduction.clone();
-    let db = match &args.db {
-        Some(p) => p.fetch()?,
-        None => default_db()?,
+    let (db, shown) = match &args.db {
+        Some(p) => (p.fetch()?, p.to_string()),
+        None => {
+            let d = default_db()?;
+            let shown = d.display().to_string();
+            (d, shown)
+        }
     };
     // Left to the process's exit to free: dropping 10,000 entries one by one costs
     // milliseconds of a diagnosis that takes a few tens.
-    let ix = std::mem::ManuallyDrop::new(load_db(&db)?);
+    let ix = std::mem::ManuallyDrop::new(load_db(&db, &shown)?);
     let mut rec = measured.fit_to(&ix).map_err(CliError::config)?;
     let mut warnings = rec.warnings();
     if let Some(b) = &args.baseline {
@@ -1375,8 +1383,15 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
             dissimilarity_scale: args.dissimilarity_scale,
         },
     );
-    let (db, db_store) = args.db.open()?;
-    let ix = load_db(&db)?;
+    let opened = if args.calibrate {
+        // Held to the upload of the calibration.
+        args.db
+            .open_locked(&format!("rotorfault evaluate --calibrate on {}", args.db))?
+    } else {
+        args.db.open()?
+    };
+    let (db, db_store) = (opened.dir.clone(), opened.remote.clone());
+    let ix = load_db(&db, &args.db)?;
     let opts =
         EvalOptions {
             noise_in_s: args.noise_in_s,

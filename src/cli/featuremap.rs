@@ -77,7 +77,7 @@ pub(super) fn run(args: &FeaturemapArgs) -> Result<String, CliError> {
         other => CliError::config(other),
     };
     let dataset = args.dataset.fetch()?;
-    super::warn_if_incomplete(&dataset);
+    super::warn_if_incomplete(&dataset, &args.dataset);
     let cases = read::cases(&dataset).map_err(not_dataset)?;
     let harmonics = read::harmonics(&dataset).map_err(not_dataset)?;
     let sigs = signatures(&cases, &harmonics, &t);

@@ -274,11 +274,11 @@ pub fn clean_message(s: &str) -> String {
 
 /// Warns on stderr when `dir` is a dataset without `_SUCCESS`: never finalized, or its last
 /// finalize failed; its files may be partial or changed.
-pub(crate) fn warn_if_incomplete(dir: &std::path::Path) {
+/// `shown` names the dataset as the user gave it (a store's URL, not its local copy).
+pub(crate) fn warn_if_incomplete(dir: &std::path::Path, shown: &dyn std::fmt::Display) {
     if !crate::dataset::is_complete(dir) {
         let msg = format!(
-            "warning: {}: no _SUCCESS: the dataset was not finalized or its last finalize failed, so it may be partial or damaged (`rotorfault finalize` it)",
-            dir.display()
+            "warning: {shown}: no _SUCCESS: the dataset was not finalized or its last finalize failed, so it may be partial or damaged (`rotorfault finalize` it)"
         );
         let _ = writeln!(std::io::stderr(), "{}", clean_message(&msg));
     }
@@ -378,29 +378,54 @@ impl Place {
     /// The dataset's directory to read: the path itself, or the copy of the store's dataset
     /// brought up to date (what changed is downloaded; stderr says how much).
     pub fn fetch(&self) -> Result<std::path::PathBuf, CliError> {
-        Ok(self.open()?.0)
+        Ok(self.open()?.dir)
     }
 
     /// [`Place::fetch`], and the store's dataset whose copy it is (to upload what the command
-    /// then writes into the copy).
-    pub fn open(
-        &self,
-    ) -> Result<
-        (
-            std::path::PathBuf,
-            Option<std::sync::Arc<crate::dataset::remote::Remote>>,
-        ),
-        CliError,
-    > {
-        match (self, self.remote()?) {
-            (_, Some(r)) => {
-                pull(&r, |_| true)?;
-                Ok((r.root().to_path_buf(), Some(r)))
+    /// then writes into the copy), with the copy's lock ([`crate::dataset::lock::mirror`],
+    /// exclusive) held until the returned lock is dropped.
+    pub fn open_locked(&self, what: &str) -> Result<Opened, CliError> {
+        // `URL/data` names the dataset at URL, as a local `DIR/data` does.
+        let (place, sub) = match self {
+            Place::Store(u) if u.ends_with("/data") => {
+                (Place::Store(u.trim_end_matches("/data").to_string()), true)
             }
-            (Place::Local(p), None) => Ok((p.clone(), None)),
+            other => (other.clone(), false),
+        };
+        match (&place, place.remote()?) {
+            (_, Some(r)) => {
+                let lock = crate::dataset::lock::mirror(r.root(), false, what)
+                    .map_err(CliError::config)?;
+                pull(&r, |_| true)?;
+                let root = r.root().to_path_buf();
+                Ok(Opened {
+                    dir: if sub { root.join("data") } else { root },
+                    remote: Some(r),
+                    _lock: Some(lock),
+                })
+            }
+            (Place::Local(p), None) => Ok(Opened {
+                dir: p.clone(),
+                remote: None,
+                _lock: None,
+            }),
             (Place::Store(_), None) => unreachable!("a store place has a remote"),
         }
     }
+
+    /// [`Place::open_locked`], the lock released once the copy is up to date.
+    pub fn open(&self) -> Result<Opened, CliError> {
+        let mut o = self.open_locked(&format!("rotorfault updating its copy of {self}"))?;
+        o._lock = None;
+        Ok(o)
+    }
+}
+
+/// A dataset opened for a command: its directory (a store's, the local copy's) and the store.
+pub struct Opened {
+    pub dir: std::path::PathBuf,
+    pub remote: Option<std::sync::Arc<crate::dataset::remote::Remote>>,
+    _lock: Option<crate::dataset::lock::RunLock>,
 }
 
 /// [`crate::dataset::remote::Remote::pull`], with a line on stderr when anything moved.

@@ -101,7 +101,7 @@ pub(super) fn run(args: &ReportArgs) -> Result<String, CliError> {
         other => CliError::config(other),
     };
     let dataset = args.dataset.fetch()?;
-    super::warn_if_incomplete(&dataset);
+    super::warn_if_incomplete(&dataset, &args.dataset);
     let provenance = read::provenance(&dataset).map_err(not_dataset)?;
     let cases = read::cases(&dataset).map_err(not_dataset)?;
     // Every source the page draws (the pitch-link loads are not: a tenth of the rows).

@@ -56,6 +56,8 @@ fn kind_text(k: Kind) -> &'static str {
     match k {
         Kind::Utf8 => "string",
         Kind::Float64 => "float64",
+        Kind::Int32 => "int32",
+        Kind::Int64 => "int64",
         Kind::UInt32 => "uint32",
         Kind::UInt64 => "uint64",
     }

@@ -224,6 +224,24 @@ pub fn shard(root: &Path, shard: usize, count: usize, what: &str) -> Result<RunL
     Ok(RunLock { _files: vec![d, f] })
 }
 
+/// The lock of an object-store dataset's local copy ([`super::remote`]), `OUT/NAME/.lock.mirror`:
+/// held from the copy's update to the store's, exclusively (a reader's update, finalize, an
+/// unsharded run) or shared (the sharded runs that share one copy, each touching only its own
+/// chunk files), so that an update never removes a file another process is about to upload.
+pub fn mirror(root: &Path, shared: bool, what: &str) -> Result<RunLock, LockError> {
+    let path = root.join(".lock.mirror");
+    let mut f = open(&path)?;
+    match try_lock_file(&f, &path, shared) {
+        Ok(()) => {}
+        Err(TryLockError::WouldBlock) => return Err(busy(root, holder_of(&path))),
+        Err(TryLockError::Error(error)) => return Err(LockError::Io { path, error }),
+    }
+    if !shared {
+        describe(&mut f, what);
+    }
+    Ok(RunLock { _files: vec![f] })
+}
+
 fn hostname() -> String {
     #[cfg(unix)]
     {

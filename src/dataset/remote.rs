@@ -18,6 +18,14 @@
 //!   copy's files that the store no longer holds are removed, so the copy is the store's
 //!   dataset. A resume therefore sees what the store holds, whichever machine wrote it.
 //!
+//! The copy is held under a lock ([`super::lock::mirror`]) from its update to the store's, so
+//! that a reader's update never removes a file a finalize is about to upload. Only the
+//! dataset's files move: `data/**`, and beside it [`ROOT_FILES`]; anything else in the copy
+//! (the signature index a diagnosis caches there, hidden names) stays local, and the store's
+//! other objects are left alone. Before `_SUCCESS`, the store is listed again: it must hold
+//! exactly the copy's files, as uploaded, or the sync stops without `_SUCCESS` (another machine
+//! changed the dataset meanwhile: finalize again).
+//!
 //! Credentials and endpoints come from the environment, as each store's SDK reads them
 //! (`AWS_ACCESS_KEY_ID`, `AWS_REGION`, `AWS_ENDPOINT_URL`, `AWS_ALLOW_HTTP`; `GOOGLE_*`;
 //! `AZURE_*`). Two processes running the same shard against one store on different machines
@@ -42,6 +50,16 @@ const CONCURRENCY: usize = 16;
 
 /// The copy's record of the store, beside the copy.
 const STATE: &str = ".rotorfault-mirror.json";
+
+/// The dataset's files beside `data/` that move between the copy and the store (the card,
+/// the manifest, `_SUCCESS`, and `evaluate --calibrate`'s calibration).
+pub const ROOT_FILES: [&str; 4] = ["README.md", "manifest.json", "_SUCCESS", "calibration.toml"];
+
+/// Whether `rel` (a path in the dataset, `/`-separated) is one of the files that move.
+fn moves(rel: &str) -> bool {
+    let hidden = rel.split('/').any(|p| p.starts_with('.') || p.is_empty());
+    !hidden && (rel.starts_with("data/") || ROOT_FILES.contains(&rel))
+}
 
 /// Whether the file at `rel` in a dataset concerns shard `index` of `count`: its chunk files
 /// (every chunk file when unsharded) and every file that is not a chunk file.
@@ -80,6 +98,9 @@ pub fn cache_root() -> PathBuf {
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Known {
     e_tag: Option<String>,
+    /// The store's modification time (RFC 3339), for a store without ETags.
+    #[serde(default)]
+    last_modified: Option<String>,
     size: u64,
     mtime_ns: u128,
 }
@@ -140,7 +161,6 @@ fn split_url(url: &str) -> Result<(String, String, String), DatasetError> {
         .ok_or_else(|| bad("not a URL (scheme://bucket/path)"))?;
     let rest = rest.trim_end_matches('/');
     let (bucket, path) = rest.split_once('/').unwrap_or((rest, ""));
-    let bucket = bucket.split_once('@').map_or(bucket, |(_, b)| b);
     if bucket.is_empty() {
         return Err(bad("no bucket or container after the scheme"));
     }
@@ -258,7 +278,8 @@ impl Remote {
                 _ => return None,
             }
         }
-        (!parts.is_empty()).then(|| parts.join("/"))
+        let rel = parts.join("/");
+        moves(&rel).then_some(rel)
     }
 
     fn local(&self, rel: &str) -> PathBuf {
@@ -298,11 +319,22 @@ impl Remote {
                 .skip(skip)
                 .map(|p| p.as_ref().to_string())
                 .collect();
-            if parts.is_empty() || parts.iter().any(|p| p.starts_with('.')) {
-                continue;
+            let rel = parts.join("/");
+            if moves(&rel) {
+                out.insert(rel, m);
             }
-            out.insert(parts.join("/"), m);
         }
+        // A "directory marker" (an empty object named like a directory that the S3 console,
+        // s3fs or Hadoop leave) lists as a file whose name is a directory of other objects.
+        let dirs: std::collections::BTreeSet<String> = out
+            .keys()
+            .flat_map(|k| {
+                k.match_indices('/')
+                    .map(|(i, _)| k[..i].to_string())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        out.retain(|k, _| !dirs.contains(k));
         Ok(out)
     }
 
@@ -339,21 +371,24 @@ impl Remote {
             }
             let fresh = state.objects.get(rel).is_some_and(|k| {
                 k.e_tag == meta.e_tag
+                    && (k.e_tag.is_some()
+                        || k.last_modified.as_deref()
+                            == Some(meta.last_modified.to_rfc3339().as_str()))
                     && k.size == meta.size
                     && Self::stamp(&self.local(rel)) == Some((k.size, k.mtime_ns))
             });
             if fresh {
                 moved.unchanged += 1;
             } else {
-                todo.push((rel.clone(), self.key(rel)?, meta.e_tag.clone()));
+                todo.push((rel.clone(), self.key(rel)?, meta.clone()));
             }
         }
         let staging = self.root.join(".staging");
         std::fs::create_dir_all(&staging).map_err(|e| DatasetError::io(&staging, e))?;
-        // A download: the object's path in the dataset, its ETag and its bytes.
-        type Got = (String, Option<String>, bytes::Bytes);
-        let results: Vec<Result<Got, DatasetError>> = self.rt.block_on(async {
-            futures::stream::iter(todo.into_iter().map(|(rel, key, e_tag)| {
+        // Written as they arrive (at most CONCURRENCY objects in memory), and what arrived is
+        // recorded even when a download fails, so that a retry fetches only the rest.
+        let stored: Result<(), DatasetError> = self.rt.block_on(async {
+            let mut downloads = futures::stream::iter(todo.into_iter().map(|(rel, key, meta)| {
                 let store = Arc::clone(&self.store);
                 let url = self.url.clone();
                 async move {
@@ -363,34 +398,35 @@ impl Remote {
                         Err(e) => Err(e),
                     }
                     .map_err(|e| remote_error(&url, &format!("cannot download {rel}"), e))?;
-                    Ok((rel, e_tag, bytes))
+                    Ok::<_, DatasetError>((rel, meta, bytes))
                 }
             }))
-            .buffer_unordered(CONCURRENCY)
-            .collect()
-            .await
-        });
-        for r in results {
-            let (rel, e_tag, bytes) = r?;
-            let local = self.local(&rel);
-            if let Some(d) = local.parent() {
-                std::fs::create_dir_all(d).map_err(|e| DatasetError::io(d, e))?;
+            .buffer_unordered(CONCURRENCY);
+            while let Some(r) = downloads.next().await {
+                let (rel, meta, bytes) = r?;
+                let local = self.local(&rel);
+                if let Some(d) = local.parent() {
+                    std::fs::create_dir_all(d).map_err(|e| DatasetError::io(d, e))?;
+                }
+                crate::atomic::write_atomic_via(&local, &staging, &bytes)
+                    .map_err(|e| DatasetError::io(&local, e))?;
+                let (size, mtime_ns) = Self::stamp(&local).unwrap_or((bytes.len() as u64, 0));
+                state.objects.insert(
+                    rel,
+                    Known {
+                        e_tag: meta.e_tag,
+                        last_modified: Some(meta.last_modified.to_rfc3339()),
+                        size,
+                        mtime_ns,
+                    },
+                );
+                moved.files += 1;
+                moved.bytes += bytes.len() as u64;
             }
-            crate::atomic::write_atomic_via(&local, &staging, &bytes)
-                .map_err(|e| DatasetError::io(&local, e))?;
-            let (size, mtime_ns) = Self::stamp(&local).unwrap_or((bytes.len() as u64, 0));
-            state.objects.insert(
-                rel,
-                Known {
-                    e_tag,
-                    size,
-                    mtime_ns,
-                },
-            );
-            moved.files += 1;
-            moved.bytes += bytes.len() as u64;
-        }
+            Ok(())
+        });
         self.save(&state)?;
+        stored?;
         Ok(moved)
     }
 
@@ -410,6 +446,7 @@ impl Remote {
             rel,
             Known {
                 e_tag: r.e_tag,
+                last_modified: None,
                 size,
                 mtime_ns,
             },
@@ -505,12 +542,41 @@ impl Remote {
             moved.removed += 1;
         }
         if local_files.contains_key(SUCCESS) {
+            self.check_holds(&local_files)?;
             moved.bytes += self.upload(&[SUCCESS], &local_files)?;
         }
         moved.files = changed.len();
         let state = self.state.lock().expect("state lock");
         self.save(&state)?;
         Ok(moved)
+    }
+
+    /// That the store holds exactly the copy's files (`_SUCCESS` aside), each as this copy
+    /// last saw it (its ETag, else its size): what `_SUCCESS` is about to vouch for.
+    fn check_holds(&self, files: &BTreeMap<String, PathBuf>) -> Result<(), DatasetError> {
+        let listed = self.list()?;
+        let state = self.state.lock().expect("state lock");
+        let changed = |why: String| DatasetError::Remote {
+            url: self.url.clone(),
+            message: format!(
+                "the store's dataset changed while this copy was being uploaded ({why}), so _SUCCESS was not written: run finalize again"
+            ),
+        };
+        for rel in files.keys().filter(|r| *r != "_SUCCESS") {
+            let (Some(m), Some(k)) = (listed.get(rel), state.objects.get(rel)) else {
+                return Err(changed(format!("{rel} is not there")));
+            };
+            if m.size != k.size || (k.e_tag.is_some() && m.e_tag != k.e_tag) {
+                return Err(changed(format!("{rel} was replaced")));
+            }
+        }
+        if let Some(extra) = listed
+            .keys()
+            .find(|r| *r != "_SUCCESS" && !files.contains_key(*r))
+        {
+            return Err(changed(format!("{extra} appeared")));
+        }
+        Ok(())
     }
 
     /// Uploads the copy's files `rels` (their paths in the dataset; `files` maps them to the
@@ -536,6 +602,7 @@ impl Remote {
                     rel.to_string(),
                     Known {
                         e_tag: r.e_tag,
+                        last_modified: None,
                         size,
                         mtime_ns,
                     },
@@ -676,6 +743,20 @@ mod tests {
         std::fs::write(p, bytes).unwrap();
     }
 
+    /// A finalized copy's three files: one chunk file, the manifest, `_SUCCESS`. Returns the
+    /// chunk file's path in the dataset.
+    fn finalized(root: &Path) -> &'static str {
+        let part = "data/cases/part-s0000-of-0001-c00000.parquet";
+        for (rel, b) in [
+            (part, &b"one"[..]),
+            ("manifest.json", b"{}"),
+            ("_SUCCESS", b"h\n"),
+        ] {
+            write(root, rel, b);
+        }
+        part
+    }
+
     fn taken(store: &Recording) -> Vec<String> {
         std::mem::take(&mut *store.log.lock().unwrap())
     }
@@ -685,14 +766,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let store = Arc::new(Recording::default());
         let r = Remote::with_store("mem://b/p", store.clone(), "p/ds", dir.path()).unwrap();
-        let part = "data/cases/part-s0000-of-0001-c00000.parquet";
-        for (rel, b) in [
-            (part, &b"one"[..]),
-            ("manifest.json", b"{}"),
-            ("_SUCCESS", b"h\n"),
-        ] {
-            write(dir.path(), rel, b);
-        }
+        let part = finalized(dir.path());
         write(dir.path(), ".lock", b"");
         write(dir.path(), ".staging/.x.tmp", b"half");
         r.sync().unwrap();
@@ -778,6 +852,11 @@ mod tests {
             b"y",
         );
         r.put(&mine, b"y").unwrap();
+        // Written by another machine after this copy's pull: never seen, never deleted.
+        let later = Key::parse("ds/data/cases/part-s0001-of-0002-c00001.parquet").unwrap();
+        r.rt.block_on(store.inner.put(&later, PutPayload::from_static(b"z")))
+            .unwrap();
+        std::fs::remove_file(&mine).unwrap();
         r.remove(&mine).unwrap();
         r.remove(
             &dir.path()
@@ -792,6 +871,56 @@ mod tests {
                 .any(|l| l == "delete ds/data/cases/part-s0000-of-0002-c00000.parquet")
         );
         assert!(r.rt.block_on(store.inner.head(&theirs)).is_ok());
+        assert!(r.rt.block_on(store.inner.head(&later)).is_ok());
+        let mine_key = Key::parse("ds/data/cases/part-s0000-of-0002-c00000.parquet").unwrap();
+        assert!(r.rt.block_on(store.inner.head(&mine_key)).is_err());
+    }
+
+    #[test]
+    fn success_only_beside_the_files_it_vouches_for() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(Recording::default());
+        let r = Remote::with_store("mem://b", store.clone(), "ds", dir.path()).unwrap();
+        finalized(dir.path());
+        // Only the dataset's files move: a cached index and a user's note stay in the copy.
+        write(dir.path(), "signatures.rfidx", b"index");
+        write(dir.path(), "notes.txt", b"mine");
+        r.sync().unwrap();
+        let log = taken(&store);
+        assert_eq!(log.len(), 4, "{log:?}");
+        // Another machine adds a file between this copy's pull and its upload: no _SUCCESS.
+        let extra = Key::parse("ds/data/cases/part-s0000-of-0001-c00001.parquet").unwrap();
+        r.rt.block_on(store.inner.put(&extra, PutPayload::from_static(b"new")))
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        write(dir.path(), "manifest.json", b"{\"again\": 1}");
+        let e = r.sync().unwrap_err().to_string();
+        assert!(e.contains("changed") && e.contains("c00001"), "{e}");
+        let success = Key::parse("ds/_SUCCESS").unwrap();
+        assert!(r.rt.block_on(store.inner.head(&success)).is_err());
+        // A directory marker (an empty object named like a directory) is not a file.
+        let marker = Key::parse("ds/data").unwrap();
+        r.rt.block_on(store.inner.put(&marker, PutPayload::from_static(b"")))
+            .unwrap();
+        let other = tempfile::tempdir().unwrap();
+        let r2 = Remote::with_store("mem://b", store.clone(), "ds", other.path()).unwrap();
+        r2.pull(|_| true).unwrap();
+        assert!(other.path().join("data/cases").is_dir());
+        assert!(!other.path().join("signatures.rfidx").exists());
+    }
+
+    #[test]
+    fn the_copy_lock_is_exclusive_or_shared_by_shards() {
+        use super::super::lock::mirror;
+        let dir = tempfile::tempdir().unwrap();
+        let a = mirror(dir.path(), true, "shard 0").unwrap();
+        let b = mirror(dir.path(), true, "shard 1").unwrap();
+        let e = mirror(dir.path(), false, "reader").unwrap_err();
+        assert!(e.to_string().contains("in use"), "{e}");
+        drop((a, b));
+        let _x = mirror(dir.path(), false, "finalize").unwrap();
+        let e = mirror(dir.path(), true, "shard 2").unwrap_err();
+        assert!(e.to_string().contains("finalize"), "{e}");
     }
 
     #[test]
@@ -812,11 +941,12 @@ mod tests {
             split_url("s3://b/runs/smoke/").unwrap(),
             ("s3".into(), "b".into(), "runs/smoke".into())
         );
+        // The container is part of the copy's path: two containers of one account, two copies.
         assert_eq!(
             split_url("abfss://c@acct.dfs.core.windows.net/p")
                 .unwrap()
                 .1,
-            "acct.dfs.core.windows.net"
+            "c@acct.dfs.core.windows.net"
         );
         for bad in ["s3://", "s3:///x", "s3://b/../x", "s3://b//x", "s3://b/./x"] {
             assert!(split_url(bad).is_err(), "{bad}");

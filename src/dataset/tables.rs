@@ -5,7 +5,8 @@
 use std::sync::Arc;
 
 use arrow::array::{
-    ArrayRef, Float64Builder, RecordBatch, StringBuilder, UInt32Builder, UInt64Builder,
+    ArrayRef, Float64Builder, Int32Builder, Int64Builder, RecordBatch, StringBuilder,
+    UInt32Builder, UInt64Builder,
 };
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 
@@ -17,6 +18,8 @@ use super::rows::{CaseRow, HarmonicRow, HistoryRow};
 pub enum Kind {
     Utf8,
     Float64,
+    Int32,
+    Int64,
     UInt32,
     UInt64,
 }
@@ -26,6 +29,8 @@ impl Kind {
         match self {
             Kind::Utf8 => DataType::Utf8,
             Kind::Float64 => DataType::Float64,
+            Kind::Int32 => DataType::Int32,
+            Kind::Int64 => DataType::Int64,
             Kind::UInt32 => DataType::UInt32,
             Kind::UInt64 => DataType::UInt64,
         }
@@ -36,6 +41,8 @@ impl Kind {
 pub enum Cell<'a> {
     Str(Option<&'a str>),
     F64(Option<f64>),
+    I32(Option<i32>),
+    I64(Option<i64>),
     U32(Option<u32>),
     U64(Option<u64>),
 }
@@ -144,6 +151,14 @@ pub static CASES: &[Column<CaseRow>] = &[
         |r| Cell::F64(r.severity)
     ),
     col!(
+        "severity_micro",
+        Int64,
+        true,
+        "1e-6 severity_unit",
+        "severity in millionths of severity_unit, rounded (0.015 in: 15000): an integer copy that every reader prunes on, as pyarrow does not on doubles (WHERE severity_micro BETWEEN 10000 AND 20000); null with severity",
+        |r| Cell::I64(r.severity.and_then(|v| integer_grid(v, 1e6)))
+    ),
+    col!(
         "severity_unit",
         Utf8,
         true,
@@ -214,6 +229,18 @@ pub static CASES: &[Column<CaseRow>] = &[
         "kt",
         "flight speed: as given in knots, or the advance ratio times the rotor's tip speed when given as one (`mu_input`); null only in datasets written by earlier builds, which cannot serve as a signature database until run again",
         |r| Cell::F64(r.speed_kt)
+    ),
+    col!(
+        "speed_dkt",
+        Int32,
+        true,
+        "0.1 kt",
+        "speed_kt in tenths of a knot, rounded (80 kt: 800): an integer copy that every reader prunes on, as pyarrow does not on doubles (WHERE speed_dkt = 800); null with speed_kt",
+        |r| Cell::I32(
+            r.speed_kt
+                .and_then(|v| integer_grid(v, 10.0))
+                .and_then(|v| i32::try_from(v).ok())
+        )
     ),
     col!(
         "mu_input",
@@ -653,6 +680,14 @@ pub fn schema(t: Table) -> SchemaRef {
     Arc::new(Schema::new(fields))
 }
 
+/// `v * per_unit` rounded to an integer, for the integer copies of `speed_kt` and `severity`
+/// (parquet-rs writes the IEEE-754 total-order flag on the statistics of doubles, which
+/// pyarrow 26 ignores, so it prunes on integers only); None when not finite or out of range.
+pub fn integer_grid(v: f64, per_unit: f64) -> Option<i64> {
+    let x = (v * per_unit).round();
+    (x.is_finite() && x.abs() < 2f64.powi(53)).then_some(x as i64)
+}
+
 /// A record batch of `rows` in the columns `cols`.
 pub fn batch<R>(
     cols: &[Column<R>],
@@ -678,6 +713,8 @@ pub fn batch<R>(
         .map(|c| match c.kind {
             Kind::Utf8 => build!(StringBuilder::with_capacity(n, n * 16), Str, c),
             Kind::Float64 => build!(Float64Builder::with_capacity(n), F64, c),
+            Kind::Int32 => build!(Int32Builder::with_capacity(n), I32, c),
+            Kind::Int64 => build!(Int64Builder::with_capacity(n), I64, c),
             Kind::UInt32 => build!(UInt32Builder::with_capacity(n), U32, c),
             Kind::UInt64 => build!(UInt64Builder::with_capacity(n), U64, c),
         })

@@ -119,6 +119,36 @@ with guarded("cases: DuckDB skips files by speed"):
           m and int(m.group(1)) == expect and int(m.group(2)) >= int(m.group(1)),
           (m.group(0) if m else text[-400:], expect, len(inside)))
 
+# pyarrow prunes row groups on the integer copy speed_dkt (it ignores the statistics
+# parquet-rs writes for doubles, so speed_kt alone would not prune): the row groups it keeps
+# for speed_dkt = 10 s are those whose speed range holds s, read from the values.
+with guarded("cases: pyarrow skips row groups by speed_dkt"):
+    d = compacted / "cases"
+    frags = list(ds.dataset(d, format="parquet", partitioning="hive")
+                 .get_fragments(filter=ds.field("fault_kind") == kind))
+    want_groups, kept, kept_double = 0, 0, 0
+    for f in frags:
+        pf = pq.ParquetFile(f.path)
+        for g in range(pf.num_row_groups):
+            v = [x for x in pf.read_row_group(g, columns=["speed_kt"]).column(0).to_pylist()
+                 if x is not None]
+            want_groups += (not v) or min(v) <= s <= max(v)
+        kept += len(f.subset(filter=ds.field("speed_dkt") == round(10 * s)).row_groups)
+        kept_double += len(f.subset(filter=ds.field("speed_kt") == s).row_groups)
+    total = sum(f.num_row_groups for f in frags)
+    check(f"cases: pyarrow keeps {want_groups} of {total} row groups for speed_dkt = "
+          f"{round(10 * s)} in {part}", kept == want_groups and want_groups < total,
+          (kept, want_groups, total))
+    print(f"pyarrow on {part}: speed_dkt keeps {kept} of {total} row groups, speed_kt "
+          f"{kept_double} (it ignores the statistics of doubles parquet-rs writes)")
+    rows = pq.read_table(d).to_pylist()
+    check("cases: speed_dkt is speed_kt in tenths of a knot, severity_micro severity in "
+          "millionths, null with them",
+          all(r["speed_dkt"] == (None if r["speed_kt"] is None else round(10 * r["speed_kt"]))
+              and r["severity_micro"] == (None if r["severity"] is None
+                                          else round(1e6 * r["severity"])) for r in rows),
+          rows[:1])
+
 # Garbage everywhere else: every reader must still answer the filtered query.
 with tempfile.TemporaryDirectory() as tmp:
     spoilt = pathlib.Path(tmp) / "data"

@@ -1,9 +1,11 @@
 """The binary against a real S3-compatible server (moto's, on loopback): a run killed mid-way
-and resumed from another machine (another cache dir, so another local mirror) leaves the same
-dataset in the bucket as a local run; it verifies, compacts in place from the first machine
-(whose mirror is stale), and reads back from the bucket, chunked and compacted, in DuckDB
-(httpfs), pyarrow and Polars with the local run's rows; a filter on the fault kind opens only
-that partition's objects; a bucket that does not exist is a clean error, not a panic.
+(SIGKILL after its first chunk's upload) and resumed from another machine (another cache dir,
+so another local copy) leaves in the bucket the rows of a local run; the smoke campaign run
+into the bucket holds the local run's files, verifies, compacts in place, verifies again from
+a copy that still holds the replaced chunk files, and reads back from the bucket, chunked and
+compacted, in DuckDB (httpfs), pyarrow and Polars with the local run's rows; a filter on the
+fault kind opens only that partition's objects; a bucket that does not exist is a clean error,
+not a panic.
 
     python3 tests/python/check_s3.py BIN OUT/smoke
 
@@ -313,7 +315,8 @@ def steps(tmp, bin_path, local, port):
     with guarded("5. the readers on the chunked dataset"):
         same_rows(h, local, prefix, hive=False)
 
-    print("== 6. finalize --compact from the first machine (its mirror is stale)")
+    print("== 6. finalize --compact from machine A, verified from A and from B (whose copy "
+          "still holds the chunk files)")
     with guarded("6. compaction in the bucket"):
         ok("6. finalize --compact exits 0",
            rf("A", "finalize", url, "--compact", "--target-size-mb", "0.002"))
