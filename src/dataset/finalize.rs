@@ -19,7 +19,7 @@ use std::path::Path;
 use arrow::array::{Array, StringArray};
 
 use super::derived::{self, Builder, Derived};
-use super::io::{self, DatasetError, FileFacts, keys};
+use super::io::{self, DatasetError, FileFacts, keys, remove_if_present};
 use super::{ChunkId, Layout, SCHEMA_VERSION, Table};
 
 /// Why a directory could not be finalized.
@@ -94,15 +94,6 @@ struct ManifestFile {
     rows: usize,
     bytes: u64,
     sha256: String,
-}
-
-/// Removes `p` if it is there; a directory in its place is an error, not removed.
-fn remove_if_present(p: &Path) -> Result<(), DatasetError> {
-    match std::fs::remove_file(p) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(DatasetError::io(p, e)),
-    }
 }
 
 /// The SHA-256 of bytes, as 64 lower-case hex digits.

@@ -209,6 +209,15 @@ pub fn common_metadata(table: &str, campaign_name: &str, campaign_hash: &str) ->
     meta
 }
 
+/// Removes `p` if it is there; a directory in its place is an error, not removed.
+pub fn remove_if_present(p: &Path) -> Result<(), DatasetError> {
+    match std::fs::remove_file(p) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(DatasetError::io(p, e)),
+    }
+}
+
 /// Writes an encoded file into its place in the layout, atomically (and, when the layout
 /// mirrors an object store, as one PUT there once it is in place).
 pub fn install(

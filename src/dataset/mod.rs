@@ -102,11 +102,7 @@ impl Layout {
     /// Removes the file `p` of the directory if it is there (and its object, when mirrored);
     /// a directory in its place is an error, not removed.
     pub fn remove(&self, p: &Path) -> Result<(), io::DatasetError> {
-        match std::fs::remove_file(p) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(io::DatasetError::io(p, e)),
-        }
+        io::remove_if_present(p)?;
         match &self.remote {
             Some(r) => r.remove(p),
             None => Ok(()),

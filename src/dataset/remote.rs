@@ -358,7 +358,7 @@ impl Remote {
                 && want(&rel)
                 && !listed.contains_key(&rel)
             {
-                remove_local(&local)?;
+                super::io::remove_if_present(&local)?;
                 state.objects.remove(&rel);
                 moved.removed += 1;
             }
@@ -441,17 +441,23 @@ impl Remote {
             .rt
             .block_on(self.store.put(&key, payload))
             .map_err(|e| remote_error(&self.url, &format!("cannot upload {rel}"), e))?;
-        let (size, mtime_ns) = Self::stamp(local).unwrap_or((bytes.len() as u64, 0));
+        self.uploaded(rel, local, r.e_tag, bytes.len() as u64);
+        Ok(())
+    }
+
+    /// Records that the copy's file `local` (`rel` in the dataset, `n` bytes) is now the
+    /// store's object with `e_tag`.
+    fn uploaded(&self, rel: String, local: &Path, e_tag: Option<String>, n: u64) {
+        let (size, mtime_ns) = Self::stamp(local).unwrap_or((n, 0));
         self.state.lock().expect("state lock").objects.insert(
             rel,
             Known {
-                e_tag: r.e_tag,
+                e_tag,
                 last_modified: None,
                 size,
                 mtime_ns,
             },
         );
-        Ok(())
     }
 
     /// Deletes `local`'s object (the copy's file was just removed); one the copy never saw
@@ -597,16 +603,7 @@ impl Remote {
                     .put(&key, PutPayload::from(bytes))
                     .await
                     .map_err(|e| remote_error(&self.url, &format!("cannot upload {rel}"), e))?;
-                let (size, mtime_ns) = Self::stamp(local).unwrap_or((n, 0));
-                self.state.lock().expect("state lock").objects.insert(
-                    rel.to_string(),
-                    Known {
-                        e_tag: r.e_tag,
-                        last_modified: None,
-                        size,
-                        mtime_ns,
-                    },
-                );
+                self.uploaded(rel.to_string(), local, r.e_tag, n);
                 Ok(n)
             }))
             .buffer_unordered(CONCURRENCY)
@@ -620,14 +617,6 @@ impl Remote {
     pub fn save_state(&self) -> Result<(), DatasetError> {
         let state = self.state.lock().expect("state lock");
         self.save(&state)
-    }
-}
-
-fn remove_local(p: &Path) -> Result<(), DatasetError> {
-    match std::fs::remove_file(p) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(DatasetError::io(p, e)),
     }
 }
 
