@@ -15,7 +15,7 @@ fn main() {
         println!(
             "| `{}` | {} | {} | {} | {} |",
             c.name,
-            c.kind.data_type(),
+            tables::type_text(&c.kind.data_type()),
             if c.nullable { "yes" } else { "no" },
             if c.unit.is_empty() { "-" } else { c.unit },
             c.meaning

@@ -26,7 +26,7 @@ use crate::dataset::io::{self, DatasetError, RunInfo, keys};
 use crate::dataset::lock::{self, LockError};
 use crate::dataset::rows::{CaseRows, Status, case_rows};
 use crate::dataset::tables;
-use crate::dataset::{ChunkSpan, Layout, Table, shard_chunks};
+use crate::dataset::{ChunkSpan, Layout, SCHEMA_VERSION, Table, shard_chunks};
 
 /// What to do with files a previous run left for this shard.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -99,8 +99,9 @@ impl CaseNote {
                 label.push_str(&format!(" {u}"));
             }
         }
-        if !r.fault_blades.is_empty() {
-            label.push_str(&format!(" blade {}", r.fault_blades));
+        if !r.faults.is_empty() {
+            let blades: Vec<String> = r.faults.iter().map(|f| f.blade.to_string()).collect();
+            label.push_str(&format!(" blade {}", blades.join(",")));
         }
         match (r.speed_kt, r.mu_input) {
             (Some(v), _) => label.push_str(&format!(", {v} kt")),
@@ -383,9 +384,7 @@ pub fn run_shard(
         Ok(io::list(&layout.table_dir(t))?
             .parts
             .into_iter()
-            .filter(|(id, _)| {
-                shard.count == 1 || (id.shard == shard.index && id.shard_count == shard.count)
-            })
+            .filter(|(id, _)| id.owned_by(shard.index, shard.count))
             .map(|(_, p)| p)
             .collect())
     };
@@ -431,6 +430,19 @@ pub fn run_shard(
             }
         }
         _ => {}
+    }
+    // One table keeps one schema version: readers of a glob see one set of types.
+    if let Some((t, p)) = kept_files.iter().find(|(t, p)| {
+        io::facts(p, *t).is_ok_and(|f| f.get(keys::SCHEMA_VERSION) != Some(SCHEMA_VERSION))
+    }) {
+        let version = io::facts(p, *t)
+            .ok()
+            .and_then(|f| f.get(keys::SCHEMA_VERSION).map(str::to_string))
+            .unwrap_or_default();
+        return Err(RunError::Config(format!(
+            "{} was written in schema version {version}, and this build writes version {SCHEMA_VERSION}: a run does not mix them in one table; run into another --out, or pass --force (unsharded) to start again (a finalized dataset stays readable as it is, and `rotorfault finalize --compact` rewrites it in version {SCHEMA_VERSION})",
+            p.display()
+        )));
     }
     if let Some((p, diff)) = other_text(&kept_files, &hash, &campaign.text) {
         return Err(RunError::Config(format!(

@@ -95,6 +95,22 @@ cases_per_file = {per_file}
 
 // --- The documented schemas.
 
+/// The `rotorfault.columns` footer key of a file's facts: column name to (type, unit,
+/// description).
+fn footer_columns(columns: &str) -> BTreeMap<String, (String, String, String)> {
+    let v: serde_json::Value = serde_json::from_str(columns).unwrap();
+    assert_eq!(v["schema_version"], rotorfault::dataset::SCHEMA_VERSION);
+    v["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let s = |k: &str| c[k].as_str().unwrap().to_string();
+            (s("name"), (s("type"), s("unit"), s("description")))
+        })
+        .collect()
+}
+
 /// Parses the column table of `schemas/TABLE.md`: (name, type, nullable, unit).
 fn documented(t: Table) -> Vec<(String, String, bool, String)> {
     documented_in(t.name())
@@ -154,27 +170,46 @@ fn written_files_have_the_documented_schema_and_metadata() {
             .schema()
             .fields()
             .iter()
-            .map(|f| (f.name().clone(), f.data_type().to_string(), f.is_nullable()))
+            .map(|f| {
+                (
+                    f.name().clone(),
+                    tables::type_text(f.data_type()),
+                    f.is_nullable(),
+                )
+            })
             .collect();
         let want: Vec<(String, String, bool)> = doc
             .iter()
             .map(|(n, t, nl, _)| (n.clone(), t.clone(), *nl))
             .collect();
         assert_eq!(got, want, "{}", t.name());
-        // Units: documented = the library's column list = the footer's units map.
+        // Units and meanings: documented = the library's column list = each field's
+        // metadata = the footer's column list.
         let facts = io::facts(path, t).unwrap();
-        let units: serde_json::Value =
-            serde_json::from_str(facts.get(keys::UNITS).unwrap()).unwrap();
-        for ((name, _, _, unit), col) in doc.iter().zip(tables::columns(t)) {
+        let footer = footer_columns(facts.get(keys::COLUMNS).unwrap());
+        assert_eq!(footer.len(), doc.len());
+        for (((name, _, _, unit), col), field) in doc
+            .iter()
+            .zip(tables::columns(t))
+            .zip(b.schema().fields().iter())
+        {
             assert_eq!(unit, col.unit, "{name}");
+            let md = |k: &str| field.metadata().get(k).cloned().unwrap_or_default();
             assert_eq!(
-                units.get(name).and_then(|u| u.as_str()).unwrap_or(""),
-                unit,
+                (md("unit"), md("description")),
+                (unit.clone(), col.meaning.to_string()),
                 "{name}"
             );
+            let (ftype, funit, fdesc) = &footer[name];
+            assert_eq!(ftype, &field.data_type().to_string(), "{name}");
+            assert_eq!((funit, fdesc), (unit, &col.meaning.to_string()), "{name}");
         }
+        assert!(
+            facts.get(keys::UNITS).is_none(),
+            "units live in rotorfault.columns"
+        );
         // Footer metadata.
-        assert_eq!(facts.get(keys::SCHEMA_VERSION), Some("1"));
+        assert_eq!(facts.get(keys::SCHEMA_VERSION), Some("2"));
         assert_eq!(facts.get(keys::TABLE), Some(t.name()));
         assert_eq!(facts.get(keys::CAMPAIGN_NAME), Some("h"));
         let text = b
@@ -230,7 +265,7 @@ fn fields(path: &Path) -> Vec<(String, String, bool, String)> {
             let unit = f.metadata().get("unit").cloned().unwrap_or_default();
             (
                 f.name().clone(),
-                f.data_type().to_string(),
+                tables::type_text(f.data_type()),
                 f.is_nullable(),
                 unit,
             )
@@ -279,12 +314,9 @@ fn finalize_derives_the_documented_deltas_and_features_and_a_dataset_card() {
         Some(kv[keys::CAMPAIGN_HASH].as_str()),
         facts.get(keys::CAMPAIGN_HASH)
     );
-    let units: serde_json::Value = serde_json::from_str(&kv[keys::UNITS]).unwrap();
+    let footer = footer_columns(&kv[keys::COLUMNS]);
     for (name, _, _, unit) in documented_in("deltas") {
-        assert_eq!(
-            units.get(&name).and_then(|u| u.as_str()).unwrap_or(""),
-            unit
-        );
+        assert_eq!(&footer[&name].1, &unit, "{name}");
     }
     // One converged faulted case beside a converged baseline: one row per quantity they have.
     let harmonics_per_case = 66 + 96 + 64 + 8;
@@ -369,19 +401,6 @@ fn finalize_derives_the_documented_deltas_and_features_and_a_dataset_card() {
     assert!(!root_d.join("_SUCCESS").exists());
 }
 
-/// Copies a directory tree.
-fn copy_tree(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.file_type().unwrap().is_dir() {
-            copy_tree(&e.path(), &to.join(e.file_name()));
-        } else {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
-    }
-}
-
 #[test]
 fn compaction_partitions_by_fault_kind_and_every_reader_here_sees_the_same_rows() {
     let dir = tempfile::tempdir().unwrap();
@@ -391,7 +410,7 @@ fn compaction_partitions_by_fault_kind_and_every_reader_here_sees_the_same_rows(
     assert_eq!(code, Some(0), "{err}");
     let root = out.join("k");
     let chunked = dir.path().join("chunked");
-    copy_tree(&root, &chunked);
+    crate::util::copy_tree(&root, &chunked);
     let before_map = rf(&["featuremap", root.to_str().unwrap()]);
     assert_eq!(before_map.0, Some(0), "{}", before_map.2);
     // A compaction killed after writing some compacted files: the chunk files are the data,

@@ -645,7 +645,7 @@ fn without_db_the_embedded_database_is_built_once_and_cached() {
 fn evaluate_calibrates_the_likelihoods_that_diagnose_then_uses() {
     let tmp = tempfile::tempdir().unwrap();
     let dbc = tmp.path().join("db");
-    copy_tree(db(), &dbc);
+    crate::util::copy_tree(db(), &dbc);
     let rec = tmp.path().join("r.json");
     std::fs::write(
         &rec,
@@ -754,26 +754,12 @@ fn evaluate_calibrates_the_likelihoods_that_diagnose_then_uses() {
     );
 }
 
-/// Copies a run directory (data files keep their bytes; modification times are new).
-fn copy_tree(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let t = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_tree(&e.path(), &t);
-        } else {
-            std::fs::copy(e.path(), t).unwrap();
-        }
-    }
-}
-
 #[test]
 fn the_signature_index_is_cached_checked_and_rebuilt_when_stale() {
     use rotorfault::diagnose::store::{INDEX_FILE, Provenance, build, load_index};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("db");
-    copy_tree(db(), &dir);
+    crate::util::copy_tree(db(), &dir);
     let _ = std::fs::remove_file(dir.join(INDEX_FILE));
     let fresh = build(&dir).unwrap();
     assert!(fresh.entries.len() >= 90, "{}", fresh.entries.len());
@@ -839,7 +825,7 @@ fn an_index_this_user_checked_is_not_checked_again_and_a_crafted_one_still_is() 
     use rotorfault::diagnose::store::{INDEX_FILE, Provenance, load_index, load_index_trusting};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("db");
-    copy_tree(db(), &dir);
+    crate::util::copy_tree(db(), &dir);
     let _ = std::fs::remove_file(dir.join(INDEX_FILE));
     let verified = tmp.path().join("verified");
     let (fresh, how) = load_index_trusting(&dir, Some(&verified)).unwrap();
@@ -1498,7 +1484,7 @@ fn special_and_oversized_files_are_refused_without_blocking() {
     // A FIFO as the signature index: ignored and replaced.
     use rotorfault::diagnose::store::INDEX_FILE;
     let copy = d.join("db");
-    copy_tree(db(), &copy);
+    crate::util::copy_tree(db(), &copy);
     let ix = copy.join(INDEX_FILE);
     let _ = std::fs::remove_file(&ix);
     mkfifo(&ix);
@@ -1528,7 +1514,7 @@ fn a_crafted_index_with_a_valid_stamp_is_checked_against_the_dataset() {
     use rotorfault::diagnose::store::{INDEX_FILE, Provenance, build, load_index};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("db");
-    copy_tree(db(), &dir);
+    crate::util::copy_tree(db(), &dir);
     let f = dir.join(INDEX_FILE);
     let _ = std::fs::remove_file(&f);
     let fresh = build(&dir).unwrap();

@@ -245,14 +245,13 @@ fn the_binary_takes_dynamic_inflow_in_case_and_campaigns() {
     )
     .unwrap();
     let ds = run_campaign_ok(&campaign, &dir.path().join("out"), "pp");
-    use arrow::array::{Array, StringArray};
+    use arrow::array::Array;
     use rotorfault::dataset::{Table, io, read};
     let listing = io::list(&read::data_dir(&ds).join(Table::Cases.name())).unwrap();
     let mut inflows = Vec::new();
     for (_, p) in listing.parts {
         for b in io::read_columns(&p, Table::Cases, Some(&["inflow"])).unwrap() {
-            let c = b.column_by_name("inflow").unwrap();
-            let c = c.as_any().downcast_ref::<StringArray>().unwrap();
+            let c = rotorfault::dataset::tables::strings(&b, "inflow").unwrap();
             inflows.extend((0..c.len()).map(|i| c.value(i).to_string()));
         }
     }

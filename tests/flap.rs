@@ -488,7 +488,7 @@ fn the_hhc_command_reports_the_converged_controller() {
 /// fault on one, and a harmonic outside 1..=20 are load-time errors naming file, line and key.
 #[test]
 fn flap_inputs_are_a_campaign_axis_with_their_own_columns() {
-    use arrow::array::{Array, Float64Array, StringArray, UInt32Array};
+    use arrow::array::{Array, Float64Array, Int32Array, ListArray};
     use rotorfault::dataset::{Table, io, read};
     let dir = crate::util::tempdir();
     let text = r#"name = "flaps"
@@ -519,14 +519,7 @@ blades = [2]
     let harmonics = read::harmonics(&out).unwrap();
     for (_, p) in listing.parts {
         for b in io::read(&p, Table::Cases).unwrap() {
-            let s = |n: &str| {
-                b.column_by_name(n)
-                    .unwrap()
-                    .as_any()
-                    .downcast_ref::<StringArray>()
-                    .unwrap()
-                    .clone()
-            };
+            let s = |n: &str| rotorfault::dataset::tables::strings(&b, n).unwrap();
             let f = |n: &str| {
                 b.column_by_name(n)
                     .unwrap()
@@ -535,21 +528,61 @@ blades = [2]
                     .unwrap()
                     .clone()
             };
-            let (ids, schedule, faults) = (s("case_id"), s("flap_schedule"), s("faults"));
+            let (ids, schedule) = (s("case_id"), s("flap_schedule"));
+            let faults = b
+                .column_by_name("faults")
+                .unwrap()
+                .as_any()
+                .downcast_ref::<ListArray>()
+                .unwrap()
+                .clone();
             let (cos, sin) = (f("flap_cos_deg"), f("flap_sin_deg"));
             let n = b
                 .column_by_name("flap_harmonic")
                 .unwrap()
                 .as_any()
-                .downcast_ref::<UInt32Array>()
+                .downcast_ref::<Int32Array>()
                 .unwrap()
                 .clone();
+            // The faults list as the campaign notation: "blade 2: flap_stuck:1.5deg".
+            let fault_text = |i: usize| {
+                let v = faults.value(i);
+                let st = v
+                    .as_any()
+                    .downcast_ref::<arrow::array::StructArray>()
+                    .unwrap();
+                let col = |n: &str| st.column_by_name(n).unwrap().clone();
+                let (blade, kind, sev, unit) =
+                    (col("blade"), col("kind"), col("severity"), col("unit"));
+                let blade = blade.as_any().downcast_ref::<Int32Array>().unwrap();
+                let kind = kind
+                    .as_any()
+                    .downcast_ref::<arrow::array::StringArray>()
+                    .unwrap();
+                let sev = sev.as_any().downcast_ref::<Float64Array>().unwrap();
+                let unit = unit
+                    .as_any()
+                    .downcast_ref::<arrow::array::StringArray>()
+                    .unwrap();
+                (0..st.len())
+                    .map(|j| {
+                        format!(
+                            "blade {}: {}:{}{}",
+                            blade.value(j),
+                            kind.value(j),
+                            sev.value(j),
+                            unit.value(j)
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            };
             for i in 0..b.num_rows() {
                 assert!(!n.is_null(i) && !cos.is_null(i) && !sin.is_null(i));
                 let input = format!("{}:{},{}", n.value(i), cos.value(i), sin.value(i));
                 assert_eq!(schedule.value(i), input);
                 let mut spec = with_input(seed002("s76-flap"), &[&input]);
-                if !faults.value(i).is_empty() {
+                if faults.value_length(i) > 0 {
                     spec.faults = vec![("flap_stuck:1.5deg".parse().unwrap(), 2)];
                 }
                 let r = run_case(&spec).unwrap();
@@ -565,7 +598,7 @@ blades = [2]
                 let lb = rotorfault::classify::quantity::LB_PER_N;
                 assert_eq!(fz.unit, "lb");
                 let (c, s4) = (r.hub[2][4].cos * lb, r.hub[2][4].sin * lb);
-                let tol = if faults.value(i).is_empty() {
+                let tol = if faults.value_length(i) == 0 {
                     0.0
                 } else {
                     1e-6
@@ -574,11 +607,11 @@ blades = [2]
                 assert!(
                     (fz.cos - c).abs() <= tol * amp && (fz.sin - s4).abs() <= tol * amp,
                     "{input} {}: dataset {} {}, run_case {c} {s4}",
-                    faults.value(i),
+                    fault_text(i),
                     fz.cos,
                     fz.sin
                 );
-                seen.push((input, faults.value(i).to_string()));
+                seen.push((input, fault_text(i)));
             }
         }
     }

@@ -935,7 +935,7 @@ fn crafted_index_files() {
     use rotorfault::diagnose::store::{INDEX_FILE, load_index};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("smoke");
-    copy_dir(smoke(), &dir);
+    crate::util::copy_tree(smoke(), &dir);
     let _ = std::fs::remove_file(dir.join(INDEX_FILE));
     let (ix, _) = load_index(&dir).unwrap();
     let good = std::fs::read(dir.join(INDEX_FILE)).unwrap();
@@ -952,19 +952,6 @@ fn crafted_index_files() {
             _ => Depth::Refused,
         }
     });
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let t = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &t);
-        } else {
-            std::fs::copy(e.path(), t).unwrap();
-        }
-    }
 }
 
 /// Every number in a JSON answer is a number (serde writes NaN and infinities as null).

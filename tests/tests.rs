@@ -22,6 +22,7 @@ mod properties;
 mod report;
 mod rigid_flapping;
 mod runs_hardening;
+mod schema_versions;
 mod seed000;
 mod seed001;
 mod structure_reference;

@@ -376,15 +376,26 @@ impl Place {
     }
 
     /// The dataset's directory to read: the path itself, or the copy of the store's dataset
-    /// brought up to date (what changed is downloaded; stderr says how much).
+    /// brought up to date (what changed is downloaded; stderr says how much), as far as the
+    /// readers need it ([`crate::dataset::remote::read_by_readers`]).
     pub fn fetch(&self) -> Result<std::path::PathBuf, CliError> {
         Ok(self.open()?.dir)
     }
 
-    /// [`Place::fetch`], and the store's dataset whose copy it is (to upload what the command
-    /// then writes into the copy), with the copy's lock ([`crate::dataset::lock::mirror`],
-    /// exclusive) held until the returned lock is dropped.
+    /// The whole dataset's directory (every table: what `finalize` works on), and the store's
+    /// dataset whose copy it is (to upload what the command then writes into the copy), with
+    /// the copy's lock ([`crate::dataset::lock::mirror`], exclusive) held until the returned
+    /// lock is dropped.
     pub fn open_locked(&self, what: &str) -> Result<Opened, CliError> {
+        self.open_locked_for(what, |_| true)
+    }
+
+    /// [`Place::open_locked`] for a reader: only the files readers use are brought up to date.
+    pub fn open_locked_to_read(&self, what: &str) -> Result<Opened, CliError> {
+        self.open_locked_for(what, crate::dataset::remote::read_by_readers)
+    }
+
+    fn open_locked_for(&self, what: &str, want: fn(&str) -> bool) -> Result<Opened, CliError> {
         // `URL/data` names the dataset at URL, as a local `DIR/data` does.
         let (place, sub) = match self {
             Place::Store(u) if u.ends_with("/data") => {
@@ -396,7 +407,7 @@ impl Place {
             (_, Some(r)) => {
                 let lock = crate::dataset::lock::mirror(r.root(), false, what)
                     .map_err(CliError::config)?;
-                pull(&r, |_| true)?;
+                pull(&r, want)?;
                 let root = r.root().to_path_buf();
                 Ok(Opened {
                     dir: if sub { root.join("data") } else { root },
@@ -413,9 +424,9 @@ impl Place {
         }
     }
 
-    /// [`Place::open_locked`], the lock released once the copy is up to date.
+    /// [`Place::open_locked_to_read`], the lock released once the copy is up to date.
     pub fn open(&self) -> Result<Opened, CliError> {
-        let mut o = self.open_locked(&format!("rotorfault updating its copy of {self}"))?;
+        let mut o = self.open_locked_to_read(&format!("rotorfault updating its copy of {self}"))?;
         o._lock = None;
         Ok(o)
     }

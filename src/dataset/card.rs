@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use super::derived::{DELTAS, FEATURE_LABELS};
-use super::tables::{ColumnDoc, Kind, columns};
+use super::tables::{ColumnDoc, columns};
 use super::{CONVENTIONS, SCHEMA_VERSION, Table};
 
 /// What the card says about one dataset.
@@ -52,17 +52,6 @@ fn row_of(table: &str) -> &'static str {
     }
 }
 
-fn kind_text(k: Kind) -> &'static str {
-    match k {
-        Kind::Utf8 => "string",
-        Kind::Float64 => "float64",
-        Kind::Int32 => "int32",
-        Kind::Int64 => "int64",
-        Kind::UInt32 => "uint32",
-        Kind::UInt64 => "uint64",
-    }
-}
-
 fn column_table(out: &mut String, cols: &[ColumnDoc]) {
     out.push_str("| column | type | unit | meaning |\n|---|---|---|---|\n");
     for c in cols {
@@ -71,7 +60,7 @@ fn column_table(out: &mut String, cols: &[ColumnDoc]) {
             out,
             "| `{}` | {}{} | {unit} | {} |",
             c.name,
-            kind_text(c.kind),
+            c.kind.text(),
             if c.nullable { ", nullable" } else { "" },
             c.meaning.replace('|', "\\|")
         );

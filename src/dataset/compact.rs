@@ -55,14 +55,8 @@ fn mismatch(path: &Path, message: String) -> DatasetError {
     }
 }
 
-fn strings<'a>(
-    b: &'a RecordBatch,
-    name: &str,
-    path: &Path,
-) -> Result<&'a StringArray, DatasetError> {
-    b.column_by_name(name)
-        .and_then(|c| c.as_any().downcast_ref::<StringArray>())
-        .ok_or_else(|| mismatch(path, format!("no Utf8 column {name}")))
+fn strings(b: &RecordBatch, name: &str, path: &Path) -> Result<StringArray, DatasetError> {
+    super::tables::strings(b, name).map_err(|e| mismatch(path, e))
 }
 
 /// Each case's fault kind and speed (what places and orders its rows).
@@ -78,10 +72,7 @@ pub fn case_facts(files: &[PathBuf]) -> Result<CaseFacts, DatasetError> {
             Some(&["case_id", "fault_kind", "speed_kt"]),
         )? {
             let (ids, kinds) = (strings(&b, "case_id", p)?, strings(&b, "fault_kind", p)?);
-            let speed = b
-                .column_by_name("speed_kt")
-                .and_then(|c| c.as_any().downcast_ref::<arrow::array::Float64Array>())
-                .ok_or_else(|| mismatch(p, "no Float64 column speed_kt".into()))?;
+            let speed = super::tables::float64s(&b, "speed_kt").map_err(|e| mismatch(p, e))?;
             for i in 0..b.num_rows() {
                 let v = (!speed.is_null(i)).then(|| speed.value(i));
                 out.insert(ids.value(i).to_string(), (kinds.value(i).to_string(), v));
@@ -183,6 +174,7 @@ pub fn compact_table(
             let name = format!("part-{k:05}.parquet");
             let mut meta = meta.to_vec();
             meta.push(io::kv(io::keys::PARTITION_BY, PARTITION_BY));
+            meta.push(io::columns_key(&file_schema));
             let bytes = io::encode_batches(
                 t.name(),
                 file_schema.clone(),

@@ -18,14 +18,15 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use arrow::array::{
-    Array, ArrayRef, Float64Array, Float64Builder, RecordBatch, StringArray, StringBuilder,
-    UInt32Array, UInt32Builder,
+    Array, ArrayRef, Float64Array, Float64Builder, Int32Array, Int32Builder, RecordBatch,
+    StringArray, StringBuilder, StringDictionaryBuilder,
 };
 use arrow::compute::{concat_batches, sort_to_indices, take_record_batch};
+use arrow::datatypes::Int32Type;
 use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 
 use super::Table;
-use super::tables::{self, ColumnDoc, Kind};
+use super::tables::{self, ColumnDoc, Kind, field_metadata, float64s, int32s, strings};
 
 /// A derived table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,19 +92,13 @@ pub const DELTAS: &[ColumnDoc] = &[
     ),
     doc(
         "fault_name",
-        Kind::Utf8,
+        Kind::Dict,
         false,
         "",
         "the campaign's name for the fault entry",
     ),
-    doc("fault_kind", Kind::Utf8, false, "", "as cases.fault_kind"),
-    doc(
-        "fault_blade",
-        Kind::UInt32,
-        true,
-        "",
-        "as cases.fault_blade",
-    ),
+    doc("fault_kind", Kind::Dict, false, "", "as cases.fault_kind"),
+    doc("fault_blade", Kind::Int32, true, "", "as cases.fault_blade"),
     doc(
         "severity",
         Kind::Float64,
@@ -111,12 +106,12 @@ pub const DELTAS: &[ColumnDoc] = &[
         "severity_unit",
         "as cases.severity",
     ),
-    doc("source", Kind::Utf8, false, "", "as harmonics.source"),
-    doc("component", Kind::Utf8, false, "", "as harmonics.component"),
-    doc("blade", Kind::UInt32, true, "", "as harmonics.blade"),
+    doc("source", Kind::Dict, false, "", "as harmonics.source"),
+    doc("component", Kind::Dict, false, "", "as harmonics.component"),
+    doc("blade", Kind::Int32, true, "", "as harmonics.blade"),
     doc(
         "harmonic",
-        Kind::UInt32,
+        Kind::Int32,
         false,
         "1/rev",
         "as harmonics.harmonic",
@@ -151,7 +146,7 @@ pub const DELTAS: &[ColumnDoc] = &[
     ),
     doc(
         "unit",
-        Kind::Utf8,
+        Kind::Dict,
         false,
         "",
         "unit of cos, sin and magnitude (as harmonics.unit)",
@@ -182,26 +177,10 @@ pub const FEATURE_LABELS: &[&str] = &[
     "status",
 ];
 
-/// The field metadata of a documented column: its unit (when it has one) and meaning.
-fn field_metadata(unit: &str, meaning: &str) -> HashMap<String, String> {
-    let mut md = HashMap::from([("description".to_string(), meaning.to_string())]);
-    if !unit.is_empty() {
-        md.insert("unit".to_string(), unit.to_string());
-    }
-    md
-}
-
 /// The schema of a table of documented columns, each field with its unit and meaning in its
 /// metadata.
 pub fn schema_of(cols: &[ColumnDoc]) -> SchemaRef {
-    Arc::new(Schema::new(
-        cols.iter()
-            .map(|c| {
-                Field::new(c.name, c.kind.data_type(), c.nullable)
-                    .with_metadata(field_metadata(c.unit, c.meaning))
-            })
-            .collect::<Vec<_>>(),
-    ))
+    tables::schema_of(cols)
 }
 
 /// One quantity: source, component, blade, harmonic, unit (station rows have two units per
@@ -211,9 +190,9 @@ struct Key {
     rank: u8,
     source: String,
     component: String,
-    blade: Option<u32>,
+    blade: Option<i32>,
     unit: String,
-    harmonic: u32,
+    harmonic: i32,
 }
 
 /// The order of sources in the `features` table; others follow, alphabetically.
@@ -283,12 +262,6 @@ struct Value {
     phase_deg: f64,
 }
 
-fn column<'a, T: 'static>(b: &'a RecordBatch, name: &str) -> Result<&'a T, String> {
-    b.column_by_name(name)
-        .and_then(|c| c.as_any().downcast_ref::<T>())
-        .ok_or_else(|| format!("column {name} is missing or of another type"))
-}
-
 /// Collects the harmonics of a dataset's cases, then writes the derived tables.
 pub struct Builder {
     /// The cases' label columns, sorted by `case_index`.
@@ -319,9 +292,9 @@ impl Builder {
         let all = concat_batches(&schema, &projected)?;
         let order = sort_to_indices(all.column(1), None, None)?;
         let labels = take_record_batch(&all, &order)?;
-        let ids = column::<StringArray>(&labels, "case_id").map_err(err)?;
-        let conditions = column::<StringArray>(&labels, "condition_id").map_err(err)?;
-        let kinds = column::<StringArray>(&labels, "fault_kind").map_err(err)?;
+        let ids = strings(&labels, "case_id").map_err(err)?;
+        let conditions = strings(&labels, "condition_id").map_err(err)?;
+        let kinds = strings(&labels, "fault_kind").map_err(err)?;
         let mut row_of = HashMap::with_capacity(labels.num_rows());
         let mut base_of: HashMap<&str, usize> = HashMap::new();
         for i in 0..labels.num_rows() {
@@ -352,14 +325,14 @@ impl Builder {
     /// Adds one batch of the harmonics table.
     pub fn add_harmonics(&mut self, b: &RecordBatch) -> Result<(), DeriveError> {
         let err = DeriveError::Harmonics;
-        let ids = column::<StringArray>(b, "case_id").map_err(err)?;
-        let source = column::<StringArray>(b, "source").map_err(err)?;
-        let component = column::<StringArray>(b, "component").map_err(err)?;
-        let blade = column::<UInt32Array>(b, "blade").map_err(err)?;
-        let harmonic = column::<UInt32Array>(b, "harmonic").map_err(err)?;
-        let unit = column::<StringArray>(b, "unit").map_err(err)?;
-        let [cos, sin, magnitude, phase] = ["cos", "sin", "magnitude", "phase_deg"]
-            .map(|n| column::<Float64Array>(b, n).map_err(err));
+        let ids = strings(b, "case_id").map_err(err)?;
+        let source = strings(b, "source").map_err(err)?;
+        let component = strings(b, "component").map_err(err)?;
+        let blade = int32s(b, "blade").map_err(err)?;
+        let harmonic = int32s(b, "harmonic").map_err(err)?;
+        let unit = strings(b, "unit").map_err(err)?;
+        let [cos, sin, magnitude, phase] =
+            ["cos", "sin", "magnitude", "phase_deg"].map(|n| float64s(b, n).map_err(err));
         let (cos, sin, magnitude, phase) = (cos?, sin?, magnitude?, phase?);
         self.values.reserve(b.num_rows());
         for i in 0..b.num_rows() {
@@ -426,9 +399,9 @@ impl Builder {
     }
 }
 
-fn case_id(labels: &RecordBatch, row: usize) -> &str {
-    column::<StringArray>(labels, "case_id")
-        .map(|a| a.value(row))
+fn case_id(labels: &RecordBatch, row: usize) -> String {
+    strings(labels, "case_id")
+        .map(|a| a.value(row).to_string())
         .unwrap_or_default()
 }
 
@@ -452,8 +425,15 @@ fn str_col<'s>(rows: &[DeltaRow], g: impl Fn(&DeltaRow) -> &'s str) -> ArrayRef 
     Arc::new(b.finish())
 }
 
-fn u32_col(rows: &[DeltaRow], g: impl Fn(&DeltaRow) -> Option<u32>) -> ArrayRef {
-    let mut b = UInt32Builder::with_capacity(rows.len());
+/// A dictionary-encoded column ([`Kind::Dict`]) of `rows`.
+fn dict_col<'s>(rows: &[DeltaRow], g: impl Fn(&DeltaRow) -> &'s str) -> ArrayRef {
+    let mut b = StringDictionaryBuilder::<Int32Type>::new();
+    rows.iter().for_each(|r| b.append_value(g(r)));
+    Arc::new(b.finish())
+}
+
+fn i32_col(rows: &[DeltaRow], g: impl Fn(&DeltaRow) -> Option<i32>) -> ArrayRef {
+    let mut b = Int32Builder::with_capacity(rows.len());
     rows.iter().for_each(|r| b.append_option(g(r)));
     Arc::new(b.finish())
 }
@@ -469,11 +449,11 @@ pub struct Deltas<'a> {
     d: &'a Derivation,
     batch_rows: usize,
     schema: SchemaRef,
-    ids: &'a StringArray,
-    names: &'a StringArray,
-    kinds: &'a StringArray,
-    blades: &'a UInt32Array,
-    severity: &'a Float64Array,
+    ids: StringArray,
+    names: StringArray,
+    kinds: StringArray,
+    blades: Int32Array,
+    severity: Float64Array,
     /// The next (faulted case, quantity) to look at.
     at: (usize, usize),
 }
@@ -484,25 +464,25 @@ impl Deltas<'_> {
         let cols: Vec<ArrayRef> = vec![
             str_col(rows, |r| self.ids.value(r.0)),
             str_col(rows, |r| self.ids.value(r.1)),
-            str_col(rows, |r| self.names.value(r.0)),
-            str_col(rows, |r| self.kinds.value(r.0)),
-            u32_col(rows, |r| {
+            dict_col(rows, |r| self.names.value(r.0)),
+            dict_col(rows, |r| self.kinds.value(r.0)),
+            i32_col(rows, |r| {
                 (!self.blades.is_null(r.0)).then(|| self.blades.value(r.0))
             }),
             f64_col(rows, |r| {
                 (!self.severity.is_null(r.0)).then(|| self.severity.value(r.0))
             }),
-            str_col(rows, |r| keys[r.2].source.as_str()),
-            str_col(rows, |r| keys[r.2].component.as_str()),
-            u32_col(rows, |r| keys[r.2].blade),
-            u32_col(rows, |r| Some(keys[r.2].harmonic)),
+            dict_col(rows, |r| keys[r.2].source.as_str()),
+            dict_col(rows, |r| keys[r.2].component.as_str()),
+            i32_col(rows, |r| keys[r.2].blade),
+            i32_col(rows, |r| Some(keys[r.2].harmonic)),
             f64_col(rows, |r| Some(r.3)),
             f64_col(rows, |r| Some(r.4)),
             f64_col(rows, |r| Some(r.3.hypot(r.4))),
             f64_col(rows, |r| {
                 Some(crate::units::wrap_deg(r.4.atan2(r.3).to_degrees()))
             }),
-            str_col(rows, |r| keys[r.2].unit.as_str()),
+            dict_col(rows, |r| keys[r.2].unit.as_str()),
         ];
         Ok(RecordBatch::try_new(self.schema.clone(), cols)?)
     }
@@ -543,11 +523,11 @@ impl Derivation {
             d: self,
             batch_rows: batch_rows.max(1),
             schema: schema_of(DELTAS),
-            ids: column::<StringArray>(l, "case_id").map_err(err)?,
-            names: column::<StringArray>(l, "fault_name").map_err(err)?,
-            kinds: column::<StringArray>(l, "fault_kind").map_err(err)?,
-            blades: column::<UInt32Array>(l, "fault_blade").map_err(err)?,
-            severity: column::<Float64Array>(l, "severity").map_err(err)?,
+            ids: strings(l, "case_id").map_err(err)?,
+            names: strings(l, "fault_name").map_err(err)?,
+            kinds: strings(l, "fault_kind").map_err(err)?,
+            blades: int32s(l, "fault_blade").map_err(err)?,
+            severity: float64s(l, "severity").map_err(err)?,
             at: (0, 0),
         })
     }
@@ -567,7 +547,7 @@ impl Derivation {
         };
         let mut fields: Vec<Field> = Vec::new();
         let mut arrays: Vec<ArrayRef> = Vec::new();
-        let ids = column::<StringArray>(&self.labels, "case_id").map_err(DeriveError::Cases)?;
+        let ids = strings(&self.labels, "case_id").map_err(DeriveError::Cases)?;
         for (i, f) in self.labels.schema().fields().iter().enumerate() {
             fields.push(f.as_ref().clone().with_metadata(label_meta(f.name())));
             arrays.push(self.labels.column(i).clone());
@@ -638,7 +618,7 @@ impl Derivation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use arrow::array::{UInt32Array, UInt64Array, new_null_array};
+    use arrow::array::{Int64Array, new_null_array};
 
     /// (case_id, case_index, condition_id, fault_kind, fault_blade, severity, status)
     type CaseSpec<'a> = (
@@ -659,15 +639,25 @@ mod tests {
         for name in FEATURE_LABELS {
             let f = schema.field_with_name(name).unwrap();
             let strings = |g: &dyn Fn(&CaseSpec) -> String| -> ArrayRef {
-                Arc::new(rows.iter().map(|r| Some(g(r))).collect::<StringArray>())
+                let a: StringArray = rows.iter().map(|r| Some(g(r))).collect();
+                arrow::compute::cast(&a, f.data_type()).unwrap()
             };
             let a: ArrayRef = match *name {
                 "case_id" => strings(&|r| r.0.to_string()),
-                "case_index" => Arc::new(rows.iter().map(|r| r.1).collect::<UInt64Array>()),
+                "case_index" => Arc::new(
+                    rows.iter()
+                        .map(|r| r.1)
+                        .map(|i| i as i64)
+                        .collect::<Int64Array>(),
+                ),
                 "condition_id" => strings(&|r| r.2.to_string()),
                 "fault_kind" => strings(&|r| r.3.to_string()),
                 "fault_name" => strings(&|r| format!("{}_entry", r.3)),
-                "fault_blade" => Arc::new(rows.iter().map(|r| r.4).collect::<UInt32Array>()),
+                "fault_blade" => Arc::new(
+                    rows.iter()
+                        .map(|r| r.4.map(|b| b as i32))
+                        .collect::<Int32Array>(),
+                ),
                 "severity" => Arc::new(rows.iter().map(|r| r.5).collect::<Float64Array>()),
                 "status" => strings(&|r| r.6.to_string()),
                 _ => new_null_array(f.data_type(), rows.len()),
@@ -683,45 +673,47 @@ mod tests {
         &'static str,
         &'static str,
         &'static str,
-        Option<u32>,
-        u32,
+        Option<i32>,
+        i32,
         &'static str,
         f64,
         f64,
     );
 
     fn harmonics(rows: &[HarmSpec]) -> RecordBatch {
-        let s = |g: fn(&HarmSpec) -> &'static str| -> ArrayRef {
-            Arc::new(rows.iter().map(|r| Some(g(r))).collect::<StringArray>())
+        let schema = tables::schema(Table::Harmonics);
+        let s = |g: fn(&HarmSpec) -> &'static str, name: &str| -> ArrayRef {
+            let a: StringArray = rows.iter().map(|r| Some(g(r))).collect();
+            let t = schema.field_with_name(name).unwrap().data_type();
+            arrow::compute::cast(&a, t).unwrap()
         };
         let f = |g: fn(&HarmSpec) -> f64| -> ArrayRef {
             Arc::new(rows.iter().map(|r| Some(g(r))).collect::<Float64Array>())
         };
-        let schema = tables::schema(Table::Harmonics);
         let cols: Vec<ArrayRef> = vec![
-            s(|r| r.0),
-            s(|r| r.1),
-            s(|r| r.2),
-            Arc::new(rows.iter().map(|r| r.3).collect::<UInt32Array>()),
-            Arc::new(rows.iter().map(|r| Some(r.4)).collect::<UInt32Array>()),
+            s(|r| r.0, "case_id"),
+            s(|r| r.1, "source"),
+            s(|r| r.2, "component"),
+            Arc::new(rows.iter().map(|r| r.3).collect::<Int32Array>()),
+            Arc::new(rows.iter().map(|r| Some(r.4)).collect::<Int32Array>()),
             f(|r| r.6),
             f(|r| r.7),
             f(|r| r.6.hypot(r.7)),
             f(|r| r.7.atan2(r.6).to_degrees()),
-            s(|r| r.5),
+            s(|r| r.5, "unit"),
         ];
         RecordBatch::try_new(schema, cols).unwrap()
     }
 
     fn strings(b: &RecordBatch, name: &str) -> Vec<Option<String>> {
-        let a = column::<StringArray>(b, name).unwrap();
+        let a = tables::strings(b, name).unwrap();
         (0..a.len())
             .map(|i| (!a.is_null(i)).then(|| a.value(i).to_string()))
             .collect()
     }
 
     fn floats(b: &RecordBatch, name: &str) -> Vec<Option<f64>> {
-        let a = column::<Float64Array>(b, name).unwrap();
+        let a = tables::float64s(b, name).unwrap();
         (0..a.len())
             .map(|i| (!a.is_null(i)).then(|| a.value(i)))
             .collect()
@@ -805,7 +797,7 @@ mod tests {
             (cos[4], sin[4], phase[4]),
             (Some(0.0), Some(-2.0), Some(-90.0))
         );
-        let blades = column::<UInt32Array>(&all, "fault_blade").unwrap();
+        let blades = tables::int32s(&all, "fault_blade").unwrap();
         assert_eq!((blades.value(0), blades.value(4)), (1, 2));
         assert_eq!(floats(&all, "severity")[4], Some(0.01));
     }

@@ -16,7 +16,7 @@
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
-use arrow::array::{Array, StringArray};
+use arrow::array::Array;
 
 use super::derived::{self, Builder, Derived};
 use super::io::{self, DatasetError, FileFacts, keys, remove_if_present};
@@ -58,7 +58,8 @@ pub struct Manifest {
 /// `manifest.json`: what a finalized dataset holds (schema version [`SCHEMA_VERSION`]).
 #[derive(Clone, Debug, serde::Serialize)]
 struct ManifestDoc {
-    schema_version: &'static str,
+    /// The run tables' files' version (derived tables are always [`SCHEMA_VERSION`]).
+    schema_version: String,
     campaign_name: String,
     campaign_hash: String,
     crate_version: String,
@@ -85,6 +86,8 @@ struct ManifestTable {
     /// The tables a derived table is computed from (absent for a table the run writes).
     #[serde(skip_serializing_if = "Option::is_none")]
     derived_from: Option<&'static str>,
+    /// The schema version of the table's files.
+    schema_version: String,
 }
 
 /// One Parquet file of the manifest, with its size and SHA-256.
@@ -132,14 +135,11 @@ fn expected_chunks(total: usize, n: usize, per_file: usize) -> Vec<(ChunkId, usi
 
 fn strings(path: &Path, t: Table, column: &str) -> Result<Vec<String>, DatasetError> {
     let mut out = Vec::new();
-    for b in io::read(path, t)? {
-        let col = b
-            .column_by_name(column)
-            .and_then(|c| c.as_any().downcast_ref::<StringArray>())
-            .ok_or_else(|| DatasetError::Mismatch {
-                path: path.to_path_buf(),
-                message: format!("no Utf8 column {column}"),
-            })?;
+    for b in io::read_columns(path, t, Some(&[column]))? {
+        let col = super::tables::strings(&b, column).map_err(|message| DatasetError::Mismatch {
+            path: path.to_path_buf(),
+            message,
+        })?;
         out.extend((0..col.len()).map(|i| col.value(i).to_string()));
     }
     Ok(out)
@@ -379,6 +379,8 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
         });
     }
 
+    // One version for the run's files (checked above with the other run keys).
+    let run_version = get(keys::SCHEMA_VERSION);
     let mut table_docs = BTreeMap::new();
     for &t in &tables {
         let mut files = Vec::new();
@@ -406,6 +408,7 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
                 files,
                 glob: format!("data/{}/*.parquet", t.name()),
                 derived_from: None,
+                schema_version: run_version.clone(),
             },
         );
     }
@@ -458,12 +461,17 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
                         keys::CHUNK,
                         keys::CHUNK_CASES,
                         keys::CREATED_AT,
+                        keys::SCHEMA_VERSION,
+                        keys::UNITS,
+                        keys::COLUMNS,
                     ]
                     .contains(&k.as_str())
                 })
                 .map(|(k, v)| io::kv(k, v.clone()))
                 .collect();
             meta.push(io::kv(keys::CAMPAIGN, text.clone()));
+            // A version-1 dataset is rewritten in the current version, as it is read.
+            meta.push(io::kv(keys::SCHEMA_VERSION, SCHEMA_VERSION));
             if let Some(c) = &data_created {
                 meta.push(io::kv(keys::CREATED_AT, c.clone()));
             }
@@ -495,13 +503,19 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
                     files: entries,
                     glob: format!("data/{}/**/*.parquet", t.name()),
                     derived_from: None,
+                    schema_version: SCHEMA_VERSION.to_string(),
                 },
             );
         }
     }
     let doc = ManifestDoc {
         partition_by: options.compact.map(|_| super::compact::PARTITION_BY),
-        schema_version: SCHEMA_VERSION,
+        // Compaction rewrites the run's tables in the current version.
+        schema_version: if options.compact.is_some() {
+            SCHEMA_VERSION.to_string()
+        } else {
+            run_version
+        },
         campaign_name: get(keys::CAMPAIGN_NAME),
         campaign_hash: hash.clone(),
         crate_version: get(keys::CRATE_VERSION),
@@ -787,23 +801,12 @@ fn write_derived(
             }
         };
         let batches = batches.inspect(|b| rows += b.as_ref().map_or(0, |b| b.num_rows()));
-        let units: serde_json::Map<String, serde_json::Value> = schema
-            .fields()
-            .iter()
-            .filter_map(|f| {
-                let unit = f.metadata().get("unit")?;
-                Some((f.name().clone(), serde_json::Value::from(unit.as_str())))
-            })
-            .collect();
         let mut meta = io::common_metadata(d.name(), campaign_name, campaign_hash);
         meta.push(io::kv(keys::DERIVED_FROM, "cases,harmonics"));
         if let Some(c) = created_at {
             meta.push(io::kv(keys::CREATED_AT, c));
         }
-        meta.push(io::kv(
-            keys::UNITS,
-            serde_json::Value::Object(units).to_string(),
-        ));
+        meta.push(io::columns_key(&schema));
         let bytes = io::encode_batches(d.name(), schema.clone(), batches, meta, sorted_by)?;
         let dir = layout.derived_dir(d);
         for dir in [&dir, &layout.staging()] {
@@ -824,6 +827,7 @@ fn write_derived(
                 }],
                 glob: format!("data/{}/*.parquet", d.name()),
                 derived_from: Some("cases,harmonics"),
+                schema_version: SCHEMA_VERSION.to_string(),
             },
         ));
     }

@@ -69,7 +69,11 @@ pub mod keys {
     pub const CRATE_VERSION: &str = "rotorfault.crate_version";
     pub const GIT_COMMIT: &str = "rotorfault.git_commit";
     pub const CONVENTIONS: &str = "rotorfault.conventions";
+    /// Version 1 only: a JSON object of column name to unit (version 2 has [`COLUMNS`]).
     pub const UNITS: &str = "rotorfault.units";
+    /// The file's columns, versioned: JSON `{"schema_version": "2", "columns": [{"name",
+    /// "type", "nullable", "unit", "description"}, ...]}`, what each field's metadata holds.
+    pub const COLUMNS: &str = "rotorfault.columns";
     /// The tables the run writes, comma-separated.
     pub const TABLES: &str = "rotorfault.tables";
     /// The tables a derived table (`deltas`, `features`) is computed from.
@@ -113,11 +117,6 @@ pub fn encode<R>(
     };
     let schema = tables::schema(t);
     let batch = tables::batch(cols, schema.clone(), rows).map_err(|e| enc(&e))?;
-    let units: serde_json::Map<String, serde_json::Value> = cols
-        .iter()
-        .filter(|c| !c.unit.is_empty())
-        .map(|c| (c.name.to_string(), serde_json::Value::from(c.unit)))
-        .collect();
     let mut meta = common_metadata(t.name(), &run.campaign_name, &run.campaign_hash);
     meta.extend([
         kv(keys::CAMPAIGN, run.campaign_text.clone()),
@@ -127,7 +126,7 @@ pub fn encode<R>(
         kv(keys::CHUNK, chunk.chunk.to_string()),
         kv(keys::CHUNK_CASES, chunk_cases.to_string()),
         kv(keys::CASES_PER_FILE, run.cases_per_file.to_string()),
-        kv(keys::UNITS, serde_json::Value::Object(units).to_string()),
+        columns_key(&schema),
         kv(keys::CREATED_AT, super::lock::utc_now()),
         kv(
             keys::TABLES,
@@ -145,6 +144,27 @@ pub fn encode<R>(
         meta,
         Vec::new(),
     )
+}
+
+/// The [`keys::COLUMNS`] footer key of a file of `schema`: every field's name, type,
+/// nullability, unit and description (from its metadata).
+pub fn columns_key(schema: &arrow::datatypes::Schema) -> KeyValue {
+    let columns: Vec<serde_json::Value> = schema
+        .fields()
+        .iter()
+        .map(|f| {
+            let md = |k: &str| f.metadata().get(k).cloned().unwrap_or_default();
+            serde_json::json!({
+                "name": f.name(),
+                "type": f.data_type().to_string(),
+                "nullable": f.is_nullable(),
+                "unit": md("unit"),
+                "description": md("description"),
+            })
+        })
+        .collect();
+    let doc = serde_json::json!({ "schema_version": SCHEMA_VERSION, "columns": columns });
+    kv(keys::COLUMNS, doc.to_string())
 }
 
 /// Encodes record batches (taken one at a time) as one Parquet file, with the dataset's writer settings (Zstd level
@@ -308,7 +328,24 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
             }
         }
     }
-    let want = tables::schema(t);
+    let version = md
+        .key_value_metadata()
+        .and_then(|kvs| kvs.iter().find(|kv| kv.key == keys::SCHEMA_VERSION))
+        .and_then(|kv| kv.value.clone())
+        .unwrap_or_default();
+    let want = match version.as_str() {
+        SCHEMA_VERSION => tables::schema(t),
+        super::schema1::VERSION => super::schema1::schema(t),
+        v => {
+            return Err(DatasetError::Mismatch {
+                path: path.to_path_buf(),
+                message: format!(
+                    "schema version {v:?}: this build reads versions {} and {SCHEMA_VERSION}",
+                    super::schema1::VERSION
+                ),
+            });
+        }
+    };
     let want: Vec<_> = want
         .fields()
         .iter()
@@ -319,7 +356,7 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         return Err(DatasetError::Mismatch {
             path: path.to_path_buf(),
             message: format!(
-                "schema differs from the {} table of schema version {SCHEMA_VERSION}",
+                "schema differs from the {} table of schema version {version}",
                 t.name()
             ),
         });
@@ -432,7 +469,10 @@ pub fn read_columns(
         message: e.to_string(),
     };
     let mut builder = ParquetRecordBatchReaderBuilder::try_new(f).map_err(|e| corrupt(&e))?;
-    if let Some(names) = columns {
+    let v1 = facts.get(keys::SCHEMA_VERSION) == Some(super::schema1::VERSION);
+    // Version-1 histories are regrouped by their key columns: read whole, projected after.
+    let project_after = v1 && t == Table::Histories;
+    if let Some(names) = columns.filter(|_| !project_after) {
         let mask = parquet::arrow::ProjectionMask::columns(
             builder.parquet_schema(),
             names.iter().copied(),
@@ -440,9 +480,29 @@ pub fn read_columns(
         builder = builder.with_projection(mask);
     }
     let reader = builder.build().map_err(|e| corrupt(&e))?;
-    let batches = reader
+    let mut batches = reader
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| corrupt(&e))?;
+    if v1 {
+        batches =
+            super::schema1::upgrade(t, batches).map_err(|message| DatasetError::Mismatch {
+                path: path.to_path_buf(),
+                message: format!("reading schema version 1: {message}"),
+            })?;
+    }
+    if let Some(names) = columns.filter(|_| project_after) {
+        batches = batches
+            .iter()
+            .map(|b| {
+                let idx: Vec<usize> = names
+                    .iter()
+                    .filter_map(|n| b.schema().index_of(n).ok())
+                    .collect();
+                b.project(&idx)
+            })
+            .collect::<Result<_, _>>()
+            .map_err(|e| corrupt(&e))?;
+    }
     if facts.partition.is_empty() {
         return Ok(batches);
     }
@@ -455,7 +515,7 @@ pub fn read_columns(
         .map_err(|e| corrupt(&e))
 }
 
-/// `b` with the constant columns of `partition` (Utf8 columns of `schema`) put back where
+/// `b` with the constant columns of `partition` (string columns of `schema`) put back where
 /// `schema` has them, among the columns the reader asked for (`columns`; all with None).
 fn with_partition_columns(
     b: &RecordBatch,
@@ -472,7 +532,7 @@ fn with_partition_columns(
         if let Some((_, v)) = partition.iter().find(|(k, _)| k == f.name()) {
             let a = arrow::array::StringArray::from(vec![v.as_str(); b.num_rows()]);
             fields.push(f.clone());
-            arrays.push(std::sync::Arc::new(a));
+            arrays.push(arrow::compute::cast(&a, f.data_type())?);
         } else if let Some(c) = b.column_by_name(f.name()) {
             fields.push(f.clone());
             arrays.push(c.clone());

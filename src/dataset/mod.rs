@@ -38,12 +38,14 @@ pub mod lock;
 pub mod read;
 pub mod remote;
 pub mod rows;
+pub mod schema1;
 pub mod tables;
 
 use std::path::{Path, PathBuf};
 
-/// Version of the table schemas; additive changes only within a version.
-pub const SCHEMA_VERSION: &str = "1";
+/// Version of the table schemas; additive changes only within a version. Files of version 1
+/// are still read ([`schema1`]).
+pub const SCHEMA_VERSION: &str = "2";
 
 /// The conventions, stored in every file's metadata.
 pub const CONVENTIONS: &str = "rotation counter-clockwise from above; psi = 0 with blade 1 over the tail; \
@@ -162,6 +164,12 @@ impl ChunkId {
             "part-s{:04}-of-{:04}-c{:05}.parquet",
             self.shard, self.shard_count, self.chunk
         )
+    }
+    /// Whether the chunk belongs to shard `index` of `count`, as the shard's run owns files:
+    /// an unsharded run (`count` 1) owns every chunk of the directory, including those of an
+    /// earlier sharded layout.
+    pub fn owned_by(&self, index: usize, count: usize) -> bool {
+        count == 1 || (self.shard == index && self.shard_count == count)
     }
     /// Parses a file name written by [`ChunkId::file_name`].
     pub fn parse(name: &str) -> Option<Self> {

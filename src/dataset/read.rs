@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use arrow::array::{Array, Float64Array, RecordBatch, StringArray, UInt32Array};
+use arrow::array::{Array, Float64Array, Int32Array, ListArray, RecordBatch, StringArray};
 
-use super::Table;
 use super::io::{self, DatasetError};
+use super::{Table, tables};
 use crate::fault::KindSet;
 
 /// The `cases` columns diagnostics use.
@@ -17,6 +17,7 @@ pub struct CaseRecord {
     pub fault_name: String,
     /// Parsed from the `fault_kind` column (`none`, a kind, or `a+b`).
     pub fault_kind: KindSet,
+    /// The blades of the faults in order, as text: `"2,4"` (`""` for a baseline).
     pub fault_blades: String,
     pub severity: Option<f64>,
     pub severity_unit: Option<String>,
@@ -67,13 +68,41 @@ pub fn data_dir(dir: &Path) -> PathBuf {
     if d.is_dir() { d } else { dir.to_path_buf() }
 }
 
-fn col<'a, T: 'static>(b: &'a RecordBatch, name: &str, path: &Path) -> Result<&'a T, DatasetError> {
-    b.column_by_name(name)
-        .and_then(|c| c.as_any().downcast_ref::<T>())
-        .ok_or_else(|| DatasetError::Mismatch {
-            path: path.to_path_buf(),
-            message: format!("column {name} is missing or of another type"),
+/// A column read through `get` ([`super::tables::strings`] and the like), its error naming
+/// the file.
+fn col<T>(
+    get: fn(&RecordBatch, &str) -> Result<T, String>,
+    b: &RecordBatch,
+    name: &str,
+    path: &Path,
+) -> Result<T, DatasetError> {
+    get(b, name).map_err(|message| DatasetError::Mismatch {
+        path: path.to_path_buf(),
+        message,
+    })
+}
+
+/// `fault_blades` of row `i` as text, `"2,4"` (`""` for a baseline).
+fn blade_list(a: &ListArray, i: usize) -> String {
+    let v = a.value(i);
+    v.as_any()
+        .downcast_ref::<Int32Array>()
+        .map(|b| {
+            b.iter()
+                .flatten()
+                .map(|k| k.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
         })
+        .unwrap_or_default()
+}
+
+/// Row `i` of a signed count or index column as the unsigned number it is (None when null or
+/// negative).
+fn unsigned(a: &Int32Array, i: usize) -> Option<u32> {
+    (!a.is_null(i))
+        .then(|| u32::try_from(a.value(i)).ok())
+        .flatten()
 }
 
 fn opt_str(a: &StringArray, i: usize) -> Option<String> {
@@ -156,27 +185,34 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
     let mut order = Vec::new();
     for p in files(dir, Table::Cases)? {
         for b in io::read_columns(&p, Table::Cases, Some(&CASE_COLUMNS))? {
-            let s = |n| col::<StringArray>(&b, n, &p);
-            let f = |n| col::<Float64Array>(&b, n, &p);
-            let (id, cond, name, kind, blades, unit, status) = (
+            let s = |n| col(tables::strings, &b, n, &p);
+            let f = |n| col(tables::float64s, &b, n, &p);
+            let i32s = |n| col(tables::int32s, &b, n, &p);
+            let (id, cond, name, kind, unit, status) = (
                 s("case_id")?,
                 s("condition_id")?,
                 s("fault_name")?,
                 s("fault_kind")?,
-                s("fault_blades")?,
                 s("severity_unit")?,
                 s("status")?,
             );
+            let blades = b
+                .column_by_name("fault_blades")
+                .and_then(|c| c.as_any().downcast_ref::<ListArray>())
+                .ok_or_else(|| DatasetError::Mismatch {
+                    path: p.clone(),
+                    message: "column fault_blades is missing or not a list".into(),
+                })?;
             let (sev, kt, mu) = (f("severity")?, f("speed_kt")?, f("mu_input")?);
             let weight = f("weight_lb")?;
-            let draw = col::<UInt32Array>(&b, "draw", &p)?;
+            let draw = i32s("draw")?;
             let (message, rotor) = (s("message")?, s("rotor")?);
             let (ct, fc, fs) = (
                 f("ct_over_sigma_target")?,
                 f("flap_cos_deg")?,
                 f("flap_sin_deg")?,
             );
-            let fh = col::<UInt32Array>(&b, "flap_harmonic", &p)?;
+            let fh = i32s("flap_harmonic")?;
             let (alt, shaft) = (f("altitude_ft")?, f("shaft_deg")?);
             let model = [
                 s("fuselage")?,
@@ -185,11 +221,8 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                 s("inflow")?,
                 s("coupling")?,
             ];
-            let (absorbers, modes) = (
-                col::<UInt32Array>(&b, "absorber_sets", &p)?,
-                col::<UInt32Array>(&b, "modes", &p)?,
-            );
-            let index = col::<arrow::array::UInt64Array>(&b, "case_index", &p)?;
+            let (absorbers, modes) = (i32s("absorber_sets")?, i32s("modes")?);
+            let index = col(tables::int64s, &b, "case_index", &p)?;
             for i in 0..b.num_rows() {
                 order.push(index.value(i));
                 out.push(CaseRecord {
@@ -200,22 +233,22 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                         path: p.clone(),
                         message: format!("row {i}: fault_kind: {e}"),
                     })?,
-                    fault_blades: blades.value(i).to_string(),
-                    severity: opt_f64(sev, i),
-                    severity_unit: opt_str(unit, i),
-                    speed_kt: opt_f64(kt, i),
-                    mu_input: opt_f64(mu, i),
-                    weight_lb: opt_f64(weight, i),
-                    draw: (!draw.is_null(i)).then(|| draw.value(i)),
+                    fault_blades: blade_list(blades, i),
+                    severity: opt_f64(&sev, i),
+                    severity_unit: opt_str(&unit, i),
+                    speed_kt: opt_f64(&kt, i),
+                    mu_input: opt_f64(&mu, i),
+                    weight_lb: opt_f64(&weight, i),
+                    draw: unsigned(&draw, i),
                     status: status.value(i).to_string(),
-                    message: opt_str(message, i),
+                    message: opt_str(&message, i),
                     rotor: rotor.value(i).to_string(),
-                    ct_over_sigma_target: opt_f64(ct, i),
-                    flap_harmonic: (!fh.is_null(i)).then(|| fh.value(i)),
-                    flap_cos_deg: opt_f64(fc, i),
-                    flap_sin_deg: opt_f64(fs, i),
-                    altitude_ft: opt_f64(alt, i),
-                    shaft_deg: opt_f64(shaft, i),
+                    ct_over_sigma_target: opt_f64(&ct, i),
+                    flap_harmonic: unsigned(&fh, i),
+                    flap_cos_deg: opt_f64(&fc, i),
+                    flap_sin_deg: opt_f64(&fs, i),
+                    altitude_ft: opt_f64(&alt, i),
+                    shaft_deg: opt_f64(&shaft, i),
                     model: format!(
                         "{} {} {} {} {} {} absorber set(s) {} modes",
                         model[0].value(i),
@@ -230,7 +263,7 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
             }
         }
     }
-    let mut both: Vec<(u64, CaseRecord)> = order.into_iter().zip(out).collect();
+    let mut both: Vec<(i64, CaseRecord)> = order.into_iter().zip(out).collect();
     both.sort_by_key(|(i, _)| *i);
     Ok(both.into_iter().map(|(_, c)| c).collect())
 }
@@ -249,23 +282,32 @@ pub fn harmonics_where(
     let mut out = Vec::new();
     for p in files(dir, Table::Harmonics)? {
         for b in io::read(&p, Table::Harmonics)? {
-            let s = |n| col::<StringArray>(&b, n, &p);
-            let f = |n| col::<Float64Array>(&b, n, &p);
+            let s = |n| col(tables::strings, &b, n, &p);
+            let f = |n| col(tables::float64s, &b, n, &p);
             let (id, source, comp, unit) =
                 (s("case_id")?, s("source")?, s("component")?, s("unit")?);
-            let blade = col::<UInt32Array>(&b, "blade", &p)?;
-            let n = col::<UInt32Array>(&b, "harmonic", &p)?;
+            let blade = col(tables::int32s, &b, "blade", &p)?;
+            let n = col(tables::int32s, &b, "harmonic", &p)?;
             let (c, sn) = (f("cos")?, f("sin")?);
             for i in 0..b.num_rows() {
-                if !keep(source.value(i), n.value(i), unit.value(i)) {
+                let Some(h) = unsigned(&n, i) else {
+                    return Err(DatasetError::Mismatch {
+                        path: p.clone(),
+                        message: format!(
+                            "row {i}: harmonic {} is not a harmonic number",
+                            n.value(i)
+                        ),
+                    });
+                };
+                if !keep(source.value(i), h, unit.value(i)) {
                     continue;
                 }
                 out.push(HarmonicRecord {
                     case_id: id.value(i).to_string(),
                     source: source.value(i).to_string(),
                     component: comp.value(i).to_string(),
-                    blade: (!blade.is_null(i)).then(|| blade.value(i)),
-                    harmonic: n.value(i),
+                    blade: unsigned(&blade, i),
+                    harmonic: h,
                     cos: c.value(i),
                     sin: sn.value(i),
                     unit: unit.value(i).to_string(),

@@ -66,11 +66,18 @@ fn moves(rel: &str) -> bool {
 pub fn of_shard(rel: &str, index: usize, count: usize) -> bool {
     let name = rel.rsplit('/').next().unwrap_or(rel);
     match super::ChunkId::parse(name) {
-        Some(id) if rel.starts_with("data/") => {
-            count == 1 || (id.shard == index && id.shard_count == count)
-        }
+        Some(id) if rel.starts_with("data/") => id.owned_by(index, count),
         _ => true,
     }
+}
+
+/// Whether the dataset file `rel` is one that the readers (`featuremap`, `diagnose --db`,
+/// `evaluate --db`, `report`) use: every file outside `data/`, and the `cases` and `harmonics`
+/// tables; not `histories` or the derived tables, which can be most of a dataset's bytes.
+pub fn read_by_readers(rel: &str) -> bool {
+    !rel.starts_with("data/")
+        || rel.starts_with("data/cases/")
+        || rel.starts_with("data/harmonics/")
 }
 
 /// Whether `s` names an object-store dataset (one of [`SCHEMES`], any case).
@@ -949,6 +956,18 @@ mod tests {
             "data/deltas/part-00000.parquet",
         ] {
             assert!(of_shard(other, 3, 4), "{other}");
+        }
+        // Readers fetch cases, harmonics and the files beside data/, nothing else.
+        for (rel, read) in [
+            (c, true),
+            ("data/harmonics/fault_kind=tab/part-00000.parquet", true),
+            ("manifest.json", true),
+            ("calibration.toml", true),
+            ("data/histories/part-s0000-of-0001-c00000.parquet", false),
+            ("data/features/part-00000.parquet", false),
+            ("data/deltas/part-00000.parquet", false),
+        ] {
+            assert_eq!(read_by_readers(rel), read, "{rel}");
         }
     }
 }

@@ -1,10 +1,10 @@
 //! Rows of the dataset's tables, made from a planned case and its outcome. Pure: no I/O.
 
-use crate::campaign::{Campaign, PlannedCase, faults_text};
+use crate::campaign::{Campaign, PlannedCase};
 use crate::case::{CaseError, CaseResult};
 use crate::classify::quantity::{self, IN_PER_M, LB_PER_N, Quantity};
 use crate::dynamics::DynamicsError;
-use crate::fault::KindSet;
+use crate::fault::{Fault, KindSet, Station};
 use crate::harmonics::Harmonic;
 
 /// Status of a case in the `cases` table.
@@ -36,6 +36,38 @@ impl Status {
     }
 }
 
+/// One seeded fault of a case (an item of `cases.faults` and `cases.dissimilarity`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeededFault {
+    /// Blade, 1-based.
+    pub blade: u32,
+    pub kind: String,
+    pub severity: f64,
+    /// Unit of `severity` (`%`, `lb`, ...).
+    pub unit: &'static str,
+    /// The radial station and its unit (`m` or `R`), when the fault names one.
+    pub station: Option<(f64, &'static str)>,
+}
+
+impl SeededFault {
+    pub fn of(f: &Fault, blade: usize) -> Self {
+        SeededFault {
+            blade: blade as u32,
+            kind: f.kind.to_string(),
+            severity: f.severity.value,
+            unit: f.severity.unit.suffix(),
+            station: f.station.map(|s| match s {
+                Station::M(m) => (m, "m"),
+                Station::R(r) => (r, "R"),
+            }),
+        }
+    }
+    /// The faults of a plan, in order.
+    pub fn all(faults: &[(Fault, usize)]) -> Vec<Self> {
+        faults.iter().map(|(f, k)| SeededFault::of(f, *k)).collect()
+    }
+}
+
 /// One row of the `cases` table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseRow {
@@ -46,13 +78,13 @@ pub struct CaseRow {
     pub fault_name: String,
     pub fault_kind: String,
     pub fault_blade: Option<u32>,
-    pub fault_blades: String,
     pub severity: Option<f64>,
     pub severity_unit: Option<String>,
     pub fault_count: u32,
-    pub faults: String,
+    /// Every seeded fault in order (`cases.faults`; their blades are `cases.fault_blades`).
+    pub faults: Vec<SeededFault>,
     pub draw: Option<u32>,
-    pub dissimilarity: String,
+    pub dissimilarity: Vec<SeededFault>,
     pub rotor: String,
     pub fuselage: String,
     pub tracker_azimuth_deg: f64,
@@ -113,12 +145,13 @@ pub struct HarmonicRow {
 #[derive(Clone, Debug, PartialEq)]
 pub struct HistoryRow {
     pub case_id: String,
-    pub source: &'static str,
-    pub component: &'static str,
+    pub source: String,
+    pub component: String,
     pub blade: Option<u32>,
-    pub azimuth_deg: f64,
-    pub value: f64,
-    pub unit: &'static str,
+    /// The samples' azimuths, evenly spaced from 0.
+    pub azimuth_deg: Vec<f64>,
+    pub value: Vec<f64>,
+    pub unit: String,
 }
 
 /// All rows of one case.
@@ -154,18 +187,12 @@ pub fn case_rows(
         fault_name: case.fault_name.clone(),
         fault_kind: KindSet::of(case.faults.iter().map(|(f, _)| f.kind)).to_string(),
         fault_blade: single.map(|(_, k)| k as u32),
-        fault_blades: case
-            .faults
-            .iter()
-            .map(|(_, k)| k.to_string())
-            .collect::<Vec<_>>()
-            .join(","),
         severity: first.map(|f| f.severity.value),
         severity_unit: first.map(|f| f.severity.unit.suffix().to_string()),
         fault_count: case.faults.len() as u32,
-        faults: faults_text(&case.faults),
+        faults: SeededFault::all(&case.faults),
         draw: case.draw.map(|d| d as u32),
-        dissimilarity: faults_text(&case.dissimilarity),
+        dissimilarity: SeededFault::all(&case.dissimilarity),
         rotor: campaign.rotor_spec.clone(),
         fuselage: campaign.fuselage_spec.clone(),
         tracker_azimuth_deg: campaign.model.tracker_azimuth_deg,
@@ -327,17 +354,15 @@ pub fn case_rows(
     if campaign.output.histories {
         let mut push = |q: &Quantity, blade: Option<u32>, xs: &[f64]| {
             let n = xs.len();
-            for (i, &x) in xs.iter().enumerate() {
-                histories.push(HistoryRow {
-                    case_id: case.id.clone(),
-                    source: q.source,
-                    component: q.name(),
-                    blade,
-                    azimuth_deg: 360.0 * i as f64 / n as f64,
-                    value: x * q.scale,
-                    unit: q.unit,
-                });
-            }
+            histories.push(HistoryRow {
+                case_id: case.id.clone(),
+                source: q.source.to_string(),
+                component: q.name().to_string(),
+                blade,
+                azimuth_deg: (0..n).map(|i| 360.0 * i as f64 / n as f64).collect(),
+                value: xs.iter().map(|x| x * q.scale).collect(),
+                unit: q.unit.to_string(),
+            });
         };
         for (q, xs) in quantity::HUB.iter().zip(&r.hub_history.loads) {
             push(q, None, xs);

@@ -2,39 +2,151 @@
 //! accessor that reads the value from a row. The Arrow schema and the record batches are both
 //! built from these lists, and `schemas/*.md` documents them (checked by a test).
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use arrow::array::{
-    ArrayRef, Float64Builder, Int32Builder, Int64Builder, RecordBatch, StringBuilder,
-    UInt32Builder, UInt64Builder,
+    ArrayRef, Float64Array, Float64Builder, Int32Array, Int32Builder, Int64Array, Int64Builder,
+    ListBuilder, RecordBatch, StringArray, StringBuilder, StringDictionaryBuilder, StructBuilder,
 };
-use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+use arrow::datatypes::{DataType, Field, FieldRef, Fields, Int32Type, Schema, SchemaRef};
 
 use super::Table;
-use super::rows::{CaseRow, HarmonicRow, HistoryRow};
+use super::rows::{CaseRow, HarmonicRow, HistoryRow, SeededFault};
 
-/// A column's type.
+/// A column's type. Integers are signed (Spark and Trino have no unsigned types); strings of
+/// few distinct values are dictionary-encoded in Arrow as well as in Parquet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     Utf8,
+    /// A string column of few distinct values: `dictionary<int32, utf8>`.
+    Dict,
     Float64,
     Int32,
     Int64,
-    UInt32,
-    UInt64,
+    /// `list<int32>`, no null items.
+    Int32List,
+    /// `list<float64>`, no null items.
+    Float64List,
+    /// `list<struct<blade, kind, severity, unit, station, station_unit>>`: seeded faults
+    /// ([`fault_fields`]).
+    Faults,
 }
 
 impl Kind {
     pub fn data_type(self) -> DataType {
         match self {
             Kind::Utf8 => DataType::Utf8,
+            Kind::Dict => DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8)),
             Kind::Float64 => DataType::Float64,
             Kind::Int32 => DataType::Int32,
             Kind::Int64 => DataType::Int64,
-            Kind::UInt32 => DataType::UInt32,
-            Kind::UInt64 => DataType::UInt64,
+            Kind::Int32List => DataType::List(item(DataType::Int32)),
+            Kind::Float64List => DataType::List(item(DataType::Float64)),
+            Kind::Faults => DataType::List(item(DataType::Struct(fault_fields()))),
         }
     }
+    /// The type in words, as the dataset card gives it.
+    pub fn text(self) -> &'static str {
+        match self {
+            Kind::Utf8 => "string",
+            Kind::Dict => "string (dictionary)",
+            Kind::Float64 => "float64",
+            Kind::Int32 => "int32",
+            Kind::Int64 => "int64",
+            Kind::Int32List => "list<int32>",
+            Kind::Float64List => "list<float64>",
+            Kind::Faults => "list<struct>",
+        }
+    }
+}
+
+/// An Arrow type as `schemas/*.md` writes it: the type's name, with list items and struct
+/// fields spelled out (`List<Int32>`, `Struct<blade: Int32, station: Float64?>`; `?` marks a
+/// nullable item or field) and without their metadata.
+pub fn type_text(t: &DataType) -> String {
+    let field = |f: &Field| {
+        format!(
+            "{}{}",
+            type_text(f.data_type()),
+            if f.is_nullable() { "?" } else { "" }
+        )
+    };
+    match t {
+        DataType::List(f) => format!("List<{}>", field(f)),
+        DataType::Struct(fs) => format!(
+            "Struct<{}>",
+            fs.iter()
+                .map(|f| format!("{}: {}", f.name(), field(f)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        t => t.to_string(),
+    }
+}
+
+/// The item field of a list column (`item`, not null).
+fn item(t: DataType) -> FieldRef {
+    Arc::new(Field::new("item", t, false))
+}
+
+/// The fields of one seeded fault in a [`Kind::Faults`] column, each with its meaning.
+pub fn fault_fields() -> Fields {
+    let f = |name, t, null, unit, meaning| {
+        Field::new(name, t, null).with_metadata(field_metadata(unit, meaning))
+    };
+    Fields::from(vec![
+        f("blade", DataType::Int32, false, "", "blade (1-based)"),
+        f("kind", DataType::Utf8, false, "", "fault kind"),
+        f(
+            "severity",
+            DataType::Float64,
+            false,
+            "unit",
+            "severity in the fault's unit",
+        ),
+        f(
+            "unit",
+            DataType::Utf8,
+            false,
+            "",
+            "unit of severity (%, lb, kg, g, deg, clicks, in, mm, m)",
+        ),
+        f(
+            "station",
+            DataType::Float64,
+            true,
+            "station_unit",
+            "radial station of the fault; null at the kind's own station",
+        ),
+        f(
+            "station_unit",
+            DataType::Utf8,
+            true,
+            "",
+            "m (from the shaft) or R (fraction of the radius); null without a station",
+        ),
+    ])
+}
+
+/// The field metadata of a documented column: its unit (when it has one) and meaning, under
+/// the keys `unit` and `description`.
+pub fn field_metadata(unit: &str, meaning: &str) -> HashMap<String, String> {
+    let mut md = HashMap::from([("description".to_string(), meaning.to_string())]);
+    if !unit.is_empty() {
+        md.insert("unit".to_string(), unit.to_string());
+    }
+    md
+}
+
+/// A value of a signed 32-bit column from a count or an index (which never reach 2^31).
+pub fn i32_of(v: u32) -> i32 {
+    i32::try_from(v).unwrap_or(i32::MAX)
+}
+
+/// A value of a signed 64-bit column from an index.
+pub fn i64_of(v: u64) -> i64 {
+    i64::try_from(v).unwrap_or(i64::MAX)
 }
 
 /// One value read from a row.
@@ -43,8 +155,9 @@ pub enum Cell<'a> {
     F64(Option<f64>),
     I32(Option<i32>),
     I64(Option<i64>),
-    U32(Option<u32>),
-    U64(Option<u64>),
+    I32List(Vec<i32>),
+    F64List(&'a [f64]),
+    Faults(&'a [SeededFault]),
 }
 
 /// A column of a table whose rows are `R`.
@@ -93,13 +206,13 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "case_index",
-        UInt64,
+        Int64,
         false,
         "",
         "position in the campaign plan (0-based)",
-        |r| Cell::U64(Some(r.case_index))
+        |r| Cell::I64(Some(i64_of(r.case_index)))
     ),
-    col!("campaign", Utf8, false, "", "campaign name", |r| Cell::Str(
+    col!("campaign", Dict, false, "", "campaign name", |r| Cell::Str(
         Some(&r.campaign)
     )),
     col!(
@@ -112,7 +225,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "fault_name",
-        Utf8,
+        Dict,
         false,
         "",
         "the campaign's name for the fault entry; \"baseline\" for the fault-free case",
@@ -120,7 +233,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "fault_kind",
-        Utf8,
+        Dict,
         false,
         "",
         "fault kind (sorted kinds joined by '+' for a combination); \"none\" for a baseline",
@@ -128,19 +241,19 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "fault_blade",
-        UInt32,
+        Int32,
         true,
         "",
         "blade of a single fault (1-based); null for a baseline or a combination",
-        |r| Cell::U32(r.fault_blade)
+        |r| Cell::I32(r.fault_blade.map(i32_of))
     ),
     col!(
         "fault_blades",
-        Utf8,
+        Int32List,
         false,
         "",
-        "blades of the faults in order, comma-separated; empty for a baseline",
-        |r| Cell::Str(Some(&r.fault_blades))
+        "blades of the faults in order ([2, 4]); empty for a baseline",
+        |r| Cell::I32List(r.faults.iter().map(|f| i32_of(f.blade)).collect())
     ),
     col!(
         "severity",
@@ -160,7 +273,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "severity_unit",
-        Utf8,
+        Dict,
         true,
         "",
         "unit of severity (%, lb, kg, g, deg, clicks, in, mm, m)",
@@ -168,39 +281,39 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "fault_count",
-        UInt32,
+        Int32,
         false,
         "",
         "number of seeded faults (0 for a baseline)",
-        |r| Cell::U32(Some(r.fault_count))
+        |r| Cell::I32(Some(i32_of(r.fault_count)))
     ),
     col!(
         "faults",
-        Utf8,
+        Faults,
         false,
         "",
-        "every seeded fault, \"blade K: KIND:VALUEUNIT[@STATION]\" joined by \"; \"",
-        |r| Cell::Str(Some(&r.faults))
+        "every seeded fault in order: blade, kind, severity, unit, station and station_unit; empty for a baseline",
+        |r| Cell::Faults(&r.faults)
     ),
     col!(
         "draw",
-        UInt32,
+        Int32,
         true,
         "",
         "dissimilarity draw (rotor instance); null without dissimilarity",
-        |r| Cell::U32(r.draw)
+        |r| Cell::I32(r.draw.map(i32_of))
     ),
     col!(
         "dissimilarity",
-        Utf8,
+        Faults,
         false,
         "",
-        "the draw's inherent blade differences in the faults notation; empty without",
-        |r| Cell::Str(Some(&r.dissimilarity))
+        "the draw's inherent blade differences, as faults (mass, pitch and tab of every blade); empty without",
+        |r| Cell::Faults(&r.dissimilarity)
     ),
     col!(
         "rotor",
-        Utf8,
+        Dict,
         false,
         "",
         "rotor preset or file as written in the campaign",
@@ -208,7 +321,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "fuselage",
-        Utf8,
+        Dict,
         false,
         "",
         "fuselage model of the station vibration (preset or file), or none",
@@ -284,7 +397,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "trim_mode",
-        Utf8,
+        Dict,
         false,
         "",
         "propulsive or windtunnel",
@@ -308,11 +421,11 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "flap_harmonic",
-        UInt32,
+        Int32,
         true,
         "",
         "harmonic (n/rev) of the campaign's flap input (`[flap_inputs]`); null without one",
-        |r| Cell::U32(r.flap_harmonic)
+        |r| Cell::I32(r.flap_harmonic.map(i32_of))
     ),
     col!(
         "flap_cos_deg",
@@ -332,7 +445,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "aero",
-        Utf8,
+        Dict,
         false,
         "",
         "aerodynamic model: quasi-steady, unsteady or dynamic-stall",
@@ -340,7 +453,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "inflow",
-        Utf8,
+        Dict,
         false,
         "",
         "inflow model: uniform, linear or dynamic",
@@ -348,7 +461,7 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "coupling",
-        Utf8,
+        Dict,
         false,
         "",
         "rotor-airframe coupling: one-way, or two-way (the hub's motion in the blades' equations)",
@@ -356,23 +469,18 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "absorber_sets",
-        UInt32,
+        Int32,
         false,
         "",
         "hub absorber sets acting (the rotor's [[bifilar]] entries; 0 without or with them off)",
-        |r| Cell::U32(Some(r.absorber_sets))
+        |r| Cell::I32(Some(i32_of(r.absorber_sets)))
     ),
-    col!(
-        "modes",
-        UInt32,
-        false,
-        "",
-        "rotating modes per blade",
-        |r| Cell::U32(Some(r.modes))
-    ),
+    col!("modes", Int32, false, "", "rotating modes per blade", |r| {
+        Cell::I32(Some(i32_of(r.modes)))
+    }),
     col!(
         "status",
-        Utf8,
+        Dict,
         false,
         "",
         "converged, not_converged or failed",
@@ -455,11 +563,11 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "trim_iterations",
-        UInt32,
+        Int32,
         true,
         "",
         "trim Newton iterations",
-        |r| Cell::U32(r.trim_iterations)
+        |r| Cell::I32(r.trim_iterations.map(i32_of))
     ),
     col!(
         "trim_residual",
@@ -471,11 +579,11 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "response_iterations",
-        UInt32,
+        Int32,
         true,
         "",
         "periodic-solver iterations of the final evaluation",
-        |r| Cell::U32(r.response_iterations)
+        |r| Cell::I32(r.response_iterations.map(i32_of))
     ),
     col!(
         "response_residual",
@@ -487,11 +595,11 @@ pub static CASES: &[Column<CaseRow>] = &[
     ),
     col!(
         "coupling_iterations",
-        UInt32,
+        Int32,
         true,
         "",
         "rotor-airframe iterations of a two-way case (0 one-way)",
-        |r| Cell::U32(r.coupling_iterations)
+        |r| Cell::I32(r.coupling_iterations.map(i32_of))
     ),
     col!(
         "coupling_residual",
@@ -523,7 +631,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
     ),
     col!(
         "source",
-        Utf8,
+        Dict,
         false,
         "",
         "hub (fixed-frame hub loads), tip (blade tip response), pitch_link (pitch-link load), station (airframe vibration) or track (tip track at the tracker)",
@@ -531,7 +639,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
     ),
     col!(
         "component",
-        Utf8,
+        Dict,
         false,
         "",
         "hub: fx fy fz mx my mz; tip: flap lag torsion; pitch_link: load; station: the station or combination name; track: flap lag",
@@ -539,19 +647,19 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
     ),
     col!(
         "blade",
-        UInt32,
+        Int32,
         true,
         "",
         "blade (1-based) for tip, pitch_link and track; null for hub and station",
-        |r| Cell::U32(r.blade)
+        |r| Cell::I32(r.blade.map(i32_of))
     ),
     col!(
         "harmonic",
-        UInt32,
+        Int32,
         false,
         "1/rev",
         "harmonic number n (0 = mean; track rows are 0: a steady reading)",
-        |r| Cell::U32(Some(r.harmonic))
+        |r| Cell::I32(Some(i32_of(r.harmonic)))
     ),
     col!(
         "cos",
@@ -587,7 +695,7 @@ pub static HARMONICS: &[Column<HarmonicRow>] = &[
     ),
     col!(
         "unit",
-        Utf8,
+        Dict,
         false,
         "",
         "unit of cos, sin and magnitude: lb, lb-in, in, deg; station: in/s (velocity) or g (acceleration)",
@@ -605,48 +713,48 @@ pub static HISTORIES: &[Column<HistoryRow>] = &[
         "the case (joins cases.case_id)",
         |r| Cell::Str(Some(&r.case_id))
     ),
-    col!("source", Utf8, false, "", "hub or tip", |r| Cell::Str(
-        Some(r.source)
+    col!("source", Dict, false, "", "hub or tip", |r| Cell::Str(
+        Some(&r.source)
     )),
     col!(
         "component",
-        Utf8,
+        Dict,
         false,
         "",
         "hub: fx fy fz mx my mz; tip: flap lag torsion",
-        |r| Cell::Str(Some(r.component))
+        |r| Cell::Str(Some(&r.component))
     ),
     col!(
         "blade",
-        UInt32,
+        Int32,
         true,
         "",
         "blade (1-based) for tip; null for hub",
-        |r| Cell::U32(r.blade)
+        |r| Cell::I32(r.blade.map(i32_of))
     ),
     col!(
         "azimuth_deg",
-        Float64,
+        Float64List,
         false,
         "deg",
-        "hub: azimuth psi of blade 1; tip: the blade's own azimuth psi_k",
-        |r| Cell::F64(Some(r.azimuth_deg))
+        "the azimuths of the samples, evenly spaced from 0 (hub: psi of blade 1; tip: the blade's own psi_k)",
+        |r| Cell::F64List(&r.azimuth_deg)
     ),
     col!(
         "value",
-        Float64,
+        Float64List,
         false,
         "unit",
-        "the quantity at that azimuth",
-        |r| Cell::F64(Some(r.value))
+        "the quantity at each azimuth of azimuth_deg (UNNEST both for one row per sample)",
+        |r| Cell::F64List(&r.value)
     ),
     col!(
         "unit",
-        Utf8,
+        Dict,
         false,
         "",
         "unit of value: lb, lb-in, in or deg",
-        |r| Cell::Str(Some(r.unit))
+        |r| Cell::Str(Some(&r.unit))
     ),
 ];
 
@@ -671,13 +779,65 @@ pub fn columns(t: Table) -> Vec<ColumnDoc> {
     }
 }
 
-/// The Arrow schema of a table.
+/// The Arrow schema of a table, each field with its unit and meaning in its metadata.
 pub fn schema(t: Table) -> SchemaRef {
-    let fields: Vec<Field> = columns(t)
-        .iter()
-        .map(|c| Field::new(c.name, c.kind.data_type(), c.nullable))
-        .collect();
-    Arc::new(Schema::new(fields))
+    schema_of(&columns(t))
+}
+
+/// The schema of documented columns, each field with its unit and meaning in its metadata.
+pub fn schema_of(cols: &[ColumnDoc]) -> SchemaRef {
+    Arc::new(Schema::new(
+        cols.iter()
+            .map(|c| {
+                Field::new(c.name, c.kind.data_type(), c.nullable)
+                    .with_metadata(field_metadata(c.unit, c.meaning))
+            })
+            .collect::<Vec<_>>(),
+    ))
+}
+
+/// Column `name` of `b`, as the array type `A` (a cheap clone of its buffers).
+fn typed<A: arrow::array::Array + Clone + 'static>(
+    b: &RecordBatch,
+    name: &str,
+) -> Result<A, String> {
+    b.column_by_name(name)
+        .and_then(|c| c.as_any().downcast_ref::<A>().cloned())
+        .ok_or_else(|| format!("column {name} is missing or of another type"))
+}
+
+/// String column `name` of `b` as plain Utf8: a dictionary column ([`Kind::Dict`]) decoded.
+pub fn strings(b: &RecordBatch, name: &str) -> Result<StringArray, String> {
+    let c = b
+        .column_by_name(name)
+        .ok_or_else(|| format!("column {name} is missing"))?;
+    match c.data_type() {
+        DataType::Utf8 => typed(b, name),
+        DataType::Dictionary(_, v) if **v == DataType::Utf8 => {
+            let plain = arrow::compute::cast(c, &DataType::Utf8).map_err(|e| e.to_string())?;
+            Ok(plain
+                .as_any()
+                .downcast_ref::<StringArray>()
+                .cloned()
+                .unwrap_or_else(|| StringArray::from(Vec::<&str>::new())))
+        }
+        t => Err(format!("column {name} is {t}, not a string column")),
+    }
+}
+
+/// Int32 column `name` of `b`.
+pub fn int32s(b: &RecordBatch, name: &str) -> Result<Int32Array, String> {
+    typed(b, name)
+}
+
+/// Int64 column `name` of `b`.
+pub fn int64s(b: &RecordBatch, name: &str) -> Result<Int64Array, String> {
+    typed(b, name)
+}
+
+/// Float64 column `name` of `b`.
+pub fn float64s(b: &RecordBatch, name: &str) -> Result<Float64Array, String> {
+    typed(b, name)
 }
 
 /// `v * per_unit` rounded to an integer, for the integer copies of `speed_kt` and `severity`
@@ -686,6 +846,40 @@ pub fn schema(t: Table) -> SchemaRef {
 pub fn integer_grid(v: f64, per_unit: f64) -> Option<i64> {
     let x = (v * per_unit).round();
     (x.is_finite() && x.abs() < 2f64.powi(53)).then_some(x as i64)
+}
+
+/// A builder of a [`Kind::Faults`] column.
+pub fn faults_builder() -> ListBuilder<StructBuilder> {
+    let fields = fault_fields();
+    let inner = StructBuilder::from_fields(fields.clone(), 4);
+    ListBuilder::new(inner).with_field(item(DataType::Struct(fields)))
+}
+
+/// Appends one row (one list of faults) to a [`Kind::Faults`] column.
+pub fn append_faults(b: &mut ListBuilder<StructBuilder>, faults: &[SeededFault]) {
+    let s = b.values();
+    for f in faults {
+        s.field_builder::<Int32Builder>(0)
+            .expect("blade")
+            .append_value(i32_of(f.blade));
+        s.field_builder::<StringBuilder>(1)
+            .expect("kind")
+            .append_value(&f.kind);
+        s.field_builder::<Float64Builder>(2)
+            .expect("severity")
+            .append_value(f.severity);
+        s.field_builder::<StringBuilder>(3)
+            .expect("unit")
+            .append_value(f.unit);
+        s.field_builder::<Float64Builder>(4)
+            .expect("station")
+            .append_option(f.station.map(|x| x.0));
+        s.field_builder::<StringBuilder>(5)
+            .expect("station_unit")
+            .append_option(f.station.map(|x| x.1));
+        s.append(true);
+    }
+    b.append(true);
 }
 
 /// A record batch of `rows` in the columns `cols`.
@@ -712,11 +906,43 @@ pub fn batch<R>(
         .iter()
         .map(|c| match c.kind {
             Kind::Utf8 => build!(StringBuilder::with_capacity(n, n * 16), Str, c),
+            Kind::Dict => build!(StringDictionaryBuilder::<Int32Type>::new(), Str, c),
             Kind::Float64 => build!(Float64Builder::with_capacity(n), F64, c),
             Kind::Int32 => build!(Int32Builder::with_capacity(n), I32, c),
             Kind::Int64 => build!(Int64Builder::with_capacity(n), I64, c),
-            Kind::UInt32 => build!(UInt32Builder::with_capacity(n), U32, c),
-            Kind::UInt64 => build!(UInt64Builder::with_capacity(n), U64, c),
+            Kind::Int32List => {
+                let mut b = ListBuilder::new(Int32Builder::new()).with_field(item(DataType::Int32));
+                for r in rows {
+                    let Cell::I32List(v) = (c.get)(r) else {
+                        unreachable!("column {} is not I32List", c.name)
+                    };
+                    b.values().append_slice(&v);
+                    b.append(true);
+                }
+                Arc::new(b.finish()) as ArrayRef
+            }
+            Kind::Float64List => {
+                let mut b =
+                    ListBuilder::new(Float64Builder::new()).with_field(item(DataType::Float64));
+                for r in rows {
+                    let Cell::F64List(v) = (c.get)(r) else {
+                        unreachable!("column {} is not F64List", c.name)
+                    };
+                    b.values().append_slice(v);
+                    b.append(true);
+                }
+                Arc::new(b.finish()) as ArrayRef
+            }
+            Kind::Faults => {
+                let mut b = faults_builder();
+                for r in rows {
+                    let Cell::Faults(v) = (c.get)(r) else {
+                        unreachable!("column {} is not Faults", c.name)
+                    };
+                    append_faults(&mut b, v);
+                }
+                Arc::new(b.finish()) as ArrayRef
+            }
         })
         .collect();
     RecordBatch::try_new(schema, arrays)

@@ -219,22 +219,23 @@ pub fn agrees_with_dataset(
         let mut nb = 0u32;
         let mut keys = std::collections::BTreeSet::new();
         for b in crate::dataset::io::read(&p, crate::dataset::Table::Harmonics)? {
-            use arrow::array::{Array, StringArray, UInt32Array};
-            let col = |n: &str| b.column_by_name(n).map(|c| c.as_any());
-            let (Some(src), Some(comp), Some(unit), Some(blade), Some(n)) = (
-                col("source").and_then(|c| c.downcast_ref::<StringArray>()),
-                col("component").and_then(|c| c.downcast_ref::<StringArray>()),
-                col("unit").and_then(|c| c.downcast_ref::<StringArray>()),
-                col("blade").and_then(|c| c.downcast_ref::<UInt32Array>()),
-                col("harmonic").and_then(|c| c.downcast_ref::<UInt32Array>()),
+            use crate::dataset::tables::{int32s, strings};
+            use arrow::array::Array;
+            let (Ok(src), Ok(comp), Ok(unit), Ok(blade), Ok(n)) = (
+                strings(&b, "source"),
+                strings(&b, "component"),
+                strings(&b, "unit"),
+                int32s(&b, "blade"),
+                int32s(&b, "harmonic"),
             ) else {
                 return Ok(Err(format!("{}: not a harmonics file", p.display())));
             };
             for r in 0..b.num_rows() {
+                let count = |v: i32| u32::try_from(v).unwrap_or(0);
                 match (src.value(r), unit.value(r)) {
-                    ("track", _) if !blade.is_null(r) => nb = nb.max(blade.value(r)),
+                    ("track", _) if !blade.is_null(r) => nb = nb.max(count(blade.value(r))),
                     ("station", "in/s") => {
-                        keys.insert((comp.value(r).to_string(), n.value(r)));
+                        keys.insert((comp.value(r).to_string(), count(n.value(r))));
                     }
                     _ => {}
                 }

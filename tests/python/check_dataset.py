@@ -97,8 +97,36 @@ harm_files = sorted((data / "harmonics").glob("*.parquet"))
 first = case_files[0]
 meta = pq.read_metadata(first).metadata or {}
 for key in [b"rotorfault.schema_version", b"rotorfault.campaign", b"rotorfault.campaign_hash",
-            b"rotorfault.crate_version", b"rotorfault.conventions", b"rotorfault.units"]:
+            b"rotorfault.crate_version", b"rotorfault.conventions", b"rotorfault.columns"]:
     check(f"pyarrow: footer key {key.decode()}", key in meta, sorted(meta))
+check("pyarrow: schema version 2", meta.get(b"rotorfault.schema_version") == b"2",
+      meta.get(b"rotorfault.schema_version"))
+# Schema hygiene: signed integers only, dictionary strings, lists, and every field described
+# in its metadata and in the versioned footer key.
+schema = pq.read_schema(first)
+unsigned = [f.name for f in schema if pa.types.is_unsigned_integer(f.type)]
+check("pyarrow: no unsigned integer column (Spark and Trino have none)", not unsigned, unsigned)
+check("pyarrow: fault_kind and status are dictionary strings",
+      all(pa.types.is_dictionary(schema.field(n).type) for n in ["fault_kind", "status"]),
+      [str(schema.field(n).type) for n in ["fault_kind", "status"]])
+check("pyarrow: fault_blades is a list of int32",
+      schema.field("fault_blades").type == pa.list_(pa.field("item", pa.int32(), nullable=False)),
+      schema.field("fault_blades").type)
+faults_type = schema.field("faults").type
+check("pyarrow: faults is a list of structs",
+      pa.types.is_list(faults_type) and pa.types.is_struct(faults_type.value_type)
+      and [f.name for f in faults_type.value_type]
+      == ["blade", "kind", "severity", "unit", "station", "station_unit"], faults_type)
+undocumented = [f.name for f in schema if not (f.metadata or {}).get(b"description")]
+check("pyarrow: every field has a description in its metadata", not undocumented, undocumented)
+footer_cols = json.loads(meta.get(b"rotorfault.columns", b"{}"))
+check("pyarrow: rotorfault.columns lists every field with its unit and description",
+      footer_cols.get("schema_version") == "2"
+      and [c["name"] for c in footer_cols.get("columns", [])] == schema.names
+      and all(c["unit"] == (schema.field(c["name"]).metadata or {}).get(b"unit", b"").decode()
+              and c["description"] == schema.field(c["name"]).metadata[b"description"].decode()
+              for c in footer_cols.get("columns", [])),
+      footer_cols.get("schema_version"))
 compression = pq.read_metadata(first).row_group(0).column(0).compression
 check("pyarrow: ZSTD compression", compression == "ZSTD", compression)
 print(f"pyarrow: {cases_ds.num_rows} cases, {harm_ds.num_rows} harmonic rows")
@@ -213,7 +241,7 @@ with guarded("duckdb: the 1/rev Fx join runs"):
           sorted(c["status"] for c in cases if c["status"] != "converged"))
     # Identical blades transmit no 1/rev hub force; a wet blade does (seed 000: about 2400 lb).
     # (A baseline of a dissimilar rotor, `dissimilarity` not empty, has a 1/rev of its own.)
-    base = [r for r in rows if r[0] == "baseline" and r[5] == ""]
+    base = [r for r in rows if r[0] == "baseline" and not r[5]]
     wet = [r for r in rows if r[0] == "moisture"]
     if base or not any(c["dissimilarity"] for c in cases):
         check("physics: a baseline of identical blades has no 1/rev Fx (< 1 lb)",
@@ -224,6 +252,30 @@ with guarded("duckdb: the 1/rev Fx join runs"):
     check("duckdb: footer key rotorfault.campaign_hash",
           any(k[0] == b"rotorfault.campaign_hash" for k in kv), kv)
     print(f"duckdb: {len(rows)} rows of 1/rev Fx by fault and severity")
+
+
+# ---- The list and struct columns, as DuckDB unnests them, against the scalar columns.
+with guarded("duckdb: faults unnest to one row per seeded fault"):
+    per_fault = duckdb.sql(f"""
+        SELECT case_id, f.blade, f.kind, f.severity, f.unit
+        FROM (SELECT case_id, unnest(faults) AS f FROM '{data}/cases/*.parquet')
+    """).fetchall()
+    check("duckdb: one unnested fault per counted fault",
+          len(per_fault) == sum(c["fault_count"] for c in cases),
+          (len(per_fault), sum(c["fault_count"] for c in cases)))
+    first_fault = {}
+    for r in per_fault:
+        first_fault.setdefault(r[0], r)
+    singles = [c for c in cases if c["fault_count"] == 1]
+    check("duckdb: a single fault's struct is its blade, kind, severity and unit columns",
+          singles and all(first_fault[c["case_id"]][1:] == (c["fault_blade"], c["fault_kind"],
+                                                           c["severity"], c["severity_unit"])
+                          for c in singles),
+          [(first_fault.get(c["case_id"]), c["fault_blade"], c["fault_kind"]) for c in singles][:3])
+    on_2 = duckdb.sql(f"""SELECT count(*) FROM '{data}/cases/*.parquet'
+                          WHERE list_contains(fault_blades, 2)""").fetchall()[0][0]
+    check("duckdb: list_contains(fault_blades, 2) counts the cases with a fault on blade 2",
+          on_2 == sum(2 in c["fault_blades"] for c in cases), on_2)
 
 
 # ---- The derived tables finalize writes, against plain Python over the per-file rows.

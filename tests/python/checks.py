@@ -11,9 +11,14 @@ import traceback
 
 def norm(v):
     """One value as plain Python: None for null and NaN (and pandas' NA and NaT), numpy scalars
-    unwrapped."""
+    unwrapped, a list (a Python list or a numpy array, as pandas gives a list column) a tuple of
+    its items and a struct (dict) a tuple of its (key, value) pairs in key order."""
     if v is None or type(v).__name__ in ("NAType", "NaTType"):
         return None
+    if isinstance(v, dict):
+        return tuple(sorted((k, norm(x)) for k, x in v.items()))
+    if isinstance(v, (list, tuple)) or type(v).__name__ == "ndarray":
+        return tuple(norm(x) for x in v)
     if hasattr(v, "item") and not isinstance(v, (str, bytes)):
         v = v.item()
     if isinstance(v, float) and math.isnan(v):
