@@ -440,7 +440,7 @@ pub fn run_shard(
             .and_then(|f| f.get(keys::SCHEMA_VERSION).map(str::to_string))
             .unwrap_or_default();
         return Err(RunError::Config(format!(
-            "{} was written in schema version {version}, and this build writes version {SCHEMA_VERSION}: a run does not mix them in one table; run into another --out, or pass --force (unsharded) to start again (a finalized dataset stays readable as it is, and `rotorfault finalize --compact` rewrites it in version {SCHEMA_VERSION})",
+            "{} was written in schema version {version}, and this build writes version {SCHEMA_VERSION}: a run does not mix them in one table; run into another --out, or pass --force (unsharded) to start again (a finished dataset stays readable as it is, and `rotorfault finalize --compact` rewrites a chunked one in version {SCHEMA_VERSION})",
             p.display()
         )));
     }

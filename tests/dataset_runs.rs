@@ -201,7 +201,7 @@ fn written_files_have_the_documented_schema_and_metadata() {
                 "{name}"
             );
             let (ftype, funit, fdesc) = &footer[name];
-            assert_eq!(ftype, &field.data_type().to_string(), "{name}");
+            assert_eq!(ftype, &tables::type_text(field.data_type()), "{name}");
             assert_eq!((funit, fdesc), (unit, &col.meaning.to_string()), "{name}");
         }
         assert!(

@@ -138,6 +138,11 @@ fn finalize_compact_rewrites_a_version_1_dataset_as_this_build_writes_it() {
     assert_eq!(m["schema_version"], "1");
     assert_eq!(m["tables"]["cases"]["schema_version"], "1");
     assert_eq!(m["tables"]["features"]["schema_version"], SCHEMA_VERSION);
+    let card = std::fs::read_to_string(old.join("README.md")).unwrap();
+    assert!(
+        card.contains("schema version 1:") && card.contains("are schema version 1, whose types"),
+        "the card says which version the files are"
+    );
     for d in ["deltas", "features"] {
         assert_eq!(derived(&old, d), derived(&new, d), "{d}");
     }
@@ -146,6 +151,16 @@ fn finalize_compact_rewrites_a_version_1_dataset_as_this_build_writes_it() {
         assert_eq!(code, Some(0), "{err}");
     }
     assert_eq!(manifest(&old)["schema_version"], SCHEMA_VERSION);
+    let p = &io::table_files(&old.join("data/cases")).unwrap()[0];
+    let (version, _) = rotorfault::dataset::code_version();
+    let facts = io::facts(p, Table::Cases).unwrap();
+    assert!(
+        facts
+            .get(keys::REWRITTEN_BY)
+            .is_some_and(|v| v.starts_with(&version)),
+        "a compacted file names the build that rewrote it"
+    );
+    assert_eq!(facts.get(keys::CRATE_VERSION), Some("0.1.0"));
     for t in Table::ALL {
         let a = compacted(&old.join("data").join(t.name()), t);
         let b = compacted(&new.join("data").join(t.name()), t);
@@ -235,5 +250,68 @@ fn a_file_of_an_unknown_schema_version_is_refused_by_name() {
     assert!(
         e.contains("schema version \"9\"") && e.contains("reads versions 1 and 2"),
         "{e}"
+    );
+}
+
+/// `t` with every field's metadata left out, nested fields' too.
+fn bare(t: &arrow::datatypes::DataType) -> arrow::datatypes::DataType {
+    use arrow::datatypes::{DataType, Field};
+    let field = |f: &Field| Field::new(f.name(), bare(f.data_type()), f.is_nullable());
+    match t {
+        DataType::List(f) => DataType::List(std::sync::Arc::new(field(f))),
+        DataType::Struct(fs) => DataType::Struct(fs.iter().map(|f| field(f)).collect()),
+        t => t.clone(),
+    }
+}
+
+#[test]
+fn a_file_whose_descriptions_differ_is_still_this_version_and_reads_with_the_current_ones() {
+    let dir = tempdir();
+    let (_, campaign) = version_1(dir.path());
+    let new = version_2(dir.path(), &campaign);
+    let p = new.join("data/cases/part-s0000-of-0001-c00000.parquet");
+    let f = std::fs::File::open(&p).unwrap();
+    let b = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+    let meta: Vec<_> = b
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .unwrap()
+        .iter()
+        .filter(|kv| kv.key.starts_with("rotorfault."))
+        .cloned()
+        .collect();
+    let batches: Vec<RecordBatch> = b.build().unwrap().map(Result::unwrap).collect();
+    // The same columns, written by a tool that keeps no field metadata (or an older wording).
+    let fields: Vec<arrow::datatypes::Field> = batches[0]
+        .schema()
+        .fields()
+        .iter()
+        .map(|f| arrow::datatypes::Field::new(f.name(), bare(f.data_type()), f.is_nullable()))
+        .collect();
+    let schema = std::sync::Arc::new(arrow::datatypes::Schema::new(fields));
+    let stripped: Vec<RecordBatch> = batches
+        .iter()
+        .map(|b| tables::conform(b.clone(), &schema).unwrap())
+        .collect();
+    assert!(stripped[0].schema().field(0).metadata().is_empty());
+    let bytes = io::encode_batches(
+        "cases",
+        schema,
+        stripped.into_iter().map(Ok::<_, io::DatasetError>),
+        meta,
+        Vec::new(),
+    )
+    .unwrap();
+    std::fs::write(&p, bytes).unwrap();
+    assert_eq!(version_of(&p, Table::Cases), SCHEMA_VERSION);
+    let read = io::read(&p, Table::Cases).unwrap();
+    assert_eq!(
+        read[0].schema().fields(),
+        tables::schema(Table::Cases).fields()
+    );
+    assert_eq!(
+        read, batches,
+        "the same rows, labelled as the current schema labels them"
     );
 }

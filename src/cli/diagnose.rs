@@ -1386,7 +1386,8 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
     let opened = if args.calibrate {
         // Held to the upload of the calibration.
         args.db
-            .open_locked_to_read(&format!("rotorfault evaluate --calibrate on {}", args.db))?
+            // The whole copy: its sync checks the store holds exactly the copy's files.
+            .open_locked(&format!("rotorfault evaluate --calibrate on {}", args.db))?
     } else {
         args.db.open()?
     };

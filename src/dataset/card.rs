@@ -23,6 +23,9 @@ pub struct CardInput<'a> {
     pub tables: &'a [(String, usize, usize, String)],
     /// The Hive partition column of a compacted dataset.
     pub partition_by: Option<&'a str>,
+    /// The schema version of the run's tables' files (the derived tables are always the
+    /// current one).
+    pub schema_version: &'a str,
 }
 
 /// The first line of a card's front matter after `---`: how finalize knows a `README.md` is
@@ -118,13 +121,21 @@ pub fn card(c: &CardInput) -> String {
         .collect();
     let _ = writeln!(
         o,
-        "Simulated seeded-fault rotor cases written by rotorfault {}{}, schema version {SCHEMA_VERSION}: {cases} cases, {}. `manifest.json` beside this card lists every file with its rows, bytes and SHA-256; `rotorfault finalize --verify` checks them.\n",
+        "Simulated seeded-fault rotor cases written by rotorfault {}{}, schema version {}: {cases} cases, {}. `manifest.json` beside this card lists every file with its rows, bytes and SHA-256; `rotorfault finalize --verify` checks them.\n",
         c.crate_version,
         c.git_commit
             .map(|g| format!(" (commit {g})"))
             .unwrap_or_default(),
+        c.schema_version,
         status.join(", ")
     );
+    if c.schema_version != SCHEMA_VERSION {
+        let _ = writeln!(
+            o,
+            "The files of `cases`, `harmonics` and `histories` are schema version {}, whose types differ from the version-{SCHEMA_VERSION} columns listed below (unsigned integers, plain strings, `fault_blades` and `faults` as text, `histories` one row per sample); rotorfault reads them as version {SCHEMA_VERSION}, and `rotorfault finalize --compact` rewrites them in it. `deltas` and `features` are version {SCHEMA_VERSION}.\n",
+            c.schema_version
+        );
+    }
     o.push_str("| table | rows | files | a row is |\n|---|---|---|---|\n");
     for (t, rows, files, _) in c.tables {
         let _ = writeln!(o, "| `{t}` | {rows} | {files} | {} |", row_of(t));
@@ -187,6 +198,7 @@ mod tests {
             status_counts: &counts,
             tables: &tables,
             partition_by: None,
+            schema_version: SCHEMA_VERSION,
         });
         let front = text.split("---\n").nth(1).unwrap();
         for t in ["cases", "deltas", "features", "harmonics"] {

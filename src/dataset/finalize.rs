@@ -464,6 +464,7 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
                         keys::SCHEMA_VERSION,
                         keys::UNITS,
                         keys::COLUMNS,
+                        keys::REWRITTEN_BY,
                     ]
                     .contains(&k.as_str())
                 })
@@ -472,6 +473,14 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
             meta.push(io::kv(keys::CAMPAIGN, text.clone()));
             // A version-1 dataset is rewritten in the current version, as it is read.
             meta.push(io::kv(keys::SCHEMA_VERSION, SCHEMA_VERSION));
+            let (version, commit) = super::code_version();
+            meta.push(io::kv(
+                keys::REWRITTEN_BY,
+                match commit {
+                    Some(c) => format!("{version} ({c})"),
+                    None => version.to_string(),
+                },
+            ));
             if let Some(c) = &data_created {
                 meta.push(io::kv(keys::CREATED_AT, c.clone()));
             }
@@ -546,6 +555,7 @@ pub fn finalize_with(root: &Path, options: Options) -> Result<Manifest, Finalize
             .map(|(k, v)| (k.clone(), v.rows, v.files.len(), v.glob.clone()))
             .collect::<Vec<_>>(),
         partition_by: doc.partition_by,
+        schema_version: &doc.schema_version,
     });
     // A README.md of the user's own stays as it is (and the dataset goes without a card).
     if !layout.card().exists() {

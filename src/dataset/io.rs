@@ -84,6 +84,9 @@ pub mod keys {
     /// When the file's rows were computed, UTC (`YYYY-MM-DDTHH:MM:SSZ`): a chunk file's
     /// encoding; a derived or compacted file's newest input chunk.
     pub const CREATED_AT: &str = "rotorfault.created_at";
+    /// A compacted file: the build that rewrote it (`VERSION` or `VERSION (COMMIT)`), where
+    /// [`CRATE_VERSION`] and [`GIT_COMMIT`] name the build that computed its rows.
+    pub const REWRITTEN_BY: &str = "rotorfault.rewritten_by";
 }
 
 /// What a file says about the run that wrote it.
@@ -156,7 +159,7 @@ pub fn columns_key(schema: &arrow::datatypes::Schema) -> KeyValue {
             let md = |k: &str| f.metadata().get(k).cloned().unwrap_or_default();
             serde_json::json!({
                 "name": f.name(),
-                "type": f.data_type().to_string(),
+                "type": tables::type_text(f.data_type()),
                 "nullable": f.is_nullable(),
                 "unit": md("unit"),
                 "description": md("description"),
@@ -351,8 +354,15 @@ pub fn facts(path: &Path, t: Table) -> Result<FileFacts, DatasetError> {
         .iter()
         .filter(|f| !partition_by.contains(f.name()))
         .collect();
-    let got: Vec<_> = b.schema().fields().iter().collect();
-    if got != want {
+    let got = b.schema();
+    let got = got.fields();
+    // Metadata aside: a reworded description does not make a file another version's.
+    if got.len() != want.len()
+        || got
+            .iter()
+            .zip(&want)
+            .any(|(g, w)| !tables::same_shape(g, w))
+    {
         return Err(DatasetError::Mismatch {
             path: path.to_path_buf(),
             message: format!(
@@ -472,6 +482,13 @@ pub fn read_columns(
     let v1 = facts.get(keys::SCHEMA_VERSION) == Some(super::schema1::VERSION);
     // Version-1 histories are regrouped by their key columns: read whole, projected after.
     let project_after = v1 && t == Table::Histories;
+    if project_after && !facts.partition.is_empty() {
+        // Version-1 compaction cut its files by row count, through a series.
+        return Err(DatasetError::Mismatch {
+            path: path.to_path_buf(),
+            message: "a compacted histories file of schema version 1 (its files may split a series, so it is not read as version 2; pyarrow or DuckDB read it as it is)".into(),
+        });
+    }
     if let Some(names) = columns.filter(|_| !project_after) {
         let mask = parquet::arrow::ProjectionMask::columns(
             builder.parquet_schema(),
@@ -489,14 +506,22 @@ pub fn read_columns(
                 path: path.to_path_buf(),
                 message: format!("reading schema version 1: {message}"),
             })?;
+    } else {
+        // The current metadata on the file's columns (the types are the same, `facts` checked).
+        let schema = tables::schema(t);
+        batches = batches
+            .into_iter()
+            .map(|b| tables::conform(b, &schema))
+            .collect::<Result<_, _>>()
+            .map_err(|e| corrupt(&e))?;
     }
     if let Some(names) = columns.filter(|_| project_after) {
+        // The asked columns in the file's order, as a projection mask gives them.
         batches = batches
             .iter()
             .map(|b| {
-                let idx: Vec<usize> = names
-                    .iter()
-                    .filter_map(|n| b.schema().index_of(n).ok())
+                let idx: Vec<usize> = (0..b.num_columns())
+                    .filter(|&i| names.contains(&b.schema().field(i).name().as_str()))
                     .collect();
                 b.project(&idx)
             })

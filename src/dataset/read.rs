@@ -97,12 +97,23 @@ fn blade_list(a: &ListArray, i: usize) -> String {
         .unwrap_or_default()
 }
 
-/// Row `i` of a signed count or index column as the unsigned number it is (None when null or
-/// negative).
-fn unsigned(a: &Int32Array, i: usize) -> Option<u32> {
-    (!a.is_null(i))
-        .then(|| u32::try_from(a.value(i)).ok())
-        .flatten()
+/// Row `i` of a signed count or index column (`name`) as the unsigned number it is (None when
+/// null); a negative value is the file's error.
+fn unsigned(
+    a: &Int32Array,
+    i: usize,
+    name: &str,
+    path: &Path,
+) -> Result<Option<u32>, DatasetError> {
+    if a.is_null(i) {
+        return Ok(None);
+    }
+    u32::try_from(a.value(i))
+        .map(Some)
+        .map_err(|_| DatasetError::Mismatch {
+            path: path.to_path_buf(),
+            message: format!("row {i}: {name} {} is negative", a.value(i)),
+        })
 }
 
 fn opt_str(a: &StringArray, i: usize) -> Option<String> {
@@ -239,12 +250,12 @@ pub fn cases(dir: &Path) -> Result<Vec<CaseRecord>, DatasetError> {
                     speed_kt: opt_f64(&kt, i),
                     mu_input: opt_f64(&mu, i),
                     weight_lb: opt_f64(&weight, i),
-                    draw: unsigned(&draw, i),
+                    draw: unsigned(&draw, i, "draw", &p)?,
                     status: status.value(i).to_string(),
                     message: opt_str(&message, i),
                     rotor: rotor.value(i).to_string(),
                     ct_over_sigma_target: opt_f64(&ct, i),
-                    flap_harmonic: unsigned(&fh, i),
+                    flap_harmonic: unsigned(&fh, i, "flap_harmonic", &p)?,
                     flap_cos_deg: opt_f64(&fc, i),
                     flap_sin_deg: opt_f64(&fs, i),
                     altitude_ft: opt_f64(&alt, i),
@@ -290,13 +301,10 @@ pub fn harmonics_where(
             let n = col(tables::int32s, &b, "harmonic", &p)?;
             let (c, sn) = (f("cos")?, f("sin")?);
             for i in 0..b.num_rows() {
-                let Some(h) = unsigned(&n, i) else {
+                let Some(h) = unsigned(&n, i, "harmonic", &p)? else {
                     return Err(DatasetError::Mismatch {
                         path: p.clone(),
-                        message: format!(
-                            "row {i}: harmonic {} is not a harmonic number",
-                            n.value(i)
-                        ),
+                        message: format!("row {i}: harmonic is null"),
                     });
                 };
                 if !keep(source.value(i), h, unit.value(i)) {
@@ -306,7 +314,7 @@ pub fn harmonics_where(
                     case_id: id.value(i).to_string(),
                     source: source.value(i).to_string(),
                     component: comp.value(i).to_string(),
-                    blade: unsigned(&blade, i),
+                    blade: unsigned(&blade, i, "blade", &p)?,
                     harmonic: h,
                     cos: c.value(i),
                     sin: sn.value(i),

@@ -136,9 +136,9 @@ fn faults(name: &str, a: &StringArray) -> Result<ArrayRef, String> {
                 .strip_prefix("blade ")
                 .and_then(|p| p.split_once(": "))
                 .ok_or_else(bad)?;
-            let k: usize = k.parse().map_err(|_| bad())?;
+            let k: u32 = k.parse().map_err(|_| bad())?;
             let f: crate::fault::Fault = fault.parse().map_err(|e| format!("{name}: {e}"))?;
-            row.push(SeededFault::of(&f, k));
+            row.push(SeededFault::of(&f, k as usize));
         }
         tables::append_faults(&mut b, &row);
     }

@@ -85,6 +85,64 @@ pub fn type_text(t: &DataType) -> String {
     }
 }
 
+/// Whether two fields have the same name, nullability and type, nested fields included, whatever
+/// their metadata (a column's description may be reworded without its files changing version).
+pub fn same_shape(a: &Field, b: &Field) -> bool {
+    a.name() == b.name()
+        && a.is_nullable() == b.is_nullable()
+        && type_text(a.data_type()) == type_text(b.data_type())
+}
+
+/// `b` with the fields of `schema` (by name): the same arrays, labelled with the current
+/// metadata where the file's differs (its nested fields' too). Every column must be
+/// [`same_shape`] as its field in `schema`.
+pub fn conform(b: RecordBatch, schema: &Schema) -> Result<RecordBatch, arrow::error::ArrowError> {
+    if b.schema().fields().iter().all(|f| {
+        schema
+            .field_with_name(f.name())
+            .is_ok_and(|w| w == f.as_ref())
+    }) {
+        return Ok(b);
+    }
+    let mut fields = Vec::with_capacity(b.num_columns());
+    let mut arrays = Vec::with_capacity(b.num_columns());
+    for (f, a) in b.schema().fields().iter().zip(b.columns()) {
+        let want = schema.field_with_name(f.name())?;
+        let a = if a.data_type() == want.data_type() {
+            a.clone()
+        } else {
+            arrow::array::make_array(relabel(a.to_data(), want.data_type())?)
+        };
+        fields.push(want.clone());
+        arrays.push(a);
+    }
+    RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)
+}
+
+/// `data` with the type `want`, which differs from its own in field metadata only (lists'
+/// items and structs' fields relabelled all the way down).
+fn relabel(
+    data: arrow::array::ArrayData,
+    want: &DataType,
+) -> Result<arrow::array::ArrayData, arrow::error::ArrowError> {
+    let children: Vec<DataType> = match want {
+        DataType::List(f) => vec![f.data_type().clone()],
+        DataType::Struct(fs) => fs.iter().map(|f| f.data_type().clone()).collect(),
+        _ => Vec::new(),
+    };
+    let mut b = data.clone().into_builder().data_type(want.clone());
+    if !children.is_empty() {
+        let kids = data
+            .child_data()
+            .iter()
+            .zip(&children)
+            .map(|(c, t)| relabel(c.clone(), t))
+            .collect::<Result<Vec<_>, _>>()?;
+        b = b.child_data(kids);
+    }
+    b.build()
+}
+
 /// The item field of a list column (`item`, not null).
 fn item(t: DataType) -> FieldRef {
     Arc::new(Field::new("item", t, false))
