@@ -149,6 +149,45 @@ with guarded("cases: pyarrow skips row groups by speed_dkt"):
                                           else round(1e6 * r["severity"])) for r in rows),
           rows[:1])
 
+# Garbage in the data pages of the kind's files whose speed range excludes the value (their
+# footers intact, so a reader still sees their statistics): a reader that prunes by speed never
+# reads those pages; one that read them would fail on them. Each reader must answer the query
+# on fault kind and speed with the rows of the intact files.
+with guarded("cases: every reader prunes the files of other speeds (garbage in their pages)"):
+    outside = [f for f in inside if not could_hold(f)]
+    check(f"cases: {part} has files of other speeds than {s} kt to spoil",
+          outside and len(outside) < len(inside), (len(outside), len(inside)))
+    with tempfile.TemporaryDirectory() as tmp:
+        spoilt = pathlib.Path(tmp) / "cases"
+        shutil.copytree(compacted / "cases", spoilt)
+        for f in outside:
+            g = spoilt / f.relative_to(compacted / "cases")
+            b = bytearray(g.read_bytes())
+            footer = int.from_bytes(b[-8:-4], "little")
+            b[4:len(b) - 8 - footer] = b"\xff" * (len(b) - 12 - footer)
+            g.write_bytes(bytes(b))
+        cols = ["case_id", "fault_name", "speed_kt", "severity"]
+        want = bag([r for r in pq.read_table(compacted / "cases").to_pylist()
+                    if r["fault_kind"] == kind and r["speed_kt"] == s], cols)
+        dkt = round(10 * s)
+        readers = {
+            "DuckDB (speed_kt)": lambda: duckdb.sql(
+                f"SELECT * FROM read_parquet('{spoilt}/**/*.parquet', hive_partitioning = true) "
+                f"WHERE fault_kind = '{kind}' AND speed_kt = {s}").pl().to_dicts(),
+            "Polars (speed_kt)": lambda: pl.scan_parquet(
+                f"{spoilt}/**/*.parquet", hive_partitioning=True).filter(
+                (pl.col("fault_kind") == kind) & (pl.col("speed_kt") == s)).collect().to_dicts(),
+            "pyarrow (speed_dkt)": lambda: ds.dataset(
+                spoilt, format="parquet", partitioning="hive").to_table(
+                filter=(ds.field("fault_kind") == kind) & (ds.field("speed_dkt") == dkt)
+            ).to_pylist(),
+        }
+        for name, read in readers.items():
+            with guarded(f"cases: {name} answers fault kind and speed without the spoilt files"):
+                got = bag(read(), cols)
+                check(f"cases: {name} reads only the files of {kind} that hold {s} kt",
+                      got == want and len(want) > 0, (len(got), len(want)))
+
 # Garbage everywhere else: every reader must still answer the filtered query.
 with tempfile.TemporaryDirectory() as tmp:
     spoilt = pathlib.Path(tmp) / "data"
