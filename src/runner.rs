@@ -432,13 +432,13 @@ pub fn run_shard(
         _ => {}
     }
     // One table keeps one schema version: readers of a glob see one set of types.
-    if let Some((t, p)) = kept_files.iter().find(|(t, p)| {
-        io::facts(p, *t).is_ok_and(|f| f.get(keys::SCHEMA_VERSION) != Some(SCHEMA_VERSION))
+    if let Some((p, version)) = kept_files.iter().find_map(|(t, p)| {
+        let v = io::facts(p, *t)
+            .ok()?
+            .get(keys::SCHEMA_VERSION)?
+            .to_string();
+        (v != SCHEMA_VERSION).then_some((p, v))
     }) {
-        let version = io::facts(p, *t)
-            .ok()
-            .and_then(|f| f.get(keys::SCHEMA_VERSION).map(str::to_string))
-            .unwrap_or_default();
         return Err(RunError::Config(format!(
             "{} was written in schema version {version}, and this build writes version {SCHEMA_VERSION}: a run does not mix them in one table; run into another --out, or pass --force (unsharded) to start again (a finished dataset stays readable as it is, and `rotorfault finalize --compact` rewrites a chunked one in version {SCHEMA_VERSION})",
             p.display()

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use arrow::array::RecordBatch;
 use arrow::compute::concat_batches;
 
-use crate::util::{diagnose_json, repo, rf, run_campaign_ok, tempdir};
+use crate::util::{diagnose_json, repo, rf, run_campaign, run_campaign_ok, tempdir};
 use rotorfault::dataset::io::{self, keys};
 use rotorfault::dataset::{SCHEMA_VERSION, Table, read, schema1, tables};
 
@@ -191,15 +191,7 @@ fn a_run_does_not_add_version_2_files_to_a_version_1_dataset() {
     // Remove one chunk, as an interrupted run would have left it: resume must still refuse.
     std::fs::remove_file(old.join("data/harmonics/part-s0000-of-0001-c00002.parquet")).unwrap();
     let out = dir.path();
-    let (code, _, err) = rf(&[
-        "run",
-        campaign.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&campaign, out, &["--resume"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("schema version 1") && err.contains("--force"),
@@ -209,15 +201,7 @@ fn a_run_does_not_add_version_2_files_to_a_version_1_dataset() {
         assert_eq!(&std::fs::read(p).unwrap(), bytes, "{}", p.display());
     }
     // --force starts again, in this build's version.
-    let (code, _, err) = rf(&[
-        "run",
-        campaign.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--force",
-        "--progress",
-        "none",
-    ]);
+    let (code, _, err) = run_campaign(&campaign, out, &["--force"]);
     assert_eq!(code, Some(0), "{err}");
     for t in Table::ALL {
         for p in io::table_files(&old.join("data").join(t.name())).unwrap() {

@@ -177,12 +177,6 @@ pub const FEATURE_LABELS: &[&str] = &[
     "status",
 ];
 
-/// The schema of a table of documented columns, each field with its unit and meaning in its
-/// metadata.
-pub fn schema_of(cols: &[ColumnDoc]) -> SchemaRef {
-    tables::schema_of(cols)
-}
-
 /// One quantity: source, component, blade, harmonic, unit (station rows have two units per
 /// harmonic, velocity and acceleration, so the unit is part of the key).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -522,7 +516,7 @@ impl Derivation {
         Ok(Deltas {
             d: self,
             batch_rows: batch_rows.max(1),
-            schema: schema_of(DELTAS),
+            schema: tables::schema_of(DELTAS),
             ids: strings(l, "case_id").map_err(err)?,
             names: strings(l, "fault_name").map_err(err)?,
             kinds: strings(l, "fault_kind").map_err(err)?,
@@ -765,7 +759,7 @@ mod tests {
             [2, 2, 1]
         );
         let all = concat_batches(&d[0].schema(), &d).unwrap();
-        assert_eq!(all.schema(), schema_of(DELTAS));
+        assert_eq!(all.schema(), tables::schema_of(DELTAS));
         // f1 (index 1): hub fz 0p, 1p; station g, in/s; not the tip (no baseline row). Then f2.
         assert_eq!(
             strings(&all, "case_id"),

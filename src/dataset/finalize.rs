@@ -800,7 +800,7 @@ fn write_derived(
         let (schema, batches, sorted_by): (_, Box<dyn Iterator<Item = _>>, _) = match d {
             // Faulted cases in plan order, each quantity in the features' order.
             Derived::Deltas => (
-                derived::schema_of(derived::DELTAS),
+                super::tables::schema_of(derived::DELTAS),
                 Box::new(b.deltas(65_536).map_err(|e| mismatch(&dir, e))?),
                 Vec::new(),
             ),

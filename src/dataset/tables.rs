@@ -873,11 +873,11 @@ pub fn strings(b: &RecordBatch, name: &str) -> Result<StringArray, String> {
         DataType::Utf8 => typed(b, name),
         DataType::Dictionary(_, v) if **v == DataType::Utf8 => {
             let plain = arrow::compute::cast(c, &DataType::Utf8).map_err(|e| e.to_string())?;
-            Ok(plain
+            plain
                 .as_any()
                 .downcast_ref::<StringArray>()
                 .cloned()
-                .unwrap_or_else(|| StringArray::from(Vec::<&str>::new())))
+                .ok_or_else(|| format!("column {name} did not decode to strings"))
         }
         t => Err(format!("column {name} is {t}, not a string column")),
     }
