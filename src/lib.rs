@@ -63,6 +63,7 @@
 
 pub mod aero;
 pub mod airframe;
+pub(crate) mod arrow;
 pub mod atomic;
 pub mod campaign;
 pub mod case;

@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use arrow::array::{Array, RecordBatch};
-use arrow::util::display::array_value_to_string;
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int32Type, Int64Type};
+use arrow_array::{Array, RecordBatch};
+use arrow_schema::DataType;
 
 use crate::util::{rf, run_campaign};
 use rotorfault::dataset::io::{self, keys};
@@ -37,6 +39,39 @@ fn rows(data: &Path, t: Table, skip: &[&str]) -> BTreeMap<(String, usize), Vec<(
     out
 }
 
+/// Row `i` of `c` as text (a dictionary's value, not its key; lists and structs spelled out),
+/// for the types the dataset's tables have.
+fn value_text(c: &dyn Array, i: usize) -> String {
+    if c.is_null(i) {
+        return "NULL".to_string();
+    }
+    match c.data_type() {
+        DataType::Utf8 => c.as_string::<i32>().value(i).to_string(),
+        DataType::Dictionary(..) => {
+            let d = c.as_any_dictionary();
+            value_text(d.values().as_ref(), d.normalized_keys()[i])
+        }
+        DataType::Int32 => c.as_primitive::<Int32Type>().value(i).to_string(),
+        DataType::Int64 => c.as_primitive::<Int64Type>().value(i).to_string(),
+        DataType::Float64 => c.as_primitive::<Float64Type>().value(i).to_string(),
+        DataType::List(_) => {
+            let v = c.as_list::<i32>().value(i);
+            let items: Vec<String> = (0..v.len()).map(|k| value_text(v.as_ref(), k)).collect();
+            format!("[{}]", items.join(", "))
+        }
+        DataType::Struct(fields) => {
+            let s = c.as_struct();
+            let items: Vec<String> = fields
+                .iter()
+                .zip(s.columns())
+                .map(|(f, col)| format!("{}: {}", f.name(), value_text(col.as_ref(), i)))
+                .collect();
+            format!("{{{}}}", items.join(", "))
+        }
+        t => panic!("no text for a {t} column"),
+    }
+}
+
 fn add_rows(
     b: &RecordBatch,
     skip: &[&str],
@@ -45,7 +80,7 @@ fn add_rows(
     let schema = b.schema();
     let ids = b.column_by_name("case_id").unwrap();
     for i in 0..b.num_rows() {
-        let id = array_value_to_string(ids, i).unwrap();
+        let id = value_text(ids, i);
         let mut vals = Vec::new();
         for (f, c) in schema.fields().iter().zip(b.columns()) {
             if skip.contains(&f.name().as_str()) {
@@ -54,7 +89,7 @@ fn add_rows(
             let v = if c.is_null(i) {
                 "NULL".to_string()
             } else {
-                array_value_to_string(c, i).unwrap()
+                value_text(c, i)
             };
             vals.push((f.name().clone(), v));
         }

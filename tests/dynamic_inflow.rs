@@ -245,7 +245,7 @@ fn the_binary_takes_dynamic_inflow_in_case_and_campaigns() {
     )
     .unwrap();
     let ds = run_campaign_ok(&campaign, &dir.path().join("out"), "pp");
-    use arrow::array::Array;
+    use arrow_array::Array;
     use rotorfault::dataset::{Table, io, read};
     let listing = io::list(&read::data_dir(&ds).join(Table::Cases.name())).unwrap();
     let mut inflows = Vec::new();

@@ -488,7 +488,7 @@ fn the_hhc_command_reports_the_converged_controller() {
 /// fault on one, and a harmonic outside 1..=20 are load-time errors naming file, line and key.
 #[test]
 fn flap_inputs_are_a_campaign_axis_with_their_own_columns() {
-    use arrow::array::{Array, Float64Array, Int32Array, ListArray};
+    use arrow_array::{Array, Float64Array, Int32Array, ListArray};
     use rotorfault::dataset::{Table, io, read};
     let dir = crate::util::tempdir();
     let text = r#"name = "flaps"
@@ -549,7 +549,7 @@ blades = [2]
                 let v = faults.value(i);
                 let st = v
                     .as_any()
-                    .downcast_ref::<arrow::array::StructArray>()
+                    .downcast_ref::<arrow_array::StructArray>()
                     .unwrap();
                 let col = |n: &str| st.column_by_name(n).unwrap().clone();
                 let (blade, kind, sev, unit) =
@@ -557,12 +557,12 @@ blades = [2]
                 let blade = blade.as_any().downcast_ref::<Int32Array>().unwrap();
                 let kind = kind
                     .as_any()
-                    .downcast_ref::<arrow::array::StringArray>()
+                    .downcast_ref::<arrow_array::StringArray>()
                     .unwrap();
                 let sev = sev.as_any().downcast_ref::<Float64Array>().unwrap();
                 let unit = unit
                     .as_any()
-                    .downcast_ref::<arrow::array::StringArray>()
+                    .downcast_ref::<arrow_array::StringArray>()
                     .unwrap();
                 (0..st.len())
                     .map(|j| {

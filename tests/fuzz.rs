@@ -336,8 +336,8 @@ fn raw_seed(azimuth: bool) -> rotorfault::diagnose::raw::Raw {
 }
 
 fn raw_parquet(raw: &rotorfault::diagnose::raw::Raw, c: parquet::basic::Compression) -> Vec<u8> {
-    use arrow::array::{ArrayRef, Float32Array, Float64Array, RecordBatch};
-    use arrow::datatypes::{DataType, Field, Schema};
+    use arrow_array::{ArrayRef, Float32Array, Float64Array, RecordBatch};
+    use arrow_schema::{DataType, Field, Schema};
     use rotorfault::diagnose::raw::Reference;
     let (name, r) = match &raw.reference {
         Reference::Tach(v) => ("tach", v),

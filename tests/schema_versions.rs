@@ -4,8 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use arrow::array::RecordBatch;
-use arrow::compute::concat_batches;
+use arrow_array::RecordBatch;
+use arrow_select::concat::concat_batches;
 
 use crate::util::{diagnose_json, repo, rf, run_campaign, run_campaign_ok, tempdir};
 use rotorfault::dataset::io::{self, keys};
@@ -238,8 +238,8 @@ fn a_file_of_an_unknown_schema_version_is_refused_by_name() {
 }
 
 /// `t` with every field's metadata left out, nested fields' too.
-fn bare(t: &arrow::datatypes::DataType) -> arrow::datatypes::DataType {
-    use arrow::datatypes::{DataType, Field};
+fn bare(t: &arrow_schema::DataType) -> arrow_schema::DataType {
+    use arrow_schema::{DataType, Field};
     let field = |f: &Field| Field::new(f.name(), bare(f.data_type()), f.is_nullable());
     match t {
         DataType::List(f) => DataType::List(std::sync::Arc::new(field(f))),
@@ -267,13 +267,13 @@ fn a_file_whose_descriptions_differ_is_still_this_version_and_reads_with_the_cur
         .collect();
     let batches: Vec<RecordBatch> = b.build().unwrap().map(Result::unwrap).collect();
     // The same columns, written by a tool that keeps no field metadata (or an older wording).
-    let fields: Vec<arrow::datatypes::Field> = batches[0]
+    let fields: Vec<arrow_schema::Field> = batches[0]
         .schema()
         .fields()
         .iter()
-        .map(|f| arrow::datatypes::Field::new(f.name(), bare(f.data_type()), f.is_nullable()))
+        .map(|f| arrow_schema::Field::new(f.name(), bare(f.data_type()), f.is_nullable()))
         .collect();
-    let schema = std::sync::Arc::new(arrow::datatypes::Schema::new(fields));
+    let schema = std::sync::Arc::new(arrow_schema::Schema::new(fields));
     let stripped: Vec<RecordBatch> = batches
         .iter()
         .map(|b| tables::conform(b.clone(), &schema).unwrap())

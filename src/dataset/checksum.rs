@@ -320,8 +320,8 @@ mod tests {
     use super::*;
     use std::sync::Arc;
 
-    use arrow::array::{Float64Array, RecordBatch, StringArray};
-    use arrow::datatypes::{DataType, Field, Schema};
+    use crate::arrow::array::{Float64Array, RecordBatch, StringArray};
+    use crate::arrow::datatypes::{DataType, Field, Schema};
     use parquet::arrow::ArrowWriter;
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     use parquet::file::properties::{EnabledStatistics, WriterProperties};
@@ -377,7 +377,8 @@ mod tests {
         );
         assert!(crcs.iter().all(Option::is_some));
         let got =
-            arrow::compute::concat_batches(&batch.schema(), &read(with.clone()).unwrap()).unwrap();
+            crate::arrow::compute::concat_batches(&batch.schema(), &read(with.clone()).unwrap())
+                .unwrap();
         assert_eq!(got, batch);
         assert_eq!(
             read(plain)

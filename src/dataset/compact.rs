@@ -23,8 +23,8 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use arrow::array::{Array, RecordBatch, StringArray};
-use arrow::compute::{concat_batches, take_record_batch};
+use crate::arrow::array::{Array, RecordBatch, StringArray};
+use crate::arrow::compute::{concat_batches, take_record_batch};
 use parquet::file::metadata::KeyValue;
 
 use super::io::{self, DatasetError};
@@ -131,7 +131,7 @@ pub fn compact_table(
             .then_with(|| a.2.cmp(b.2))
             .then_with(|| a.3.cmp(&b.3))
     });
-    let order: arrow::array::UInt32Array = keyed.iter().map(|k| k.3 as u32).collect();
+    let order: crate::arrow::array::UInt32Array = keyed.iter().map(|k| k.3 as u32).collect();
     let kinds: Vec<String> = keyed.iter().map(|k| k.0.to_string()).collect();
     drop(keyed);
     let sorted = take_record_batch(&all, &order).map_err(|e| mismatch(&dir, e.to_string()))?;

@@ -17,13 +17,13 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use arrow::array::{
+use crate::arrow::array::{
     Array, ArrayRef, Float64Array, Float64Builder, Int32Array, Int32Builder, RecordBatch,
     StringArray, StringBuilder, StringDictionaryBuilder,
 };
-use arrow::compute::{concat_batches, sort_to_indices, take_record_batch};
-use arrow::datatypes::Int32Type;
-use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+use crate::arrow::compute::{concat_batches, sort_to_indices, take_record_batch};
+use crate::arrow::datatypes::Int32Type;
+use crate::arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 
 use super::Table;
 use super::tables::{self, ColumnDoc, Kind, field_metadata, float64s, int32s, strings};
@@ -55,7 +55,7 @@ pub enum DeriveError {
     #[error("harmonics table: {0}")]
     Harmonics(String),
     #[error("{0}")]
-    Arrow(#[from] arrow::error::ArrowError),
+    Arrow(#[from] crate::arrow::error::ArrowError),
 }
 
 const fn doc(
@@ -284,7 +284,7 @@ impl Builder {
             None => return Err(err("no rows".into())),
         };
         let all = concat_batches(&schema, &projected)?;
-        let order = sort_to_indices(all.column(1), None, None)?;
+        let order = sort_to_indices(all.column(1))?;
         let labels = take_record_batch(&all, &order)?;
         let ids = strings(&labels, "case_id").map_err(err)?;
         let conditions = strings(&labels, "condition_id").map_err(err)?;
@@ -612,7 +612,7 @@ impl Derivation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use arrow::array::{Int64Array, new_null_array};
+    use crate::arrow::array::{Int64Array, new_null_array};
 
     /// (case_id, case_index, condition_id, fault_kind, fault_blade, severity, status)
     type CaseSpec<'a> = (
@@ -634,7 +634,7 @@ mod tests {
             let f = schema.field_with_name(name).unwrap();
             let strings = |g: &dyn Fn(&CaseSpec) -> String| -> ArrayRef {
                 let a: StringArray = rows.iter().map(|r| Some(g(r))).collect();
-                arrow::compute::cast(&a, f.data_type()).unwrap()
+                crate::arrow::compute::cast(&a, f.data_type()).unwrap()
             };
             let a: ArrayRef = match *name {
                 "case_id" => strings(&|r| r.0.to_string()),
@@ -679,7 +679,7 @@ mod tests {
         let s = |g: fn(&HarmSpec) -> &'static str, name: &str| -> ArrayRef {
             let a: StringArray = rows.iter().map(|r| Some(g(r))).collect();
             let t = schema.field_with_name(name).unwrap().data_type();
-            arrow::compute::cast(&a, t).unwrap()
+            crate::arrow::compute::cast(&a, t).unwrap()
         };
         let f = |g: fn(&HarmSpec) -> f64| -> ArrayRef {
             Arc::new(rows.iter().map(|r| Some(g(r))).collect::<Float64Array>())

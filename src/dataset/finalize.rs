@@ -16,7 +16,7 @@
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
-use arrow::array::Array;
+use crate::arrow::array::Array;
 
 use super::derived::{self, Builder, Derived};
 use super::io::{self, DatasetError, FileFacts, keys, remove_if_present};

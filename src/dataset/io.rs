@@ -11,7 +11,7 @@
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use arrow::array::RecordBatch;
+use crate::arrow::array::RecordBatch;
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::basic::{Compression, ZstdLevel};
@@ -151,7 +151,7 @@ pub fn encode<R>(
 
 /// The [`keys::COLUMNS`] footer key of a file of `schema`: every field's name, type,
 /// nullability, unit and description (from its metadata).
-pub fn columns_key(schema: &arrow::datatypes::Schema) -> KeyValue {
+pub fn columns_key(schema: &crate::arrow::datatypes::Schema) -> KeyValue {
     let columns: Vec<serde_json::Value> = schema
         .fields()
         .iter()
@@ -175,7 +175,7 @@ pub fn columns_key(schema: &arrow::datatypes::Schema) -> KeyValue {
 /// metadata `meta` and the rows' declared sort order `sorted_by` (column indices, ascending).
 pub fn encode_batches<E: std::fmt::Display>(
     table: &'static str,
-    schema: arrow::datatypes::SchemaRef,
+    schema: crate::arrow::datatypes::SchemaRef,
     batches: impl IntoIterator<Item = Result<RecordBatch, E>>,
     meta: Vec<KeyValue>,
     sorted_by: Vec<usize>,
@@ -544,27 +544,27 @@ pub fn read_columns(
 /// `schema` has them, among the columns the reader asked for (`columns`; all with None).
 fn with_partition_columns(
     b: &RecordBatch,
-    schema: &arrow::datatypes::Schema,
+    schema: &crate::arrow::datatypes::Schema,
     partition: &[(String, String)],
     columns: Option<&[&str]>,
-) -> Result<RecordBatch, arrow::error::ArrowError> {
+) -> Result<RecordBatch, crate::arrow::error::ArrowError> {
     let mut fields = Vec::new();
-    let mut arrays: Vec<arrow::array::ArrayRef> = Vec::new();
+    let mut arrays: Vec<crate::arrow::array::ArrayRef> = Vec::new();
     for f in schema.fields() {
         if columns.is_some_and(|c| !c.contains(&f.name().as_str())) {
             continue;
         }
         if let Some((_, v)) = partition.iter().find(|(k, _)| k == f.name()) {
-            let a = arrow::array::StringArray::from(vec![v.as_str(); b.num_rows()]);
+            let a = crate::arrow::array::StringArray::from(vec![v.as_str(); b.num_rows()]);
             fields.push(f.clone());
-            arrays.push(arrow::compute::cast(&a, f.data_type())?);
+            arrays.push(crate::arrow::compute::cast(&a, f.data_type())?);
         } else if let Some(c) = b.column_by_name(f.name()) {
             fields.push(f.clone());
             arrays.push(c.clone());
         }
     }
     RecordBatch::try_new(
-        std::sync::Arc::new(arrow::datatypes::Schema::new(fields)),
+        std::sync::Arc::new(crate::arrow::datatypes::Schema::new(fields)),
         arrays,
     )
 }
@@ -575,7 +575,10 @@ pub fn case_ids(path: &Path) -> Result<Vec<String>, DatasetError> {
     for b in read(path, Table::Cases)? {
         let col = b
             .column_by_name("case_id")
-            .and_then(|c| c.as_any().downcast_ref::<arrow::array::StringArray>())
+            .and_then(|c| {
+                c.as_any()
+                    .downcast_ref::<crate::arrow::array::StringArray>()
+            })
             .ok_or_else(|| DatasetError::Mismatch {
                 path: path.to_path_buf(),
                 message: "no Utf8 case_id column".into(),

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use arrow::array::{Array, Float64Array, Int32Array, ListArray, RecordBatch, StringArray};
+use crate::arrow::array::{Array, Float64Array, Int32Array, ListArray, RecordBatch, StringArray};
 
 use super::io::{self, DatasetError};
 use super::{Table, tables};

@@ -185,33 +185,39 @@ fn split_url(url: &str) -> Result<(String, String, String), DatasetError> {
     ))
 }
 
+/// The client of the store that holds `url` (its `scheme` from [`split_url`]), configured from
+/// the environment; no request is made.
+fn store_of(url: &str, scheme: &str) -> Result<Arc<dyn ObjectStore>, DatasetError> {
+    let err = |e: object_store::Error| remote_error(url, "cannot configure the store", e);
+    Ok(match scheme {
+        "s3" | "s3a" => Arc::new(
+            object_store::aws::AmazonS3Builder::from_env()
+                .with_url(url)
+                .build()
+                .map_err(err)?,
+        ),
+        "gs" => Arc::new(
+            object_store::gcp::GoogleCloudStorageBuilder::from_env()
+                .with_url(url)
+                .build()
+                .map_err(err)?,
+        ),
+        _ => Arc::new(
+            object_store::azure::MicrosoftAzureBuilder::from_env()
+                .with_url(url)
+                .build()
+                .map_err(err)?,
+        ),
+    })
+}
+
 impl Remote {
     /// The dataset at `url`, with its copy under [`cache_root`]. Builds the store's client
     /// from the environment; no request is made yet.
     pub fn open(url: &str) -> Result<Remote, DatasetError> {
         let url = url.trim_end_matches('/').to_string();
         let (scheme, bucket, path) = split_url(&url)?;
-        let err = |e: object_store::Error| remote_error(&url, "cannot configure the store", e);
-        let store: Arc<dyn ObjectStore> = match scheme.as_str() {
-            "s3" | "s3a" => Arc::new(
-                object_store::aws::AmazonS3Builder::from_env()
-                    .with_url(url.as_str())
-                    .build()
-                    .map_err(err)?,
-            ),
-            "gs" => Arc::new(
-                object_store::gcp::GoogleCloudStorageBuilder::from_env()
-                    .with_url(url.as_str())
-                    .build()
-                    .map_err(err)?,
-            ),
-            _ => Arc::new(
-                object_store::azure::MicrosoftAzureBuilder::from_env()
-                    .with_url(url.as_str())
-                    .build()
-                    .map_err(err)?,
-            ),
-        };
+        let store = store_of(&url, &scheme)?;
         let root = cache_root().join(&scheme).join(&bucket).join(&path);
         Remote::with_store(&url, store, &path, &root)
     }
@@ -917,6 +923,13 @@ mod tests {
         let _x = mirror(dir.path(), false, "finalize").unwrap();
         let e = mirror(dir.path(), true, "shard 2").unwrap_err();
         assert!(e.to_string().contains("finalize"), "{e}");
+    }
+
+    #[test]
+    fn a_store_builds_its_https_client() {
+        // The client of an https endpoint (its TLS configuration included) is built before
+        // any request is made.
+        store_of("s3://bucket/some/dataset", "s3").unwrap();
     }
 
     #[test]

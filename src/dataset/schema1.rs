@@ -18,9 +18,9 @@
 
 use std::sync::Arc;
 
-use arrow::array::{Array, ArrayRef, Int32Builder, ListBuilder, RecordBatch, StringArray};
-use arrow::compute::{CastOptions, cast_with_options, concat_batches};
-use arrow::datatypes::{DataType, Field, Schema, SchemaRef};
+use crate::arrow::array::{Array, ArrayRef, Int32Builder, ListBuilder, RecordBatch, StringArray};
+use crate::arrow::compute::{cast, concat_batches};
+use crate::arrow::datatypes::{DataType, Field, Schema, SchemaRef};
 
 use super::Table;
 use super::rows::{HistoryRow, SeededFault};
@@ -95,11 +95,7 @@ fn column(name: &str, a: &ArrayRef, want: &DataType) -> Result<ArrayRef, String>
         _ => {
             // Unsigned to signed (checked: a value out of range is an error, not a null),
             // strings to dictionaries.
-            let strict = CastOptions {
-                safe: false,
-                ..Default::default()
-            };
-            cast_with_options(a, want, &strict).map_err(|e| format!("column {name}: {e}"))
+            cast(a, want).map_err(|e| format!("column {name}: {e}"))
         }
     }
 }
@@ -156,7 +152,10 @@ fn histories(batches: Vec<RecordBatch>) -> Result<RecordBatch, String> {
     let (azimuth, value) = (f("azimuth_deg")?, f("value")?);
     let blade = all
         .column_by_name("blade")
-        .and_then(|c| c.as_any().downcast_ref::<arrow::array::UInt32Array>())
+        .and_then(|c| {
+            c.as_any()
+                .downcast_ref::<crate::arrow::array::UInt32Array>()
+        })
         .ok_or("column blade is missing or of another type")?;
     let mut rows: Vec<HistoryRow> = Vec::new();
     for i in 0..all.num_rows() {
@@ -198,14 +197,14 @@ mod tests {
         let b = blades(&a).unwrap();
         let l = b
             .as_any()
-            .downcast_ref::<arrow::array::ListArray>()
+            .downcast_ref::<crate::arrow::array::ListArray>()
             .unwrap();
         assert_eq!(l.value_length(0), 2);
         assert_eq!(l.value_length(1), 0);
         let v = l
             .values()
             .as_any()
-            .downcast_ref::<arrow::array::Int32Array>()
+            .downcast_ref::<crate::arrow::array::Int32Array>()
             .unwrap();
         assert_eq!(v.values(), &[2, 4, 1]);
         assert!(blades(&StringArray::from(vec!["2;4"])).is_err());
@@ -218,7 +217,7 @@ mod tests {
         let f = faults("faults", &a).unwrap();
         let l = f
             .as_any()
-            .downcast_ref::<arrow::array::ListArray>()
+            .downcast_ref::<crate::arrow::array::ListArray>()
             .unwrap();
         assert_eq!(
             (l.value_length(0), l.value_length(1), l.value_length(2)),
@@ -227,13 +226,13 @@ mod tests {
         let s = l
             .values()
             .as_any()
-            .downcast_ref::<arrow::array::StructArray>()
+            .downcast_ref::<crate::arrow::array::StructArray>()
             .unwrap();
         let sev = s
             .column_by_name("severity")
             .unwrap()
             .as_any()
-            .downcast_ref::<arrow::array::Float64Array>()
+            .downcast_ref::<crate::arrow::array::Float64Array>()
             .unwrap();
         assert_eq!(sev.values(), &[5.0, -3.0, 30.0]);
         let st = s
@@ -248,7 +247,7 @@ mod tests {
 
     #[test]
     fn an_unsigned_value_beyond_the_signed_range_is_an_error() {
-        let a: ArrayRef = Arc::new(arrow::array::UInt32Array::from(vec![1, u32::MAX]));
+        let a: ArrayRef = Arc::new(crate::arrow::array::UInt32Array::from(vec![1, u32::MAX]));
         assert!(column("draw", &a, &DataType::Int32).is_err());
     }
 }

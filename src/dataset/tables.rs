@@ -5,11 +5,11 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use arrow::array::{
+use crate::arrow::array::{
     ArrayRef, Float64Array, Float64Builder, Int32Array, Int32Builder, Int64Array, Int64Builder,
     ListBuilder, RecordBatch, StringArray, StringBuilder, StringDictionaryBuilder, StructBuilder,
 };
-use arrow::datatypes::{DataType, Field, FieldRef, Fields, Int32Type, Schema, SchemaRef};
+use crate::arrow::datatypes::{DataType, Field, FieldRef, Fields, Int32Type, Schema, SchemaRef};
 
 use super::Table;
 use super::rows::{CaseRow, HarmonicRow, HistoryRow, SeededFault};
@@ -96,7 +96,10 @@ pub fn same_shape(a: &Field, b: &Field) -> bool {
 /// `b` with the fields of `schema` (by name): the same arrays, labelled with the current
 /// metadata where the file's differs (its nested fields' too). Every column must be
 /// [`same_shape`] as its field in `schema`.
-pub fn conform(b: RecordBatch, schema: &Schema) -> Result<RecordBatch, arrow::error::ArrowError> {
+pub fn conform(
+    b: RecordBatch,
+    schema: &Schema,
+) -> Result<RecordBatch, crate::arrow::error::ArrowError> {
     if b.schema().fields().iter().all(|f| {
         schema
             .field_with_name(f.name())
@@ -111,7 +114,7 @@ pub fn conform(b: RecordBatch, schema: &Schema) -> Result<RecordBatch, arrow::er
         let a = if a.data_type() == want.data_type() {
             a.clone()
         } else {
-            arrow::array::make_array(relabel(a.to_data(), want.data_type())?)
+            crate::arrow::array::make_array(relabel(a.to_data(), want.data_type())?)
         };
         fields.push(want.clone());
         arrays.push(a);
@@ -122,9 +125,9 @@ pub fn conform(b: RecordBatch, schema: &Schema) -> Result<RecordBatch, arrow::er
 /// `data` with the type `want`, which differs from its own in field metadata only (lists'
 /// items and structs' fields relabelled all the way down).
 fn relabel(
-    data: arrow::array::ArrayData,
+    data: crate::arrow::array::ArrayData,
     want: &DataType,
-) -> Result<arrow::array::ArrayData, arrow::error::ArrowError> {
+) -> Result<crate::arrow::array::ArrayData, crate::arrow::error::ArrowError> {
     let children: Vec<DataType> = match want {
         DataType::List(f) => vec![f.data_type().clone()],
         DataType::Struct(fs) => fs.iter().map(|f| f.data_type().clone()).collect(),
@@ -855,7 +858,7 @@ pub fn schema_of(cols: &[ColumnDoc]) -> SchemaRef {
 }
 
 /// Column `name` of `b`, as the array type `A` (a cheap clone of its buffers).
-fn typed<A: arrow::array::Array + Clone + 'static>(
+fn typed<A: crate::arrow::array::Array + Clone + 'static>(
     b: &RecordBatch,
     name: &str,
 ) -> Result<A, String> {
@@ -872,7 +875,8 @@ pub fn strings(b: &RecordBatch, name: &str) -> Result<StringArray, String> {
     match c.data_type() {
         DataType::Utf8 => typed(b, name),
         DataType::Dictionary(_, v) if **v == DataType::Utf8 => {
-            let plain = arrow::compute::cast(c, &DataType::Utf8).map_err(|e| e.to_string())?;
+            let plain =
+                crate::arrow::compute::cast(c, &DataType::Utf8).map_err(|e| e.to_string())?;
             plain
                 .as_any()
                 .downcast_ref::<StringArray>()
@@ -945,7 +949,7 @@ pub fn batch<R>(
     cols: &[Column<R>],
     schema: SchemaRef,
     rows: &[R],
-) -> Result<RecordBatch, arrow::error::ArrowError> {
+) -> Result<RecordBatch, crate::arrow::error::ArrowError> {
     // One arm per kind: a builder filled from the accessor, which must return that kind.
     macro_rules! build {
         ($builder:expr, $cell:ident, $c:expr) => {{

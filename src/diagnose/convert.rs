@@ -141,8 +141,8 @@ pub fn to_parquet(
     raw: &Raw,
     compression: parquet::basic::Compression,
 ) -> Result<Vec<u8>, ConvertError> {
-    use arrow::array::{ArrayRef, Float64Array, RecordBatch};
-    use arrow::datatypes::{DataType, Field, Schema};
+    use crate::arrow::array::{ArrayRef, Float64Array, RecordBatch};
+    use crate::arrow::datatypes::{DataType, Field, Schema};
     let (name, r) = match &raw.reference {
         Reference::Tach(v) => ("tach", v),
         Reference::AzimuthDeg(v) => ("azimuth_deg", v),

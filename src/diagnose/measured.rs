@@ -368,8 +368,8 @@ mod tests {
 
     #[test]
     fn a_raw_parquet_record_says_its_regime_and_tach_in_its_metadata() {
-        use arrow::array::Float64Array;
-        use arrow::datatypes::{DataType, Field, Schema};
+        use crate::arrow::array::Float64Array;
+        use crate::arrow::datatypes::{DataType, Field, Schema};
         use parquet::file::metadata::KeyValue;
         use parquet::file::properties::WriterProperties;
         let text = String::from_utf8(raw_csv("", false)).unwrap();
@@ -382,10 +382,10 @@ mod tests {
             Field::new("A_g", DataType::Float64, false),
             Field::new("TACH", DataType::Float64, false),
         ]));
-        let col = |v: &Vec<f64>| -> arrow::array::ArrayRef {
+        let col = |v: &Vec<f64>| -> crate::arrow::array::ArrayRef {
             std::sync::Arc::new(Float64Array::from(v.clone()))
         };
-        let batch = arrow::array::RecordBatch::try_new(
+        let batch = crate::arrow::array::RecordBatch::try_new(
             schema.clone(),
             vec![col(&raw.time_s), col(&raw.channels[0].1), col(tach)],
         )

@@ -417,7 +417,7 @@ pub fn parse_parquet(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
 }
 
 fn parquet_rows(file: &Path, bytes: &[u8]) -> Result<Raw, RecordError> {
-    use arrow::array::{Array, Float32Array, Float64Array};
+    use crate::arrow::array::{Array, Float32Array, Float64Array};
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     let pq =
         |e: &dyn std::fmt::Display| bad(file, None, format!("not a readable Parquet file: {e}"));
@@ -967,8 +967,8 @@ mod tests {
         assert_eq!(back.time_s.len(), raw.time_s.len());
         assert!(matches!(back.reference, Reference::AzimuthDeg(_)));
         // The same record as Parquet, the channel in m/s^2 and Float32 time.
-        use arrow::array::{Float32Array, Float64Array};
-        use arrow::datatypes::{DataType, Field, Schema};
+        use crate::arrow::array::{Float32Array, Float64Array};
+        use crate::arrow::datatypes::{DataType, Field, Schema};
         let schema = std::sync::Arc::new(Schema::new(vec![
             Field::new("s_m_s2", DataType::Float64, false),
             Field::new("time_s", DataType::Float64, false),
@@ -977,7 +977,7 @@ mod tests {
         let Reference::AzimuthDeg(az) = &raw.reference else {
             unreachable!()
         };
-        let batch = arrow::array::RecordBatch::try_new(
+        let batch = crate::arrow::array::RecordBatch::try_new(
             schema.clone(),
             vec![
                 std::sync::Arc::new(Float64Array::from(
@@ -1144,8 +1144,8 @@ mod tests {
 
     #[test]
     fn parquet_key_value_metadata_is_read_from_the_footer() {
-        use arrow::array::Float64Array;
-        use arrow::datatypes::{DataType, Field, Schema};
+        use crate::arrow::array::Float64Array;
+        use crate::arrow::datatypes::{DataType, Field, Schema};
         use parquet::file::metadata::KeyValue;
         use parquet::file::properties::WriterProperties;
         // As pyarrow writes a table's schema metadata: key-value pairs of the footer.
@@ -1164,7 +1164,7 @@ mod tests {
             DataType::Float64,
             false,
         )]));
-        let batch = arrow::array::RecordBatch::try_new(
+        let batch = crate::arrow::array::RecordBatch::try_new(
             schema.clone(),
             vec![std::sync::Arc::new(Float64Array::from(vec![0.0, 0.01]))],
         )

@@ -219,8 +219,8 @@ pub fn agrees_with_dataset(
         let mut nb = 0u32;
         let mut keys = std::collections::BTreeSet::new();
         for b in crate::dataset::io::read(&p, crate::dataset::Table::Harmonics)? {
+            use crate::arrow::array::Array;
             use crate::dataset::tables::{int32s, strings};
-            use arrow::array::Array;
             let (Ok(src), Ok(comp), Ok(unit), Ok(blade), Ok(n)) = (
                 strings(&b, "source"),
                 strings(&b, "component"),
