@@ -4,8 +4,9 @@ so another local copy) leaves in the bucket the rows of a local run; the smoke c
 into the bucket holds the local run's files, verifies, compacts in place, verifies again from
 a copy that still holds the replaced chunk files, and reads back from the bucket, chunked and
 compacted, in DuckDB (httpfs), pyarrow and Polars with the local run's rows; a filter on the
-fault kind opens only that partition's objects; a bucket that does not exist is a clean error,
-not a panic.
+fault kind opens only that partition's objects; `evaluate --calibrate` on the bucket uploads its
+calibration, which another machine's `evaluate` then reads; a bucket that does not exist is a
+clean error, not a panic.
 
     python3 tests/python/check_s3.py BIN OUT/smoke
 
@@ -339,14 +340,32 @@ def steps(tmp, bin_path, local, port):
     with guarded("7. pruning on S3"):
         pruning(h, local, prefix)
 
-    print("== 8. a bucket that does not exist")
-    with guarded("8. a bad URL"):
+    print("== 8. evaluate --calibrate on the bucket (machine A), its calibration read from B")
+    with guarded("8. calibration in the bucket"):
+        r = rf("A", "evaluate", "--db", url, "--holdout", CAMPAIGN, "--calibrate")
+        ok("8. evaluate --calibrate on the bucket exits 0", r)
+        m = re.search(r"calibration: temperature (\d+\.\d+)", r.stdout)
+        check("8. ... and says the temperature it fitted", m, r.stdout[-400:])
+        got = objects()
+        check("8. the bucket holds calibration.toml, and still _SUCCESS",
+              "calibration.toml" in got and "_SUCCESS" in got, got)
+        body = h.s3.get_object(Bucket=BUCKET, Key=f"{prefix}/calibration.toml")["Body"].read()
+        check("8. ... the temperature evaluate printed",
+              m and f"temperature = {m.group(1)}" in body.decode(), body[:300])
+        r = rf("B", "evaluate", "--db", url, "--holdout", CAMPAIGN)
+        ok("8. evaluate on the bucket from machine B exits 0", r)
+        check("8. ... and checks the database's calibration (pulled from the bucket)",
+              m and f"calibration.toml): temperature {m.group(1)}" in r.stdout, r.stdout[-600:])
+        ok("8. finalize --verify still passes from B", rf("B", "finalize", "--verify", url))
+
+    print("== 9. a bucket that does not exist")
+    with guarded("9. a bad URL"):
         bad = "s3://no-such-bucket/x"
         r = rf("C", "run", CAMPAIGN, "--out", bad, "--progress", "none")
-        check("8. a run into a missing bucket exits 2 or 3", r.returncode in (2, 3),
+        check("9. a run into a missing bucket exits 2 or 3", r.returncode in (2, 3),
               f"exit {r.returncode}: {r.stderr[-400:]}")
-        check("8. ... naming the URL on stderr", bad in r.stderr, r.stderr[-400:])
-        check("8. ... without a panic", "panicked" not in r.stderr, r.stderr[-800:])
+        check("9. ... naming the URL on stderr", bad in r.stderr, r.stderr[-400:])
+        check("9. ... without a panic", "panicked" not in r.stderr, r.stderr[-800:])
 
 
 def main(bin_path, local):
