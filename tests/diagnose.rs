@@ -1608,7 +1608,7 @@ fn same(
 /// terms and the preset carries the SC1095 table and the UH-60A airframe (issue 13's
 /// defaults), right correction / family / blade / free play: speeds 100 / 100 / 100 / 100 %,
 /// weights 92.8 / 92.8 / 98.3 / 45.8 %, dissimilar 92.6 / 92.6 / 97.0 / 55.6 %, field
-/// 95.7 / 95.7 / 91.0 / 65.6 % (of 32), field2 98.4 / 98.4 / 97.7 / 87.5 % (of 32); none
+/// 95.7 / 95.7 / 90.6 / 65.6 % (of 32), field2 98.4 / 98.4 / 97.7 / 87.5 % (of 32); none
 /// called combined (with the polar and the flat plate: speeds 96.7 / 96.7 / 100 / 75.0 %,
 /// weights 95.0 / 95.0 / 99.4 / 62.5 %, dissimilar 91.1 / 91.9 / 95.6 / 44.4 %, field
 /// 93.8 / 93.8 / 91.0 / 50.0 %, field2 93.4 / 93.4 / 95.7 / 46.9 %; before the shear's
@@ -1663,10 +1663,10 @@ fn evaluation_off_the_database_conditions() {
 /// With a baseline (each record's change since the same rotor's healthy record), the same
 /// targets at five times sh60_holdout's dissimilarity: sh60_dissimilar (development) and
 /// sh60_field and sh60_field2 (test) with their dissimilarity scaled by 2.5. Measured since
-/// issue 13: right correction 90.4 / 94.5 / 97.3 %, family the same, blade 100 / 98.0 / 100 %,
-/// free play 27.8 % (5 of 18) / 56.2 % (18 of 32) / 78.1 % (25 of 32): the targets are missed
-/// and checked at what was measured (before issue 13: right correction 98.4 / 100 / 94.6 %,
-/// free play 88.9 / 100 / 59.4 %).
+/// issue 15's tip grading: right correction 94.8 / 96.9 / 99.6 %, family the same, blade
+/// 100 / 97.3 / 98.8 %, free play 61.1 % (11 of 18) / 75.0 % (24 of 32) / 96.9 % (31 of 32):
+/// the targets are met on sh60_field2, missed on the others and checked at what was measured
+/// (before issue 13: right correction 98.4 / 100 / 94.6 %, free play 88.9 / 100 / 59.4 %).
 #[test]
 fn evaluation_against_a_baseline_at_five_times_the_dissimilarity() {
     use rotorfault::diagnose::classifier::{Nuisance, Options};
@@ -1712,18 +1712,21 @@ fn evaluation_against_a_baseline_at_five_times_the_dissimilarity() {
             100.0 * s.freeplay_found,
             s.freeplay
         );
-        // The targets are 0.95 right correction and 0.9 free play found. MISSED, and held
-        // at what was measured so that it cannot get worse unnoticed (not a target met):
-        // since the root's radial shear has its second-order terms (issue 13) right correction
-        // 0.904 / 0.938 / 0.965 and free play 0.278 (5 of 18) / 0.500 (16 of 32) / 0.719 (23 of
-        // 32) on sh60_dissimilar / sh60_field / sh60_field2 (before: 0.904 / 0.945 / 0.973 and
-        // 0.278 / 0.562 / 0.781).
+        // The targets are 0.95 right correction and 0.9 free play found: met on sh60_field2,
+        // MISSED on the others (free play on both, right correction on sh60_dissimilar), and
+        // held a record below what was measured so that it cannot get worse unnoticed (not a
+        // target met). Measured on the defaults since issue 15's tip grading (README table),
+        // right correction 0.948 / 0.969 / 0.996 and free play 0.611 (11 of 18) / 0.750 (24 of
+        // 32) / 0.969 (31 of 32) on sh60_dissimilar / sh60_field / sh60_field2; the same with
+        // the hold-out's faulted cases started cold or from their baselines (as now). Since the
+        // root's radial shear has its second-order terms (issue 13) and before the SC1095 table:
+        // 0.904 / 0.938 / 0.965 and 0.278 / 0.500 / 0.719.
         // The preloaded pitch link hides free play behind a pitch offset, and a dissimilar
         // rotor's own pitch differences are of that size (README, "Missed").
         let (right, fp) = match file {
-            "sh60_field.toml" => (0.93, 0.5),
-            "sh60_dissimilar.toml" => (0.89, 0.22),
-            _ => (0.96, 0.71),
+            "sh60_field.toml" => (0.96, 0.71),
+            "sh60_dissimilar.toml" => (0.94, 0.55),
+            _ => (0.99, 0.93),
         };
         assert!(s.equivalent_accuracy >= right, "{file}: {s:?}");
         assert!(s.family_accuracy >= 0.90, "{file}: {s:?}");

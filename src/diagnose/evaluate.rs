@@ -18,8 +18,8 @@ use super::classifier::{Verdict, diagnose_with};
 use super::index::SignatureIndex;
 use super::raw::{reduce, synthesize};
 use super::record::{Record, Regime};
-use crate::campaign::Campaign;
-use crate::case::run_case;
+use crate::campaign::{Campaign, PlannedCase};
+use crate::case::{Components, WarmStart, run_case_warm};
 use crate::classify::Thresholds;
 use crate::fault::{FaultKind, KindSet};
 use crate::harmonics::Harmonic;
@@ -284,41 +284,69 @@ pub fn run_holdout(holdout: &Campaign) -> Vec<Option<RunCase>> {
 }
 
 /// [`run_holdout`], telling `on_case` of every case as it finishes (true: it converged), from
-/// whichever thread ran it.
+/// whichever thread ran it. Each faulted case starts from its baseline's solution (the same
+/// draw and condition), as a campaign run solves it ([`crate::runner`]): the records are the
+/// hold-out campaign's dataset rows, to the solver's tolerances, in about 0.4 of the time of
+/// cold starts. A baseline that fails leaves its faulted cases to start cold.
 pub fn run_holdout_with(
     holdout: &Campaign,
     on_case: &(dyn Fn(bool) + Sync),
 ) -> Vec<Option<RunCase>> {
-    holdout
-        .plan()
-        .par_iter()
-        .map(|p| {
-            let spec = p.spec(holdout);
-            let r = run_case(&spec);
-            on_case(r.is_ok());
-            let r = r.ok()?;
-            let kt = p.condition.speed_kt().unwrap_or(0.0);
-            let all: Vec<&str> = r.stations.iter().map(|s| s.name.as_str()).collect();
-            Some(RunCase {
-                id: p.id.clone(),
-                speed_kt: kt,
-                weight_lb: p.condition.weight_lb,
-                omega_rad_s: spec.rotor.omega_rad_s,
-                clean: Regime::from_case(&r, kt, &all),
-                acceleration_g: r
-                    .stations
-                    .iter()
-                    .map(|s| {
-                        let g = s
-                            .acceleration_m_s2
-                            .iter()
-                            .map(|h| h.scaled(1.0 / G_M_PER_S2));
-                        (s.name.clone(), g.collect())
-                    })
-                    .collect(),
-            })
+    let plan = holdout.plan();
+    let one = |p: &PlannedCase, warm: Option<&WarmStart>| {
+        let spec = p.spec(holdout);
+        let r = run_case_warm(&spec, Components::registered(&spec), warm);
+        on_case(r.is_ok());
+        let Ok((r, next)) = r else {
+            return (None, None);
+        };
+        let kt = p.condition.speed_kt().unwrap_or(0.0);
+        let all: Vec<&str> = r.stations.iter().map(|s| s.name.as_str()).collect();
+        let record = RunCase {
+            id: p.id.clone(),
+            speed_kt: kt,
+            weight_lb: p.condition.weight_lb,
+            omega_rad_s: spec.rotor.omega_rad_s,
+            clean: Regime::from_case(&r, kt, &all),
+            acceleration_g: r
+                .stations
+                .iter()
+                .map(|s| {
+                    let g = s
+                        .acceleration_m_s2
+                        .iter()
+                        .map(|h| h.scaled(1.0 / G_M_PER_S2));
+                    (s.name.clone(), g.collect())
+                })
+                .collect(),
+        };
+        (Some(record), Some(next))
+    };
+    let mut runs: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for p in &plan {
+        runs.entry(holdout.baseline_index(p.index))
+            .or_default()
+            .push(p.index);
+    }
+    let solved: Vec<Vec<(usize, Option<RunCase>)>> = runs
+        .into_par_iter()
+        .map(|(base, members)| {
+            let (record, warm) = one(&plan[base], None);
+            let mut out = vec![(base, record)];
+            out.par_extend(
+                members
+                    .par_iter()
+                    .filter(|&&i| i != base)
+                    .map(|&i| (i, one(&plan[i], warm.as_ref()).0)),
+            );
+            out
         })
-        .collect()
+        .collect();
+    let mut records: Vec<Option<RunCase>> = (0..plan.len()).map(|_| None).collect();
+    for (i, r) in solved.into_iter().flatten() {
+        records[i] = r;
+    }
+    records
 }
 
 /// Runs the hold-out campaign and scores the classifier on it. Cases that fail to converge are
