@@ -641,6 +641,80 @@ fn without_db_the_embedded_database_is_built_once_and_cached() {
     assert!(t > 0.01 && t < 10.0, "{t}");
 }
 
+/// `evaluate --noise-seeds K` scores K noise realizations of the one solved hold-out: each
+/// headline metric's values are those of `--seed` runs of their own (checked for the second
+/// seed against a separate `--seed 2` evaluation), with mean, min and max; the main output is
+/// the first seed's. The realizations differ (free play moves by a record or more), which is
+/// why a single seed's score is not a measurement of the classifier alone.
+#[test]
+fn evaluate_over_several_noise_seeds_reports_each_metric_s_spread() {
+    let holdout = shipped_campaign("sh60_holdout.toml");
+    let eval = |extra: &[&str]| -> Value {
+        let mut a = vec![
+            "evaluate",
+            "--db",
+            db().to_str().unwrap(),
+            "--holdout",
+            holdout.to_str().unwrap(),
+            "--format",
+            "json",
+            "-q",
+        ];
+        a.extend_from_slice(extra);
+        let out = run(&a);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let many = eval(&["--noise-seeds", "4"]);
+    let second = eval(&["--seed", "2"]);
+    let spread = &many["noise_realizations"];
+    assert_eq!(spread["seeds"], serde_json::json!([1, 2, 3, 4]), "{spread}");
+    let metrics = spread["metrics"].as_array().unwrap();
+    assert_eq!(metrics.len(), 6, "{spread}");
+    let metric = |name: &str| metrics.iter().find(|m| m["metric"] == name).unwrap();
+    let rc = metric("right correction");
+    let values: Vec<f64> = rc["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(values.len(), 4);
+    assert_eq!(values[0], many["equivalent_accuracy"].as_f64().unwrap());
+    assert_eq!(values[1], second["equivalent_accuracy"].as_f64().unwrap());
+    assert_eq!(
+        metric("blade")["values"][1].as_f64(),
+        second["blade_accuracy"].as_f64()
+    );
+    for m in metrics {
+        let v: Vec<f64> = m["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let (mean, lo, hi) = (
+            m["mean"].as_f64().unwrap(),
+            m["min"].as_f64().unwrap(),
+            m["max"].as_f64().unwrap(),
+        );
+        assert!((mean - v.iter().sum::<f64>() / 4.0).abs() < 1e-12, "{m}");
+        assert!(lo <= mean && mean <= hi, "{m}");
+        assert_eq!(lo, v.iter().copied().fold(f64::INFINITY, f64::min), "{m}");
+    }
+    assert!(
+        metrics.iter().any(|m| m["min"] != m["max"]),
+        "four noise draws scored alike on every metric: {spread}"
+    );
+    // One seed: no spread in the output.
+    assert_eq!(second.get("noise_realizations"), None, "{second}");
+}
+
 #[test]
 fn evaluate_calibrates_the_likelihoods_that_diagnose_then_uses() {
     let tmp = tempfile::tempdir().unwrap();

@@ -418,6 +418,9 @@ struct EvaluateJson<'a> {
     equivalent_accuracy: f64,
     combined_records: usize,
     combined_found: f64,
+    /// With --noise-seeds K > 1: every headline metric over the K realizations.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    noise_realizations: Option<SpreadJson<'a>>,
     calibration: Option<CalibrationJson>,
     database_calibration: Option<CalibrationJson>,
     blade_accuracy: f64,
@@ -425,6 +428,12 @@ struct EvaluateJson<'a> {
     confusion: Vec<ConfusionJson<'a>>,
     outcomes: Vec<OutcomeJson<'a>>,
     notes: &'a [String],
+}
+
+#[derive(serde::Serialize)]
+struct SpreadJson<'a> {
+    seeds: &'a [u64],
+    metrics: &'a [crate::diagnose::evaluate::Spread],
 }
 
 #[derive(Debug, clap::Args)]
@@ -1203,6 +1212,12 @@ pub struct EvaluateArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Also score K noise realizations (seeds SEED..SEED+K-1) of the same solved hold-out and
+    /// report each headline metric's mean and range: how much of a score is the noise draw.
+    /// The main output stays that of SEED; the cases are solved once.
+    #[arg(long, value_name = "K", default_value_t = 1,
+          value_parser = clap::value_parser!(u32).range(1..=1000), conflicts_with = "sweep")]
+    pub noise_seeds: u32,
     /// Thresholds file (default: the shipped seed 000 Table 4).
     #[arg(long)]
     pub thresholds: Option<PathBuf>,
@@ -1331,7 +1346,7 @@ pub(super) fn evaluate(args: &EvaluateArgs) -> Result<String, CliError> {
 
 /// [`evaluate`] on the current rayon pool.
 fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
-    use crate::diagnose::evaluate::{EvalOptions, score, to_markdown};
+    use crate::diagnose::evaluate::{EvalOptions, evaluate_runs, score, to_markdown};
     super::one_stdin(&[
         ("--holdout", Some(args.holdout.as_path())),
         ("--thresholds", args.thresholds.as_deref()),
@@ -1419,10 +1434,26 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
     // The database's own calibration (fitted on another hold-out set), read before any
     // --calibrate replaces it: its reliability on these records is an out-of-sample check.
     let db_temperature = database::read_calibration(&db).map_err(database_error)?;
-    let (outcomes, notes) = with_progress(args, holdout.plan().len(), |on_case| {
-        crate::diagnose::evaluate::evaluate_with(&holdout, &ix, &t, &opts, on_case)
+    let runs = with_progress(args, holdout.plan().len(), |on_case| {
+        crate::diagnose::evaluate::run_holdout_with(&holdout, on_case)
     });
+    let (outcomes, notes) = evaluate_runs(&holdout, &runs, &ix, &t, &opts);
     let s = score(&outcomes, ix.nb);
+    // The other noise realizations of the same solved cases.
+    let seeds: Vec<u64> = (0..u64::from(args.noise_seeds))
+        .map(|k| args.seed.wrapping_add(k))
+        .collect();
+    let spread = (seeds.len() > 1).then(|| {
+        let mut all = vec![s.clone()];
+        all.extend(seeds[1..].iter().map(|&seed| {
+            let o = EvalOptions {
+                seed,
+                ..opts.clone()
+            };
+            score(&evaluate_runs(&holdout, &runs, &ix, &t, &o).0, ix.nb)
+        }));
+        crate::diagnose::evaluate::spread(&all)
+    });
     let cal = crate::diagnose::evaluate::calibrate(&outcomes);
     let check = db_temperature.map(|t| crate::diagnose::evaluate::reliability_at(&outcomes, t));
     if args.calibrate {
@@ -1447,6 +1478,10 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
     Ok(match args.format {
         Format::Table => {
             let mut out = to_markdown(&s, &notes);
+            if let Some(m) = &spread {
+                out.push('\n');
+                out.push_str(&crate::diagnose::evaluate::spread_markdown(m, &seeds));
+            }
             if let Some(c) = &cal {
                 out.push('\n');
                 out.push_str(&c.to_markdown());
@@ -1472,6 +1507,10 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
                 equivalent_accuracy: s.equivalent_accuracy,
                 combined_records: s.combined,
                 combined_found: s.combined_found,
+                noise_realizations: spread.as_ref().map(|m| SpreadJson {
+                    seeds: &seeds,
+                    metrics: m,
+                }),
                 calibration: cal.as_ref().map(CalibrationJson::of),
                 database_calibration: check.as_ref().map(CalibrationJson::of),
                 blade_accuracy: s.blade_accuracy,

@@ -691,6 +691,69 @@ fn labels(s: &Scores) -> (Vec<String>, Vec<String>) {
     (rows, cols)
 }
 
+/// One metric of [`Scores`] over several noise realizations of the same hold-out.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Spread {
+    pub metric: &'static str,
+    /// The metric's value (a fraction) for each realization, in seed order.
+    pub values: Vec<f64>,
+    pub mean: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// The headline metrics of `scores` (one per noise realization): fault type, family, blade,
+/// right correction, free play found and single faults called combined, each with its mean and
+/// range. A score that moves by a record or more between realizations is noise, not a change of
+/// the classifier.
+pub fn spread(scores: &[Scores]) -> Vec<Spread> {
+    type Metric = (&'static str, fn(&Scores) -> f64);
+    let metrics: [Metric; 6] = [
+        ("fault type", |s| s.kind_accuracy),
+        ("family", |s| s.family_accuracy),
+        ("blade", |s| s.blade_accuracy),
+        ("right correction", |s| s.equivalent_accuracy),
+        ("free play found", |s| s.freeplay_found),
+        ("single faults called combined", |s| {
+            s.single_called_combined
+        }),
+    ];
+    metrics
+        .iter()
+        .map(|&(metric, get)| {
+            let values: Vec<f64> = scores.iter().map(get).collect();
+            let n = values.len().max(1) as f64;
+            Spread {
+                metric,
+                mean: values.iter().sum::<f64>() / n,
+                min: values.iter().copied().fold(f64::INFINITY, f64::min),
+                max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                values,
+            }
+        })
+        .collect()
+}
+
+/// [`spread`] over the noise seeds `seeds` as a Markdown table.
+pub fn spread_markdown(spread: &[Spread], seeds: &[u64]) -> String {
+    let list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+    let mut out = format!(
+        "over {} noise realizations (seeds {}), the same solved hold-out:\n\n| metric | mean | min | max |\n|---|---:|---:|---:|\n",
+        seeds.len(),
+        list.join(", ")
+    );
+    for m in spread {
+        out.push_str(&format!(
+            "| {} | {:.1} % | {:.1} % | {:.1} % |\n",
+            m.metric,
+            100.0 * m.mean,
+            100.0 * m.min,
+            100.0 * m.max
+        ));
+    }
+    out
+}
+
 /// The scores as Markdown: summary and confusion matrix (rows true, columns predicted).
 pub fn to_markdown(s: &Scores, notes: &[String]) -> String {
     let mut out = format!(
