@@ -375,6 +375,39 @@ fn evaluation_campaign(file: &str) -> rotorfault::campaign::Campaign {
     .unwrap()
 }
 
+/// The scores of hold-out `c` under noise seeds 1..=`k` (options `o` otherwise), its cases
+/// solved once, and the notes of seed 1 (the notes do not depend on the seed).
+fn scores_over_seeds(
+    c: &rotorfault::campaign::Campaign,
+    ix: &rotorfault::diagnose::index::SignatureIndex,
+    t: &rotorfault::classify::Thresholds,
+    o: &rotorfault::diagnose::evaluate::EvalOptions,
+    k: u64,
+) -> (Vec<rotorfault::diagnose::evaluate::Scores>, Vec<String>) {
+    use rotorfault::diagnose::evaluate::{EvalOptions, evaluate_runs, run_holdout, score};
+    let runs = run_holdout(c);
+    let mut notes = Vec::new();
+    let scores = (1..=k)
+        .map(|seed| {
+            let o = EvalOptions { seed, ..o.clone() };
+            let (outcomes, n) = evaluate_runs(c, &runs, ix, t, &o);
+            if seed == 1 {
+                notes = n;
+            }
+            score(&outcomes, 4)
+        })
+        .collect();
+    (scores, notes)
+}
+
+/// The mean of one metric over noise realizations.
+fn mean_of(
+    scores: &[rotorfault::diagnose::evaluate::Scores],
+    metric: fn(&rotorfault::diagnose::evaluate::Scores) -> f64,
+) -> f64 {
+    scores.iter().map(metric).sum::<f64>() / scores.len() as f64
+}
+
 /// The development set's evaluation (quick path, default noise), run once.
 fn development() -> &'static [rotorfault::diagnose::evaluate::Outcome] {
     use rotorfault::diagnose::evaluate::{EvalOptions, evaluate};
@@ -1678,7 +1711,8 @@ fn same(
 /// (sh60_field, the TEST set, never used for tuning), default sensor noise, quick path. The
 /// targets: right correction at least 95 %, fault type at least 90 % with the imbalance family
 /// as one, blade at least 90 %, free play found at least 90 %, single faults called combined
-/// at most 5 %. Measured (noise seed 1) since the root's radial shear has its second-order
+/// at most 5 %. Measured on noise seed 1 (the floors hold the mean of seeds 1-4: see the
+/// body) since the root's radial shear has its second-order
 /// terms and the preset carries the SC1095 table and the UH-60A airframe (issue 13's
 /// defaults), right correction / family / blade / free play: speeds 100 / 100 / 100 / 100 %,
 /// weights 92.8 / 92.8 / 98.3 / 45.8 %, dissimilar 92.6 / 92.6 / 97.0 / 55.6 %, field
@@ -1692,59 +1726,69 @@ fn same(
 /// targets: speeds 100 / 100 / 100 / 100 %, field2 100 / 100 / 99.2 / 100 %.
 #[test]
 fn evaluation_off_the_database_conditions() {
-    use rotorfault::diagnose::evaluate::{EvalOptions, evaluate, score};
+    use rotorfault::diagnose::evaluate::EvalOptions;
     let ix = rotorfault::diagnose::store::build(db()).unwrap();
     let t = rotorfault::classify::Thresholds::table4();
-    // (file, right-correction floor, free-play floor). The targets are 0.95 and 0.9. Since
-    // issue 13 they are MISSED on three sets (free play on all but speeds and field2 short of
-    // 0.9; right correction on weights and dissimilar), held at what was measured (a record or two below)
-    // so that it cannot get worse unnoticed, not as targets met: the preloaded pitch link
-    // hides free play behind a pitch offset (see `evaluation_on_the_test_set`).
+    // (file, right-correction floor, free-play floor), on the MEAN over noise seeds 1-4 (one
+    // seed's free play moves by 10-20 points with the draw: `evaluate --noise-seeds`). The
+    // targets are 0.95 and 0.9. Since issue 13 they are MISSED on three sets (free play on all
+    // but speeds, right correction on weights and dissimilar), held a record or two below
+    // what was measured (means: right correction 1.000 / 0.931 / 0.920 / 0.957 / 0.986, free
+    // play 1.000 / 0.490 / 0.472 / 0.656 / 0.891) so that it cannot get worse unnoticed, not
+    // as targets met: the preloaded pitch link hides free play behind a pitch offset (see
+    // `evaluation_on_the_test_set`).
     for (file, right, freeplay) in [
         ("sh60_speeds.toml", 0.98, 0.9),
-        ("sh60_weights.toml", 0.92, 0.41),
-        ("sh60_dissimilar.toml", 0.91, 0.5),
-        ("sh60_field.toml", 0.95, 0.6),
-        ("sh60_field2.toml", 0.97, 0.84),
+        ("sh60_weights.toml", 0.92, 0.45),
+        ("sh60_dissimilar.toml", 0.91, 0.42),
+        ("sh60_field.toml", 0.95, 0.62),
+        ("sh60_field2.toml", 0.98, 0.86),
     ] {
-        let (outcomes, notes) =
-            evaluate(&evaluation_campaign(file), &ix, t, &EvalOptions::default());
+        let (scores, notes) = scores_over_seeds(
+            &evaluation_campaign(file),
+            &ix,
+            t,
+            &EvalOptions::default(),
+            4,
+        );
         assert!(notes.is_empty(), "{file}: {notes:?}");
-        let s = score(&outcomes, 4);
+        let s = &scores[0];
+        let m = |f: fn(&rotorfault::diagnose::evaluate::Scores) -> f64| mean_of(&scores, f);
         eprintln!(
-            "{file}: right correction {:.1} %, family {:.1} %, blade {:.1} %, free play {:.1} % of {}, called combined {:.1} %, combined found {:.1} % of {}",
-            100.0 * s.equivalent_accuracy,
-            100.0 * s.family_accuracy,
-            100.0 * s.blade_accuracy,
-            100.0 * s.freeplay_found,
+            "{file}, mean of seeds 1-4: right correction {:.1} %, family {:.1} %, blade {:.1} %, free play {:.1} % of {}; seed 1: combined found {:.1} % of {}",
+            100.0 * m(|s| s.equivalent_accuracy),
+            100.0 * m(|s| s.family_accuracy),
+            100.0 * m(|s| s.blade_accuracy),
+            100.0 * m(|s| s.freeplay_found),
             s.freeplay,
-            100.0 * s.single_called_combined,
             100.0 * s.combined_found,
             s.combined
         );
         assert!(s.moderate >= 80, "{file}: {}", s.moderate);
-        assert!(s.equivalent_accuracy >= right, "{file}: {s:?}");
-        assert!(s.family_accuracy >= 0.90, "{file}: {s:?}");
-        assert!(s.blade_accuracy >= 0.90, "{file}: {s:?}");
+        assert!(m(|s| s.equivalent_accuracy) >= right, "{file}: {scores:?}");
+        assert!(m(|s| s.family_accuracy) >= 0.90, "{file}: {scores:?}");
+        assert!(m(|s| s.blade_accuracy) >= 0.90, "{file}: {scores:?}");
         assert!(
-            s.freeplay >= 12 && s.freeplay_found >= freeplay,
-            "{file}: {s:?}"
+            s.freeplay >= 12 && m(|s| s.freeplay_found) >= freeplay,
+            "{file}: {scores:?}"
         );
-        assert!(s.single_called_combined <= 0.05, "{file}: {s:?}");
+        for s in &scores {
+            assert!(s.single_called_combined <= 0.05, "{file}: {s:?}");
+        }
     }
 }
 
 /// With a baseline (each record's change since the same rotor's healthy record), the same
 /// targets at five times sh60_holdout's dissimilarity: sh60_dissimilar (development) and
-/// sh60_field and sh60_field2 (test) with their dissimilarity scaled by 2.5. Measured since
-/// issue 15's tip grading: right correction 94.8 / 96.9 / 99.6 %, family the same, blade
+/// sh60_field and sh60_field2 (test) with their dissimilarity scaled by 2.5. Measured on noise
+/// seed 1 (the floors hold the mean of seeds 1-4: see the body) since issue 15's tip grading: right correction 94.8 / 96.9 / 99.6 %, family the same, blade
 /// 100 / 97.3 / 98.8 %, free play 61.1 % (11 of 18) / 75.0 % (24 of 32) / 96.9 % (31 of 32):
 /// the targets are met on sh60_field2, missed on the others and checked at what was measured
 /// (before issue 13: right correction 98.4 / 100 / 94.6 %, free play 88.9 / 100 / 59.4 %).
 #[test]
 fn evaluation_against_a_baseline_at_five_times_the_dissimilarity() {
     use rotorfault::diagnose::classifier::{Nuisance, Options};
-    use rotorfault::diagnose::evaluate::{EvalOptions, Mismatch, evaluate, mismatched, score};
+    use rotorfault::diagnose::evaluate::{EvalOptions, Mismatch, mismatched};
     let ix = rotorfault::diagnose::store::build(db()).unwrap();
     let t = rotorfault::classify::Thresholds::table4();
     let o = EvalOptions {
@@ -1765,7 +1809,7 @@ fn evaluation_against_a_baseline_at_five_times_the_dissimilarity() {
         "sh60_field2.toml",
     ] {
         let c = mismatched(&evaluation_campaign(file), &five);
-        let (outcomes, notes) = evaluate(&c, &ix, t, &o);
+        let (scores, notes) = scores_over_seeds(&c, &ix, t, &o, 4);
         // One case of sh60_field2 at this dissimilarity does not trim since issue 13 (pitch
         // control at 75 kt: the trim stalls at a residual of 2.1e-7 against its 1e-7): recorded
         // as not converged and left out, never scored.
@@ -1777,36 +1821,38 @@ fn evaluation_against_a_baseline_at_five_times_the_dissimilarity() {
                 .all(|n| n.starts_with("1 hold-out case(s) did not converge")),
             "{file}: {notes:?}"
         );
-        let s = score(&outcomes, 4);
+        let m = |f: fn(&rotorfault::diagnose::evaluate::Scores) -> f64| mean_of(&scores, f);
         eprintln!(
-            "{file} x2.5 with a baseline: right correction {:.1} %, family {:.1} %, blade {:.1} %, free play {:.1} % of {}",
-            100.0 * s.equivalent_accuracy,
-            100.0 * s.family_accuracy,
-            100.0 * s.blade_accuracy,
-            100.0 * s.freeplay_found,
-            s.freeplay
+            "{file} x2.5 with a baseline, mean of seeds 1-4: right correction {:.1} %, family {:.1} %, blade {:.1} %, free play {:.1} % of {}",
+            100.0 * m(|s| s.equivalent_accuracy),
+            100.0 * m(|s| s.family_accuracy),
+            100.0 * m(|s| s.blade_accuracy),
+            100.0 * m(|s| s.freeplay_found),
+            scores[0].freeplay
         );
         // The targets are 0.95 right correction and 0.9 free play found: met on sh60_field2,
-        // MISSED on the others (free play on both, right correction on sh60_dissimilar), and
-        // held a record below what was measured so that it cannot get worse unnoticed (not a
-        // target met). Measured on the defaults since issue 15's tip grading (README table),
-        // right correction 0.948 / 0.969 / 0.996 and free play 0.611 (11 of 18) / 0.750 (24 of
-        // 32) / 0.969 (31 of 32) on sh60_dissimilar / sh60_field / sh60_field2; the same with
-        // the hold-out's faulted cases started cold or from their baselines (as now). Since the
-        // root's radial shear has its second-order terms (issue 13) and before the SC1095 table:
-        // 0.904 / 0.938 / 0.965 and 0.278 / 0.500 / 0.719.
+        // MISSED on the others (free play on both), and held a record below what was measured
+        // so that it cannot get worse unnoticed (not a target met). Means over noise seeds 1-4
+        // on the defaults since issue 15's tip grading: right correction 0.952 / 0.968 / 0.997
+        // and free play 0.639 / 0.742 / 0.977 on sh60_dissimilar / sh60_field / sh60_field2
+        // (seed 1 alone, the README table: 0.948 / 0.969 / 0.996 and 0.611 / 0.750 / 0.969;
+        // the same with the hold-out's faulted cases started cold or from their baselines, as
+        // now). Since the root's radial shear has its second-order terms (issue 13) and before
+        // the SC1095 table, seed 1: 0.904 / 0.938 / 0.965 and 0.278 / 0.500 / 0.719.
         // The preloaded pitch link hides free play behind a pitch offset, and a dissimilar
         // rotor's own pitch differences are of that size (README, "Missed").
         let (right, fp) = match file {
             "sh60_field.toml" => (0.96, 0.71),
-            "sh60_dissimilar.toml" => (0.94, 0.55),
+            "sh60_dissimilar.toml" => (0.94, 0.58),
             _ => (0.99, 0.93),
         };
-        assert!(s.equivalent_accuracy >= right, "{file}: {s:?}");
-        assert!(s.family_accuracy >= 0.90, "{file}: {s:?}");
-        assert!(s.blade_accuracy >= 0.90, "{file}: {s:?}");
-        assert!(s.freeplay_found >= fp, "{file}: {s:?}");
-        assert!(s.single_called_combined <= 0.05, "{file}: {s:?}");
+        assert!(m(|s| s.equivalent_accuracy) >= right, "{file}: {scores:?}");
+        assert!(m(|s| s.family_accuracy) >= 0.90, "{file}: {scores:?}");
+        assert!(m(|s| s.blade_accuracy) >= 0.90, "{file}: {scores:?}");
+        assert!(m(|s| s.freeplay_found) >= fp, "{file}: {scores:?}");
+        for s in &scores {
+            assert!(s.single_called_combined <= 0.05, "{file}: {s:?}");
+        }
     }
 }
 
