@@ -704,23 +704,32 @@ pub struct Spread {
 
 /// The headline metrics of `scores` (one per noise realization): fault type, family, blade,
 /// right correction, free play found and single faults called combined, each with its mean and
-/// range. A score that moves by a record or more between realizations is noise, not a change of
-/// the classifier.
+/// range; a metric with no record to score in any realization (free play on a hold-out without
+/// free play) is left out rather than reported as 0 %. A score that moves by a record or more
+/// between realizations is noise, not a change of the classifier.
 pub fn spread(scores: &[Scores]) -> Vec<Spread> {
-    type Metric = (&'static str, fn(&Scores) -> f64);
+    // (name, value, how many records it is a share of)
+    type Metric = (&'static str, fn(&Scores) -> f64, fn(&Scores) -> usize);
     let metrics: [Metric; 6] = [
-        ("fault type", |s| s.kind_accuracy),
-        ("family", |s| s.family_accuracy),
-        ("blade", |s| s.blade_accuracy),
-        ("right correction", |s| s.equivalent_accuracy),
-        ("free play found", |s| s.freeplay_found),
-        ("single faults called combined", |s| {
-            s.single_called_combined
-        }),
+        ("fault type", |s| s.kind_accuracy, |s| s.moderate),
+        ("family", |s| s.family_accuracy, |s| s.moderate),
+        ("blade", |s| s.blade_accuracy, |s| s.moderate),
+        (
+            "right correction",
+            |s| s.equivalent_accuracy,
+            |s| s.moderate,
+        ),
+        ("free play found", |s| s.freeplay_found, |s| s.freeplay),
+        (
+            "single faults called combined",
+            |s| s.single_called_combined,
+            |s| s.moderate,
+        ),
     ];
     metrics
         .iter()
-        .map(|&(metric, get)| {
+        .filter(|&&(_, _, count)| scores.iter().any(|s| count(s) > 0))
+        .map(|&(metric, get, _)| {
             let values: Vec<f64> = scores.iter().map(get).collect();
             let n = values.len().max(1) as f64;
             Spread {
@@ -939,6 +948,23 @@ impl Calibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_spread_of_a_metric_is_its_mean_and_range_and_an_empty_one_is_left_out() {
+        let mut wrong = outcome(true);
+        wrong.predicted_blades = vec![2];
+        let right = score(&[outcome(true), outcome(true)], 4);
+        let half = score(&[outcome(true), wrong], 4);
+        assert_eq!((right.freeplay, right.equivalent_accuracy), (0, 1.0));
+        let s = spread(&[right, half.clone(), half]);
+        let names: Vec<&str> = s.iter().map(|m| m.metric).collect();
+        assert!(!names.contains(&"free play found"), "{names:?}");
+        let rc = s.iter().find(|m| m.metric == "right correction").unwrap();
+        assert_eq!(rc.values, vec![1.0, 0.5, 0.5]);
+        assert!((rc.mean - 2.0 / 3.0).abs() < 1e-15);
+        assert_eq!((rc.min, rc.max), (0.5, 1.0));
+        assert!(spread(&[]).is_empty());
+    }
 
     fn outcome(right_first: bool) -> Outcome {
         // Two hypotheses at distances 0 and 1: the nearer is the seeded fault or not.
