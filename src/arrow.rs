@@ -114,27 +114,20 @@ pub mod compute {
 
     /// The row order that sorts integer column `a` ascending (stable; nulls last).
     pub fn sort_to_indices(a: &dyn Array) -> Result<UInt32Array, ArrowError> {
-        let keys: Vec<Option<i128>> = match a.data_type() {
-            DataType::Int32 => a
-                .as_primitive::<Int32Type>()
+        fn wide<T: ArrowPrimitiveType>(a: &dyn Array) -> Vec<Option<i128>>
+        where
+            T::Native: Into<i128>,
+        {
+            a.as_primitive::<T>()
                 .iter()
-                .map(|v| v.map(i128::from))
-                .collect(),
-            DataType::Int64 => a
-                .as_primitive::<Int64Type>()
-                .iter()
-                .map(|v| v.map(i128::from))
-                .collect(),
-            DataType::UInt32 => a
-                .as_primitive::<UInt32Type>()
-                .iter()
-                .map(|v| v.map(i128::from))
-                .collect(),
-            DataType::UInt64 => a
-                .as_primitive::<UInt64Type>()
-                .iter()
-                .map(|v| v.map(i128::from))
-                .collect(),
+                .map(|v| v.map(Into::into))
+                .collect()
+        }
+        let keys = match a.data_type() {
+            DataType::Int32 => wide::<Int32Type>(a),
+            DataType::Int64 => wide::<Int64Type>(a),
+            DataType::UInt32 => wide::<UInt32Type>(a),
+            DataType::UInt64 => wide::<UInt64Type>(a),
             t => {
                 return Err(ArrowError::InvalidArgumentError(format!(
                     "sorting a {t} column (only integer columns are sorted)"

@@ -384,19 +384,23 @@ fn scores_over_seeds(
     o: &rotorfault::diagnose::evaluate::EvalOptions,
     k: u64,
 ) -> (Vec<rotorfault::diagnose::evaluate::Scores>, Vec<String>) {
-    use rotorfault::diagnose::evaluate::{EvalOptions, evaluate_runs, run_holdout, score};
+    use rotorfault::diagnose::evaluate::{
+        EvalOptions, evaluate_runs, run_holdout, score, scores_at_seeds,
+    };
     let runs = run_holdout(c);
-    let mut notes = Vec::new();
-    let scores = (1..=k)
-        .map(|seed| {
-            let o = EvalOptions { seed, ..o.clone() };
-            let (outcomes, n) = evaluate_runs(c, &runs, ix, t, &o);
-            if seed == 1 {
-                notes = n;
-            }
-            score(&outcomes, 4)
-        })
-        .collect();
+    let (outcomes, notes) = evaluate_runs(
+        c,
+        &runs,
+        ix,
+        t,
+        &EvalOptions {
+            seed: 1,
+            ..o.clone()
+        },
+    );
+    let mut scores = vec![score(&outcomes, 4)];
+    let rest: Vec<u64> = (2..=k).collect();
+    scores.extend(scores_at_seeds(c, &runs, ix, t, o, &rest));
     (scores, notes)
 }
 
@@ -711,12 +715,14 @@ fn evaluate_over_several_noise_seeds_reports_each_metric_s_spread() {
     assert_eq!(metrics.len(), 6, "{spread}");
     let metric = |name: &str| metrics.iter().find(|m| m["metric"] == name).unwrap();
     let rc = metric("right correction");
-    let values: Vec<f64> = rc["values"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let floats = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let values = floats(&rc["values"]);
     assert_eq!(values.len(), 4);
     assert_eq!(values[0], many["equivalent_accuracy"].as_f64().unwrap());
     assert_eq!(values[1], second["equivalent_accuracy"].as_f64().unwrap());
@@ -725,12 +731,7 @@ fn evaluate_over_several_noise_seeds_reports_each_metric_s_spread() {
         second["blade_accuracy"].as_f64()
     );
     for m in metrics {
-        let v: Vec<f64> = m["values"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
+        let v = floats(&m["values"]);
         let (mean, lo, hi) = (
             m["mean"].as_f64().unwrap(),
             m["min"].as_f64().unwrap(),

@@ -1445,13 +1445,14 @@ fn evaluate_on_pool(args: &EvaluateArgs) -> Result<String, CliError> {
         .collect();
     let spread = (seeds.len() > 1).then(|| {
         let mut all = vec![s.clone()];
-        all.extend(seeds[1..].iter().map(|&seed| {
-            let o = EvalOptions {
-                seed,
-                ..opts.clone()
-            };
-            score(&evaluate_runs(&holdout, &runs, &ix, &t, &o).0, ix.nb)
-        }));
+        all.extend(crate::diagnose::evaluate::scores_at_seeds(
+            &holdout,
+            &runs,
+            &ix,
+            &t,
+            &opts,
+            &seeds[1..],
+        ));
         crate::diagnose::evaluate::spread(&all)
     });
     let cal = crate::diagnose::evaluate::calibrate(&outcomes);

@@ -286,8 +286,8 @@ pub fn run_holdout(holdout: &Campaign) -> Vec<Option<RunCase>> {
 /// [`run_holdout`], telling `on_case` of every case as it finishes (true: it converged), from
 /// whichever thread ran it. Each faulted case starts from its baseline's solution (the same
 /// draw and condition), as a campaign run solves it ([`crate::runner`]): the records are the
-/// hold-out campaign's dataset rows, to the solver's tolerances, in about 0.4 of the time of
-/// cold starts. A baseline that fails leaves its faulted cases to start cold.
+/// hold-out campaign's dataset rows, to the solver's tolerances, in about half the time of
+/// cold starts (sh60_speeds: 6.6 s against 14.3 s on 2 cores). A baseline that fails leaves its faulted cases to start cold.
 pub fn run_holdout_with(
     holdout: &Campaign,
     on_case: &(dyn Fn(bool) + Sync),
@@ -689,6 +689,25 @@ fn labels(s: &Scores) -> (Vec<String>, Vec<String>) {
     cols.sort();
     cols.dedup();
     (rows, cols)
+}
+
+/// The scores of the cases `runs` of `holdout` (from [`run_holdout`]) under each noise seed of
+/// `seeds` (options `o` otherwise): the cases are solved once, each seed costs its diagnoses.
+pub fn scores_at_seeds(
+    holdout: &Campaign,
+    runs: &[Option<RunCase>],
+    db: &SignatureIndex,
+    t: &Thresholds,
+    o: &EvalOptions,
+    seeds: &[u64],
+) -> Vec<Scores> {
+    seeds
+        .iter()
+        .map(|&seed| {
+            let o = EvalOptions { seed, ..o.clone() };
+            score(&evaluate_runs(holdout, runs, db, t, &o).0, db.nb)
+        })
+        .collect()
 }
 
 /// One metric of [`Scores`] over several noise realizations of the same hold-out.
