@@ -6,7 +6,7 @@
 //! C81 table: dynamic stall at most 2x the indicial option (issue 13). The preset is the
 //! default model: the SC1095 table on the UH-60A airframe. And Pitt-Peters' inflow (three
 //! more trim unknowns) against the linear inflow of the same mu = 0.3 cases: at most 1.5x
-//! (issue 14).
+//! (issue 14); and the free wake's mu = 0.3 case: at most 1 s on one core (issue 14).
 
 use std::hint::black_box;
 
@@ -84,6 +84,26 @@ fn bench(c: &mut Criterion) {
         pp.options.inflow = rotorfault::aero::inflow::InflowKind::Dynamic;
         g.bench_function(format!("mu03_one_faulty_blade_{name}_pitt_peters"), |b| {
             b.iter(|| run_case(black_box(&pp)).expect("converges"))
+        });
+    }
+    // The free wake (issue 14 target: a trimmed mu = 0.3 case, 4 blades, 15 deg, 4 turns, at
+    // most 1 s on one core: RAYON_NUM_THREADS=1), the healthy rotor (one geometry serves the
+    // four blades) and one faulty blade (a geometry per blade), and the cost against the
+    // azimuth step.
+    for (name, fault, step) in [
+        ("healthy", false, 15.0),
+        ("one_faulty_blade", true, 15.0),
+        ("one_faulty_blade_step10", true, 10.0),
+        ("one_faulty_blade_step20", true, 20.0),
+    ] {
+        let mut fw = spec(0.3, AeroKind::QuasiSteady);
+        if !fault {
+            fw.faults.clear();
+        }
+        fw.options.inflow = rotorfault::aero::inflow::InflowKind::FreeWake;
+        fw.options.wake.step_deg = step;
+        g.bench_function(format!("mu03_{name}_quasi_steady_free_wake"), |b| {
+            b.iter(|| run_case(black_box(&fw)).expect("converges"))
         });
     }
     let fwd_u = spec(0.3, AeroKind::Unsteady);

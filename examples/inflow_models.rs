@@ -1,5 +1,5 @@
-//! The seed 000 baseline at mu = 0.3 under each first-harmonic inflow model (uniform, Drees
-//! linear, Pitt-Peters), as Markdown for docs/validation.md section 7: the trim, the field's
+//! The seed 000 baseline at mu = 0.3 under each inflow model (uniform, Drees linear,
+//! Pitt-Peters, the free wake), as Markdown for docs/validation.md section 7: the trim, the field's
 //! first harmonics and the baseline 4/rev hub loads the 4/rev cells of Tables 7-9 rest on.
 //! `cargo run --release --example inflow_models`.
 
@@ -24,6 +24,7 @@ fn main() {
         ("uniform", InflowKind::Uniform),
         ("linear (Drees, the default)", InflowKind::Linear),
         ("dynamic (Pitt-Peters)", InflowKind::Dynamic),
+        ("free wake", InflowKind::FreeWake),
     ] {
         let spec = CaseSpec {
             fuselage: None,

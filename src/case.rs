@@ -6,7 +6,7 @@
 
 use std::sync::Arc;
 
-use crate::aero::inflow::{Inflow, InflowField, InflowKind, InflowModel};
+use crate::aero::inflow::{Inflow, InflowField, InflowKind, InflowModel, WakeLoads};
 use crate::aero::{AeroIncrements, AeroOptions, SectionDevice};
 use crate::dynamics::DynamicsError;
 use crate::dynamics::base::{BaseHarmonic, BaseMotion};
@@ -91,6 +91,8 @@ pub struct ModelOptions {
     /// Whether the rotor's hub absorbers (its `[[bifilar]]` sets) act; off runs the same rotor
     /// without them (a rotor without absorbers: no effect).
     pub absorbers: bool,
+    /// The free wake's resolution (used by `inflow = free-wake` only).
+    pub wake: crate::aero::free_wake::WakeOptions,
 }
 
 /// How the rotor and the airframe of a case ([`CaseSpec::fuselage`]) interact.
@@ -142,6 +144,9 @@ pub const COUPLING_FLOOR_M: f64 = 1e-9;
 /// Iterations of the two-way coupling before a case is recorded as not converged.
 pub const COUPLING_MAX_ITERATIONS: usize = 40;
 
+/// Wake relaxations (each followed by a trim) before a case is recorded as not converged.
+pub const WAKE_MAX_PASSES: usize = 30;
+
 /// The differences the two-way iteration's Anderson mixing keeps.
 const COUPLING_ANDERSON_DEPTH: usize = 5;
 
@@ -175,6 +180,7 @@ impl Default for ModelOptions {
             tracker_azimuth_deg: 180.0,
             coupling: Coupling::OneWay,
             absorbers: true,
+            wake: crate::aero::free_wake::WakeOptions::default(),
         }
     }
 }
@@ -212,6 +218,10 @@ pub enum CaseError {
         "the rotor and the airframe did not converge together: {iterations} iterations, last relative change of the hub's motion {residual:.3e}"
     )]
     CouplingNotConverged { iterations: usize, residual: f64 },
+    #[error(
+        "the wake and the trim did not converge together: {passes} relaxations, last change of the inflow {change:.3e} of its mean"
+    )]
+    WakeNotConverged { passes: usize, change: f64 },
 }
 
 impl From<RotorModelError> for CaseError {
@@ -288,6 +298,9 @@ pub struct Convergence {
     /// hub's motion.
     pub coupling_iterations: usize,
     pub coupling_residual: f64,
+    /// Wake relaxations (0 without a wake) and the last change of the inflow over its mean.
+    pub wake_passes: usize,
+    pub wake_change: f64,
 }
 
 /// Per-blade results: tip harmonics (flap and lag in m, torsion in rad) and histories.
@@ -315,6 +328,8 @@ pub struct CaseResult {
     /// mean, m (seed 001 Eq. (7)).
     pub track: Vec<TrackDeviation>,
     pub convergence: Convergence,
+    /// The wake of a wake model (none without one).
+    pub wake: Option<crate::aero::free_wake::WakeSummary>,
 }
 
 /// One blade's track deviation.
@@ -345,7 +360,9 @@ impl Components {
     /// The registered models the case's options name (the inflow with its rotor's
     /// induced-power factor), no extra devices.
     pub fn registered(spec: &CaseSpec) -> Self {
-        Components::with_inflow(spec.options.inflow.model(spec.rotor.induced_power_factor))
+        Components::with_inflow(
+            (spec.options.inflow).model_with(spec.rotor.induced_power_factor, &spec.options.wake),
+        )
     }
 
     /// This inflow model, no extra devices.
@@ -374,6 +391,9 @@ pub struct WarmStart {
     rotor: crate::trim::rotor::RotorWarm,
     /// The hub's motion of a two-way coupled case.
     hub: Option<BaseMotion>,
+    /// The inflow model as the case left it (a wake's relaxed geometry), for a model that
+    /// starts from it ([`InflowModel::start_from`]).
+    inflow: Option<Arc<dyn InflowModel>>,
 }
 
 /// Runs one case: applies the faults, trims the rotor as a whole and returns the periodic
@@ -423,7 +443,13 @@ pub fn run_case_warm(
     for (f, k) in &spec.faults {
         increments[k - 1].extend(f.aero_increments(rotor.radius_m));
     }
-    let Components { inflow, devices } = components;
+    let Components {
+        mut inflow,
+        devices,
+    } = components;
+    if let Some(w) = warm.and_then(|w| w.inflow.as_deref()) {
+        inflow.start_from(w);
+    }
     for (k, d) in devices {
         if k < 1 || k > nb {
             return Err(CaseError::Invalid {
@@ -518,6 +544,12 @@ pub fn run_case_warm(
             Speed::AdvanceRatio(mu) => Some(mu),
         },
     };
+    if let Err(message) = inflow.check(setup.mu_guess()) {
+        return Err(CaseError::Invalid {
+            field: "inflow",
+            message,
+        });
+    }
     let mut problem: Box<dyn TrimProblem> = match cond.trim {
         TrimMode::WindTunnel { shaft_rad } => Box::new(WindTunnel {
             setup,
@@ -604,20 +636,43 @@ pub fn run_case_warm(
         &solve_options,
         warm.map(|w| &w.trim),
     )?;
-    let trimmed = |outcome: trim::TrimOutcome| {
-        if outcome.converged {
-            Ok(outcome)
-        } else {
-            Err(CaseError::TrimNotConverged {
-                iterations: outcome.iterations,
-                residual: outcome.norm,
-            })
-        }
-    };
     let mut outcome = trimmed(solved.outcome)?;
     let mut x = solved.x;
     let mut op = problem.operating(&x);
     let mut e = model.evaluate(&op, &trim_periodic, false)?;
+    // A wake relaxed to the trimmed loads, and the rotor trimmed again in the new field, until
+    // the field stands still.
+    let mut wake = (0, 0.0);
+    loop {
+        let loads = WakeLoads {
+            circulation_m2_s: (e.histories.iter())
+                .map(|h| h.bound_circulation_m2_s.as_slice())
+                .collect(),
+            tip_flap_m: (e.histories.iter())
+                .map(|h| h.tip_flap_m.as_slice())
+                .collect(),
+            radius_m: radius,
+            omega_rad_s: omega,
+            tip_chord_m: damaged.blades[0].at(radius).chord_m,
+            root_cutout: aero.root_cutout_r,
+        };
+        let Some(change) = problem.relax_inflow(&x, &e, &loads) else {
+            break;
+        };
+        wake = (wake.0 + 1, change);
+        if change <= problem.inflow().relax_tolerance() {
+            break;
+        }
+        if wake.0 >= WAKE_MAX_PASSES {
+            return Err(CaseError::WakeNotConverged {
+                passes: wake.0,
+                change,
+            });
+        }
+        (x, outcome) = retrim(problem.as_mut(), &mut model, &solve_options, (&x, &outcome))?;
+        op = problem.operating(&x);
+        e = model.evaluate(&op, &trim_periodic, false)?;
+    }
     let mut coupling = (0, 0.0);
     if let (true, Some(fus)) = (coupled, &spec.fuselage) {
         // The hub's motion as a vector: harmonics 1..=2 Nb, cosines then sines of the six
@@ -668,22 +723,8 @@ pub fn run_case_warm(
                     converged = true;
                     break;
                 }
-                let again = trim::solve(
-                    problem.as_mut(),
-                    &mut model,
-                    &solve_options,
-                    Some(&trim::TrimStart {
-                        x: x.clone(),
-                        jacobian: outcome.jacobian.clone(),
-                        axisymmetric,
-                    }),
-                )?;
-                x = again.x;
-                // The case reports the trim that stands (the last one's residual) and every
-                // trim iteration it took.
-                let iterations = outcome.iterations + again.outcome.iterations;
-                outcome = trimmed(again.outcome)?;
-                outcome.iterations = iterations;
+                (x, outcome) =
+                    retrim(problem.as_mut(), &mut model, &solve_options, (&x, &outcome))?;
                 op = problem.operating(&x);
                 e = model.evaluate(&op, &trim_periodic, false)?;
                 mixer = crate::linalg::Anderson::new(COUPLING_ANDERSON_DEPTH);
@@ -708,6 +749,8 @@ pub fn run_case_warm(
         },
         rotor: model.warm(),
         hub: model.hub_motion().cloned(),
+        inflow: (problem.inflow().wake_summary().is_some())
+            .then(|| Arc::from(problem.inflow().boxed_clone())),
     };
     if axisymmetric {
         // Expand the constant responses to the full azimuth grid for the outputs.
@@ -793,9 +836,48 @@ pub fn run_case_warm(
             response_residual: e.residual,
             coupling_iterations: coupling.0,
             coupling_residual: coupling.1,
+            wake_passes: wake.0,
+            wake_change: wake.1,
         },
+        wake: problem.inflow().wake_summary(),
     };
     Ok((result, next))
+}
+
+/// The result of a trim as the case takes it: converged, or the case's error.
+fn trimmed(outcome: trim::TrimOutcome) -> Result<trim::TrimOutcome, CaseError> {
+    if outcome.converged {
+        Ok(outcome)
+    } else {
+        Err(CaseError::TrimNotConverged {
+            iterations: outcome.iterations,
+            residual: outcome.norm,
+        })
+    }
+}
+
+/// Trims `problem` again from the last trim's unknowns and Jacobian (`last`) after a model it
+/// depends on moved (a wake, the airframe's motion). The case reports the trim that stands (the
+/// last one's residual) and every trim iteration it took.
+fn retrim(
+    problem: &mut dyn TrimProblem,
+    model: &mut RotorModel,
+    options: &SolveOptions,
+    (x, outcome): (&[f64], &trim::TrimOutcome),
+) -> Result<(Vec<f64>, trim::TrimOutcome), CaseError> {
+    let again = trim::solve(
+        problem,
+        model,
+        options,
+        Some(&trim::TrimStart {
+            x: x.to_vec(),
+            jacobian: outcome.jacobian.clone(),
+            axisymmetric: options.axisymmetric,
+        }),
+    )?;
+    let mut stands = trimmed(again.outcome)?;
+    stands.iterations += outcome.iterations;
+    Ok((again.x, stands))
 }
 
 fn validate(spec: &CaseSpec) -> Result<(), CaseError> {

@@ -39,6 +39,8 @@ pub struct BladeHistory {
     /// First moment of the aerodynamic normal force about the shaft axis, sum of f_z r, N m
     /// (the lift's lever about the hub, inertia excluded).
     pub lift_moment_n_m: Vec<f64>,
+    /// Bound circulation in radial bins, m^2/s ([`crate::dynamics::model::AzimuthLoads`]).
+    pub bound_circulation_m2_s: Vec<[f64; crate::dynamics::model::CIRCULATION_BINS]>,
     /// Moment carried by the flap hinge spring, N m (positive flap up).
     pub m_flap_n_m: Vec<f64>,
     /// Moment carried by the lag spring and damper, N m (positive lead).
@@ -172,6 +174,7 @@ pub fn blade_history(blade: &ModalBlade, sol: &PeriodicSolution, op: &Operating)
         h.f_t_n.push(f_t);
         h.f_z_n.push(f_z);
         h.lift_moment_n_m.push(f[k].aero_lift_moment_n_m);
+        h.bound_circulation_m2_s.push(f[k].bound_circulation_m2_s);
         h.m_flap_n_m.push(rr.flap_spring_n_m_per_rad * beta);
         h.m_lag_n_m
             .push(rr.lag_spring_n_m_per_rad * zeta + rr.lag_damper_n_m_s_per_rad * zeta_dot);

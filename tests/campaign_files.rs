@@ -574,3 +574,52 @@ fn unwritable_output_directory_is_a_configuration_error() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("cannot create the output directory"), "{err}");
 }
+
+/// The free wake's options: `[model.wake]` is read with the free wake only, checked with its
+/// key's line, and enters the case ids only when the free wake flies (other campaigns' ids
+/// stay as they were).
+#[test]
+fn the_free_wakes_options_are_read_checked_and_named() {
+    let with = |inflow: &str, wake: &str| format!("{BASE}[model]\ninflow = \"{inflow}\"\n{wake}");
+    let c = campaign::parse_str(
+        Path::new("w.toml"),
+        &with("free-wake", "[model.wake]\nstep_deg = 10\nturns = 6\n"),
+    )
+    .unwrap();
+    let o = c.model.options();
+    assert_eq!(o.inflow, rotorfault::aero::inflow::InflowKind::FreeWake);
+    assert_eq!((o.wake.step_deg, o.wake.turns), (10.0, 6.0));
+    assert_eq!(o.wake.core_chords, 2.0, "unstated keys keep their defaults");
+    let id = |text: &str| {
+        campaign::parse_str(Path::new("w.toml"), text)
+            .unwrap()
+            .plan()[0]
+            .id
+            .clone()
+    };
+    let fine = id(&with("free-wake", "[model.wake]\nstep_deg = 10\n"));
+    let coarse = id(&with("free-wake", "[model.wake]\nstep_deg = 20\n"));
+    assert_ne!(fine, coarse);
+    assert_eq!(
+        id(&with("linear", "")),
+        id(&format!("{BASE}[model]\ninflow = \"linear\"\n"))
+    );
+    expect_bad(
+        &with("linear", "[model.wake]\nturns = 6\n"),
+        12,
+        "model.wake",
+        "need inflow = \"free-wake\"",
+    );
+    expect_bad(
+        &with("free-wake", "[model.wake]\nstep_deg = 0.1\n"),
+        12,
+        "model.wake",
+        "must be in [1, 45]",
+    );
+    expect_bad(
+        &with("free-wake", "[model.wake]\nsteps = 10\n"),
+        13,
+        "",
+        "unknown field `steps`",
+    );
+}

@@ -14,6 +14,7 @@ mod dynamic_inflow;
 mod fault_modes;
 mod featuremap;
 mod flap;
+mod free_wake;
 mod fuselage_track;
 mod fuzz;
 mod object_store;

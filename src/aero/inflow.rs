@@ -27,6 +27,11 @@ pub trait Inflow: Send + Sync + std::fmt::Debug {
     fn ratio(&self, r_over_r: f64, psi: f64) -> f64;
     /// Mean induced part, for reports.
     fn induced_mean(&self) -> f64;
+    /// Disk-average total inflow ratio, for reports: by default the value at the hub centre,
+    /// which is the mean of a field linear in r cos(psi) and r sin(psi).
+    fn mean(&self) -> f64 {
+        self.ratio(0.0, 0.0)
+    }
 }
 
 /// Which inflow model a case uses.
@@ -42,6 +47,9 @@ pub enum InflowKind {
     /// Pitt-Peters' finite-state inflow in its steady state: the mean and first-harmonic
     /// inflow from the rotor's thrust and aerodynamic moments (module `aero::pitt_peters`).
     Dynamic,
+    /// A free-vortex wake: every blade's tip vortex relaxed in the periodic frame and the
+    /// inflow it induces at the blades, iterated with the trim (module `aero::free_wake`).
+    FreeWake,
 }
 
 /// Glauert's momentum inflow: the total shaft-normal inflow ratio lambda = mu tan(alpha_s) +
@@ -106,6 +114,20 @@ impl Drees {
         Drees {
             lambda_c: mu * alpha_s.tan(),
             lambda_i0: u.lambda_i,
+            kx,
+            ky,
+        }
+    }
+}
+
+impl Drees {
+    /// Drees' field about the mean total inflow of trim point `at`.
+    pub fn about(at: &InflowPoint) -> Self {
+        let lambda_c = at.mu * at.alpha_s.tan();
+        let (kx, ky) = drees_gradients(at.mu, at.lambda);
+        Drees {
+            lambda_c,
+            lambda_i0: at.lambda - lambda_c,
             kx,
             ky,
         }
@@ -224,8 +246,51 @@ pub trait InflowModel: Send + Sync + std::fmt::Debug {
     fn state_residuals(&self, _at: &InflowPoint, _loads: &RotorAeroLoads) -> Vec<f64> {
         Vec::new()
     }
+    /// A wake model relaxes its wake to the loads `loads` of a trimmed rotor at trim point
+    /// `at` (`at.ct` the thrust they give) and returns the largest change of the field it
+    /// caused over the mean induced inflow; the case then trims again until that change is
+    /// below the model's tolerance. None: the model has no wake (the default).
+    fn relax(&mut self, _at: &InflowPoint, _loads: &WakeLoads) -> Option<f64> {
+        None
+    }
+    /// The tolerance on [`Self::relax`]'s change at which the case stops trimming again.
+    fn relax_tolerance(&self) -> f64 {
+        0.0
+    }
+    /// Why the model cannot fly advance ratio `mu`, if it cannot.
+    fn check(&self, _mu: f64) -> Result<(), String> {
+        Ok(())
+    }
+    /// What a wake model reports of its wake (none without one).
+    fn wake_summary(&self) -> Option<super::free_wake::WakeSummary> {
+        None
+    }
+    /// Takes over the state of `warm`, the model a neighbouring case (the baseline of a
+    /// damaged rotor) left, when it is the same model with the same options: a wake starts
+    /// from the relaxed geometry instead of a rigid one. Only a start; the default ignores it.
+    fn start_from(&mut self, _warm: &dyn InflowModel) {}
+    /// The model as `Any`, for [`Self::start_from`] (none: the model takes over no state).
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        None
+    }
     /// A fresh copy with the same state (each case owns its model).
     fn boxed_clone(&self) -> Box<dyn InflowModel>;
+}
+
+/// What a wake model learns from a trimmed rotor ([`InflowModel::relax`]).
+#[derive(Clone, Debug)]
+pub struct WakeLoads<'a> {
+    /// Each blade's bound circulation in radial bins (root first) over its own azimuth (equal
+    /// samples from 0), m^2/s.
+    pub circulation_m2_s: Vec<&'a [[f64; crate::dynamics::model::CIRCULATION_BINS]]>,
+    /// Each blade's tip height above the hub plane at the same samples, m.
+    pub tip_flap_m: Vec<&'a [f64]>,
+    pub radius_m: f64,
+    pub omega_rad_s: f64,
+    /// The blade's chord at the tip, m (the vortex core's scale).
+    pub tip_chord_m: f64,
+    /// Where the blade's aerodynamic span begins, r/R.
+    pub root_cutout: f64,
 }
 
 /// Glauert's uniform momentum inflow as a model, with the induced-power factor `kappa`:
@@ -280,14 +345,7 @@ impl InflowModel for DreesModel {
         "linear"
     }
     fn field(&self, at: &InflowPoint) -> InflowField {
-        let lambda_c = at.mu * at.alpha_s.tan();
-        let (kx, ky) = drees_gradients(at.mu, at.lambda);
-        InflowField::Linear(Drees {
-            lambda_c,
-            lambda_i0: at.lambda - lambda_c,
-            kx,
-            ky,
-        })
+        InflowField::Linear(Drees::about(at))
     }
     fn mean_inflow(&self, ct: f64, mu: f64, alpha_s: f64) -> f64 {
         glauert(self.kappa * ct, mu, alpha_s)
@@ -304,16 +362,27 @@ impl InflowKind {
             InflowKind::Uniform => "uniform",
             InflowKind::Linear => "linear",
             InflowKind::Dynamic => "dynamic",
+            InflowKind::FreeWake => "free-wake",
         }
     }
 
     /// The model this kind names (the registration of a new model), with the rotor's
     /// induced-power factor `kappa` for the momentum models.
     pub fn model(self, kappa: f64) -> Box<dyn InflowModel> {
+        self.model_with(kappa, &super::free_wake::WakeOptions::default())
+    }
+
+    /// [`Self::model`] with the wake's options (used by the free wake only).
+    pub fn model_with(
+        self,
+        kappa: f64,
+        wake: &super::free_wake::WakeOptions,
+    ) -> Box<dyn InflowModel> {
         match self {
             InflowKind::Uniform => Box::new(UniformModel { kappa }),
             InflowKind::Linear => Box::new(DreesModel { kappa }),
             InflowKind::Dynamic => Box::new(super::pitt_peters::PittPeters { kappa }),
+            InflowKind::FreeWake => Box::new(super::free_wake::FreeWake::new(kappa, *wake)),
         }
     }
 }
@@ -331,6 +400,13 @@ impl Inflow for InflowField {
             InflowField::Uniform(u) => u.induced_mean(),
             InflowField::Linear(d) => d.induced_mean(),
             InflowField::Custom(c) => c.induced_mean(),
+        }
+    }
+    fn mean(&self) -> f64 {
+        match self {
+            InflowField::Uniform(u) => u.mean(),
+            InflowField::Linear(d) => d.mean(),
+            InflowField::Custom(c) => c.mean(),
         }
     }
 }

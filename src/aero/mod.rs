@@ -13,6 +13,7 @@ pub mod c81;
 pub mod device;
 pub mod dynamic_stall;
 pub mod flap;
+pub mod free_wake;
 pub mod indicial;
 pub mod inflow;
 pub mod pitt_peters;

@@ -92,6 +92,7 @@ pub mod raw {
         pub tracker_azimuth_deg: Option<f64>,
         pub coupling: Option<String>,
         pub absorbers: Option<bool>,
+        pub wake: Option<crate::aero::free_wake::WakeOptions>,
     }
 
     #[derive(Debug, Deserialize)]
@@ -734,9 +735,26 @@ fn model(src: &TomlSource, _c: &Checker, raw: &raw::Model) -> Result<ModelChoice
             ),
         ));
     }
+    let wake = match (raw.wake, inflow) {
+        (None, _) => crate::aero::free_wake::WakeOptions::default(),
+        (Some(w), InflowKind::FreeWake) => {
+            w.check().map_err(|m| src.error(&p.key("wake"), m))?;
+            w
+        }
+        (Some(_), _) => {
+            return Err(src.error(
+                &p.key("wake"),
+                format!(
+                    "the wake's options need inflow = \"free-wake\" (this campaign's: {:?})",
+                    inflow.name()
+                ),
+            ));
+        }
+    };
     Ok(ModelChoice {
         aero,
         inflow,
+        wake,
         modes,
         azimuths,
         hub_harmonics,

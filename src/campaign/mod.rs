@@ -179,6 +179,8 @@ impl ConditionPoint {
 pub struct ModelChoice {
     pub aero: AeroKind,
     pub inflow: InflowKind,
+    /// The free wake's options (`[model.wake]`; used by `inflow = "free-wake"` only).
+    pub wake: crate::aero::free_wake::WakeOptions,
     pub modes: usize,
     pub azimuths: usize,
     pub hub_harmonics: usize,
@@ -201,6 +203,7 @@ impl ModelChoice {
     pub fn options(&self) -> ModelOptions {
         let mut o = ModelOptions::for_aero(self.aero);
         o.inflow = self.inflow;
+        o.wake = self.wake;
         o.modes = self.modes;
         o.periodic.n_azimuth = self.azimuths;
         o.hub_harmonics = self.hub_harmonics;
@@ -226,6 +229,10 @@ impl ModelChoice {
         }
         if !self.absorbers {
             doc["absorbers"] = json!(false);
+        }
+        // Only with the free wake, so that the ids of other campaigns stay.
+        if self.inflow == InflowKind::FreeWake {
+            doc["wake"] = json!(self.wake);
         }
         doc
     }

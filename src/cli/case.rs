@@ -6,6 +6,7 @@ use serde_json::Value;
 
 use super::{CliError, pair_faults};
 use crate::aero::AeroKind;
+use crate::aero::free_wake::WakeOptions;
 use crate::aero::inflow::InflowKind;
 use crate::campaign::TrimKind;
 use crate::case::{CaseResult, CaseSpec, Condition, ModelOptions, Speed, run_comparison};
@@ -65,6 +66,23 @@ pub struct CaseArgs {
     /// Inflow model.
     #[arg(long, value_enum, default_value_t = InflowKind::Linear)]
     pub inflow: InflowKind,
+    /// The free wake's azimuth and wake-age step, deg (with --inflow free-wake).
+    #[arg(long, value_name = "DEG", default_value_t = WakeOptions::default().step_deg)]
+    pub wake_step_deg: f64,
+    /// The free wake's length, revolutions of wake age.
+    #[arg(long, value_name = "TURNS", default_value_t = WakeOptions::default().turns)]
+    pub wake_turns: f64,
+    /// The free wake's free part, revolutions of wake age (older markers move with the last
+    /// free one).
+    #[arg(long, value_name = "TURNS", default_value_t = WakeOptions::default().free_turns)]
+    pub wake_free_turns: f64,
+    /// The free wake's initial vortex core radius, tip chords.
+    #[arg(long, value_name = "CHORDS", default_value_t = WakeOptions::default().core_chords)]
+    pub wake_core_chords: f64,
+    /// The free wake's relaxation factor: the fraction of the way to the new geometry each
+    /// sweep moves, in (0, 1].
+    #[arg(long, value_name = "FACTOR", default_value_t = WakeOptions::default().relaxation)]
+    pub wake_relaxation: f64,
     /// Fault KIND:VALUE[UNIT][@STATION] (repeatable; applies to the --blade that follows).
     #[arg(long = "fault", value_name = "KIND:SEVERITY", long_help = super::fault_help())]
     pub faults: Vec<String>,
@@ -259,6 +277,18 @@ struct ResultJson {
     response_residual: f64,
     coupling_iterations: usize,
     coupling_residual: f64,
+    /// The free wake: its relaxations, the last change of the inflow, and the wake itself.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wake: Option<WakeJson>,
+}
+
+/// A case's wake in the JSON output.
+#[derive(Clone, Debug, serde::Serialize)]
+struct WakeJson {
+    passes: usize,
+    change: f64,
+    #[serde(flatten)]
+    summary: crate::aero::free_wake::WakeSummary,
 }
 
 fn result_json(r: &CaseResult) -> ResultJson {
@@ -295,6 +325,11 @@ fn result_json(r: &CaseResult) -> ResultJson {
         response_residual: r.convergence.response_residual,
         coupling_iterations: r.convergence.coupling_iterations,
         coupling_residual: r.convergence.coupling_residual,
+        wake: r.wake.clone().map(|summary| WakeJson {
+            passes: r.convergence.wake_passes,
+            change: r.convergence.wake_change,
+            summary,
+        }),
     }
 }
 
@@ -424,6 +459,18 @@ pub(super) fn spec_of(
     let trim = args.trim.mode(args.shaft_deg.to_radians());
     let mut options = ModelOptions::for_aero(args.aero);
     options.inflow = args.inflow;
+    options.wake = WakeOptions {
+        step_deg: args.wake_step_deg,
+        turns: args.wake_turns,
+        free_turns: args.wake_free_turns,
+        core_chords: args.wake_core_chords,
+        relaxation: args.wake_relaxation,
+        ..WakeOptions::default()
+    };
+    options
+        .wake
+        .check()
+        .map_err(|m| CliError::config(anyhow::anyhow!(m)))?;
     options.modes = args.modes as usize;
     if !(args.tracker_azimuth_deg.is_finite() && (0.0..360.0).contains(&args.tracker_azimuth_deg)) {
         return Err(CliError::config(anyhow::anyhow!(

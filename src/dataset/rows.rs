@@ -30,6 +30,7 @@ impl Status {
         match e {
             CaseError::TrimNotConverged { .. }
             | CaseError::CouplingNotConverged { .. }
+            | CaseError::WakeNotConverged { .. }
             | CaseError::Response(DynamicsError::NotConverged { .. }) => Status::NotConverged,
             _ => Status::Failed,
         }

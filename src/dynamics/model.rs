@@ -99,10 +99,9 @@ pub struct Operating {
 }
 
 impl Operating {
-    /// Disk-average total inflow ratio (linear inflow: lambda_c + lambda_i0, its value at the
-    /// hub centre).
+    /// Disk-average total inflow ratio ([`crate::aero::inflow::Inflow::mean`]).
     pub fn inflow_mean(&self) -> f64 {
-        self.inflow.ratio(0.0, 0.0)
+        self.inflow.mean()
     }
 
     /// Control pitch (without twist and fault offset) and its psi-derivative at psi.
@@ -280,6 +279,15 @@ impl RootRecovery {
     }
 }
 
+/// Radial bins of a blade's bound circulation ([`AzimuthLoads::bound_circulation_m2_s`]).
+pub const CIRCULATION_BINS: usize = 5;
+
+/// The bin of r/R `r` between the root cutout `root` and the tip.
+pub fn circulation_bin(r: f64, root: f64) -> usize {
+    let x = (r - root) / (1.0 - root).max(1e-9) * CIRCULATION_BINS as f64;
+    (x.max(0.0) as usize).min(CIRCULATION_BINS - 1)
+}
+
 /// What the force evaluation returns for one azimuth.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct AzimuthLoads {
@@ -296,6 +304,10 @@ pub struct AzimuthLoads {
     /// The first moment of the aerodynamic normal force about the shaft axis, sum of f_z r,
     /// N m (what a dynamic inflow model's moment coefficients are made of).
     pub aero_lift_moment_n_m: f64,
+    /// The blade's bound circulation, m^2/s, in [`CIRCULATION_BINS`] equal radial bins from
+    /// the root cutout to the tip (root first): the bins' span-weighted mean of the normal force
+    /// per span over rho U (Kutta-Joukowski), what a wake model trails.
+    pub bound_circulation_m2_s: [f64; CIRCULATION_BINS],
     /// Hinge moment of each device (order of [`ModalBlade::devices`]), N m.
     pub device_hinge_n_m: Vec<f64>,
 }
@@ -1327,6 +1339,7 @@ impl ModalBlade {
             ..Default::default()
         };
         let inputs = self.device_inputs(az.psi);
+        let mut bin_span = [0.0; CIRCULATION_BINS];
         for (i, st) in self.stations.iter().enumerate() {
             let (flow, inc) = &flows[i];
             let l = section_loads(
@@ -1350,6 +1363,10 @@ impl ModalBlade {
             }
             out.aero_fz_n += w * l.f_z;
             out.aero_lift_moment_n_m += w * l.f_z * st.r_m;
+            let u = (flow.u_t * flow.u_t + flow.u_p * flow.u_p).sqrt();
+            let bin = circulation_bin(st.r_m / self.radius_m, self.aero.root_cutout_r);
+            out.bound_circulation_m2_s[bin] += w * l.f_z / (self.aero.density_kg_m3 * u.max(1e-9));
+            bin_span[bin] += w;
             out.aero_ft_n += w * l.f_t;
             let (mut wp, mut vp) = (0.0, 0.0);
             for (j, sh) in st.shapes.iter().enumerate() {
@@ -1360,6 +1377,11 @@ impl ModalBlade {
             let (fz, ft, m) = (l.f_z * w / om2, l.f_t * w / om2, l.m_ea * w / om2);
             for (j, sh) in st.shapes.iter().enumerate() {
                 out.q[j] += fz * sh.w + ft * sh.v + m * sh.phi;
+            }
+        }
+        for (g, w) in out.bound_circulation_m2_s.iter_mut().zip(bin_span) {
+            if w > 0.0 {
+                *g /= w;
             }
         }
         let (th_c, _) = op.pitch_at(az);

@@ -15,7 +15,7 @@
 //!   and tail-rotor loads join the balance, the tail rotor's thrust closing the yaw about the
 //!   CG in closed form.
 
-use crate::aero::inflow::{InflowField, InflowModel, InflowPoint, RotorAeroLoads};
+use crate::aero::inflow::{InflowField, InflowModel, InflowPoint, RotorAeroLoads, WakeLoads};
 use crate::airframe::{Airframe, AirframeLoads, AirframeState};
 use crate::dynamics::model::Operating;
 use crate::harmonics::analyze;
@@ -43,6 +43,11 @@ pub trait TrimProblem {
     fn airframe_loads(&self, _x: &[f64], _e: &Evaluation) -> Option<AirframeLoads> {
         None
     }
+    /// The problem's inflow model.
+    fn inflow(&self) -> &dyn InflowModel;
+    /// Relaxes the inflow model's wake to the rotor's loads `e` at trimmed unknowns `x`
+    /// ([`InflowModel::relax`]; `loads` are the blades' circulation and tip motion of `e`).
+    fn relax_inflow(&mut self, x: &[f64], e: &Evaluation, loads: &WakeLoads) -> Option<f64>;
 }
 
 /// What the trim knows of the rotor and the flight condition.
@@ -219,6 +224,21 @@ impl TrimProblem for WindTunnel {
     }
     fn shaft_angles(&self, _x: &[f64]) -> (f64, f64) {
         (self.shaft_rad, 0.0)
+    }
+    fn inflow(&self) -> &dyn InflowModel {
+        self.inflow.as_ref()
+    }
+    fn relax_inflow(&mut self, x: &[f64], e: &Evaluation, loads: &WakeLoads) -> Option<f64> {
+        let s = self.setup;
+        let mu = s.mu_at(self.shaft_rad);
+        let at = InflowPoint {
+            ct: mean(&e.hub.loads[2]) / s.norm_force_n,
+            mu,
+            alpha_s: self.shaft_rad,
+            lambda: self.inflow.mean_inflow(s.ct_target, mu, self.shaft_rad),
+            states: &x[WIND_TUNNEL_UNKNOWNS..],
+        };
+        self.inflow.relax(&at, loads)
     }
 }
 
@@ -397,5 +417,19 @@ impl TrimProblem for Propulsive {
     }
     fn airframe_loads(&self, x: &[f64], e: &Evaluation) -> Option<AirframeLoads> {
         self.airframe_at(x, Some(e))
+    }
+    fn inflow(&self) -> &dyn InflowModel {
+        self.inflow.as_ref()
+    }
+    fn relax_inflow(&mut self, x: &[f64], e: &Evaluation, loads: &WakeLoads) -> Option<f64> {
+        let s = self.setup;
+        let at = InflowPoint {
+            ct: mean(&e.hub.loads[2]) / s.norm_force_n,
+            mu: s.mu_at(x[3]),
+            alpha_s: x[3],
+            lambda: x[5],
+            states: &x[PROPULSIVE_UNKNOWNS..],
+        };
+        self.inflow.relax(&at, loads)
     }
 }
