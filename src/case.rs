@@ -328,7 +328,9 @@ pub struct CaseResult {
     /// mean, m (seed 001 Eq. (7)).
     pub track: Vec<TrackDeviation>,
     pub convergence: Convergence,
-    /// The wake of a wake model (none without one).
+    /// The wake of a wake model (none without one): its last relaxation, from the loads of the
+    /// last trim, whose field it moved by less than the model's tolerance (the loads above were
+    /// computed in the field before it).
     pub wake: Option<crate::aero::free_wake::WakeSummary>,
 }
 
@@ -660,7 +662,10 @@ pub fn run_case_warm(
             break;
         };
         wake = (wake.0 + 1, change);
-        if change <= problem.inflow().relax_tolerance() {
+        // Only a relaxation after a trim flown in this case's own wake can end the loop: a case
+        // started from a neighbour's wake (a damaged rotor from its baseline's) has flown the
+        // neighbour's field in its first trim, and a fault's own wake is part of its signature.
+        if wake.0 > 1 && change <= problem.inflow().relax_tolerance() {
             break;
         }
         if wake.0 >= WAKE_MAX_PASSES {

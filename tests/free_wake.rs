@@ -54,7 +54,7 @@ fn hover_and_low_speed_are_refused_with_the_reason() {
 /// At mu = 0.1-0.4 the wake and the trim converge together within the stated tolerance in a
 /// few relaxations; the trim's mean inflow is the wake's (Glauert's with the induced-power
 /// factor the wake measures), and that factor lies within a plausible band of momentum
-/// theory's (a trend, not a verification: measured 1.16 at mu = 0.1 falling to 0.83 at 0.4;
+/// theory's (a trend, not a verification: measured 1.16 at mu = 0.1 falling to 0.84 at 0.4;
 /// docs/validation.md section 7 gives the table).
 #[test]
 fn the_wake_and_the_trim_converge_together() {
@@ -121,4 +121,21 @@ fn a_faulted_blade_sheds_its_own_wake() {
     assert!(one(&healthy) < 1e-6 * fz4(&healthy));
     let ratio = one(&faulted) / one(&linear);
     assert!((0.5..2.0).contains(&ratio), "{ratio}");
+}
+
+/// A damaged rotor started from its baseline's wake (a dataset row, `rotorfault case`) flies
+/// its own wake before it stops: at least two relaxations, the first against the baseline's
+/// field; and its fault signature agrees with the damaged rotor run cold, to the loop's
+/// tolerance (the 1/rev vertical hub force, the fault's, within 3 %).
+#[test]
+fn a_damaged_rotor_from_its_baselines_wake_flies_its_own() {
+    let s = spec(0.3, InflowKind::FreeWake, Some("pitch_link:-5clicks"));
+    let (base, warm) = rotorfault::case::run_comparison(&s).unwrap();
+    let cold = run_case(&s).unwrap();
+    assert!(warm.convergence.wake_passes >= 2, "{:?}", warm.convergence);
+    assert_eq!(warm.wake.as_ref().unwrap().blades, 4);
+    assert_eq!(base.wake.as_ref().unwrap().blades, 1);
+    let one = |r: &CaseResult| r.hub[2][1].magnitude();
+    let ratio = one(&warm) / one(&cold);
+    assert!((ratio - 1.0).abs() < 0.03, "{} {}", one(&warm), one(&cold));
 }

@@ -65,7 +65,8 @@ const LAMB_ALPHA: f64 = 1.25643;
 /// Kinematic viscosity of air, m^2/s (ISA sea level).
 const NU_AIR_M2_S: f64 = 1.46e-5;
 
-/// The age below which a blade's own tip vortex is left out of the field at that blade, deg.
+/// The age below which a blade's own tip vortex is left out of the field at that blade, deg
+/// (at least one step; the root vortex's first segment, two steps, likewise).
 pub const NEAR_WAKE_DEG: f64 = 15.0;
 
 /// The lowest advance ratio the wake flies (module docs, and docs/validation.md section 7).
@@ -371,7 +372,7 @@ pub struct FreeWake {
 /// What a case reports of its wake.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct WakeSummary {
-    /// Relaxations (one per trim after the first) and geometry sweeps in all.
+    /// Relaxations (one after every trim of the case) and geometry sweeps in all.
     pub passes: usize,
     pub sweeps: usize,
     /// The induced-power factor the wake's mean inflow gives.
@@ -660,7 +661,9 @@ fn sweep(d: &Drive, g: &mut WakeGeometry, omega_relax: f64) -> f64 {
 /// The total inflow (free stream's normal part plus induced, down positive) at every blade's
 /// stations, averaged over the blades at each azimuth step: row per step, FIELD_RADII columns.
 fn blade_field(d: &Drive, g: &WakeGeometry) -> Vec<f64> {
-    let near = ((NEAR_WAKE_DEG / 360.0 * d.n as f64).round() as usize).min(d.nz);
+    // At least the first segment, whatever the step (the root vortex's first segment spans
+    // ROOT_STRIDE steps).
+    let near = ((NEAR_WAKE_DEG / 360.0 * d.n as f64).round() as usize).clamp(1, d.nz);
     let near_root = near.div_ceil(ROOT_STRIDE).min(root_segments(d));
     let lambda_c = -d.v_inf[2];
     let per_time: Vec<Vec<(usize, [f64; FIELD_RADII])>> = (0..d.n)
@@ -837,7 +840,7 @@ impl InflowModel for FreeWake {
         let kappa = if at.ct > 0.0 && lambda_i > 0.0 {
             2.0 * lambda_i * (at.mu * at.mu + mean * mean).sqrt() / at.ct
         } else {
-            self.kappa
+            self.kappa_now()
         };
         let change = match &old_field {
             Some(old) => (field.iter().zip(old))
