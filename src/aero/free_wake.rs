@@ -115,42 +115,53 @@ impl Default for WakeOptions {
 impl WakeOptions {
     /// Why these options cannot make a wake, if they cannot.
     pub fn check(&self) -> Result<(), String> {
-        let ok = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
-        if !ok(self.step_deg, 1.0, 45.0) {
-            return Err(format!(
-                "wake step {} deg: must be in [1, 45]",
-                self.step_deg
-            ));
-        }
-        if !ok(self.turns, 0.5, 40.0) {
-            return Err(format!("wake turns {}: must be in [0.5, 40]", self.turns));
-        }
-        if !ok(self.free_turns, 0.25, 40.0) {
-            return Err(format!(
-                "wake free turns {}: must be in [0.25, 40]",
-                self.free_turns
-            ));
-        }
-        if !ok(self.core_chords, 1e-3, 5.0) {
-            return Err(format!(
-                "wake core {} chords: must be in [0.001, 5]",
-                self.core_chords
-            ));
-        }
-        if !ok(self.squire, 0.0, 1e-2) {
-            return Err(format!("Squire's a1 {}: must be in [0, 0.01]", self.squire));
-        }
-        if !(self.relaxation > 0.0 && self.relaxation <= 1.0) {
-            return Err(format!(
-                "wake relaxation {}: must be in (0, 1]",
-                self.relaxation
-            ));
-        }
-        if !ok(self.tolerance, 1e-6, 0.5) {
-            return Err(format!(
-                "wake tolerance {}: must be in [1e-6, 0.5]",
-                self.tolerance
-            ));
+        // Each key with its range, as the message prints it; the relaxation's excludes zero.
+        let ranges = [
+            ("wake step", "deg", self.step_deg, 1.0, 45.0, "[1, 45]"),
+            ("wake turns", "", self.turns, 0.5, 40.0, "[0.5, 40]"),
+            (
+                "wake free turns",
+                "",
+                self.free_turns,
+                0.25,
+                40.0,
+                "[0.25, 40]",
+            ),
+            (
+                "wake core",
+                "chords",
+                self.core_chords,
+                1e-3,
+                5.0,
+                "[0.001, 5]",
+            ),
+            ("Squire's a1", "", self.squire, 0.0, 1e-2, "[0, 0.01]"),
+            (
+                "wake relaxation",
+                "",
+                self.relaxation,
+                f64::MIN_POSITIVE,
+                1.0,
+                "(0, 1]",
+            ),
+            (
+                "wake tolerance",
+                "",
+                self.tolerance,
+                1e-6,
+                0.5,
+                "[1e-6, 0.5]",
+            ),
+        ];
+        for (name, unit, v, lo, hi, range) in ranges {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                let unit = if unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {unit}")
+                };
+                return Err(format!("{name} {v}{unit}: must be in {range}"));
+            }
         }
         Ok(())
     }
@@ -712,8 +723,9 @@ fn blade_field(d: &Drive, g: &WakeGeometry) -> Vec<f64> {
 
 /// The area-weighted least-squares fit of a field on the grid by
 /// lambda_0 + r (lambda_1c cos psi + lambda_1s sin psi) (the three are orthogonal over whole
-/// revolutions, so each is its own projection), and the RMS of the remainder over `scale`.
-fn linear_fit(field: &[f64], root: f64, n: usize, scale: f64) -> [f64; 4] {
+/// revolutions, so each is its own projection; lambda_0 is the field's area-weighted mean over
+/// the strips' r dr), and the RMS of the remainder.
+fn linear_fit(field: &[f64], root: f64, n: usize) -> [f64; 4] {
     let (mut m, mut c, mut s, mut w, mut w2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for a in 0..n {
         let (sp, cp) = (2.0 * PI * a as f64 / n as f64).sin_cos();
@@ -737,20 +749,7 @@ fn linear_fit(field: &[f64], root: f64, n: usize, scale: f64) -> [f64; 4] {
             rest += e * e * r;
         }
     }
-    [l0, l1c, l1s, (rest / w).sqrt() / scale.abs().max(1e-12)]
-}
-
-/// Area-weighted mean of a field on the grid (the strips' r dr).
-fn disk_mean(field: &[f64], root: f64, n: usize) -> f64 {
-    let (mut s, mut w) = (0.0, 0.0);
-    for a in 0..n {
-        for k in 0..FIELD_RADII {
-            let r = WakeTable::radius(root, k);
-            s += field[a * FIELD_RADII + k] * r;
-            w += r;
-        }
-    }
-    s / w
+    [l0, l1c, l1s, (rest / w).sqrt()]
 }
 
 /// Geometry sweeps of the first relaxation and of every later one, at most.
@@ -833,7 +832,8 @@ impl InflowModel for FreeWake {
             }
         }
         let field = blade_field(&d, &geometry);
-        let mean = disk_mean(&field, d.root, d.n);
+        let mut fit = linear_fit(&field, d.root, d.n);
+        let mean = fit[0];
         let lambda_c = -d.v_inf[2];
         let lambda_i = mean - lambda_c;
         // Glauert with kappa: lambda_i = kappa C_T / (2 sqrt(mu^2 + lambda^2)).
@@ -864,7 +864,7 @@ impl InflowModel for FreeWake {
             h: (1.0 - d.root) / FIELD_RADII as f64,
             values: field.iter().map(|v| v - mean).collect(),
         };
-        let fit = linear_fit(&field, d.root, d.n, lambda_i);
+        fit[3] /= lambda_i.abs().max(1e-12);
         self.state = Some(Relaxed {
             geometry,
             shape: Arc::new(shape),
